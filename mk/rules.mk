@@ -1,0 +1,58 @@
+# Build macros every part uses. A part's fragment says *what* to build; this file says *how*.
+#
+#   $(eval $(call add_variant,NAME,EXTRA_CFLAGS))
+#       a compile flavour: objects of SRC.c go to build/obj/NAME/SRC.o.
+#       Predefined: native (the product) and san (ASan + UBSan, for tests).
+#   $(eval $(call c_program,NAME,SRCS,LIBS[,VARIANT]))
+#       build/bin/NAME from SRCS compiled in VARIANT (default native); part of `make`.
+#   $(eval $(call c_unit_test,NAME,SRCS,LIBS[,VARIANT]))
+#       build/tests/NAME, a cmocka test compiled in VARIANT (default san), run by `make test`.
+#   $(call objs,VARIANT,SRCS)
+#       the object files of SRCS in VARIANT.
+#
+# Generated headers/sources are appended to GENERATED; every object waits for them
+# (order-only), and -MMD dependency files track them afterwards.
+
+ALL_PROGRAMS :=
+ALL_LIBS     :=
+UNIT_TESTS   :=
+ALL_OBJS     :=
+GENERATED    :=
+VARIANTS     :=
+
+objs = $(patsubst %.c,$(BUILD)/obj/$(1)/%.o,$(2))
+
+define add_variant
+VARIANTS += $(1)
+VCFLAGS_$(1) := $(2)
+$(BUILD)/obj/$(1)/%.o: %.c | generated
+	@mkdir -p $$(@D)
+	@echo "  CC [$(1)] $$<"
+	@$$(CC) $$(CPPFLAGS) $$(CFLAGS) $$(VCFLAGS_$(1)) -MMD -MP -c $$< -o $$@
+endef
+
+define c_program
+ALL_PROGRAMS += $(BUILD)/bin/$(1)
+ALL_OBJS += $(call objs,$(or $(4),native),$(2))
+$(BUILD)/bin/$(1): $(call objs,$(or $(4),native),$(2))
+	@mkdir -p $$(@D)
+	@echo "  LD $$@"
+	@$$(CC) $$(LDFLAGS) $$(VCFLAGS_$(or $(4),native)) $$^ -o $$@ $(3) $$(LDLIBS)
+endef
+
+define c_unit_test
+UNIT_TESTS += $(BUILD)/tests/$(1)
+ALL_OBJS += $(call objs,$(or $(4),san),$(2))
+$(BUILD)/tests/$(1): $(call objs,$(or $(4),san),$(2))
+	@mkdir -p $$(@D)
+	@echo "  LD $$@"
+	@$$(CC) $$(SANFLAGS) $$(LDFLAGS) $$^ -o $$@ $(3) $$(CMOCKA_LIBS) $$(LDLIBS)
+endef
+
+$(eval $(call add_variant,native,))
+$(eval $(call add_variant,san,$(SANFLAGS)))
+
+# The venv's generators: a clear word instead of "No rule to make target".
+$(VENV)/bin/%:
+	@echo "error: $@ is missing; run 'make deps' first to install the project venv" >&2
+	@false
