@@ -17,7 +17,7 @@ include mk/rules.mk
 # Parts: proto/ first (it generates code the others include), then every fragment of the
 # other parts, one per module folder (firmware/firmware.mk, host/qp/qp.mk, ...).
 include proto/proto.mk
-include $(sort $(wildcard firmware/*.mk firmware/*/*.mk host/*.mk host/*/*.mk \
+include $(sort $(filter-out proto/proto.mk,$(wildcard proto/*.mk)) $(wildcard firmware/*.mk firmware/*/*.mk host/*.mk host/*/*.mk \
                          sim/*.mk sim/*/*.mk tests/*.mk tests/*/*.mk tools/*.mk))
 
 .PHONY: all deps test test-c test-py test-can test-mcu demo clean help
