@@ -1,0 +1,18 @@
+"""Shared pytest set-up: paths of the project, its generated Python code and its programs."""
+import os
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+BUILD = ROOT / "build"
+BIN = BUILD / "bin"
+GEN_PY = BUILD / "gen" / "lcm" / "python"
+
+for p in (GEN_PY, ROOT / "proto", ROOT / "tools"):
+    if str(p) not in sys.path:
+        sys.path.insert(0, str(p))
+
+# Child processes (tools, subscribers) find the same modules.
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    [str(GEN_PY), str(ROOT / "proto"), str(ROOT / "tools")] + [os.environ.get("PYTHONPATH", "")]
+).rstrip(os.pathsep)
