@@ -1,0 +1,48 @@
+/* Forward kinematics and Jacobians of the controller's robot model (MuJoCo-style split:
+ * const kin_model, kin_data filled by kin_forward). Everything is in the base frame, SI units.
+ * No heap, fixed sizes, bounded loops: safe for the 1 kHz control cycle.
+ *
+ * Jacobians are row-major (rows x KIN_NJ). A 6-row Jacobian has the linear velocity in rows 0..2
+ * and the angular velocity in rows 3..5 (geometric Jacobian, MuJoCo's jacp/jacr order). */
+#ifndef KIN_H
+#define KIN_H
+
+#include "host/kin/kin_model.h"
+
+typedef struct {
+    double q_rad[KIN_NJ];               /* configuration the data was computed at */
+    double pos_m[KIN_NFRAME][3];        /* frame origins: base, links 1..7, flange */
+    double rot[KIN_NFRAME][3][3];       /* frame orientations (columns = frame axes in base) */
+    double axis_w[KIN_NJ][3];           /* joint A(j+1) unit axis in base; passes through pos_m[j+1] */
+    double com_m[KIN_NLINK][3];         /* link COMs in base: links 0..7 */
+} kin_data;
+
+/* Fill d with every frame pose, joint axis and link COM at q_rad (7 x 1). */
+void kin_forward(const kin_model *m, const double q_rad[KIN_NJ], kin_data *d);
+
+/* Geometric Jacobian (6 x 7) of a point p_w (base frame) rigidly attached to link `link`
+ * (0..7; 0 = base gives zeros). Columns of joints beyond `link` are zero. */
+void kin_jac_point(const kin_data *d, uint32_t link, const double p_w[3], double jac[6][KIN_NJ]);
+
+/* Translational part only (3 x 7): J_c of a point on link `link`. */
+void kin_jacp_point(const kin_data *d, uint32_t link, const double p_w[3], double jacp[3][KIN_NJ]);
+
+/* Geometric Jacobian (6 x 7) at the flange origin. */
+void kin_jac_flange(const kin_data *d, double jac[6][KIN_NJ]);
+
+/* Position of a point given in the frame `frame` (0..8), in base coordinates. */
+void kin_frame_point(const kin_data *d, uint32_t frame, const double p_local[3], double p_w[3]);
+
+/* Gravity torque g(q) (7 x 1, Nm): the joint torque that holds the model still against
+ * m->gravity_m_s2 (so tau = g(q) + ... in the impedance law). Static RNEA; uses d from kin_forward. */
+void kin_gravity(const kin_model *m, const kin_data *d, double g_nm[KIN_NJ]);
+
+/* Joint-space mass matrix M(q) (7 x 7, kg m^2), symmetric positive definite, by the composite
+ * rigid body algorithm in base coordinates; uses d from kin_forward. */
+void kin_mass_matrix(const kin_model *m, const kin_data *d, double mass[KIN_NJ][KIN_NJ]);
+
+/* Potential energy of the links in gravity (J), zero at the base origin height; for tests of
+ * g = dV/dq and for the energy bookkeeping of the impedance controller. */
+double kin_potential(const kin_model *m, const kin_data *d);
+
+#endif
