@@ -18,7 +18,7 @@ include mk/rules.mk
 # other parts, one per module folder (firmware/firmware.mk, host/qp/qp.mk, ...).
 include proto/proto.mk
 include $(sort $(filter-out proto/proto.mk,$(wildcard proto/*.mk)) $(wildcard firmware/*.mk firmware/*/*.mk host/*.mk host/*/*.mk \
-                         sim/*.mk sim/*/*.mk tests/*.mk tests/*/*.mk tools/*.mk))
+                         sim/*.mk sim/*/*.mk tests/*.mk tests/*/*.mk tests/*/*/*.mk tools/*.mk))
 
 .PHONY: all deps test test-c test-py test-can test-mcu demo clean help
 
