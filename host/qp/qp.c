@@ -1,0 +1,443 @@
+/* Goldfarb-Idnani dual active-set method for dense strictly convex QPs.
+ *
+ * D. Goldfarb, A. Idnani, "A numerically stable dual method for solving strictly convex
+ * quadratic programs", Math. Programming 27 (1983). Internally every constraint is written
+ * as c'x >= e (A x <= b becomes -a'x >= -b). The method keeps the factors
+ *     H = L L',   J = L^-T Q,   J' N = [R; 0]
+ * of the active normals N, so the primal step z = J2 J2' c_p (J2 = null-space columns) and
+ * the dual step r = R^-1 J1' c_p cost O(n^2) per add/drop, with Givens rotations to update.
+ * See docs/qp.md for the derivation of the warm start.
+ */
+#include "host/qp/qp.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+void qp_settings_default(qp_settings_t *s)
+{
+    s->max_iter = 200;
+    s->tol_feas = 1e-10;
+    s->tol_dep = 1e-11;
+    s->tol_pd = 1e-13;
+    s->warm_start = true;
+}
+
+void qp_workspace_init(qp_workspace_t *w)
+{
+    memset(w, 0, sizeof(*w));
+}
+
+static bool slot_valid(const qp_problem_t *p, int32_t k)
+{
+    int32_t n = p->n, m = p->m;
+    if (k < 0 || k >= m + 2 * n) return false;
+    if (k < m) return true;
+    if (k < m + n) return isfinite(p->ub[k - m]) != 0;
+    return isfinite(p->lb[k - m - n]) != 0;
+}
+
+void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
+                           const int32_t *slots, int32_t n_slots)
+{
+    w->warm_n = n;
+    w->warm_m = m;
+    w->n_warm = 0;
+    for (int32_t i = 0; i < n_slots && w->n_warm < QP_N_MAX && w->n_warm < n; ++i) {
+        int32_t k = slots[i];
+        if (k < 0 || k >= m + 2 * n) continue;
+        bool dup = false;
+        for (int32_t j = 0; j < w->n_warm; ++j) dup = dup || (w->warm[j] == k);
+        if (!dup) w->warm[w->n_warm++] = k;
+    }
+}
+
+const char *qp_status_name(qp_status_t st)
+{
+    switch (st) {
+    case QP_OPTIMAL: return "optimal";
+    case QP_INFEASIBLE: return "infeasible";
+    case QP_MAX_ITER: return "max_iter";
+    case QP_NOT_CONVEX: return "not_convex";
+    case QP_INVALID: return "invalid";
+    }
+    return "unknown";
+}
+
+/* c_k'v for slot k (internal >= form). */
+static double slot_dot(const qp_problem_t *p, int32_t k, const double *v)
+{
+    int32_t n = p->n, m = p->m;
+    if (k < m) {
+        double s = 0.0;
+        for (int32_t j = 0; j < n; ++j) s -= p->A[k][j] * v[j];
+        return s;
+    }
+    if (k < m + n) return -v[k - m];
+    return v[k - m - n];
+}
+
+/* e_k for slot k. */
+static double slot_rhs(const qp_problem_t *p, int32_t k)
+{
+    int32_t n = p->n, m = p->m;
+    if (k < m) return -p->b[k];
+    if (k < m + n) return -p->ub[k - m];
+    return p->lb[k - m - n];
+}
+
+/* d = J' c_k */
+static void slot_jtc(const qp_problem_t *p, qp_workspace_t *w, int32_t k)
+{
+    int32_t n = p->n, m = p->m;
+    if (k < m) {
+        for (int32_t i = 0; i < n; ++i) {
+            double s = 0.0;
+            for (int32_t j = 0; j < n; ++j) s -= w->J[j][i] * p->A[k][j];
+            w->d[i] = s;
+        }
+    } else if (k < m + n) {
+        for (int32_t i = 0; i < n; ++i) w->d[i] = -w->J[k - m][i];
+    } else {
+        for (int32_t i = 0; i < n; ++i) w->d[i] = w->J[k - m - n][i];
+    }
+}
+
+/* Givens rotation (c, s) with c*a + s*b = h >= 0, -s*a + c*b = 0. */
+static double givens(double a, double b, double *c, double *s)
+{
+    double h = hypot(a, b);
+    if (h == 0.0) {
+        *c = 1.0;
+        *s = 0.0;
+        return 0.0;
+    }
+    *c = a / h;
+    *s = b / h;
+    return h;
+}
+
+static void rotate_j_cols(qp_workspace_t *w, int32_t n, int32_t j0, double c, double s)
+{
+    for (int32_t k = 0; k < n; ++k) {
+        double a = w->J[k][j0], b = w->J[k][j0 + 1];
+        w->J[k][j0] = c * a + s * b;
+        w->J[k][j0 + 1] = -s * a + c * b;
+    }
+}
+
+/* Appends the constraint whose d = J'c is in w->d to the factors (caller checked that it is
+ * independent of the active ones). */
+static void add_to_factors(qp_workspace_t *w, int32_t n)
+{
+    int32_t iq = w->n_active;
+    for (int32_t j = n - 1; j > iq; --j) {
+        if (w->d[j] == 0.0) continue;
+        double c, s;
+        w->d[j - 1] = givens(w->d[j - 1], w->d[j], &c, &s);
+        w->d[j] = 0.0;
+        rotate_j_cols(w, n, j - 1, c, s);
+    }
+    for (int32_t i = 0; i <= iq; ++i) w->R[i][iq] = w->d[i];
+    for (int32_t i = iq + 1; i < n; ++i) w->R[i][iq] = 0.0;
+}
+
+/* Removes the active row at position pos; u[pos+1 .. n_active] (the candidate's multiplier
+ * sits at u[n_active]) moves down with it. */
+static void delete_from_factors(qp_workspace_t *w, int32_t n, int32_t pos)
+{
+    int32_t iq = w->n_active;
+    assert(pos >= 0 && pos < iq);
+    w->is_active[w->active[pos]] = false;
+    for (int32_t i = pos; i < iq - 1; ++i) {
+        w->active[i] = w->active[i + 1];
+        for (int32_t r = 0; r < n; ++r) w->R[r][i] = w->R[r][i + 1];
+    }
+    for (int32_t i = pos; i < iq; ++i) w->u[i] = w->u[i + 1];
+    w->u[iq] = 0.0;
+    for (int32_t r = 0; r < n; ++r) w->R[r][iq - 1] = 0.0;
+    iq -= 1;
+    w->n_active = iq;
+    /* R is upper Hessenberg from column pos on: rotate rows j, j+1 to restore it. */
+    for (int32_t j = pos; j < iq; ++j) {
+        double c, s;
+        double h = givens(w->R[j][j], w->R[j + 1][j], &c, &s);
+        if (h == 0.0) continue;
+        w->R[j][j] = h;
+        w->R[j + 1][j] = 0.0;
+        for (int32_t k = j + 1; k < iq; ++k) {
+            double a = w->R[j][k], b = w->R[j + 1][k];
+            w->R[j][k] = c * a + s * b;
+            w->R[j + 1][k] = -s * a + c * b;
+        }
+        rotate_j_cols(w, n, j, c, s);
+    }
+}
+
+/* True when the slot's normal (already in w->d = J'c) is numerically dependent on the
+ * active normals; stores |d2|^2 (the H^-1 norm of the part outside their span). */
+static bool dependent(const qp_workspace_t *w, int32_t n, double tol_dep, double *d2sq)
+{
+    double all = 0.0, tail = 0.0;
+    for (int32_t i = 0; i < n; ++i) {
+        double v = w->d[i] * w->d[i];
+        all += v;
+        if (i >= w->n_active) tail += v;
+    }
+    *d2sq = tail;
+    return all == 0.0 || tail <= tol_dep * tol_dep * all;
+}
+
+/* r = R^-1 d[0 .. n_active) */
+static void dual_step(qp_workspace_t *w)
+{
+    for (int32_t i = w->n_active - 1; i >= 0; --i) {
+        double s = w->d[i];
+        for (int32_t k = i + 1; k < w->n_active; ++k) s -= w->R[i][k] * w->r[k];
+        w->r[i] = s / w->R[i][i];
+    }
+}
+
+static bool problem_valid(const qp_problem_t *p)
+{
+    if (p->n < 1 || p->n > QP_N_MAX || p->m < 0 || p->m > QP_M_MAX) return false;
+    for (int32_t i = 0; i < p->n; ++i) {
+        if (!isfinite(p->f[i]) || isnan(p->lb[i]) || isnan(p->ub[i])) return false;
+        if (p->lb[i] == INFINITY || p->ub[i] == -INFINITY) return false;
+        for (int32_t j = 0; j <= i; ++j)
+            if (!isfinite(p->H[i][j])) return false;
+    }
+    for (int32_t i = 0; i < p->m; ++i) {
+        if (!isfinite(p->b[i])) return false;
+        for (int32_t j = 0; j < p->n; ++j)
+            if (!isfinite(p->A[i][j])) return false;
+    }
+    return true;
+}
+
+/* H = L L' and J = L^-T; false if H is not positive definite. */
+static bool factor_h(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w)
+{
+    int32_t n = p->n;
+    double dmax = 0.0;
+    for (int32_t i = 0; i < n; ++i) dmax = fmax(dmax, fabs(p->H[i][i]));
+    if (!(dmax > 0.0)) return false;
+    for (int32_t j = 0; j < n; ++j) {
+        double piv = p->H[j][j];
+        for (int32_t k = 0; k < j; ++k) piv -= w->L[j][k] * w->L[j][k];
+        if (!(piv > s->tol_pd * dmax)) return false;
+        double ljj = sqrt(piv);
+        w->L[j][j] = ljj;
+        for (int32_t i = j + 1; i < n; ++i) {
+            double v = p->H[i][j];
+            for (int32_t k = 0; k < j; ++k) v -= w->L[i][k] * w->L[j][k];
+            w->L[i][j] = v / ljj;
+        }
+    }
+    /* J = (L^-1)': column c of L^-1 by forward substitution, stored as row c of J. */
+    for (int32_t c = 0; c < n; ++c) {
+        for (int32_t i = 0; i < n; ++i) w->J[c][i] = 0.0;
+        for (int32_t i = c; i < n; ++i) {
+            double v = (i == c) ? 1.0 : 0.0;
+            for (int32_t k = c; k < i; ++k) v -= w->L[i][k] * w->J[c][k];
+            w->J[c][i] = v / w->L[i][i];
+        }
+    }
+    return true;
+}
+
+static void finish(const qp_problem_t *p, qp_workspace_t *w, qp_result_t *res,
+                   const double *x, qp_status_t st, int32_t iter)
+{
+    int32_t n = p->n, nc = p->m + 2 * p->n;
+    res->status = st;
+    res->iterations = iter;
+    for (int32_t i = 0; i < n; ++i) res->x[i] = x[i];
+    double obj = 0.0;
+    for (int32_t i = 0; i < n; ++i) {
+        double hx = 0.0;
+        for (int32_t j = 0; j < n; ++j) hx += (i >= j ? p->H[i][j] : p->H[j][i]) * x[j];
+        obj += x[i] * (0.5 * hx + p->f[i]);
+    }
+    res->obj = obj;
+    for (int32_t k = 0; k < nc; ++k) res->lambda[k] = 0.0;
+    res->n_active = w->n_active;
+    for (int32_t i = 0; i < w->n_active; ++i) {
+        res->active[i] = w->active[i];
+        res->lambda[w->active[i]] = fmax(w->u[i], 0.0);
+    }
+    /* Remember the active set for the next warm start (only a converged one is a good guess,
+     * but a partial one is still better than none). */
+    qp_workspace_set_warm(w, p->n, p->m, w->active, w->n_active);
+}
+
+/* Builds the S-pair of the remembered active set: adds its independent rows, then drops
+ * rows with negative multipliers until the equality-constrained optimum is dual feasible.
+ * Leaves x = x_unc + J1 R^-T (e_A - N'x_unc). */
+static void warm_start(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                       double *x)
+{
+    int32_t n = p->n;
+    for (int32_t i = 0; i < w->n_warm && w->n_active < n; ++i) {
+        int32_t k = w->warm[i];
+        if (!slot_valid(p, k) || w->is_active[k]) continue;
+        double d2sq;
+        slot_jtc(p, w, k);
+        if (dependent(w, n, s->tol_dep, &d2sq)) continue;
+        add_to_factors(w, n);
+        w->active[w->n_active] = k;
+        w->is_active[k] = true;
+        w->n_active += 1;
+    }
+    double v[QP_N_MAX];
+    for (int32_t pass = 0; pass <= n; ++pass) {
+        int32_t iq = w->n_active;
+        /* R' v = e_A - N' x_unc, then R u = v */
+        for (int32_t i = 0; i < iq; ++i) {
+            double t = slot_rhs(p, w->active[i]) - slot_dot(p, w->active[i], w->x_unc);
+            for (int32_t k = 0; k < i; ++k) t -= w->R[k][i] * v[k];
+            v[i] = t / w->R[i][i];
+        }
+        for (int32_t i = iq - 1; i >= 0; --i) {
+            double t = v[i];
+            for (int32_t k = i + 1; k < iq; ++k) t -= w->R[i][k] * w->u[k];
+            w->u[i] = t / w->R[i][i];
+        }
+        int32_t worst = -1;
+        double umin = 0.0;
+        for (int32_t i = 0; i < iq; ++i)
+            if (w->u[i] < umin) {
+                umin = w->u[i];
+                worst = i;
+            }
+        if (worst < 0) break;
+        w->u[iq] = 0.0;
+        delete_from_factors(w, n, worst);
+    }
+    for (int32_t i = 0; i < n; ++i) {
+        double t = w->x_unc[i];
+        for (int32_t k = 0; k < w->n_active; ++k) t += w->J[i][k] * v[k];
+        x[i] = t;
+    }
+}
+
+qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                     qp_result_t *res)
+{
+    assert(p != NULL && s != NULL && w != NULL && res != NULL);
+    memset(res, 0, sizeof(*res));
+    w->n_active = 0;
+    memset(w->is_active, 0, sizeof(w->is_active));
+    if (!problem_valid(p)) {
+        res->status = QP_INVALID;
+        return QP_INVALID;
+    }
+    int32_t n = p->n, m = p->m, nc = m + 2 * n;
+    for (int32_t j = 0; j < n; ++j) {
+        if (p->lb[j] > p->ub[j]) {
+            res->status = QP_INFEASIBLE;
+            w->n_warm = 0;
+            return QP_INFEASIBLE;
+        }
+    }
+    if (!factor_h(p, s, w)) {
+        res->status = QP_NOT_CONVEX;
+        return QP_NOT_CONVEX;
+    }
+    for (int32_t k = 0; k < m; ++k) {
+        double nn = 0.0;
+        for (int32_t j = 0; j < n; ++j) nn += p->A[k][j] * p->A[k][j];
+        w->inv_norm[k] = nn > 0.0 ? 1.0 / sqrt(nn) : 1.0;
+    }
+    for (int32_t k = m; k < nc; ++k) w->inv_norm[k] = 1.0;
+
+    /* unconstrained optimum x_unc = -H^-1 f = -J J' f */
+    double x[QP_N_MAX], t[QP_N_MAX];
+    for (int32_t i = 0; i < n; ++i) {
+        double v = 0.0;
+        for (int32_t j = 0; j < n; ++j) v += w->J[j][i] * p->f[j];
+        t[i] = v;
+    }
+    for (int32_t i = 0; i < n; ++i) {
+        double v = 0.0;
+        for (int32_t j = i; j < n; ++j) v -= w->J[i][j] * t[j];
+        w->x_unc[i] = v;
+        x[i] = v;
+    }
+    if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m)
+        warm_start(p, s, w, x);
+
+    int32_t iter = 0;
+    for (;;) {
+        /* Step 1: the most violated inactive row (violation scaled by its normal). */
+        int32_t ip = -1;
+        double worst = -s->tol_feas;
+        for (int32_t k = 0; k < nc; ++k) {
+            if (w->is_active[k] || !slot_valid(p, k)) continue;
+            double sk = (slot_dot(p, k, x) - slot_rhs(p, k)) * w->inv_norm[k];
+            if (sk < worst) {
+                worst = sk;
+                ip = k;
+            }
+        }
+        if (ip < 0) {
+            finish(p, w, res, x, QP_OPTIMAL, iter);
+            return QP_OPTIMAL;
+        }
+        w->u[w->n_active] = 0.0;
+        /* Step 2: move until ip is satisfied, dropping rows whose multiplier hits zero. */
+        for (;;) {
+            if (iter >= s->max_iter) {
+                finish(p, w, res, x, QP_MAX_ITER, iter);
+                return QP_MAX_ITER;
+            }
+            iter += 1;
+            int32_t iq = w->n_active;
+            double sp = slot_dot(p, ip, x) - slot_rhs(p, ip);
+            double d2sq;
+            slot_jtc(p, w, ip);
+            bool dep = dependent(w, n, s->tol_dep, &d2sq);
+            dual_step(w);
+            double t1 = INFINITY;
+            int32_t l = -1;
+            for (int32_t k = 0; k < iq; ++k) {
+                if (w->r[k] > 0.0) {
+                    double tk = w->u[k] / w->r[k];
+                    if (tk < t1) {
+                        t1 = tk;
+                        l = k;
+                    }
+                }
+            }
+            double t2 = dep ? INFINITY : fmax(0.0, -sp / d2sq);
+            double step = fmin(t1, t2);
+            if (step == INFINITY) {
+                /* ip is a non-negative combination of active rows yet violated: no x exists */
+                finish(p, w, res, x, QP_INFEASIBLE, iter);
+                w->n_warm = 0;
+                return QP_INFEASIBLE;
+            }
+            for (int32_t k = 0; k < iq; ++k) w->u[k] -= step * w->r[k];
+            w->u[iq] += step;
+            if (t2 == INFINITY) {       /* dual step only */
+                delete_from_factors(w, n, l);
+                continue;
+            }
+            /* primal step z = J2 d2 */
+            for (int32_t i = 0; i < n; ++i) {
+                double z = 0.0;
+                for (int32_t k = iq; k < n; ++k) z += w->J[i][k] * w->d[k];
+                x[i] += step * z;
+            }
+            if (t2 <= t1) {             /* full step: ip becomes active */
+                add_to_factors(w, n);
+                w->active[iq] = ip;
+                w->is_active[ip] = true;
+                w->n_active = iq + 1;
+                break;
+            }
+            delete_from_factors(w, n, l);   /* partial step */
+        }
+    }
+}

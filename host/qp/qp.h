@@ -1,0 +1,99 @@
+/* qp: dense strictly convex QP solver (Goldfarb-Idnani dual active set).
+ *
+ *   minimise  1/2 x'Hx + f'x   subject to  A x <= b,  lb <= x <= ub
+ *
+ * H (n x n) symmetric positive definite, n <= QP_N_MAX, m <= QP_M_MAX general rows.
+ * Bounds may be +-INFINITY (absent). The method keeps dual feasibility and adds the most
+ * violated constraint at each step, so it finds the exact optimum in finitely many steps,
+ * recognises infeasibility (a violated constraint that is a non-negative combination of
+ * active ones cannot be satisfied), and warm starts from a previous active set.
+ *
+ * Style (OSQP-like): the problem, the settings, the workspace (all scratch memory, sized
+ * up front, plus the last active set for warm starts) and the result are separate structs.
+ * qp_solve() allocates nothing and its loops are bounded by n, m and settings.max_iter.
+ *
+ * Constraint numbering, used for active sets and multipliers (C = m + 2n slots):
+ *   0 .. m-1        row i of A x <= b
+ *   m .. m+n-1      upper bound x_j <= ub_j        (slot m + j)
+ *   m+n .. m+2n-1   lower bound x_j >= lb_j        (slot m + n + j)
+ */
+#ifndef HOST_QP_QP_H
+#define HOST_QP_QP_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#define QP_N_MAX 16
+#define QP_M_MAX 64
+#define QP_C_MAX (QP_M_MAX + 2 * QP_N_MAX)
+
+typedef enum {
+    QP_OPTIMAL = 0,     /* KKT point found within tolerances */
+    QP_INFEASIBLE,      /* constraints admit no x (including lb > ub) */
+    QP_MAX_ITER,        /* settings.max_iter steps taken; x is the last dual-feasible iterate */
+    QP_NOT_CONVEX,      /* H is not (numerically) positive definite */
+    QP_INVALID          /* sizes out of range or non-finite data */
+} qp_status_t;
+
+typedef struct {
+    int32_t n;                          /* variables, 1..QP_N_MAX */
+    int32_t m;                          /* general rows, 0..QP_M_MAX */
+    double H[QP_N_MAX][QP_N_MAX];       /* (n x n), symmetric; the lower triangle is read */
+    double f[QP_N_MAX];                 /* (n) */
+    double A[QP_M_MAX][QP_N_MAX];       /* (m x n) */
+    double b[QP_M_MAX];                 /* (m) */
+    double lb[QP_N_MAX];                /* (n), -INFINITY = no lower bound */
+    double ub[QP_N_MAX];                /* (n), +INFINITY = no upper bound */
+} qp_problem_t;
+
+typedef struct {
+    int32_t max_iter;     /* bound on add/drop steps per solve */
+    double tol_feas;      /* a row counts as violated when (a'x - b)/|a| > tol_feas */
+    double tol_dep;       /* n_p counts as dependent on the active normals when the part of
+                             H^(-1/2) n_p outside their span is below tol_dep of its norm */
+    double tol_pd;        /* Cholesky pivot below tol_pd * max diag(H) => not positive definite */
+    bool warm_start;      /* start from the workspace's last active set */
+} qp_settings_t;
+
+typedef struct {
+    /* factors: H = L L', J = L^-T Q, J' N_active = [R; 0] */
+    double L[QP_N_MAX][QP_N_MAX];
+    double J[QP_N_MAX][QP_N_MAX];
+    double R[QP_N_MAX][QP_N_MAX];
+    double d[QP_N_MAX];
+    double r[QP_N_MAX];
+    double u[QP_N_MAX + 1];             /* multipliers of the active rows (+1 for the candidate) */
+    double x_unc[QP_N_MAX];
+    double inv_norm[QP_C_MAX];          /* 1/|normal| per slot, scales violations */
+    int32_t active[QP_N_MAX + 1];       /* slots of the active rows, in factor order */
+    int32_t n_active;
+    bool is_active[QP_C_MAX];
+    /* warm-start memory: the active set of the last solve, valid for (warm_n, warm_m) */
+    int32_t warm[QP_N_MAX];
+    int32_t n_warm;
+    int32_t warm_n, warm_m;
+} qp_workspace_t;
+
+typedef struct {
+    qp_status_t status;
+    int32_t iterations;                 /* add/drop steps taken */
+    double x[QP_N_MAX];                 /* (n) primal solution */
+    double obj;                         /* 1/2 x'Hx + f'x */
+    double lambda[QP_C_MAX];            /* (m + 2n) multipliers >= 0 per slot, 0 if inactive */
+    int32_t active[QP_N_MAX];           /* active slots at exit */
+    int32_t n_active;
+} qp_result_t;
+
+void qp_settings_default(qp_settings_t *s);
+/* Empties the workspace (forgets any warm-start active set). */
+void qp_workspace_init(qp_workspace_t *w);
+/* Sets the active set the next warm-started solve of an (n, m) problem starts from. Slots
+ * out of range or repeated are ignored. */
+void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
+                           const int32_t *slots, int32_t n_slots);
+/* Solves p. The result's active set is remembered in w for the next warm start. */
+qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                     qp_result_t *res);
+const char *qp_status_name(qp_status_t st);
+
+#endif
