@@ -1,0 +1,12 @@
+# host/impedance/: variable joint impedance (paper (5), Fig. 4/5) with energy tank ((7)-(9)).
+# Pure logic, no I/O, no heap: linked into the controller by whoever builds robot-host
+# (sources: $(IMP_SRCS)).
+
+IMP_SRCS := host/impedance/imp.c host/impedance/imp_kmap.c host/impedance/imp_damping.c \
+            host/impedance/imp_tank.c
+
+# Unit tests share a small exact-ZOH mass-spring-damper plant and PRNG.
+IMP_TEST_SIM := tests/unit/impedance/imp_testsim.c
+IMP_TESTS := test_imp_kmap test_imp_damping test_imp_tank test_imp_law
+
+$(foreach t,$(IMP_TESTS),$(eval $(call c_unit_test,$(t),tests/unit/impedance/$(t).c $(IMP_TEST_SIM) $(IMP_SRCS),)))
