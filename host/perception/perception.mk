@@ -1,0 +1,6 @@
+# host/perception: cuff module poses, ToF/capacitive point cloud, closest points to link capsules.
+# Other parts link $(PERC_SRCS) together with $(KIN_SRCS).
+
+PERC_SRCS := host/perception/perc_model.c host/perception/perc_cloud.c host/perception/perc_closest.c
+
+$(eval $(call c_unit_test,test_perc,tests/unit/perception/test_perc.c $(PERC_SRCS) $(KIN_SRCS),))
