@@ -1,0 +1,11 @@
+/* Cortex-M4F cuff node, float build: an STM32G431KB-class part (Cortex-M4 with single-precision
+ * FPU, 170 MHz, 128 KiB flash at 0x08000000, 32 KiB SRAM at 0x20000000, one FDCAN controller).
+ * The regions are the per-node BUDGET (flash 32 KiB, RAM 8 KiB), not the part's size, so an
+ * image over budget fails to link. */
+MEMORY
+{
+    FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 32K
+    RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 8K
+}
+MCU_STACK_SIZE = 1536;
+INCLUDE sections.ld

@@ -1,0 +1,82 @@
+# firmware/mcu/mcu.mk: Cortex-M builds of the cuff node and its on-target unit tests.
+#
+#   make firmware-size   cross-compile the node to build/mcu/cuff_fixed_cm0plus.elf (Cortex-M0+,
+#                        fixed point, STM32G0B1-class) and build/mcu/cuff_float_cm4f.elf
+#                        (Cortex-M4F, hard float, STM32G474-class); print flash and RAM; fail if
+#                        over the per-node budget or if the fixed image links a float routine
+#   make mcu-tests       cross-compile the unit tests for both cores (build/mcu/tests/*.elf);
+#                        tools/mcu-test runs them under qemu-system-arm (mps2-an385: Cortex-M3,
+#                        runs the ARMv6-M code of the M0+ build; mps2-an386: Cortex-M4F)
+#
+# Nothing here is part of `make` (all): a tree without the ARM toolchain still builds.
+# The host unit test of the FDCAN driver (test_fdcan) is an ordinary c_unit_test.
+
+MCU_CC    := arm-none-eabi-gcc
+MCU_SIZE  := arm-none-eabi-size
+MCU_NM    := arm-none-eabi-nm
+MCU_DIR   := firmware/mcu
+MCU_BUILD := $(BUILD)/mcu
+
+# Cores. The M0+ has no FPU and no divide instruction (libgcc's integer __aeabi_*div are fine);
+# the M4F's FPU is single precision, so the float build must not use double in the cycle.
+MCU_CPU_cm0plus := -mcpu=cortex-m0plus -mthumb -mfloat-abi=soft
+MCU_CPU_cm4f    := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+# Device interrupt lines of the part (vector table length): STM32G0B1 32, STM32G474 102,
+# MPS2 AN385/AN386 32.
+MCU_IRQS_cm0plus := 32
+MCU_IRQS_cm4f    := 102
+MCU_IRQS_mps2    := 32
+MCU_QEMU_cm0plus := mps2-an385
+MCU_QEMU_cm4f    := mps2-an386
+MCU_LD_cm0plus   := stm32g0b1_cm0plus.ld
+MCU_LD_cm4f      := stm32g431_cm4f.ld
+
+MCU_CPPFLAGS := -I. -I$(BUILD)/gen
+MCU_CFLAGS   := $(CSTD) $(WARN) -Wdouble-promotion -Os -g -ffunction-sections -fdata-sections \
+                -fstack-usage
+MCU_LDFLAGS  := -nostartfiles -Wl,--gc-sections -L$(MCU_DIR)/ld
+
+# mcu_flavour,FLAVOUR,CORE,EXTRA_CFLAGS: objects of SRC.c in build/mcu/obj/FLAVOUR/SRC.o.
+define mcu_flavour
+MCU_FLAGS_$(1) := $$(MCU_CPU_$(2)) $(3)
+$(MCU_BUILD)/obj/$(1)/%.o: %.c | generated
+	@mkdir -p $$(@D)
+	@echo "  CC [mcu $(1)] $$<"
+	@$$(MCU_CC) $$(MCU_CPPFLAGS) $$(MCU_CFLAGS) $$(MCU_FLAGS_$(1)) -MMD -MP -c $$< -o $$@
+endef
+mcu_objs = $(patsubst %.c,$(MCU_BUILD)/obj/$(1)/%.o,$(2))
+
+# ---- on-target unit tests -----------------------------------------------------------------
+# Test images: the test source unchanged, compiled against firmware/mcu/cmocka/cmocka.h (a
+# cmocka-API runner over semihosting stdio, newlib's librdimon), linked for the MPS2 memory map.
+MCU_TEST_COMMON := $(MCU_DIR)/startup.c $(MCU_DIR)/test_support.c $(MCU_DIR)/cmocka/cmocka_shim.c
+
+MCU_TESTS :=
+# mcu_test,NAME,SRCS,CORES[,EXTRA_CFLAGS]: build/mcu/tests/NAME_CORE.elf for each core.
+define mcu_test_core
+MCU_TESTS += $(MCU_BUILD)/tests/$(1)_$(3).elf
+$(eval $(call mcu_flavour,test_$(1)_$(3),$(3),-DMCU_IRQ_COUNT=$(MCU_IRQS_mps2) -I$(MCU_DIR)/cmocka $(4)))
+$(MCU_BUILD)/tests/$(1)_$(3).elf: $(call mcu_objs,test_$(1)_$(3),$(2) $(MCU_TEST_COMMON)) $(MCU_DIR)/ld/mps2_an38x.ld $(MCU_DIR)/ld/sections.ld
+	@mkdir -p $$(@D)
+	@echo "  LD [mcu] $$@"
+	@$$(MCU_CC) $$(MCU_CPU_$(3)) $$(MCU_LDFLAGS) --specs=nano.specs --specs=rdimon.specs -u _printf_float \
+	    -T mps2_an38x.ld -Wl,-Map,$$(@:.elf=.map) $$(filter %.o,$$^) -o $$@ -lm
+endef
+mcu_test = $(foreach c,$(3),$(eval $(call mcu_test_core,$(1),$(2),$(c),$(4))))
+
+$(call mcu_test,fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,cm0plus cm4f)
+$(call mcu_test,e2e_p11,tests/unit/e2e/test_e2e_p11.c proto/e2e/e2e_p11.c,cm0plus cm4f)
+
+# The list tools/mcu-test runs (core -> qemu machine), so a test that failed to build is
+# missing from the run, not silently absent from the list.
+$(MCU_BUILD)/tests.list: $(MAKEFILE_LIST)
+	@mkdir -p $(@D)
+	@printf '%s\n' $(foreach t,$(MCU_TESTS),"$(t) $(MCU_QEMU_$(lastword $(subst _, ,$(basename $(notdir $(t))))))") > $@
+
+.PHONY: mcu-tests
+mcu-tests: $(MCU_TESTS) $(MCU_BUILD)/tests.list
+
+# ---- host unit test of the FDCAN driver ---------------------------------------------------
+$(eval $(call c_unit_test,test_fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,))
+
+-include $(shell find $(MCU_BUILD)/obj -name '*.d' 2>/dev/null)
