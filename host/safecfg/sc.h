@@ -1,0 +1,56 @@
+/* Safe joint configuration (paper section V, Appendix I): the directional manipulability m_c of
+ * (10) at the anticipated contact point, its Jacobian J_mc in closed form (13)-(19), the second
+ * half of the chain with the end effector as root (J''), and the linear term of (12).
+ *
+ * For a contact at point c on link i with direction s_hat (from c towards the obstacle):
+ *   joints k = 1..i   (base as root):  m'_k  = 1/2 (s_hat . (z_k x (c - p_k)))^2
+ *   joints k = i+1..n (flange as root): m''_k = 1/2 (s_hat . (z_k x (c - p_k)))^2
+ * where z_k, p_k are joint k's axis and a point on it. The two halves differ in how they move with
+ * q: with the base as root, joint l moves what lies beyond it (links >= l); with the flange held
+ * still, joint l moves what lies before it (links < l), turning it by -q_l. s_hat is held fixed
+ * (the obstacle does not move with the robot), as in (15).
+ * Rows of J_mc: element k of m_c; columns: q_1..q_n. J' only has columns 1..i and J'' only
+ * i+1..n, so J_mc is block diagonal.
+ *
+ * The QP (12) adds f_sc = -J_mc^T w2 to its linear term; w2 favours the joints next to the
+ * contact link (joints i and i+1 get w2_gain, each joint further away w2_decay times less). */
+#ifndef SC_H
+#define SC_H
+
+#include <stdint.h>
+
+#include "host/kin/kin.h"
+#include "host/perception/perc.h"
+
+typedef struct {
+    uint8_t enabled;  /* off: sc_* return zero terms (the paper compares on/off, Fig. 7) */
+    double w2_gain;   /* weight of the two joints next to the contact link (kept low, section V) */
+    double w2_decay;  /* factor per joint further from the contact link, 0..1 */
+} sc_settings;
+
+void sc_settings_default(sc_settings *s);   /* enabled, gain 0.05, decay 0.5 */
+
+typedef struct {
+    uint32_t link;                 /* contact link 1..7, 0 = none (all terms zero) */
+    double m_c[KIN_NJ];            /* [m'_c (1..i); m''_c (i+1..n)] */
+    double j_mc[KIN_NJ][KIN_NJ];   /* d m_c / d q (7 x 7), J' and J'' stacked */
+    double w2[KIN_NJ];
+    double f_lin[KIN_NJ];          /* -J_mc^T w2, to add to f of (12) */
+} sc_result;
+
+/* m_c and J_mc for contact point c_w on link `link` (1..7) with unit direction s_hat. */
+void sc_manipulability(const kin_data *d, uint32_t link, const double c_w[3], const double s_hat[3],
+                       double m_c[KIN_NJ], double j_mc[KIN_NJ][KIN_NJ]);
+
+/* w2 for a contact on `link` (zeros when link == 0). */
+void sc_weights(const sc_settings *s, uint32_t link, double w2[KIN_NJ]);
+
+/* Everything for one cycle at the anticipated contact: res->f_lin is the term for (12). With
+ * settings disabled or link == 0 the result is all zeros (link stays as given). */
+void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const double c_w[3],
+                const double s_hat[3], sc_result *res);
+
+/* sc_compute at the nearest link of a perception result (no contact when the cloud was empty). */
+void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_result *pr, sc_result *res);
+
+#endif
