@@ -29,7 +29,7 @@ MCU_IRQS_mps2    := 32
 MCU_QEMU_cm0plus := mps2-an385
 MCU_QEMU_cm4f    := mps2-an386
 MCU_LD_cm0plus   := stm32g0b1_cm0plus.ld
-MCU_LD_cm4f      := stm32g431_cm4f.ld
+MCU_LD_cm4f      := stm32g474_cm4f.ld
 
 MCU_CPPFLAGS := -I. -I$(BUILD)/gen
 MCU_CFLAGS   := $(CSTD) $(WARN) -Wdouble-promotion -Os -g -ffunction-sections -fdata-sections \
@@ -66,6 +66,20 @@ mcu_test = $(foreach c,$(3),$(eval $(call mcu_test_core,$(1),$(2),$(c),$(4))))
 
 $(call mcu_test,fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,cm0plus cm4f)
 $(call mcu_test,e2e_p11,tests/unit/e2e/test_e2e_p11.c proto/e2e/e2e_p11.c,cm0plus cm4f)
+
+# The runner's own check (known pass/fail counts, and a faulting variant); not in the list.
+MCU_SELFTEST := $(MCU_BUILD)/selftest
+define mcu_selftest
+$(eval $(call mcu_flavour,selftest_$(1)_$(2),$(2),-DMCU_IRQ_COUNT=$(MCU_IRQS_mps2) -I$(MCU_DIR)/cmocka $(3)))
+$(MCU_SELFTEST)/$(1)_$(2).elf: $(call mcu_objs,selftest_$(1)_$(2),tests/unit/mcu/shim_selftest.c $(MCU_TEST_COMMON))
+	@mkdir -p $$(@D)
+	@echo "  LD [mcu] $$@"
+	@$$(MCU_CC) $$(MCU_CPU_$(2)) $$(MCU_LDFLAGS) --specs=nano.specs --specs=rdimon.specs -u _printf_float \
+	    -T mps2_an38x.ld $$^ -o $$@ -lm
+endef
+$(foreach c,cm0plus cm4f,$(eval $(call mcu_selftest,shim,$(c),))$(eval $(call mcu_selftest,crash,$(c),-DSHIM_CRASH)))
+.PHONY: mcu-selftest
+mcu-selftest: $(foreach c,cm0plus cm4f,$(MCU_SELFTEST)/shim_$(c).elf $(MCU_SELFTEST)/crash_$(c).elf)
 
 # The list tools/mcu-test runs (core -> qemu machine), so a test that failed to build is
 # missing from the run, not silently absent from the list.

@@ -12,7 +12,13 @@ _Noreturn void mcu_fault(mcu_fault_kind kind, uint32_t detail)
     }
     /* Exception numbers: 3 HardFault (on ARMv6-M every fault), 4..6 MemManage, BusFault,
      * UsageFault; anything else an unexpected interrupt. */
-    printf("mcu-test: FAULT kind %d detail %lu\n", (int)kind, (unsigned long)detail);
+    static const char *const names[] = {"?", "?", "NMI", "HardFault", "MemManage", "BusFault", "UsageFault"};
+    if (kind == MCU_FAULT_EXCEPTION) {
+        printf("mcu-test: FAULT: %s (exception %lu)\n", detail < 7u ? names[detail] : "unexpected interrupt",
+               (unsigned long)detail);
+    } else {
+        printf("mcu-test: FAULT: assert at line %lu\n", (unsigned long)detail);
+    }
     exit(100 + (int)kind);
 }
 

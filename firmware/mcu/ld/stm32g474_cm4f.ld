@@ -1,5 +1,6 @@
-/* Cortex-M4F cuff node, float build: an STM32G431KB-class part (Cortex-M4 with single-precision
- * FPU, 170 MHz, 128 KiB flash at 0x08000000, 32 KiB SRAM at 0x20000000, one FDCAN controller).
+/* Cortex-M4F cuff node, float build: an STM32G474-class part (Cortex-M4 with single-precision
+ * FPU, 170 MHz, 512 KiB flash at 0x08000000, 128 KiB SRAM at 0x20000000, three FDCAN
+ * controllers: one for the cuff bus, one for the stimulus bus in HIL rigs).
  * The regions are the per-node BUDGET (flash 32 KiB, RAM 8 KiB), not the part's size, so an
  * image over budget fails to link. */
 MEMORY
