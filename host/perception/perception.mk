@@ -4,3 +4,6 @@
 PERC_SRCS := host/perception/perc_model.c host/perception/perc_cloud.c host/perception/perc_closest.c
 
 $(eval $(call c_unit_test,test_perc,tests/unit/perception/test_perc.c $(PERC_SRCS) $(KIN_SRCS),))
+
+# Geometry part of the control cycle, timed (a tool, not a test): median and p99 per function.
+$(eval $(call c_program,perc-bench,host/perception/perc_bench.c host/safecfg/sc.c $(PERC_SRCS) $(KIN_SRCS),))
