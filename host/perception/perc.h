@@ -25,8 +25,8 @@ typedef struct {
     double influence_m; /* J_a weights fall linearly from 1 at |s| = 0 to 0 at this distance */
 } perc_settings;
 
-/* Defaults (documented in docs/kinematics.md): tof 0.02 .. 1.0 m, capacitive virtual points at
- * 0.05 m in front of the module, influence distance 0.3 m (where the stiffness map starts). */
+/* Defaults (documented in docs/kinematics.md): ToF 0.04 .. 1.0 m, capacitive virtual points at
+ * 0.04 m in front of the module, influence distance 0.3 m (where the stiffness map starts). */
 void perc_settings_default(perc_settings *s);
 
 /* Link collision geometry: a capsule = segment a..b (link frame) swept by a sphere. */

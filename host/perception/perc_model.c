@@ -43,8 +43,11 @@ void perc_model_init(perc_model *pm)
 
 void perc_settings_default(perc_settings *s)
 {
-    s->tof_min_m = 0.02;
+    /* the ToF blind zone and far limit of the sensor model (sim/sensors, firmware fw_tof min_mm) */
+    s->tof_min_m = 0.04;
     s->tof_max_m = 1.0;
-    s->cap_range_m = 0.05;
+    /* a capacitive detection means "something inside the ToF blind zone": put it at that zone's
+     * edge, the farthest it can be, so |s| is never overstated by more than the zone itself */
+    s->cap_range_m = 0.04;
     s->influence_m = 0.3;
 }
