@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static bool fail(char *err, size_t len, const char *fmt, ...)
@@ -129,14 +130,56 @@ static bool print_into(cJSON *o, char *out, size_t len)
     return ok;
 }
 
+/* cJSON prints 15 digits and accepts that when it is within an epsilon of the value; we
+ * want the double back exactly, so print the shortest of %.15g/%.16g/%.17g that round-trips. */
+static cJSON *exact_number(double v)
+{
+    char buf[40];
+    for (int prec = 15; prec <= 17; ++prec) {
+        snprintf(buf, sizeof buf, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v) break;
+    }
+    return cJSON_CreateRaw(buf);
+}
+
+static cJSON *number_array(const double *v, int32_t n, bool inf_as_null)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int32_t i = 0; a && i < n; ++i)
+        cJSON_AddItemToArray(a, (inf_as_null && isinf(v[i])) ? cJSON_CreateNull()
+                                                             : exact_number(v[i]));
+    return a;
+}
+
 bool qp_json_result(const qp_problem_t *p, const qp_result_t *r, char *out, size_t len)
 {
     cJSON *o = cJSON_CreateObject();
     if (!o) return false;
     cJSON_AddStringToObject(o, "status", qp_status_name(r->status));
     cJSON *x = cJSON_AddArrayToObject(o, "x");
-    for (int32_t i = 0; x && i < p->n; ++i) cJSON_AddItemToArray(x, cJSON_CreateNumber(r->x[i]));
+    for (int32_t i = 0; x && i < p->n; ++i) cJSON_AddItemToArray(x, exact_number(r->x[i]));
     cJSON_AddNumberToObject(o, "iterations", r->iterations);
+    return print_into(o, out, len);
+}
+
+bool qp_json_problem(const qp_problem_t *p, char *out, size_t len)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (!o) return false;
+    cJSON *H = cJSON_AddArrayToObject(o, "H");
+    for (int32_t i = 0; H && i < p->n; ++i) {
+        double row[QP_N_MAX];
+        for (int32_t j = 0; j < p->n; ++j) row[j] = i >= j ? p->H[i][j] : p->H[j][i];
+        cJSON_AddItemToArray(H, number_array(row, p->n, false));
+    }
+    cJSON_AddItemToObject(o, "f", number_array(p->f, p->n, false));
+    if (p->m > 0) {
+        cJSON *A = cJSON_AddArrayToObject(o, "A");
+        for (int32_t i = 0; A && i < p->m; ++i) cJSON_AddItemToArray(A, number_array(p->A[i], p->n, false));
+        cJSON_AddItemToObject(o, "b", number_array(p->b, p->m, false));
+    }
+    cJSON_AddItemToObject(o, "lb", number_array(p->lb, p->n, true));
+    cJSON_AddItemToObject(o, "ub", number_array(p->ub, p->n, true));
     return print_into(o, out, len);
 }
 

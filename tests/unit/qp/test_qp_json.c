@@ -99,6 +99,20 @@ static void test_result_line(void **st)
     assert_false(qp_json_result(&P, &r, out, 10));
 }
 
+static void test_problem_round_trip(void **st)
+{
+    (void)st;
+    const char *line = "{\"H\":[[2,1],[1,3]],\"f\":[0.1,-1],\"A\":[[1,1]],\"b\":[1],"
+                       "\"lb\":[-1,null],\"ub\":[null,0.30000000000000004]}";
+    assert_true(qp_json_parse(line, &P, err, sizeof err));
+    char out[1024];
+    assert_true(qp_json_problem(&P, out, sizeof out));
+    assert_string_equal(out, line);
+    qp_problem_t q;
+    assert_true(qp_json_parse(out, &q, err, sizeof err));
+    assert_memory_equal(&q, &P, sizeof q);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -106,6 +120,7 @@ int main(void)
         cmocka_unit_test(test_optional_parts),
         cmocka_unit_test(test_malformed),
         cmocka_unit_test(test_result_line),
+        cmocka_unit_test(test_problem_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
