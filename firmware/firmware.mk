@@ -7,13 +7,19 @@
 #           san-fixed, san-float: the same under ASan + UBSan, for the unit tests
 # Programs: build/bin/cuff-node (fixed; --float execs the sibling build/bin/cuff-node-float)
 
+comma := ,
 E2E_SRCS := proto/e2e/e2e_p11.c
 FW_SRCS  := firmware/tof/fw_tof.c firmware/cap/fw_cap.c firmware/diag/fw_mdiag.c \
             firmware/node/fw_cfg.c firmware/node/fw_nmt.c firmware/node/fw_node.c \
             firmware/node/fw_app.c $(E2E_SRCS) $(BUILD)/gen/cuff_fw.c
 FW_LINUX_SRCS := firmware/port/linux/cuff_node.c firmware/port/linux/lx_hal.c $(BUILD)/gen/stimulus_fw.c
 
-$(eval $(call add_variant,fw-fixed,-DFW_FIXED=1 -mgeneral-regs-only))
+# cantools 45 emits <signal>_is_in_phys_range(double) even with --no-floating-point-numbers;
+# nothing calls them. Under -mgeneral-regs-only they compile to soft-float calls that x86
+# libgcc lacks, so the fixed link garbage-collects unused functions: a float function the
+# firmware does call is still an unresolved symbol, i.e. a link error.
+FW_FIXED_CFLAGS := -DFW_FIXED=1 -mgeneral-regs-only -ffunction-sections -fdata-sections
+$(eval $(call add_variant,fw-fixed,$(FW_FIXED_CFLAGS)))
 $(eval $(call add_variant,fw-float,-DFW_FIXED=0))
 $(eval $(call add_variant,san-fixed,$(SANFLAGS) -DFW_FIXED=1))
 $(eval $(call add_variant,san-float,$(SANFLAGS) -DFW_FIXED=0))
@@ -23,3 +29,6 @@ fw-objs: $(call objs,fw-fixed,$(FW_SRCS)) $(call objs,fw-float,$(FW_SRCS))
 .PHONY: fw-objs
 
 $(eval $(call c_unit_test,test_e2e_p11,tests/unit/e2e/test_e2e_p11.c $(E2E_SRCS),))
+
+$(eval $(call c_program,cuff-node,$(FW_LINUX_SRCS) $(FW_SRCS),-Wl$(comma)--gc-sections,fw-fixed))
+$(eval $(call c_program,cuff-node-float,$(FW_LINUX_SRCS) $(FW_SRCS),,fw-float))

@@ -1,0 +1,35 @@
+/* lx_hal.h: the fw_hal driver of the Linux port: the cuff bus and the stimulus bus on
+ * SocketCAN raw sockets (non-blocking), stimulus frames (proto/stimulus.dbc) turned into raw
+ * sensor samples. The only place besides cuff_node.c with sockets. */
+#ifndef LX_HAL_H
+#define LX_HAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "firmware/hal/fw_hal.h"
+
+typedef struct {
+    int cuff_fd;
+    int stim_fd;
+    uint8_t node_id;
+    uint8_t module_count;
+    uint32_t ovfl_seen;          /* kernel drop counter of the cuff socket, last value read */
+    fw_sensor_sample pending;    /* a STIM frame can carry two samples: the second waits */
+    uint8_t has_pending;
+    uint64_t plant_time_us;      /* from STIM_TIME */
+    uint8_t plant_time_seen;
+    uint16_t tof_hz, cap_sps;    /* rates the node asked for (the plant decides here) */
+    uint32_t stim_frames;        /* stimulus frames accepted */
+    uint32_t stim_bad;           /* stimulus frames with a wrong DLC or module */
+    uint32_t tx_busy;            /* sends refused by a full socket buffer */
+} lx_hal;
+
+/* Open and bind both sockets; on failure returns -1 with a message naming what failed. */
+int lx_hal_open(lx_hal *h, const char *bus_if, const char *stim_if, uint8_t node_id,
+                uint8_t module_count, char *err, size_t err_len);
+void lx_hal_close(lx_hal *h);
+/* Fill in the function table of the driver contract. */
+void lx_hal_bind(lx_hal *h, fw_hal *out);
+
+#endif /* LX_HAL_H */
