@@ -72,9 +72,10 @@ typedef struct {
 
 /* Module poses from link poses d (kin_forward at this cycle's q); cloud emptied. */
 void perc_cloud_begin(const perc_model *pm, const kin_data *d, perc_cloud *pc);
-/* Turn the 32 readings into points (after perc_cloud_begin). Returns the number of soft errors. */
-uint32_t perc_cloud_add_readings(const perc_settings *s, const perc_model *pm,
-                                 const perc_reading rd[PERC_NMOD], perc_cloud *pc);
+/* Turn the 32 readings into points (after perc_cloud_begin, which placed the modules).
+ * Returns the number of soft errors (malformed ranges) of this call. */
+uint32_t perc_cloud_add_readings(const perc_settings *s, const perc_reading rd[PERC_NMOD],
+                                 perc_cloud *pc);
 /* Add one point from another source (e.g. a test or a scene model); 0 = ok, -1 = full/bad. */
 int perc_cloud_add_point(perc_cloud *pc, const double p_w[3]);
 

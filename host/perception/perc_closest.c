@@ -200,7 +200,7 @@ uint32_t perc_cycle(const perc_settings *s, const kin_model *km, const perc_mode
 {
     kin_forward(km, q_rad, d);
     perc_cloud_begin(pm, d, pc);
-    const uint32_t bad = perc_cloud_add_readings(s, pm, rd, pc);
+    const uint32_t bad = perc_cloud_add_readings(s, rd, pc);
     perc_closest(s, pm, d, pc, res);
     return bad;
 }

@@ -30,11 +30,10 @@ static void perc_push(perc_cloud *pc, uint32_t k, double range_m, uint8_t kind)
     pc->pt_kind[n] = kind;
 }
 
-uint32_t perc_cloud_add_readings(const perc_settings *s, const perc_model *pm,
-                                 const perc_reading rd[PERC_NMOD], perc_cloud *pc)
+uint32_t perc_cloud_add_readings(const perc_settings *s, const perc_reading rd[PERC_NMOD],
+                                 perc_cloud *pc)
 {
-    assert(s != NULL && pm != NULL && rd != NULL && pc != NULL);
-    (void)pm;
+    assert(s != NULL && rd != NULL && pc != NULL);
     const uint32_t bad0 = pc->n_bad;
     for (uint32_t k = 0; k < PERC_NMOD; ++k) {
         if (rd[k].tof_valid) {

@@ -122,7 +122,7 @@ static void test_readings_to_points(void **state)
     rd[5] = (perc_reading){.tof_range_m = NAN, .tof_valid = 1};      /* malformed */
     rd[6] = (perc_reading){.tof_range_m = INFINITY, .tof_valid = 1}; /* malformed */
     rd[30] = (perc_reading){.tof_range_m = 0.01, .tof_valid = 1, .cap_active = 1}; /* blind, but capacitive */
-    const uint32_t bad = perc_cloud_add_readings(&ps, &pm, rd, &pc);
+    const uint32_t bad = perc_cloud_add_readings(&ps, rd, &pc);
     assert_int_equal(bad, 3);
     assert_int_equal(pc.n_bad, 3);
     assert_int_equal(pc.n_blind, 2);
