@@ -1,0 +1,71 @@
+/* plant: the world the controller drives, and the only way the host touches it.
+ *
+ * A 7-joint torque-controlled arm stepped at the control rate (1 kHz). The MuJoCo 2.2
+ * implementation (sim/plant/plant_mujoco.c) simulates the iiwa 7 with cuffs, payload and the
+ * scenario's obstacles; a real-robot driver (FRI) could implement the same header.
+ *
+ * Conventions: joints A1..A7 in the signs of docs/CONVENTIONS.md; SI units; torques in Nm.
+ * Call order per control cycle: plant_apply_torque, plant_step, then the getters. */
+#ifndef SIM_PLANT_H
+#define SIM_PLANT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "sim/scenario/scen.h"
+
+#define PLANT_NJ 7u
+#define PLANT_DT_US 1000u            /* control period */
+
+/* contact.world values besides an obstacle slot 0..SCEN_OBST_MAX-1 */
+#define PLANT_WORLD_NONE (-1)
+#define PLANT_WORLD_FLOOR (-2)
+
+typedef struct plant plant;   /* opaque: the implementation's model and data */
+
+typedef struct {
+    double t_s;                       /* simulated time since reset */
+    double q_rad[PLANT_NJ];
+    double qd_rad_s[PLANT_NJ];
+    double tau_msr_nm[PLANT_NJ];      /* joint torque sensors: link-side torque (motor torque
+                                         minus joint friction and damping), with noise */
+    double tau_ext_nm[PLANT_NJ];      /* true external joint torque, J^T of the contact forces */
+} plant_state;
+
+typedef struct {
+    uint32_t n_points;                /* robot-world contact points in the last physics step */
+    double force_n;                   /* sum of their force magnitudes (last physics step) */
+    double peak_force_n;              /* largest force_n since reset */
+    double impulse_ns;                /* integral of force_n dt since reset */
+    double point_m[3];                /* point of the strongest contact (world), last step */
+    int32_t link;                     /* its robot link 0..7, 8 = payload; -1 none */
+    int32_t world;                    /* its obstacle slot, PLANT_WORLD_FLOOR, or PLANT_WORLD_NONE */
+} plant_contact;
+
+typedef struct {
+    uint64_t steps;                   /* control steps since reset */
+    uint64_t saturations[PLANT_NJ];   /* commands clipped at the torque limit, per joint */
+    uint64_t bad_commands;            /* non-finite torque commands (replaced by 0 Nm) */
+    uint64_t physics_warnings;        /* MuJoCo warnings (instability, contact overflow) */
+} plant_stats;
+
+/* Load the model (the only heap use: here). NULL on failure with the reason in err. */
+plant *plant_open(const char *model_path, char *err, size_t err_len);
+void plant_close(plant *p);
+
+/* Reset to a scenario: robot at q0 at rest, payload, obstacles and their paths, sensor seeds.
+ * Returns 0, or -1 with the reason in err (e.g. q0 outside the joint range). */
+int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len);
+
+/* Command joint torques for the next step; clipped at the torque limits (counted). */
+void plant_apply_torque(plant *p, const double tau_cmd_nm[PLANT_NJ]);
+/* Advance by one control period (PLANT_DT_US), physics substeps inside. */
+void plant_step(plant *p);
+
+void plant_get_state(const plant *p, plant_state *st);
+void plant_get_contact(const plant *p, plant_contact *c);
+void plant_get_stats(const plant *p, plant_stats *s);
+/* Published torque limits (Nm), as the model has them. */
+void plant_torque_limits(const plant *p, double tau_max_nm[PLANT_NJ]);
+
+#endif

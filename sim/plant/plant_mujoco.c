@@ -1,0 +1,420 @@
+/* The plant on MuJoCo 2.2.2: see sim/plant/plant.h for the interface, docs/plant.md for the model. */
+#include "sim/plant/plant_mujoco.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim/common/xrng.h"
+
+#define PLANT_LINKS 9u        /* link0..link7 and the payload */
+#define RNG_STREAM_TAU 3u     /* sens uses 1 and 2 */
+
+struct plant {
+    mjModel *m;
+    mjData *d;
+    int qadr[PLANT_NJ], dofadr[PLANT_NJ], act[PLANT_NJ];
+    int body[PLANT_LINKS];                 /* MuJoCo body of link 0..7, [8] payload */
+    int flange_site;
+    int obs_body[SCEN_OBST_MAX], obs_geom[SCEN_OBST_MAX], obs_mocap[SCEN_OBST_MAX];
+    double payload_mass0, payload_inertia0[3];
+    double tau_max[PLANT_NJ];
+
+    scen_scenario sc;                      /* the scenario of the last reset */
+    sens_model sm;
+    sens_data sd;
+    xrng rng_tau;
+
+    plant_state st;
+    plant_contact ct;
+    plant_stats stats;
+};
+
+static int find_id(const mjModel *m, int type, const char *name, char *err, size_t err_len)
+{
+    const int id = mj_name2id(m, type, name);
+    if (id < 0)
+        snprintf(err, err_len, "model has no %s '%s'", type == mjOBJ_BODY ? "body" : type == mjOBJ_SITE
+                                                    ? "site" : type == mjOBJ_GEOM ? "geom" : "element",
+                 name);
+    return id;
+}
+
+plant *plant_open(const char *model_path, char *err, size_t err_len)
+{
+    char merr[512] = "";
+    mjModel *m = mj_loadXML(model_path, NULL, merr, sizeof merr);
+    if (!m) {
+        snprintf(err, err_len, "%s: %s", model_path, merr);
+        return NULL;
+    }
+    plant *p = calloc(1, sizeof *p);
+    if (!p) {
+        mj_deleteModel(m);
+        snprintf(err, err_len, "out of memory");
+        return NULL;
+    }
+    p->m = m;
+    if (m->nq != (int)PLANT_NJ || m->nv != (int)PLANT_NJ || m->nu != (int)PLANT_NJ) {
+        snprintf(err, err_len, "%s: expected 7 hinge joints and 7 motors, got nq %d nv %d nu %d",
+                 model_path, m->nq, m->nv, m->nu);
+        goto fail;
+    }
+    char name[32];
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        snprintf(name, sizeof name, "A%u", (unsigned)j + 1u);
+        const int jid = mj_name2id(m, mjOBJ_JOINT, name);
+        const int aid = mj_name2id(m, mjOBJ_ACTUATOR, name);
+        if (jid < 0 || aid < 0 || m->actuator_trnid[2 * aid] != jid) {
+            snprintf(err, err_len, "%s: joint and motor '%s' missing or not paired", model_path, name);
+            goto fail;
+        }
+        p->qadr[j] = m->jnt_qposadr[jid];
+        p->dofadr[j] = m->jnt_dofadr[jid];
+        p->act[j] = aid;
+        p->tau_max[j] = m->actuator_ctrlrange[2 * aid + 1];
+    }
+    for (uint32_t l = 0; l < PLANT_LINKS; l++) {
+        if (l < 8u)
+            snprintf(name, sizeof name, "link%u", (unsigned)l);
+        else
+            snprintf(name, sizeof name, "payload");
+        if ((p->body[l] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0)
+            goto fail;
+    }
+    if ((p->flange_site = find_id(m, mjOBJ_SITE, "flange", err, err_len)) < 0)
+        goto fail;
+    for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
+        snprintf(name, sizeof name, "obs%u", (unsigned)k);
+        if ((p->obs_body[k] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0 ||
+            (p->obs_geom[k] = find_id(m, mjOBJ_GEOM, name, err, err_len)) < 0)
+            goto fail;
+        p->obs_mocap[k] = m->body_mocapid[p->obs_body[k]];
+        if (p->obs_mocap[k] < 0) {
+            snprintf(err, err_len, "%s: obstacle body '%s' is not a mocap body", model_path, name);
+            goto fail;
+        }
+    }
+    const int pb = p->body[8];
+    p->payload_mass0 = m->body_mass[pb];
+    for (int i = 0; i < 3; i++)
+        p->payload_inertia0[i] = m->body_inertia[3 * pb + i];
+    if (sens_model_init(&p->sm, m, err, (uint32_t)err_len))
+        goto fail;
+    p->d = mj_makeData(m);
+    if (!p->d) {
+        snprintf(err, err_len, "mj_makeData failed");
+        goto fail;
+    }
+    scen_defaults(&p->sc);
+    return p;
+fail:
+    mj_deleteModel(m);
+    free(p);
+    return NULL;
+}
+
+void plant_close(plant *p)
+{
+    if (!p)
+        return;
+    mj_deleteData(p->d);
+    mj_deleteModel(p->m);
+    free(p);
+}
+
+/* Bounding radius of a primitive, as MuJoCo's compiler computes geom_rbound. */
+static double geom_rbound(int type, const double size[3])
+{
+    switch (type) {
+    case mjGEOM_SPHERE: return size[0];
+    case mjGEOM_CAPSULE: return size[0] + size[1];
+    case mjGEOM_CYLINDER: return sqrt(size[0] * size[0] + size[1] * size[1]);
+    case mjGEOM_BOX: return sqrt(size[0] * size[0] + size[1] * size[1] + size[2] * size[2]);
+    default: assert(0 && "geom_rbound: shape the scenario loader does not admit"); return 0.0;
+    }
+}
+
+/* Intrinsic x-y-z Euler angles (deg) to a quaternion: q = qx * qy * qz. */
+static void euler_xyz_to_quat(const double e_deg[3], double q[4])
+{
+    double acc[4] = {1, 0, 0, 0};
+    for (int i = 0; i < 3; i++) {
+        const double h = 0.5 * e_deg[i] * 0.017453292519943295;
+        double qi[4] = {cos(h), 0, 0, 0}, r[4];
+        qi[1 + i] = sin(h);
+        mju_mulQuat(r, acc, qi);
+        mju_copy4(acc, r);
+    }
+    mju_copy4(q, acc);
+}
+
+/* Position of obstacle k at time t: piecewise-linear path, held before the first and after the
+ * last point; static obstacles stay at pos_m. */
+static void obstacle_pos(const scen_obstacle *o, double t_s, double pos[3])
+{
+    if (o->n_path == 0u) {
+        mju_copy3(pos, o->pos_m);
+        return;
+    }
+    const scen_path_point *a = &o->path[0];
+    if (t_s <= a->t_s || o->n_path == 1u) {
+        mju_copy3(pos, a->pos_m);
+        return;
+    }
+    for (uint32_t i = 1; i < o->n_path; i++) {
+        const scen_path_point *b = &o->path[i];
+        if (t_s < b->t_s) {
+            const double s = (t_s - a->t_s) / (b->t_s - a->t_s);
+            for (int k = 0; k < 3; k++)
+                pos[k] = a->pos_m[k] + s * (b->pos_m[k] - a->pos_m[k]);
+            return;
+        }
+        a = b;
+    }
+    mju_copy3(pos, a->pos_m);
+}
+
+static void move_obstacles(plant *p, double t_s)
+{
+    for (uint32_t k = 0; k < p->sc.n_obst; k++)
+        if (p->sc.obst[k].shape != SCEN_SHAPE_NONE)
+            obstacle_pos(&p->sc.obst[k], t_s, p->d->mocap_pos + 3 * p->obs_mocap[k]);
+}
+
+int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
+{
+    mjModel *m = p->m;
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        const int jid = m->actuator_trnid[2 * p->act[j]];
+        const double lo = m->jnt_range[2 * jid], hi = m->jnt_range[2 * jid + 1];
+        if (!(sc->q0_rad[j] >= lo && sc->q0_rad[j] <= hi)) {
+            snprintf(err, err_len, "[robot] q0_deg: A%u = %g deg outside the joint range [%g, %g]",
+                     (unsigned)j + 1u, sc->q0_rad[j] * 57.29577951308232, lo * 57.29577951308232,
+                     hi * 57.29577951308232);
+            return -1;
+        }
+    }
+    p->sc = *sc;
+
+    /* The payload the controller does not know about. */
+    const int pb = p->body[8];
+    m->body_mass[pb] = sc->payload_mass_kg;
+    for (int i = 0; i < 3; i++) {
+        m->body_ipos[3 * pb + i] = sc->payload_com_m[i];
+        m->body_inertia[3 * pb + i] = p->payload_mass0 > 0.0
+                                          ? p->payload_inertia0[i] * sc->payload_mass_kg / p->payload_mass0
+                                          : 0.0;
+    }
+
+    /* Obstacle slots: used ones get shape, size and collision; the rest are switched off. */
+    int32_t geoms[SCEN_OBST_MAX];
+    double mats[SCEN_OBST_MAX];
+    uint32_t n_active = 0;
+    for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
+        const int g = p->obs_geom[k];
+        const scen_obstacle *o = &sc->obst[k];
+        const bool used = k < sc->n_obst && o->shape != SCEN_SHAPE_NONE;
+        m->geom_contype[g] = 0;
+        m->geom_conaffinity[g] = used ? 1 : 0;
+        m->geom_group[g] = used ? 1 : 5;
+        if (used) {
+            m->geom_type[g] = o->shape;
+            for (int i = 0; i < 3; i++)
+                m->geom_size[3 * g + i] = o->size_m[i];
+            m->geom_rbound[g] = geom_rbound(o->shape, o->size_m);
+            geoms[n_active] = g;
+            mats[n_active] = o->material;
+            n_active++;
+        }
+    }
+    sens_set_obstacles(&p->sm, n_active, geoms, mats);
+
+    mjData *d = p->d;
+    mj_setConst(m, d);   /* derived model constants after the payload change (uses d as scratch) */
+    mj_resetData(m, d);
+    for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
+        const bool used = k < sc->n_obst && sc->obst[k].shape != SCEN_SHAPE_NONE;
+        double *mp = d->mocap_pos + 3 * p->obs_mocap[k];
+        if (used) {
+            obstacle_pos(&sc->obst[k], 0.0, mp);
+            euler_xyz_to_quat(sc->obst[k].euler_deg, d->mocap_quat + 4 * p->obs_mocap[k]);
+        } else {
+            mp[0] = 0.0, mp[1] = 0.0, mp[2] = -10.0;   /* parked below the floor, out of reach */
+        }
+    }
+    for (uint32_t j = 0; j < PLANT_NJ; j++)
+        d->qpos[p->qadr[j]] = sc->q0_rad[j];
+    mj_forward(m, d);
+
+    xrng_seed(&p->rng_tau, sc->seed, RNG_STREAM_TAU);
+    sens_reset(&p->sd, sc->seed);
+    memset(&p->st, 0, sizeof p->st);
+    memset(&p->ct, 0, sizeof p->ct);
+    memset(&p->stats, 0, sizeof p->stats);
+    p->ct.link = -1;
+    p->ct.world = PLANT_WORLD_NONE;
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        p->st.q_rad[j] = d->qpos[p->qadr[j]];
+        /* at rest the torque sensors read what holds the arm against gravity */
+        p->st.tau_msr_nm[j] = d->qfrc_bias[p->dofadr[j]];
+    }
+    return 0;
+}
+
+void plant_apply_torque(plant *p, const double tau_cmd_nm[PLANT_NJ])
+{
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        double t = tau_cmd_nm[j];
+        if (!isfinite(t)) {
+            p->stats.bad_commands++;
+            t = 0.0;
+        } else if (fabs(t) > p->tau_max[j]) {
+            p->stats.saturations[j]++;
+            t = copysign(p->tau_max[j], t);
+        }
+        p->d->ctrl[p->act[j]] = t;
+    }
+}
+
+/* Link index 0..8 of a robot body, -1 for anything else. */
+static int32_t robot_link(const plant *p, int body)
+{
+    for (uint32_t l = 0; l < PLANT_LINKS; l++)
+        if (p->body[l] == body)
+            return (int32_t)l;
+    return -1;
+}
+
+static int32_t world_of(const plant *p, int geom)
+{
+    for (uint32_t k = 0; k < SCEN_OBST_MAX; k++)
+        if (p->obs_geom[k] == geom)
+            return (int32_t)k;
+    return PLANT_WORLD_FLOOR;   /* the only other world geom */
+}
+
+/* After one physics step: contact summary and external torques, from the contacts and
+ * constraint forces that step computed (consistent with the pre-integration kinematics). */
+static void measure_contacts(plant *p, double dt_s)
+{
+    const mjModel *m = p->m;
+    mjData *d = p->d;
+    mjtNum qfrc_ext[PLANT_NJ] = {0};
+    double fmax = 0.0, fsum = 0.0;
+    uint32_t n = 0;
+    for (int i = 0; i < d->ncon; i++) {
+        const mjContact *c = &d->contact[i];
+        const int b1 = m->geom_bodyid[c->geom1], b2 = m->geom_bodyid[c->geom2];
+        const int32_t l1 = robot_link(p, b1), l2 = robot_link(p, b2);
+        if ((l1 >= 0) == (l2 >= 0))
+            continue;   /* world-world (never, by contype) or robot-robot (never) */
+        mjtNum f6[6], fw[3];
+        mj_contactForce(m, d, i, f6);
+        /* contact frame rows: normal, tangent 1, tangent 2; f6 acts on geom2, from geom1 */
+        mju_mulMatTVec(fw, c->frame, f6, 3, 3);
+        if (l1 >= 0)
+            mju_scl3(fw, fw, -1.0);   /* the robot is geom1: it feels the opposite force */
+        const int rbody = l1 >= 0 ? b1 : b2;
+        const mjtNum zero3[3] = {0, 0, 0};
+        mjtNum pos[3];
+        mju_copy3(pos, c->pos);
+        mj_applyFT(m, d, fw, zero3, pos, rbody, qfrc_ext);
+        const double f = mju_norm3(fw);
+        fsum += f;
+        n++;
+        if (f >= fmax) {
+            fmax = f;
+            mju_copy3(p->ct.point_m, c->pos);
+            p->ct.link = l1 >= 0 ? l1 : l2;
+            p->ct.world = world_of(p, l1 >= 0 ? c->geom2 : c->geom1);
+        }
+    }
+    if (n == 0u) {
+        p->ct.link = -1;
+        p->ct.world = PLANT_WORLD_NONE;
+    }
+    p->ct.n_points = n;
+    p->ct.force_n = fsum;
+    p->ct.impulse_ns += fsum * dt_s;
+    if (fsum > p->ct.peak_force_n)
+        p->ct.peak_force_n = fsum;
+    for (uint32_t j = 0; j < PLANT_NJ; j++)
+        p->st.tau_ext_nm[j] = qfrc_ext[p->dofadr[j]];
+}
+
+/* Joint torque sensors sit between gearbox and link: they read the motor torque less what
+ * the drive loses to friction and damping and what accelerates the rotor (armature). */
+static void measure_torques(plant *p)
+{
+    const mjModel *m = p->m;
+    const mjData *d = p->d;
+    mjtNum fric[PLANT_NJ] = {0};
+    for (int i = 0; i < d->nefc; i++)
+        if (d->efc_type[i] == mjCNSTR_FRICTION_DOF)
+            fric[d->efc_id[i]] += d->efc_force[i];
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        const int v = p->dofadr[j];
+        p->st.tau_msr_nm[j] = d->qfrc_actuator[v] + d->qfrc_passive[v] + fric[v] -
+                              m->dof_armature[v] * d->qacc[v] +
+                              p->sc.tau_noise_nm * xrng_gauss(&p->rng_tau);
+    }
+}
+
+void plant_step(plant *p)
+{
+    const mjModel *m = p->m;
+    mjData *d = p->d;
+    for (uint32_t s = 0; s < PLANT_SUBSTEPS; s++) {
+        move_obstacles(p, d->time);
+        mj_step(m, d);
+        measure_contacts(p, m->opt.timestep);
+    }
+    measure_torques(p);
+    /* Kinematics at the new state: what the sensors see and what the getters report. */
+    move_obstacles(p, d->time);
+    mj_kinematics(m, d);
+    sens_process(&p->sd, &p->sm, &p->sc.sens, m, d, PLANT_DT_US);
+
+    p->stats.steps++;
+    p->st.t_s = (double)p->stats.steps * (PLANT_DT_US * 1e-6);
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        p->st.q_rad[j] = d->qpos[p->qadr[j]];
+        p->st.qd_rad_s[j] = d->qvel[p->dofadr[j]];
+    }
+    uint64_t w = 0;
+    for (int i = 0; i < mjNWARNING; i++)
+        w += (uint64_t)d->warning[i].number;
+    p->stats.physics_warnings = w;
+}
+
+void plant_get_state(const plant *p, plant_state *st) { *st = p->st; }
+void plant_get_contact(const plant *p, plant_contact *c) { *c = p->ct; }
+void plant_get_stats(const plant *p, plant_stats *s) { *s = p->stats; }
+
+void plant_torque_limits(const plant *p, double tau_max_nm[PLANT_NJ])
+{
+    for (uint32_t j = 0; j < PLANT_NJ; j++)
+        tau_max_nm[j] = p->tau_max[j];
+}
+
+const mjModel *plant_mj_model(const plant *p) { return p->m; }
+const mjData *plant_mj_data(const plant *p) { return p->d; }
+const sens_data *plant_sensors(const plant *p) { return &p->sd; }
+const sens_model *plant_sensor_model(const plant *p) { return &p->sm; }
+
+int plant_mj_link_body(const plant *p, uint32_t link)
+{
+    assert(link < PLANT_LINKS);
+    return p->body[link];
+}
+
+int plant_mj_flange_site(const plant *p) { return p->flange_site; }
+
+int plant_mj_obstacle_geom(const plant *p, uint32_t slot)
+{
+    assert(slot < SCEN_OBST_MAX);
+    return p->obs_geom[slot];
+}

@@ -1,0 +1,24 @@
+/* Simulation-only access to the MuJoCo plant: its model and data (for the sensor physics, the
+ * plant-run check tool, tests and the benchmark). The host must not include this: it talks to
+ * the world through sim/plant/plant.h only. */
+#ifndef SIM_PLANT_MUJOCO_H
+#define SIM_PLANT_MUJOCO_H
+
+#include <mujoco/mujoco.h>
+
+#include "sim/plant/plant.h"
+#include "sim/sensors/sens.h"
+
+#define PLANT_SUBSTEPS 2u            /* 0.5 ms physics steps per 1 ms control step */
+
+const mjModel *plant_mj_model(const plant *p);
+const mjData *plant_mj_data(const plant *p);
+/* Sensor physics of the last step (sampled at the sensors' own rates inside plant_step). */
+const sens_data *plant_sensors(const plant *p);
+const sens_model *plant_sensor_model(const plant *p);
+/* MuJoCo ids: body of link 0..7 (8 = payload), the flange site, obstacle slot k's geom. */
+int plant_mj_link_body(const plant *p, uint32_t link);
+int plant_mj_flange_site(const plant *p);
+int plant_mj_obstacle_geom(const plant *p, uint32_t slot);
+
+#endif

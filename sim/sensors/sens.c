@@ -1,0 +1,194 @@
+#include "sim/sensors/sens.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "sim/sensors/sens_dist.h"
+
+enum { RNG_STREAM_TOF = 1, RNG_STREAM_CAP = 2 };
+
+/* Geom groups the rays see (sim/models/iiwa7.xml): active obstacles, and the floor if asked.
+ * MuJoCo 2.2's mj_ray does not apply the group filter to planes, so the floor (the only geom of
+ * the world body) is kept out by excluding body 0 as well. */
+static const mjtByte SENS_RAY_GROUPS[mjNGROUP] = {0, 1, 0, 0, 0, 0};
+static const mjtByte SENS_RAY_GROUPS_FLOOR[mjNGROUP] = {0, 1, 1, 0, 0, 0};
+
+void sens_default_settings(sens_settings *s)
+{
+    *s = (sens_settings){
+        .tof_period_us = 25000u,   /* 40 Hz */
+        .cap_period_us = 5000u,    /* 200 S/s */
+        .tof_blind_m = 0.040,
+        .tof_max_m = 1.0,
+        .tof_sigma_m = 0.003,
+        .tof_sigma_rel = 0.01,
+        .tof_dropout_p = 0.01,
+        .tof_see_floor = false,
+        .cap_base_counts = 20000.0,
+        .cap_gain_counts = 60000.0,
+        .cap_d0_m = 0.02,
+        .cap_sigma_counts = 30.0,
+        .cap_drift_sigma = 10.0,
+        .cap_drift_tau_s = 60.0,
+    };
+}
+
+int sens_model_init(sens_model *sm, const mjModel *m, char *err, uint32_t err_len)
+{
+    memset(sm, 0, sizeof *sm);
+    uint32_t n = 0;
+    for (uint32_t c = 0; c < CUFF_COUNT; c++) {
+        for (uint32_t k = 0; k < CUFF_DESC[c].module_count; k++) {
+            char name[32];
+            snprintf(name, sizeof name, "cuff%u_m%u", (unsigned)CUFF_DESC[c].cuff, (unsigned)k);
+            const int id = mj_name2id(m, mjOBJ_SITE, name);
+            if (id < 0) {
+                snprintf(err, err_len, "model has no site '%s' (was it built from proto/cuffs.json?)",
+                         name);
+                return -1;
+            }
+            assert(n < SENS_MODULES);
+            sm->site[n] = id;
+            sm->cuff[n] = CUFF_DESC[c].cuff;
+            sm->module[n] = (uint8_t)k;
+            n++;
+        }
+    }
+    sm->n_modules = n;
+    return 0;
+}
+
+void sens_set_obstacles(sens_model *sm, uint32_t n, const int32_t geom[], const double material[])
+{
+    assert(n <= SENS_OBST_MAX);
+    sm->n_obst = n;
+    for (uint32_t i = 0; i < n; i++) {
+        sm->obst_geom[i] = geom[i];
+        sm->obst_material[i] = material[i];
+    }
+}
+
+void sens_reset(sens_data *sd, uint64_t seed)
+{
+    memset(sd, 0, sizeof *sd);
+    xrng_seed(&sd->rng_tof, seed, RNG_STREAM_TOF);
+    xrng_seed(&sd->rng_cap, seed, RNG_STREAM_CAP);
+    for (uint32_t i = 0; i < SENS_MODULES; i++) {
+        sd->out[i].truth_range_m = -1.0;
+        sd->out[i].truth_dist_m = INFINITY;
+        sd->out[i].tof_status = SENS_TOF_NO_TARGET;
+    }
+}
+
+static uint32_t clamp_u32(double v, double hi)
+{
+    return (uint32_t)lround(fmin(fmax(v, 0.0), hi));
+}
+
+static void sample_tof(sens_data *sd, const sens_model *sm, const sens_settings *s,
+                       const mjModel *m, const mjData *d)
+{
+    for (uint32_t i = 0; i < sm->n_modules; i++) {
+        const int32_t site = sm->site[i];
+        const mjtNum *p = d->site_xpos + 3 * site;
+        const mjtNum *R = d->site_xmat + 9 * site;
+        const mjtNum dir[3] = {R[2], R[5], R[8]};   /* the site's z axis: the viewing direction */
+        int geomid = -1;
+        const double r = s->tof_see_floor ? mj_ray(m, d, p, dir, SENS_RAY_GROUPS_FLOOR, 1, -1, &geomid)
+                                          : mj_ray(m, d, p, dir, SENS_RAY_GROUPS, 1, 0, &geomid);
+        /* Fixed number of draws per module, whatever the branch: the stream stays aligned. */
+        const double u = xrng_uniform(&sd->rng_tof);
+        const double n = xrng_gauss(&sd->rng_tof);
+        sens_module_out *o = &sd->out[i];
+        o->truth_range_m = r;
+        o->tof_new = true;
+        double meas = 0.0;
+        if (u < s->tof_dropout_p) {
+            o->tof_status = SENS_TOF_DROPOUT;
+            sd->n_dropouts++;
+        } else if (r < 0.0 || r > s->tof_max_m) {
+            o->tof_status = SENS_TOF_NO_TARGET;
+        } else if (r < s->tof_blind_m) {
+            /* Too close: the return overlaps the emitter's crosstalk and the sensor reports a
+             * range beyond the blind zone that shrinks as the target approaches: wrong, flagged. */
+            o->tof_status = SENS_TOF_BLIND;
+            meas = 2.0 * s->tof_blind_m - r + s->tof_sigma_m * n;
+        } else {
+            meas = r + (s->tof_sigma_m + s->tof_sigma_rel * r) * n;
+            o->tof_status = meas > s->tof_max_m ? SENS_TOF_NO_TARGET : SENS_TOF_OK;
+        }
+        o->tof_mm = o->tof_status == SENS_TOF_OK || o->tof_status == SENS_TOF_BLIND
+                        ? (uint16_t)clamp_u32(meas * 1000.0, 65535.0)
+                        : 0u;
+    }
+    sd->n_tof_samples++;
+}
+
+static void sample_cap(sens_data *sd, const sens_model *sm, const sens_settings *s,
+                       const mjModel *m, const mjData *d)
+{
+    const double dt_s = (double)s->cap_period_us * 1e-6;
+    const double decay = exp(-dt_s / s->cap_drift_tau_s);
+    const double step_sigma = s->cap_drift_sigma * sqrt(dt_s);
+    for (uint32_t i = 0; i < sm->n_modules; i++) {
+        const mjtNum *p = d->site_xpos + 3 * sm->site[i];
+        double dmin = INFINITY, mat = 0.0;
+        for (uint32_t k = 0; k < sm->n_obst; k++) {
+            const int32_t g = sm->obst_geom[k];
+            const double dist = sens_dist_geom(p, d->geom_xpos + 3 * g, d->geom_xmat + 9 * g,
+                                               m->geom_size + 3 * g, m->geom_type[g]);
+            if (dist < dmin) {
+                dmin = dist;
+                mat = sm->obst_material[k];
+            }
+        }
+        sd->drift_counts[i] = sd->drift_counts[i] * decay + step_sigma * xrng_gauss(&sd->rng_cap);
+        const double n = xrng_gauss(&sd->rng_cap);
+        const double signal = isfinite(dmin)
+                                  ? s->cap_gain_counts * mat * s->cap_d0_m / (fmax(dmin, 0.0) + s->cap_d0_m)
+                                  : 0.0;
+        sens_module_out *o = &sd->out[i];
+        o->truth_dist_m = dmin;
+        o->cap_counts = clamp_u32(s->cap_base_counts + sd->drift_counts[i] + signal +
+                                      s->cap_sigma_counts * n,
+                                  4294967295.0);
+        o->cap_new = true;
+    }
+    sd->n_cap_samples++;
+}
+
+void sens_process(sens_data *sd, const sens_model *sm, const sens_settings *s,
+                  const mjModel *m, const mjData *d, uint32_t dt_us)
+{
+    assert(s->tof_period_us > 0u && s->cap_period_us > 0u);
+    for (uint32_t i = 0; i < sm->n_modules; i++) {
+        sd->out[i].tof_new = false;
+        sd->out[i].cap_new = false;
+    }
+    if (sd->t_us == 0u) {   /* first call after reset: first samples one period in */
+        sd->next_tof_us = s->tof_period_us;
+        sd->next_cap_us = s->cap_period_us;
+    }
+    sd->t_us += dt_us;
+    if (sd->t_us >= sd->next_tof_us) {
+        sample_tof(sd, sm, s, m, d);
+        sd->next_tof_us += s->tof_period_us;
+        if (sd->next_tof_us <= sd->t_us)   /* dt longer than the period: keep the grid, skip */
+            sd->next_tof_us = sd->t_us + s->tof_period_us;
+    }
+    if (sd->t_us >= sd->next_cap_us) {
+        sample_cap(sd, sm, s, m, d);
+        sd->next_cap_us += s->cap_period_us;
+        if (sd->next_cap_us <= sd->t_us)
+            sd->next_cap_us = sd->t_us + s->cap_period_us;
+    }
+}
+
+void sens_sample_all(sens_data *sd, const sens_model *sm, const sens_settings *s,
+                     const mjModel *m, const mjData *d)
+{
+    sample_tof(sd, sm, s, m, d);
+    sample_cap(sd, sm, s, m, d);
+}

@@ -1,0 +1,27 @@
+# sim/: the MuJoCo 2.2 plant (model, plant interface, sensor physics, scenarios) and its tools.
+
+SIM_MODEL := $(BUILD)/gen/sim/iiwa7_cuffs.xml
+$(SIM_MODEL): sim/models/iiwa7.xml proto/cuffs.json sim/models/gen_model.py proto/cuffdesc.py | $(PY)
+	@echo "  GEN $@"
+	@$(PY) sim/models/gen_model.py sim/models/iiwa7.xml proto/cuffs.json $@
+GENERATED += $(SIM_MODEL)
+
+SIM_SRCS := sim/common/xrng.c sim/sensors/sens_dist.c sim/sensors/sens.c sim/scenario/scen.c \
+            sim/plant/plant_mujoco.c
+SIM_LIBS := $(MUJOCO_LIBS) -linih
+
+$(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
+$(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
+
+$(eval $(call c_unit_test,test_sim_model,tests/unit/sim/test_model.c $(SIM_SRCS),$(SIM_LIBS)))
+$(eval $(call c_unit_test,test_sim_scen,tests/unit/sim/test_scen.c $(SIM_SRCS),$(SIM_LIBS)))
+$(eval $(call c_unit_test,test_sim_sens,tests/unit/sim/test_sens.c $(SIM_SRCS),$(SIM_LIBS)))
+$(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
+
+.PHONY: bench-plant sim
+# Native timing of one control step (physics + 32 rays + capacitive model) and the real-time factor.
+bench-plant: $(BUILD)/bin/bench-plant $(SIM_MODEL)
+	@$(BUILD)/bin/bench-plant --model $(SIM_MODEL)
+
+sim: $(SIM_MODEL) $(BUILD)/bin/plant-run $(BUILD)/bin/bench-plant \
+     $(addprefix $(BUILD)/tests/,test_sim_model test_sim_scen test_sim_sens test_sim_plant)

@@ -1,0 +1,106 @@
+/* bench-plant: native timing of the plant.
+ *
+ *  1. one control step (2 physics substeps) plus all module ray casts and the capacitive
+ *     model forced every step: median and p99 per step, in microseconds;
+ *  2. the plant alone as the host uses it (sensors at their own rates): real-time factor.
+ * The arm follows the scenario under the PD stand-in (its cost is not timed).
+ *
+ * usage: bench-plant [--model XML] [--scenario FILE] [--steps N] */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "sim/tools/pd_hold.h"
+
+#define STEPS_MAX 200000u
+
+static double now_us(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double sample_us[STEPS_MAX];
+
+int main(int argc, char **argv)
+{
+    const char *model = "build/gen/sim/iiwa7_cuffs.xml", *scen_path = "sim/scenarios/moving_obstacle.ini";
+    unsigned long steps = 5000;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--model"))
+            model = argv[i + 1];
+        else if (!strcmp(argv[i], "--scenario"))
+            scen_path = argv[i + 1];
+        else if (!strcmp(argv[i], "--steps"))
+            steps = strtoul(argv[i + 1], NULL, 10);
+        else {
+            fprintf(stderr, "bench-plant: unknown option %s\n", argv[i]);
+            return 2;
+        }
+    }
+    if (argc % 2 == 0 || steps < 100 || steps > STEPS_MAX) {
+        fprintf(stderr, "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u]\n", STEPS_MAX);
+        return 2;
+    }
+    static scen_scenario sc;
+    char err[512];
+    if (scen_load(&sc, scen_path, err, sizeof err)) {
+        fprintf(stderr, "bench-plant: %s\n", err);
+        return 1;
+    }
+    plant *p = plant_open(model, err, sizeof err);
+    if (!p || plant_reset(p, &sc, err, sizeof err)) {
+        fprintf(stderr, "bench-plant: %s\n", err);
+        return 1;
+    }
+    pd_settings pds;
+    pd_data pd;
+    pd_default_settings(&pds);
+    pd_reset(&pd, p, &sc);
+    static sens_data sd;
+    sens_reset(&sd, sc.seed);
+    const sens_model *sm = plant_sensor_model(p);
+
+    for (unsigned long k = 0; k < steps; k++) {
+        double tau[PLANT_NJ];
+        pd_torque(&pd, &pds, p, &sc, tau);
+        plant_apply_torque(p, tau);
+        const double t0 = now_us();
+        plant_step(p);
+        sens_sample_all(&sd, sm, &sc.sens, plant_mj_model(p), plant_mj_data(p));
+        sample_us[k] = now_us() - t0;
+    }
+    qsort(sample_us, steps, sizeof sample_us[0], cmp_dbl);
+    const double med = sample_us[steps / 2], p99 = sample_us[(steps * 99) / 100];
+
+    if (plant_reset(p, &sc, err, sizeof err)) {
+        fprintf(stderr, "bench-plant: %s\n", err);
+        return 1;
+    }
+    pd_reset(&pd, p, &sc);
+    double plant_us = 0.0;
+    for (unsigned long k = 0; k < steps; k++) {
+        double tau[PLANT_NJ];
+        pd_torque(&pd, &pds, p, &sc, tau);
+        plant_apply_torque(p, tau);
+        const double t0 = now_us();
+        plant_step(p);
+        plant_us += now_us() - t0;
+    }
+    printf("bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u modules\n",
+           steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sc.name, (unsigned)sm->n_modules);
+    printf("step + %u rays + capacitive model: median %.2f us, p99 %.2f us\n",
+           (unsigned)sm->n_modules, med, p99);
+    printf("plant alone (sensors at their rates): %.2f us/step, real-time factor %.0f\n",
+           plant_us / (double)steps, (double)steps * PLANT_DT_US / plant_us);
+    plant_close(p);
+    return 0;
+}

@@ -1,0 +1,91 @@
+#include "sim/tools/pd_hold.h"
+
+#include <math.h>
+#include <string.h>
+
+#define DEG2RAD 0.017453292519943295
+
+void pd_default_settings(pd_settings *s)
+{
+    *s = (pd_settings){.kq_nm_rad = 800.0, .dq_nm_s_rad = 40.0,
+                       .kx_n_m = 3000.0, .dx_n_s_m = 150.0, .kn_nm_rad = 30.0};
+}
+
+void pd_reset(pd_data *pd, const plant *p, const scen_scenario *sc)
+{
+    memset(pd, 0, sizeof *pd);
+    if (sc->space == SCEN_SPACE_JOINT) {
+        memcpy(pd->start, sc->q0_rad, sizeof sc->q0_rad);
+    } else {
+        const mjData *d = plant_mj_data(p);
+        memcpy(pd->start, d->site_xpos + 3 * plant_mj_flange_site(p), 3 * sizeof(double));
+    }
+}
+
+/* waypoint k in reference units (rad or m) */
+static void wp_value(const scen_scenario *sc, uint32_t k, double out[PLANT_NJ])
+{
+    const double scale = sc->space == SCEN_SPACE_JOINT ? DEG2RAD : 1.0;
+    for (uint32_t j = 0; j < PLANT_NJ; j++)
+        out[j] = sc->wp[k].v[j] * scale;
+}
+
+void pd_reference(const pd_data *pd, const scen_scenario *sc, double t_s, double ref[PLANT_NJ])
+{
+    double a[PLANT_NJ], b[PLANT_NJ];
+    double ta = 0.0;
+    memcpy(a, pd->start, sizeof a);
+    for (uint32_t k = 0; k < sc->n_wp; k++) {
+        wp_value(sc, k, b);
+        const double tb = sc->wp[k].t_s;
+        if (t_s < tb) {
+            const double s = tb > ta ? (t_s - ta) / (tb - ta) : 1.0;
+            for (uint32_t j = 0; j < PLANT_NJ; j++)
+                ref[j] = a[j] + s * (b[j] - a[j]);
+            return;
+        }
+        memcpy(a, b, sizeof a);
+        ta = tb;
+    }
+    memcpy(ref, a, sizeof a);
+}
+
+void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_scenario *sc,
+               double tau_nm[PLANT_NJ])
+{
+    const mjModel *m = plant_mj_model(p);
+    const mjData *d = plant_mj_data(p);
+    plant_state st;
+    plant_get_state(p, &st);
+    double ref[PLANT_NJ];
+    pd_reference(pd, sc, st.t_s, ref);
+    for (uint32_t j = 0; j < PLANT_NJ; j++)
+        tau_nm[j] = d->qfrc_bias[j] - s->dq_nm_s_rad * st.qd_rad_s[j];
+    if (sc->space == SCEN_SPACE_JOINT) {
+        double e = 0.0;
+        for (uint32_t j = 0; j < PLANT_NJ; j++) {
+            tau_nm[j] += s->kq_nm_rad * (ref[j] - st.q_rad[j]);
+            e += fabs(ref[j] - st.q_rad[j]);
+        }
+        pd->err_max = fmax(pd->err_max, e);
+        return;
+    }
+    /* Cartesian: translational Jacobian of the flange site (3 x 7, row-major). */
+    mjtNum jp[3 * PLANT_NJ];
+    mj_jacSite(m, d, jp, NULL, plant_mj_flange_site(p));
+    const mjtNum *x = d->site_xpos + 3 * plant_mj_flange_site(p);
+    double f[3], e2 = 0.0;
+    for (int i = 0; i < 3; i++) {
+        double xd = 0.0;
+        for (uint32_t j = 0; j < PLANT_NJ; j++)
+            xd += jp[i * PLANT_NJ + j] * st.qd_rad_s[j];
+        f[i] = s->kx_n_m * (ref[i] - x[i]) - s->dx_n_s_m * xd;
+        e2 += (ref[i] - x[i]) * (ref[i] - x[i]);
+    }
+    pd->err_max = fmax(pd->err_max, sqrt(e2));
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        for (int i = 0; i < 3; i++)
+            tau_nm[j] += jp[i * PLANT_NJ + j] * f[i];
+        tau_nm[j] += s->kn_nm_rad * (sc->q0_rad[j] - st.q_rad[j]);
+    }
+}

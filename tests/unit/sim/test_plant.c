@@ -1,0 +1,236 @@
+/* The plant interface: torque saturation and bad commands are counted, a gravity-compensated
+ * arm holds still and its torque sensors read gravity, contact is measured and the external
+ * torques equal MuJoCo's contact constraint forces, runs are deterministic bit for bit. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "tests/unit/sim/sim_assert.h"
+
+#include "sim/plant/plant_mujoco.h"
+#include "sim/tools/pd_hold.h"
+
+#define MODEL "build/gen/sim/iiwa7_cuffs.xml"
+
+static plant *p;
+static scen_scenario sc;
+static char err[512];
+
+static int setup(void **state)
+{
+    (void)state;
+    p = plant_open(MODEL, err, sizeof err);
+    if (!p)
+        fprintf(stderr, "%s\n", err);
+    return p ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    plant_close(p);
+    return 0;
+}
+
+static void load(plant *pl, const char *path)
+{
+    if (scen_load(&sc, path, err, sizeof err) || plant_reset(pl, &sc, err, sizeof err))
+        fail_msg("%s", err);
+}
+
+static void test_open_errors_are_reported(void **state)
+{
+    (void)state;
+    char e[256] = "";
+    assert_null(plant_open("/nonexistent.xml", e, sizeof e));
+    assert_non_null(strstr(e, "/nonexistent.xml"));
+    /* the robot-only model lacks the cuff sites: refused, naming the first one */
+    assert_null(plant_open("sim/models/iiwa7.xml", e, sizeof e));
+    assert_non_null(strstr(e, "cuff1_m0"));
+}
+
+static void test_q0_outside_range_is_refused(void **state)
+{
+    (void)state;
+    load(p, "sim/scenarios/free_motion.ini");
+    sc.q0_rad[5] = 2.2;   /* A6 range is +-120 deg = 2.094 rad */
+    assert_int_not_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    assert_non_null(strstr(err, "A6"));
+}
+
+static void test_saturation_and_bad_commands_counted(void **state)
+{
+    (void)state;
+    load(p, "sim/scenarios/free_motion.ini");
+    double tau[PLANT_NJ] = {500, -500, 0, 0, 0, 39.9, NAN};
+    plant_apply_torque(p, tau);
+    plant_stats s;
+    plant_get_stats(p, &s);
+    assert_int_equal(s.saturations[0], 1);
+    assert_int_equal(s.saturations[1], 1);
+    assert_int_equal(s.saturations[5], 0);
+    assert_int_equal(s.bad_commands, 1);
+    const mjData *d = plant_mj_data(p);
+    assert_near(d->ctrl[0], 176.0, 0.0);
+    assert_near(d->ctrl[1], -176.0, 0.0);
+    assert_near(d->ctrl[6], 0.0, 0.0);
+    double lim[PLANT_NJ];
+    plant_torque_limits(p, lim);
+    assert_near(lim[6], 40.0, 0.0);
+}
+
+static void test_gravity_hold_and_torque_sensors(void **state)
+{
+    (void)state;
+    load(p, "sim/scenarios/free_motion.ini");
+    sc.tau_noise_nm = 0.0;
+    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    plant_state st;
+    for (int k = 0; k < 500; k++) {
+        const mjData *d = plant_mj_data(p);
+        double tau[PLANT_NJ];
+        for (uint32_t j = 0; j < PLANT_NJ; j++)
+            tau[j] = d->qfrc_bias[j];
+        plant_apply_torque(p, tau);
+        plant_step(p);
+    }
+    plant_get_state(p, &st);
+    assert_near(st.t_s, 0.5, 1e-12);
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        assert_near(st.q_rad[j], sc.q0_rad[j], 1e-4);
+        assert_near(st.qd_rad_s[j], 0.0, 1e-3);
+        /* at rest the link-side torque is what holds the arm: gravity */
+        assert_near(st.tau_msr_nm[j], plant_mj_data(p)->qfrc_bias[j], 0.02);
+        assert_near(st.tau_ext_nm[j], 0.0, 0.0);
+    }
+    /* A2 carries the arm: a large torque, so the check above is not vacuous */
+    assert_true(fabs(st.tau_msr_nm[1]) > 20.0);
+}
+
+/* qfrc_constraint without the joint-friction rows: what the contacts alone push. */
+static void contact_joint_force(const mjModel *m, const mjData *d, double out[PLANT_NJ])
+{
+    for (uint32_t j = 0; j < PLANT_NJ; j++)
+        out[j] = d->qfrc_constraint[j];
+    for (int i = 0; i < d->nefc; i++) {
+        if (d->efc_type[i] == mjCNSTR_FRICTION_DOF)
+            out[d->efc_id[i]] -= d->efc_force[i];
+        else
+            assert_true(d->efc_type[i] == mjCNSTR_CONTACT_PYRAMIDAL ||
+                        d->efc_type[i] == mjCNSTR_CONTACT_ELLIPTIC || d->efc_type[i] == mjCNSTR_LIMIT_JOINT);
+    }
+    (void)m;
+}
+
+static void test_impact_contact_and_external_torque(void **state)
+{
+    (void)state;
+    load(p, "sim/scenarios/impact.ini");
+    pd_settings pds;
+    pd_data pd;
+    pd_default_settings(&pds);
+    pd_reset(&pd, p, &sc);
+    int touched = 0, compared = 0;
+    double t_first = -1.0;
+    for (int k = 0; k < 5000; k++) {
+        double tau[PLANT_NJ];
+        pd_torque(&pd, &pds, p, &sc, tau);
+        plant_apply_torque(p, tau);
+        plant_step(p);
+        plant_contact c;
+        plant_state st;
+        plant_get_contact(p, &c);
+        plant_get_state(p, &st);
+        if (c.n_points == 0) {
+            assert_int_equal(c.link, -1);
+            continue;
+        }
+        if (t_first < 0.0)
+            t_first = st.t_s;
+        touched++;
+        assert_int_equal(c.world, 0);                /* the block, not the floor */
+        assert_true(c.link >= 7 && c.link <= 8);     /* cuff 3 on link 7, or the payload */
+        assert_true(c.point_m[0] > 0.80 && c.point_m[0] < 0.86);   /* at the block's near face */
+        double ref[PLANT_NJ];
+        contact_joint_force(plant_mj_model(p), plant_mj_data(p), ref);
+        double scale = 0.0;
+        for (uint32_t j = 0; j < PLANT_NJ; j++) {
+            assert_near(st.tau_ext_nm[j], ref[j], 1e-6 * (1.0 + fabs(ref[j])));
+            scale += fabs(ref[j]);
+        }
+        compared += scale > 1.0;
+    }
+    plant_contact c;
+    plant_get_contact(p, &c);
+    printf("  first contact %.3f s, %d steps in contact, peak %.1f N, impulse %.3f N s\n", t_first,
+           touched, c.peak_force_n, c.impulse_ns);
+    assert_true(t_first > 1.5 && t_first < 4.0);   /* on the way to the target, not before */
+    assert_true(touched > 100);
+    assert_true(compared > 100);
+    assert_true(c.peak_force_n > 10.0);
+    assert_true(c.impulse_ns > 1.0);
+}
+
+static void run_scenario(plant *pl, uint64_t seed, int steps, plant_state *st, sens_data *sd)
+{
+    load(pl, "sim/scenarios/moving_obstacle.ini");
+    sc.seed = seed;
+    assert_int_equal(plant_reset(pl, &sc, err, sizeof err), 0);
+    pd_settings pds;
+    pd_data pd;
+    pd_default_settings(&pds);
+    pd_reset(&pd, pl, &sc);
+    for (int k = 0; k < steps; k++) {
+        double tau[PLANT_NJ];
+        pd_torque(&pd, &pds, pl, &sc, tau);
+        plant_apply_torque(pl, tau);
+        plant_step(pl);
+    }
+    plant_get_state(pl, st);
+    *sd = *plant_sensors(pl);
+}
+
+static void test_deterministic_bit_for_bit(void **state)
+{
+    (void)state;
+    plant *q = plant_open(MODEL, err, sizeof err);
+    assert_non_null(q);
+    static sens_data sa, sb, sc2;
+    plant_state a, b, c;
+    run_scenario(p, 5, 3000, &a, &sa);
+    run_scenario(q, 5, 3000, &b, &sb);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_memory_equal(&sa, &sb, sizeof sa);
+    /* and again on the same plant after a reset: nothing carried over */
+    run_scenario(p, 5, 3000, &c, &sc2);
+    assert_memory_equal(&a, &c, sizeof a);
+    assert_memory_equal(&sa, &sc2, sizeof sa);
+    /* the obstacle came close enough to be seen */
+    int seen = 0;
+    for (uint32_t i = 0; i < SENS_MODULES; i++)
+        seen += sa.out[i].tof_status == SENS_TOF_OK;
+    assert_true(seen > 0);
+    /* another seed: other noise */
+    run_scenario(q, 6, 3000, &b, &sb);
+    assert_memory_not_equal(&a.tau_msr_nm, &b.tau_msr_nm, sizeof a.tau_msr_nm);
+    assert_memory_not_equal(&sa.out, &sb.out, sizeof sa.out);
+    plant_close(q);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_open_errors_are_reported),
+        cmocka_unit_test(test_q0_outside_range_is_refused),
+        cmocka_unit_test(test_saturation_and_bad_commands_counted),
+        cmocka_unit_test(test_gravity_hold_and_torque_sensors),
+        cmocka_unit_test(test_impact_contact_and_external_torque),
+        cmocka_unit_test(test_deterministic_bit_for_bit),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
