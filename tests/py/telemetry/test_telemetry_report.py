@@ -1,0 +1,248 @@
+"""tools/report on synthetic logs with known ground truth, and on bad, truncated and garbage logs."""
+import bisect
+import json
+import math
+import pathlib
+import subprocess
+
+import lcm
+import numpy as np
+import pytest
+
+import telemetry_synth as synth
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+REPORT = ROOT / "tools" / "report"
+
+
+def run_report(*args):
+    return subprocess.run([str(REPORT), *map(str, args)], capture_output=True, text=True, timeout=120)
+
+
+def report_of(path, *args):
+    r = run_report(path, *args)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def f32(x):
+    """cycle_t and qp_t carry float fields: compare against what the log holds."""
+    return np.asarray(x, dtype=np.float32).astype(float)
+
+
+def expected_free(truth, max_age_us=100_000, free_m=0.3):
+    """Oracle of the free-motion samples, written as a plain loop (not the tool's searchsorted)."""
+    pu = list(truth["prox_utimes"])
+    out = []
+    for u in truth["state_utimes"]:
+        j = bisect.bisect_right(pu, u) - 1
+        out.append(j >= 0 and u - pu[j] <= max_age_us and all(x > free_m for x in truth["prox_link_m"][j]))
+    return np.array(out)
+
+
+@pytest.fixture(scope="module")
+def variable_run(tmp_path_factory):
+    path = tmp_path_factory.mktemp("rep") / "variable.lcm"
+    truth = synth.write_run(path)
+    return path, truth, report_of(path)
+
+
+def test_scalar_keys_match_ground_truth(variable_run):
+    _, truth, rep = variable_run
+    assert rep["duration_s"] == pytest.approx((truth["n"] - 1) / 1000)
+    assert rep["min_distance_m"] == pytest.approx(truth["distance_m"][::10].min())
+    assert rep["min_distance_m"] < 0.11
+    assert rep["stiffness_min_nm_per_rad"] == pytest.approx(truth["k_nm_rad"].min())
+    assert rep["stiffness_max_nm_per_rad"] == pytest.approx(truth["k_nm_rad"].max())
+    assert rep["tank_energy_min_j"] == pytest.approx(truth["tank_j"].min())
+    assert rep["tank_energy_floor_j"] == pytest.approx(truth["tank_floor_j"])
+    assert rep["tank_below_floor_samples"] == 0
+    assert rep["peak_contact_force_n"] == pytest.approx(truth["force_n"].max())
+    assert rep["contact_impulse_ns"] == pytest.approx(truth["impulse_ns"][-1])
+    assert rep["run"] == {"scenario": "approach", "mode": "sil/lockstep", "impedance_mode": "variable",
+                          "seed": 7, "finished": True}
+    assert rep["samples"]["CUFF_ROBOT_STATE"] == truth["n"]
+
+
+@pytest.mark.parametrize("prox_period_ms", [10, 250])
+def test_free_motion_error_uses_newest_fresh_proximity(tmp_path, prox_period_ms):
+    path = tmp_path / "free.lcm"
+    truth = synth.write_run(path, prox_period_ms=prox_period_ms)
+    rep = report_of(path)
+    free = expected_free(truth)
+    assert 0 < free.sum() < truth["n"]
+    e = truth["e_sum_rad"][free]
+    assert rep["free_samples"] == int(free.sum())
+    assert rep["e_sum_max_free_rad"] == pytest.approx(e.max())
+    assert rep["e_sum_rms_free_rad"] == pytest.approx(math.sqrt(np.mean(e ** 2)))
+    # near the obstacle e grows: the free-only figures must leave those samples out
+    assert rep["e_sum_max_rad"] == pytest.approx(truth["e_sum_rad"].max())
+    assert rep["e_sum_max_free_rad"] < rep["e_sum_max_rad"]
+    if prox_period_ms == 250:  # 150 ms of every 250 ms have only stale proximity: not free
+        assert rep["free_samples"] <= 0.41 * truth["n"]
+
+
+def test_faults_listed_with_time_and_latency(variable_run):
+    _, _, rep = variable_run
+    assert rep["faults"] == [
+        {"kind": "heartbeat_timeout", "node": 2, "t_s": pytest.approx(0.40), "detect_latency_ms": 12.5},
+        {"kind": "crc", "node": 1, "t_s": pytest.approx(0.90), "detect_latency_ms": None},
+        {"kind": "stuck_sensor", "node": 3, "t_s": pytest.approx(1.20), "detect_latency_ms": 250.0},
+    ]
+
+
+def test_cycle_time_from_compute_us_in_lockstep(variable_run):
+    _, truth, rep = variable_run
+    c = rep["cycle_time_us"]
+    v = f32(truth["compute_us"])
+    assert c["source"] == "compute_us"
+    assert c["median"] == pytest.approx(np.median(v))
+    assert c["p99"] == pytest.approx(np.percentile(v, 99))
+    assert c["max"] == pytest.approx(v.max())
+
+
+def test_cycle_time_from_cycle_us_in_realtime(tmp_path):
+    path = tmp_path / "rt.lcm"
+    truth = synth.write_run(path, realtime=True)
+    c = report_of(path)["cycle_time_us"]
+    v = f32(truth["cycle_us"])
+    assert c["source"] == "cycle_us"
+    assert c["median"] == pytest.approx(np.median(v)) and 990 < c["median"] < 1010
+    assert c["p99"] == pytest.approx(np.percentile(v, 99))
+    assert c["max"] == pytest.approx(v.max())
+
+
+def test_qp_summary(variable_run):
+    _, truth, rep = variable_run
+    q = rep["qp"]
+    assert q["solves"] == truth["n"]
+    assert q["infeasible"] == int((truth["qp_status"] == 1).sum()) == 5
+    assert q["iterations_max"] == int(truth["qp_iter"].max())
+    assert q["solve_us_p99"] == pytest.approx(np.percentile(f32(truth["qp_solve_us"]), 99))
+
+
+def test_iso_ts_15066_hand_pass(variable_run):
+    _, _, rep = variable_run
+    iso = rep["iso_ts_15066"]
+    assert iso["body_region"] == "hand"
+    assert iso["limits"]["quasi_static_force_n"] == 140.0
+    assert iso["limits"]["transient_force_n"] == 280.0
+    assert iso["limits"]["effective_mass_kg"] == 0.6
+    assert iso["limits"]["spring_constant_n_per_mm"] == 75.0
+    assert iso["limits"]["transferred_energy_j"] == pytest.approx(280.0 ** 2 / (2 * 75e3))
+    assert iso["measured"]["peak_force_n"] == pytest.approx(120.0)
+    assert iso["measured"]["transferred_energy_j"] == pytest.approx(120.0 ** 2 / (2 * 75e3))
+    assert iso["measured"]["contact_episodes"] == 1
+    assert iso["measured"]["peak_t_s"] == pytest.approx(1.0)
+    assert all(c["pass"] for c in iso["criteria"].values()) and iso["pass"] is True
+
+
+def test_iso_ts_15066_clamping_fails_quasi_static_only(tmp_path):
+    path = tmp_path / "clamp.lcm"
+    synth.write_run(path, peak_force_n=200.0, plateau_force_n=150.0)
+    iso = report_of(path)["iso_ts_15066"]
+    crit = iso["criteria"]
+    assert crit["transient_force"]["pass"] is True            # 200 N <= 280 N
+    assert crit["quasi_static_force"]["value_n"] == pytest.approx(150.0)
+    assert crit["quasi_static_force"]["pass"] is False        # 150 N held for 0.8 s > 140 N
+    assert iso["measured"]["longest_contact_s"] > 0.5
+    assert iso["pass"] is False
+
+
+def test_iso_ts_15066_hard_impact_fails_transient_and_energy(tmp_path):
+    path = tmp_path / "hard.lcm"
+    synth.write_run(path, peak_force_n=300.0)
+    crit = report_of(path)["iso_ts_15066"]["criteria"]
+    assert crit["transient_force"]["pass"] is False
+    assert crit["transferred_energy"]["value_j"] == pytest.approx(300.0 ** 2 / 150e3)
+    assert crit["transferred_energy"]["pass"] is False
+    assert crit["quasi_static_force"]["pass"] is True
+
+
+@pytest.mark.parametrize("region,f_qs,m_kg,k", [("lower_arm", 160, 2.0, 40), ("upper_arm", 150, 3.0, 30),
+                                                ("chest", 140, 40.0, 25)])
+def test_iso_ts_15066_body_region_selectable(tmp_path, region, f_qs, m_kg, k):
+    path = tmp_path / "r.lcm"
+    synth.write_run(path, peak_force_n=300.0)
+    iso = report_of(path, "--body-region", region)["iso_ts_15066"]
+    assert iso["body_region"] == region
+    assert iso["limits"]["quasi_static_force_n"] == f_qs and iso["limits"]["transient_force_n"] == 2 * f_qs
+    assert iso["limits"]["effective_mass_kg"] == m_kg and iso["limits"]["spring_constant_n_per_mm"] == k
+    assert iso["criteria"]["transient_force"]["pass"] is (300.0 <= 2 * f_qs)
+
+
+def test_unknown_body_region_is_rejected(variable_run):
+    path, _, _ = variable_run
+    r = run_report(path, "--body-region", "foot")
+    assert r.returncode == 2 and "foot" in r.stderr and "hand" in r.stderr
+
+
+def event_starts(path):
+    """Byte offset of every event, from lcm.EventLog on the intact file."""
+    log = lcm.EventLog(str(path), "r")
+    starts = []
+    while True:
+        pos = log.tell()
+        if log.read_next_event() is None:
+            break
+        starts.append(pos)
+    log.close()
+    return starts
+
+
+def test_truncated_log_names_file_and_offset(variable_run, tmp_path):
+    path, _, _ = variable_run
+    data = path.read_bytes()
+    starts = event_starts(path)
+    cut_event = len(starts) // 2
+    bad = tmp_path / "truncated.lcm"
+    bad.write_bytes(data[:starts[cut_event] + 40])  # inside that event's payload
+    r = run_report(bad)
+    assert r.returncode == 1 and r.stdout == ""
+    assert str(bad) in r.stderr and f"byte offset {starts[cut_event]}" in r.stderr
+
+
+def test_garbage_file_is_an_error(tmp_path):
+    bad = tmp_path / "garbage.lcm"
+    bad.write_bytes(np.random.default_rng(1).integers(0, 256, 4096, dtype=np.uint8).tobytes())
+    r = run_report(bad)
+    assert r.returncode == 1 and str(bad) in r.stderr and "byte offset 0" in r.stderr
+
+
+def test_junk_inside_log_is_an_error(variable_run, tmp_path):
+    path, _, _ = variable_run
+    data = path.read_bytes()
+    at = event_starts(path)[100]
+    bad = tmp_path / "junk.lcm"
+    bad.write_bytes(data[:at] + b"\x00junk!" + data[at:])
+    r = run_report(bad)
+    assert r.returncode == 1 and str(bad) in r.stderr
+    offset = int(r.stderr.split("byte offset ")[1].split(":")[0])
+    assert event_starts(path)[99] <= offset <= at  # the event before the junk, or the junk itself
+
+
+def test_empty_missing_and_foreign_logs_are_errors(tmp_path):
+    empty = tmp_path / "empty.lcm"
+    empty.write_bytes(b"")
+    foreign = tmp_path / "foreign.lcm"
+    log = lcm.EventLog(str(foreign), "w")
+    log.write_event(1, "OTHER", b"hello")
+    log.close()
+    for p, why in [(empty, "no LCM events"), (tmp_path / "missing.lcm", "no such file"), (foreign, "no telemetry")]:
+        r = run_report(p)
+        assert r.returncode == 1, p
+        assert str(p) in r.stderr and why in r.stderr
+
+
+def test_several_logs_give_one_object_per_line_and_errors_do_not_hide_others(variable_run, tmp_path):
+    path, _, _ = variable_run
+    other = tmp_path / "high.lcm"
+    synth.write_run(other, impedance_mode="constant_high")
+    bad = tmp_path / "bad.lcm"
+    bad.write_bytes(b"not a log at all")
+    r = run_report(path, bad, other)
+    assert r.returncode == 1 and str(bad) in r.stderr
+    objs = [json.loads(line) for line in r.stdout.splitlines()]
+    assert [o["log"] for o in objs] == [str(path), str(other)]
+    assert objs[1]["run"]["impedance_mode"] == "constant_high"
+    assert objs[1]["stiffness_min_nm_per_rad"] == pytest.approx(synth.K_HIGH * 0.5)

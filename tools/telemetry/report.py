@@ -1,0 +1,160 @@
+"""tools/report: one JSON summary object per LCM telemetry log (keys: docs/telemetry.md).
+
+usage: tools/report LOG [LOG ...] [--body-region REGION] [--pretty]
+
+With one LOG, prints one JSON object. With several, prints one JSON object per log, one per line
+(JSON Lines), in the order given; each carries its "log" path. A bad or truncated log is an error
+on stderr naming the file and the byte offset; the exit status is then 1 (the other logs are still
+reported). Bad arguments exit with 2.
+"""
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+
+from . import iso15066, series
+from .logread import LogError, read_log
+
+FAULT_KINDS = ("heartbeat_timeout", "frame_timeout", "crc", "counter", "dlc", "unknown_id", "flood",
+               "stuck_sensor", "implausible", "bus_error")
+QP_INFEASIBLE, QP_MAX_ITER, QP_FALLBACK = 1, 2, 3
+
+
+def _f(x):
+    """A JSON-safe float: None for missing or non-finite values."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _stats(values):
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        return {"median": None, "p99": None, "max": None, "n": 0}
+    return {"median": _f(np.median(v)), "p99": _f(np.percentile(v, 99)), "max": _f(v.max()), "n": int(v.size)}
+
+
+def _run_info(log):
+    runs = log.of("CUFF_RUN")
+    if not runs:
+        return {"scenario": None, "mode": None, "impedance_mode": None, "seed": None, "finished": None}
+    first, last = runs[0], runs[-1]
+    return {"scenario": first.scenario, "mode": first.mode, "impedance_mode": first.impedance_mode,
+            "seed": int(first.seed), "finished": bool(last.finished)}
+
+
+def _cycle_time(log, run_mode):
+    cycles = log.of("CUFF_CYCLE")
+    # In real-time runs the loop's wall period is the figure of merit; in lockstep and SIL runs the
+    # wall period is just how fast the simulation went, so the controller's compute time is used.
+    if run_mode is not None:
+        realtime = "realtime" in run_mode
+    else:
+        realtime = bool(cycles) and bool((series.field(cycles, "cycle_us") > 0).any())
+    source = "cycle_us" if realtime else "compute_us"
+    out = _stats(series.field(cycles, source) if cycles else [])
+    out["source"] = source
+    if cycles:
+        out["overruns"] = int(series.field(cycles, "overrun", bool).sum())
+        out["jitter_us"] = _stats(np.abs(series.field(cycles, "jitter_us")))
+    return out
+
+
+def _qp(log):
+    qps = log.of("CUFF_QP")
+    if not qps:
+        return {"solves": 0, "infeasible": 0, "max_iter": 0, "fallback": 0, "iterations_max": None,
+                "solve_us_p99": None}
+    status = series.field(qps, "status", int)
+    return {
+        "solves": len(qps),
+        "infeasible": int((status == QP_INFEASIBLE).sum()),
+        "max_iter": int((status == QP_MAX_ITER).sum()),
+        "fallback": int((status == QP_FALLBACK).sum()),
+        "iterations_max": int(series.field(qps, "iterations", int).max()),
+        "solve_us_p99": _f(np.percentile(series.field(qps, "solve_us"), 99)),
+    }
+
+
+def _faults(log, t0):
+    out = []
+    for ev in log.of("CUFF_EVENT"):
+        if ev.kind in FAULT_KINDS:
+            out.append({"kind": ev.kind, "node": int(ev.node), "t_s": (ev.utime - t0) / 1e6,
+                        "detect_latency_ms": _f(ev.detect_latency_ms) if ev.detect_latency_ms >= 0 else None})
+    return out
+
+
+def build_report(log, body_region=iso15066.DEFAULT_REGION, transient_window_s=iso15066.TRANSIENT_WINDOW_S):
+    """The summary dictionary of one decoded log."""
+    t0, t1 = series.start_utime(log), series.end_utime(log)
+    run = _run_info(log)
+    states, prox, imp = log.of("CUFF_ROBOT_STATE"), log.of("CUFF_PROXIMITY"), log.of("CUFF_IMPEDANCE")
+
+    free = series.free_mask(states, prox)
+    e_sum = series.field(states, "e_sum_rad") if states else np.zeros(0)
+    e_free = e_sum[free]
+    force = series.field(states, "contact_force_n") if states else np.zeros(0)
+    k = series.field(imp, "k_nm_rad") if imp else np.zeros((0, 7))
+    tank = series.field(imp, "tank_energy_j") if imp else np.zeros(0)
+    floor = series.field(imp, "tank_floor_j") if imp else np.zeros(0)
+
+    return {
+        "log": log.path,
+        "run": run,
+        "duration_s": (t1 - t0) / 1e6,
+        "samples": {ch: len(m) for ch, m in log.messages.items()},
+        "unknown_channels": log.unknown_channels,
+        "e_sum_max_free_rad": _f(e_free.max()) if e_free.size else None,
+        "e_sum_rms_free_rad": _f(np.sqrt(np.mean(e_free ** 2))) if e_free.size else None,
+        "free_samples": int(free.sum()),
+        "e_sum_max_rad": _f(e_sum.max()) if e_sum.size else None,
+        "min_distance_m": _f(series.field(prox, "min_distance_m").min()) if prox else None,
+        "stiffness_min_nm_per_rad": _f(k.min()) if k.size else None,
+        "stiffness_max_nm_per_rad": _f(k.max()) if k.size else None,
+        "tank_energy_min_j": _f(tank.min()) if tank.size else None,
+        "tank_energy_floor_j": _f(floor.min()) if floor.size else None,
+        "tank_below_floor_samples": int((tank < floor).sum()) if tank.size else 0,
+        "refused_increases": int(imp[-1].refused_increases) if imp else None,
+        "peak_contact_force_n": _f(force.max()) if force.size else None,
+        "contact_impulse_ns": _f(states[-1].contact_impulse_ns) if states else None,
+        "faults": _faults(log, t0),
+        "cycle_time_us": _cycle_time(log, run["mode"]),
+        "qp": _qp(log),
+        "iso_ts_15066": (iso15066.judge(series.t_s(states, t0), force, body_region, transient_window_s)
+                         if states else None),
+    }
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="tools/report", description=__doc__.split("\n\n")[0],
+                                 epilog="\n\n".join(__doc__.split("\n\n")[2:]),
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("logs", nargs="+", metavar="LOG", help="LCM log written by robot-host (--lcm file://...)")
+    ap.add_argument("--body-region", default=iso15066.DEFAULT_REGION, choices=sorted(iso15066.BODY_REGIONS),
+                    help="ISO/TS 15066 Annex A body region for the contact judgement (default: hand)")
+    ap.add_argument("--transient-window-s", type=float, default=iso15066.TRANSIENT_WINDOW_S,
+                    help="contact longer than this counts as quasi-static (default: %(default)s s)")
+    ap.add_argument("--pretty", action="store_true", help="indent the JSON (only with a single LOG)")
+    args = ap.parse_args(argv)
+    if args.pretty and len(args.logs) > 1:
+        ap.error("--pretty needs a single LOG (several logs are printed one JSON object per line)")
+    if not (args.transient_window_s > 0 and math.isfinite(args.transient_window_s)):
+        ap.error(f"--transient-window-s must be a positive number of seconds, got {args.transient_window_s}")
+    rc = 0
+    for path in args.logs:
+        try:
+            rep = build_report(read_log(path), args.body_region, args.transient_window_s)
+        except LogError as exc:
+            print(f"tools/report: error: {exc}", file=sys.stderr)
+            rc = 1
+            continue
+        print(json.dumps(rep, allow_nan=False, indent=2 if args.pretty else None), flush=True)
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
