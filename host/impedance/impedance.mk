@@ -10,3 +10,6 @@ IMP_TEST_SIM := tests/unit/impedance/imp_testsim.c
 IMP_TESTS := test_imp_kmap test_imp_damping test_imp_tank test_imp_law test_imp_fig8 test_imp_energy
 
 $(foreach t,$(IMP_TESTS),$(eval $(call c_unit_test,$(t),tests/unit/impedance/$(t).c $(IMP_TEST_SIM) $(IMP_SRCS),)))
+
+# imp-step: the controller on scripted JSON-line inputs (oracle tests in tests/py/impedance/, plots).
+$(eval $(call c_program,imp-step,host/impedance/imp_step_main.c $(IMP_SRCS),-lcjson))
