@@ -107,7 +107,9 @@ static void slot_jtc(const qp_problem_t *p, qp_workspace_t *w, int32_t k)
 /* Givens rotation (c, s) with c*a + s*b = h >= 0, -s*a + c*b = 0. */
 static double givens(double a, double b, double *c, double *s)
 {
-    double h = hypot(a, b);
+    /* sqrt, not hypot: the entries are products of J (~H^-1/2) and constraint normals, far
+     * from overflow, and glibc's careful hypot costs a third of a rotation */
+    double h = sqrt(a * a + b * b);
     if (h == 0.0) {
         *c = 1.0;
         *s = 0.0;
@@ -228,11 +230,13 @@ static bool factor_h(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
         for (int32_t k = 0; k < j; ++k) piv -= w->L[j][k] * w->L[j][k];
         if (!(piv > s->tol_pd * dmax)) return false;
         double ljj = sqrt(piv);
+        double inv = 1.0 / ljj;
         w->L[j][j] = ljj;
+        w->r[j] = inv;                  /* 1/L_jj, reused below (r is free until step 2) */
         for (int32_t i = j + 1; i < n; ++i) {
             double v = p->H[i][j];
             for (int32_t k = 0; k < j; ++k) v -= w->L[i][k] * w->L[j][k];
-            w->L[i][j] = v / ljj;
+            w->L[i][j] = v * inv;
         }
     }
     /* J = (L^-1)': column c of L^-1 by forward substitution, stored as row c of J. */
@@ -241,7 +245,7 @@ static bool factor_h(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
         for (int32_t i = c; i < n; ++i) {
             double v = (i == c) ? 1.0 : 0.0;
             for (int32_t k = c; k < i; ++k) v -= w->L[i][k] * w->J[c][k];
-            w->J[c][i] = v / w->L[i][i];
+            w->J[c][i] = v * w->r[i];
         }
     }
     return true;
