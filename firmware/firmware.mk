@@ -32,3 +32,12 @@ $(eval $(call c_unit_test,test_e2e_p11,tests/unit/e2e/test_e2e_p11.c $(E2E_SRCS)
 
 $(eval $(call c_program,cuff-node,$(FW_LINUX_SRCS) $(FW_SRCS),-Wl$(comma)--gc-sections,fw-fixed))
 $(eval $(call c_program,cuff-node-float,$(FW_LINUX_SRCS) $(FW_SRCS),,fw-float))
+
+# Unit tests: every firmware module test runs in both builds.
+FW_TESTS := test_fw_tof test_fw_cap test_fw_mdiag test_fw_cfg test_fw_nmt test_fw_node
+define fw_test_pair
+$$(eval $$(call c_unit_test,$(1)_fixed,tests/unit/firmware/$(1).c $$(FW_SRCS) $$(FW_TEST_EXTRA_$(1)),,san-fixed))
+$$(eval $$(call c_unit_test,$(1)_float,tests/unit/firmware/$(1).c $$(FW_SRCS) $$(FW_TEST_EXTRA_$(1)),,san-float))
+endef
+FW_TEST_EXTRA_test_fw_node := $(BUILD)/gen/cuff.c
+$(foreach t,$(filter $(patsubst tests/unit/firmware/%.c,%,$(wildcard tests/unit/firmware/test_fw_*.c)),$(FW_TESTS)),$(eval $(call fw_test_pair,$(t))))
