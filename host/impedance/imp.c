@@ -16,6 +16,7 @@ void imp_settings_default(imp_settings_t *set)
         .k_rise_nm_rad_s = 1000.0,
         .k_fall_nm_rad_s = 200000.0,
         .zeta = 0.7,
+        .armature_kgm2 = {0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05},
         .damping = IMP_DAMP_MODAL,
         .tank_on = true,
         .tank = {.t_max_j = 0.05, .t_min_j = 0.002, .t_init_j = 0.05, .refund = true},
@@ -58,6 +59,9 @@ imp_status_t imp_settings_check(const imp_settings_t *s, char *err, size_t len)
         return bad(err, len, "k_fall_nm_rad_s must be finite and > 0");
     if (!(s->zeta >= 0.0 && isfinite(s->zeta)))
         return bad(err, len, "zeta must be finite and >= 0");
+    for (int i = 0; i < N; ++i)
+        if (!(s->armature_kgm2[i] >= 0.0 && isfinite(s->armature_kgm2[i])))
+            return bad(err, len, "armature_kgm2 entries must be finite and >= 0");
     if (s->damping != IMP_DAMP_DIAG && s->damping != IMP_DAMP_MODAL)
         return bad(err, len, "damping is not diag or modal");
     if (!(s->tank.t_min_j > 0.0 && isfinite(s->tank.t_min_j)))
@@ -174,8 +178,11 @@ imp_status_t imp_process(imp_ws_t *ws, const imp_in_t *in, imp_out_t *out, uint3
         ws->k_nm_rad[i] = k_new[i];
     }
 
-    /* 4. damping */
-    if (imp_damping(s->damping, s->zeta, ws->k_nm_rad, in->m_kgm2, out->d_nms_rad, &ws->dws) ==
+    /* 4. damping, on the inertia the joint really has: links plus reflected rotor */
+    double m_eff[N * N];
+    memcpy(m_eff, in->m_kgm2, sizeof m_eff);
+    for (int i = 0; i < N; ++i) m_eff[i * N + i] += s->armature_kgm2[i];
+    if (imp_damping(s->damping, s->zeta, ws->k_nm_rad, m_eff, out->d_nms_rad, &ws->dws) ==
         IMP_DAMP_FELL_BACK)
         ++ws->n_damp_fallback;
 

@@ -21,7 +21,7 @@
  *      1/2 q~_i^2 (K_new - K_old) from the tank or refused (that joint's K held at its old value,
  *      counted) when paying would take T below epsilon. With tank_on false every change passes
  *      (for showing what the tank prevents);
- *   4. D from zeta, the accepted K and M(q);
+ *   4. D from zeta, the accepted K and M(q) + diag(armature);
  *   5. the tank fills with dt * qdot~^T D qdot~ (clipped at T_max);
  *   6. tau as above.
  *
@@ -54,6 +54,11 @@ typedef struct {
     double k_fall_nm_rad_s;      /* max rate of decrease (default 200000 Nm/rad/s: the full range
                                     in 5 ms, i.e. practically immediate) */
     double zeta;                 /* damping ratio (default 0.7) */
+    double armature_kgm2[IMP_NJ];/* reflected rotor inertia of each drive, added to diag M(q) for
+                                    the damping only: the damper acts on links + rotor, while
+                                    kin's M(q) holds the links alone. Default 0.1 (A1..A4) and
+                                    0.05 (A5..A7) kg m^2, the values of sim/models/iiwa7.xml;
+                                    0 to use M(q) as given */
     imp_damp_method_t damping;   /* default IMP_DAMP_MODAL */
     bool tank_on;                /* default true */
     imp_tank_settings_t tank;    /* default T_max 0.05 J, epsilon 0.002 J, T_init 0.05 J, refund */

@@ -10,7 +10,8 @@
  *              , ... ]}
  *
  * settings keys: mode ("variable" | "constant_high" | "constant_low"), k_high, k_low (Nm/rad),
- * d_far, d_near (m), k_rise, k_fall (Nm/rad/s), zeta, damping ("diag" | "modal"), tank_on (bool),
+ * d_far, d_near (m), k_rise, k_fall (Nm/rad/s), zeta, armature ([7], kg m^2),
+ * damping ("diag" | "modal"), tank_on (bool),
  * t_max, t_min, t_init (J), refund (bool).
  *
  * Prints one line per input line: {"steps":[{"status","tau","k","k_target","d","tank","tank_x",
@@ -68,6 +69,8 @@ static bool parse_mode(const cJSON *it, const char *key, imp_mode_t *out, err_t 
     return true;
 }
 
+static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_null, err_t *e);
+
 static bool parse_settings(const cJSON *obj, imp_settings_t *s, err_t *e)
 {
     if (!cJSON_IsObject(obj)) return fail(e, "settings: want an object%s%s", "", "");
@@ -89,6 +92,7 @@ static bool parse_settings(const cJSON *obj, imp_settings_t *s, err_t *e)
         else if (!strcmp(k, "t_init")) ok = get_num(it, "settings.t_init", &s->tank.t_init_j, e);
         else if (!strcmp(k, "tank_on")) ok = get_bool(it, "settings.tank_on", &s->tank_on, e);
         else if (!strcmp(k, "refund")) ok = get_bool(it, "settings.refund", &s->tank.refund, e);
+        else if (!strcmp(k, "armature")) ok = get_vec(it, "settings.armature", s->armature_kgm2, false, e);
         else if (!strcmp(k, "damping")) {
             const char *v = cJSON_GetStringValue(it);
             ok = true;

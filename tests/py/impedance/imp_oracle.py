@@ -17,7 +17,8 @@ IMP_STEP = BIN / "imp-step"
 NJ = 7
 
 DEFAULTS = dict(mode="variable", k_high=1000.0, k_low=25.0, d_far=0.30, d_near=0.15,
-                k_rise=1000.0, k_fall=200000.0, zeta=0.7, damping="modal", tank_on=True,
+                k_rise=1000.0, k_fall=200000.0, zeta=0.7, damping="modal",
+                armature=[0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05], tank_on=True,
                 t_max=0.05, t_min=0.002, t_init=0.05, refund=True)
 
 
@@ -45,6 +46,7 @@ def kmap(s, d):
 
 
 def damping(s, k, M):
+    M = M + np.diag(s["armature"])     # links + reflected rotor inertia
     if s["damping"] == "diag":
         return np.diag(2 * s["zeta"] * np.sqrt(k * np.diag(M)))
     lam, phi = scipy.linalg.eigh(np.diag(k), M)   # phi^T M phi = I, phi^T K phi = diag(lam)

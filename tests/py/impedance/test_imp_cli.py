@@ -47,6 +47,10 @@ def test_malformed_lines_named_and_skipped():
         (json.dumps({"settings": {"damping": "lots"}, "steps": [GOOD_STEP]}), "settings.damping"),
         (json.dumps({"settings": {"tank_on": 1}, "steps": [GOOD_STEP]}), "settings.tank_on: want true or false"),
         (json.dumps({"settings": {"kp": 1}, "steps": [GOOD_STEP]}), "settings: unknown key 'kp'"),
+        (json.dumps({"settings": {"armature": [0.1] * 6}, "steps": [GOOD_STEP]}),
+         "settings.armature: want an array of 7 numbers"),
+        (json.dumps({"settings": {"armature": [-0.1] * 7}, "steps": [GOOD_STEP]}),
+         "armature_kgm2 entries must be finite and >= 0"),
     ]
     lines = []
     for text, _ in bad:
@@ -65,7 +69,7 @@ def test_non_spd_mass_falls_back_and_is_counted():
     M = np.eye(NJ)
     M[0, 1] = M[1, 0] = 1.5          # positive diagonal, indefinite
     st = step_json(Z, [0.1] + Z[1:], Z, Z, Z, M, [math.inf] * NJ)
-    out, rc, _ = run_imp_step([json.dumps({"steps": [st, st]})])
+    out, rc, _ = run_imp_step([json.dumps({"settings": {"armature": Z}, "steps": [st, st]})])
     assert rc == 0
     assert out[0]["n_damp_fallback"] == 2
     assert out[0]["steps"][0]["d"][0][1] == 0.0          # the diagonal rule was used

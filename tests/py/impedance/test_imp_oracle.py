@@ -22,6 +22,7 @@ def random_settings(rng):
     t_max = float(np.exp(rng.uniform(np.log(0.005), np.log(1.0))))
     t_min = t_max * float(rng.uniform(0.001, 0.3))
     return dict(zeta=float(rng.uniform(0.05, 1.2)),
+                armature=[float(a) for a in rng.uniform(0.0, 0.2, 7) * (rng.random() < 0.7)],
                 damping=str(rng.choice(["diag", "modal"])),
                 k_rise=float(np.exp(rng.uniform(np.log(100), np.log(1e5)))),
                 k_fall=float(np.exp(rng.uniform(np.log(1e3), np.log(1e6)))),

@@ -45,6 +45,8 @@ static void test_defaults_documented(void **st)
     assert_float_equal(s.kmap.d_near_m, 0.15, 0.0);
     assert_true(s.k_fall_nm_rad_s > 50 * s.k_rise_nm_rad_s); /* Fig. 5: fall fast, rise slowly */
     assert_true(s.tank.t_min_j < s.tank.t_init_j && s.tank.t_init_j <= s.tank.t_max_j);
+    for (int i = 0; i < N; ++i) /* the drives' rotor inertia of sim/models/iiwa7.xml */
+        assert_float_equal(s.armature_kgm2[i], i < 4 ? 0.1 : 0.05, 0.0);
     assert_int_equal(imp_settings_check(&s, NULL, 0), IMP_OK);
 }
 
@@ -75,6 +77,7 @@ static void test_settings_errors_name_the_field(void **st)
     s = d; s.tank.t_init_j = 1.0; expect_bad(s, "t_init_j");
     s = d; s.mode = (imp_mode_t)7; expect_bad(s, "mode");
     s = d; s.damping = (imp_damp_method_t)9; expect_bad(s, "damping");
+    s = d; s.armature_kgm2[6] = -0.01; expect_bad(s, "armature_kgm2");
 }
 
 /* tau = g + K (q_des - q) + D (qd_des - qd), checked against an independent evaluation with the
@@ -101,7 +104,7 @@ static void test_law_constant_high(void **st)
     imp_out_t out;
     assert_int_equal(imp_process(&ws, &in, &out, DT_US), IMP_OK);
     for (int i = 0; i < N; ++i) {
-        double d = 2 * 0.7 * sqrt(1000.0 * in.m_kgm2[i * N + i]);
+        double d = 2 * 0.7 * sqrt(1000.0 * (in.m_kgm2[i * N + i] + s.armature_kgm2[i]));
         double tau = in.g_nm[i] + 1000.0 * (in.q_des_rad[i] - in.q_rad[i]) +
                      d * (in.qd_des_rad_s[i] - in.qd_rad_s[i]);
         assert_float_equal(out.tau_nm[i], tau, 1e-9);
