@@ -6,8 +6,9 @@ $(SIM_MODEL): sim/models/iiwa7.xml proto/cuffs.json sim/models/gen_model.py prot
 	@$(PY) sim/models/gen_model.py sim/models/iiwa7.xml proto/cuffs.json $@
 GENERATED += $(SIM_MODEL)
 
-SIM_SRCS := sim/common/xrng.c sim/sensors/sens_dist.c sim/sensors/sens.c sim/scenario/scen.c \
-            sim/plant/plant_mujoco.c
+# build/gen/stimulus.c: cantools' packers for proto/stimulus.dbc (proto/can.mk makes it).
+SIM_SRCS := sim/common/xrng.c sim/sensors/sens_dist.c sim/sensors/sens.c sim/sensors/stim_enc.c \
+            sim/scenario/scen.c sim/plant/plant_mujoco.c $(BUILD)/gen/stimulus.c
 SIM_LIBS := $(MUJOCO_LIBS) -linih
 
 $(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
@@ -16,6 +17,7 @@ $(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c 
 $(eval $(call c_unit_test,test_sim_model,tests/unit/sim/test_model.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_scen,tests/unit/sim/test_scen.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_sens,tests/unit/sim/test_sens.c $(SIM_SRCS),$(SIM_LIBS)))
+$(eval $(call c_unit_test,test_sim_stim,tests/unit/sim/test_stim.c $(BUILD)/gen/stimulus_fw.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 
 .PHONY: bench-plant sim
@@ -24,4 +26,4 @@ bench-plant: $(BUILD)/bin/bench-plant $(SIM_MODEL)
 	@$(BUILD)/bin/bench-plant --model $(SIM_MODEL)
 
 sim: $(SIM_MODEL) $(BUILD)/bin/plant-run $(BUILD)/bin/bench-plant \
-     $(addprefix $(BUILD)/tests/,test_sim_model test_sim_scen test_sim_sens test_sim_plant)
+     $(addprefix $(BUILD)/tests/,test_sim_model test_sim_scen test_sim_sens test_sim_stim test_sim_plant)

@@ -25,6 +25,7 @@ struct plant {
     scen_scenario sc;                      /* the scenario of the last reset */
     sens_model sm;
     sens_data sd;
+    stim_enc enc;
     xrng rng_tau;
 
     plant_state st;
@@ -251,6 +252,7 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
 
     xrng_seed(&p->rng_tau, sc->seed, RNG_STREAM_TAU);
     sens_reset(&p->sd, sc->seed);
+    stim_enc_reset(&p->enc);
     memset(&p->st, 0, sizeof p->st);
     memset(&p->ct, 0, sizeof p->ct);
     memset(&p->stats, 0, sizeof p->stats);
@@ -404,6 +406,11 @@ const mjModel *plant_mj_model(const plant *p) { return p->m; }
 const mjData *plant_mj_data(const plant *p) { return p->d; }
 const sens_data *plant_sensors(const plant *p) { return &p->sd; }
 const sens_model *plant_sensor_model(const plant *p) { return &p->sm; }
+
+uint32_t plant_stimulus(plant *p, stim_frame out[STIM_FRAMES_MAX])
+{
+    return stim_enc_frames(&p->enc, &p->sd, &p->sm, p->sd.t_us, out);
+}
 
 int plant_mj_link_body(const plant *p, uint32_t link)
 {

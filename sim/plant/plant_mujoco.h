@@ -8,6 +8,7 @@
 
 #include "sim/plant/plant.h"
 #include "sim/sensors/sens.h"
+#include "sim/sensors/stim_enc.h"
 
 #define PLANT_SUBSTEPS 2u            /* 0.5 ms physics steps per 1 ms control step */
 
@@ -16,6 +17,9 @@ const mjData *plant_mj_data(const plant *p);
 /* Sensor physics of the last step (sampled at the sensors' own rates inside plant_step). */
 const sens_data *plant_sensors(const plant *p);
 const sens_model *plant_sensor_model(const plant *p);
+/* Stimulus-bus frames (proto/stimulus.dbc) of what the sensors sampled in the last step, for
+ * the cuff nodes; 0 when nothing was due. The HIL host sends them on the stimulus bus. */
+uint32_t plant_stimulus(plant *p, stim_frame out[STIM_FRAMES_MAX]);
 /* MuJoCo ids: body of link 0..7 (8 = payload), the flange site, obstacle slot k's geom. */
 int plant_mj_link_body(const plant *p, uint32_t link);
 int plant_mj_flange_site(const plant *p);

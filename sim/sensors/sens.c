@@ -18,7 +18,7 @@ static const mjtByte SENS_RAY_GROUPS_FLOOR[mjNGROUP] = {0, 1, 1, 0, 0, 0};
 void sens_default_settings(sens_settings *s)
 {
     *s = (sens_settings){
-        .tof_period_us = 25000u,   /* 40 Hz */
+        .tof_period_us = 20000u,   /* 50 Hz, docs/can-bus.md and the firmware's default */
         .cap_period_us = 5000u,    /* 200 S/s */
         .tof_blind_m = 0.040,
         .tof_max_m = 1.0,
@@ -26,11 +26,14 @@ void sens_default_settings(sens_settings *s)
         .tof_sigma_rel = 0.01,
         .tof_dropout_p = 0.01,
         .tof_see_floor = false,
-        .cap_base_counts = 20000.0,
-        .cap_gain_counts = 60000.0,
+        /* 1 count = 1 aF (proto/stimulus.dbc). A 2 pF electrode; a hand (material 1) adds
+         * 47 fF at 40 mm and 25 fF at 62 mm, around the firmware's default on/off thresholds
+         * (40000 / 25000 counts above baseline), so the near flag covers the ToF blind zone. */
+        .cap_base_counts = 2.0e6,
+        .cap_gain_counts = 4.2e5,
         .cap_d0_m = 0.02,
-        .cap_sigma_counts = 30.0,
-        .cap_drift_sigma = 10.0,
+        .cap_sigma_counts = 300.0,
+        .cap_drift_sigma = 200.0,    /* stationary spread sigma sqrt(tau/2): about 1100 counts */
         .cap_drift_tau_s = 60.0,
     };
 }
@@ -111,10 +114,11 @@ static void sample_tof(sens_data *sd, const sens_model *sm, const sens_settings 
         } else if (r < 0.0 || r > s->tof_max_m) {
             o->tof_status = SENS_TOF_NO_TARGET;
         } else if (r < s->tof_blind_m) {
-            /* Too close: the return overlaps the emitter's crosstalk and the sensor reports a
-             * range beyond the blind zone that shrinks as the target approaches: wrong, flagged. */
+            /* Too close: the return drowns in cover-glass crosstalk and the part reports a
+             * range that is wrong (here: half the true one, noisy) with a "valid" status;
+             * only a plausibility test on the range (the firmware's min_mm) can catch it. */
             o->tof_status = SENS_TOF_BLIND;
-            meas = 2.0 * s->tof_blind_m - r + s->tof_sigma_m * n;
+            meas = fmax(0.5 * r + s->tof_sigma_m * n, 0.0);
         } else {
             meas = r + (s->tof_sigma_m + s->tof_sigma_rel * r) * n;
             o->tof_status = meas > s->tof_max_m ? SENS_TOF_NO_TARGET : SENS_TOF_OK;
@@ -146,9 +150,9 @@ static void sample_cap(sens_data *sd, const sens_model *sm, const sens_settings 
         }
         sd->drift_counts[i] = sd->drift_counts[i] * decay + step_sigma * xrng_gauss(&sd->rng_cap);
         const double n = xrng_gauss(&sd->rng_cap);
-        const double signal = isfinite(dmin)
-                                  ? s->cap_gain_counts * mat * s->cap_d0_m / (fmax(dmin, 0.0) + s->cap_d0_m)
-                                  : 0.0;
+        /* (d0 / (d + d0))^2: flat while touching, falling like 1/d^2 beyond the electrode size */
+        const double fall = isfinite(dmin) ? s->cap_d0_m / (fmax(dmin, 0.0) + s->cap_d0_m) : 0.0;
+        const double signal = s->cap_gain_counts * mat * fall * fall;
         sens_module_out *o = &sd->out[i];
         o->truth_dist_m = dmin;
         o->cap_counts = clamp_u32(s->cap_base_counts + sd->drift_counts[i] + signal +

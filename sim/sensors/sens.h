@@ -2,10 +2,11 @@
  *
  * For every sensing module (one MuJoCo site each, see sim/models/gen_model.py):
  *  - ToF: mj_ray from the site along its z axis against the active obstacles (geom group 1;
- *    the robot itself is never seen, the floor only with tof_see_floor). Below the blind zone the reading is wrong
- *    and flagged; beyond the range limit (or no hit) it reads "no target"; Gaussian noise
- *    (constant + proportional part); seeded dropouts.
- *  - capacitive: raw counts = base + drift + gain * material * d0 / (d + d0), d the distance
+ *    the robot itself is never seen, the floor only with tof_see_floor). Below the blind
+ *    zone the reading is wrong (status BLIND here, for tests; the part itself does not know);
+ *    beyond the range limit (or no hit) it reads "no target"; Gaussian noise (constant +
+ *    proportional part); seeded dropouts.
+ *  - capacitive: raw counts = base + drift + gain * material * (d0 / (d + d0))^2, d the distance
  *    from the electrode (the site) to the nearest obstacle surface (analytic, sens_dist), the
  *    material factor that obstacle's; plus Gaussian noise and a slow Gauss-Markov drift.
  * Each kind is sampled at its own period, all modules at the same instants.
@@ -30,7 +31,7 @@
 #define SENS_OBST_MAX 8u
 
 typedef struct {
-    uint32_t tof_period_us;      /* ToF sample period (40 Hz -> 25000) */
+    uint32_t tof_period_us;      /* ToF sample period (50 Hz -> 20000) */
     uint32_t cap_period_us;      /* capacitive sample period (200 S/s -> 5000) */
     double tof_blind_m;          /* below this the ToF reading is wrong (0.04) */
     double tof_max_m;            /* beyond this: no target (1.0) */
@@ -40,7 +41,7 @@ typedef struct {
     bool tof_see_floor;          /* rays also hit the floor (off: the host has no ground filter) */
     double cap_base_counts;      /* raw counts with nothing near */
     double cap_gain_counts;      /* counts added by a material-1 object touching the electrode */
-    double cap_d0_m;             /* distance scale of the 1/(d + d0) fall-off */
+    double cap_d0_m;             /* distance scale of the (d0 / (d + d0))^2 fall-off */
     double cap_sigma_counts;     /* white noise (1 sigma) */
     double cap_drift_sigma;      /* drift diffusion, counts / sqrt(s) */
     double cap_drift_tau_s;      /* drift correlation time */

@@ -1,7 +1,11 @@
 /* plant-run: load a scenario, step the plant with a PD + gravity stand-in controller, print a
  * summary. Exercises every scenario before the host exists.
  *
- * usage: plant-run --scenario FILE [--set section.key=value]... [--duration S] [--model XML] */
+ * usage: plant-run --scenario FILE [--set section.key=value]... [--duration S] [--model XML]
+ *                  [--stim-log FILE]
+ * --stim-log writes the stimulus frames in candump's log format ("(t) vcan1 ID#DATA"), which
+ * python-can's CanutilsLogReader and can-utils' canplayer read. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,13 +20,13 @@
 static int usage(const char *why)
 {
     fprintf(stderr, "plant-run: %s\nusage: plant-run --scenario FILE [--set section.key=value]... "
-                    "[--duration S] [--model XML]\n", why);
+                    "[--duration S] [--model XML] [--stim-log FILE]\n", why);
     return 2;
 }
 
 int main(int argc, char **argv)
 {
-    const char *scen_path = NULL, *model = DEFAULT_MODEL, *sets[SETS_MAX];
+    const char *scen_path = NULL, *model = DEFAULT_MODEL, *stim_path = NULL, *sets[SETS_MAX];
     int n_sets = 0;
     double duration = -1.0;
     for (int i = 1; i < argc; i++) {
@@ -33,6 +37,8 @@ int main(int argc, char **argv)
             scen_path = argv[++i];
         else if (!strcmp(a, "--model"))
             model = argv[++i];
+        else if (!strcmp(a, "--stim-log"))
+            stim_path = argv[++i];
         else if (!strcmp(a, "--set")) {
             if (n_sets == SETS_MAX)
                 return usage("too many --set");
@@ -77,10 +83,17 @@ int main(int argc, char **argv)
         plant_close(p);
         return 1;
     }
+    FILE *stim_log = NULL;
+    if (stim_path && !(stim_log = fopen(stim_path, "w"))) {
+        fprintf(stderr, "plant-run: %s: cannot write: %s\n", stim_path, strerror(errno));
+        plant_close(p);
+        return 1;
+    }
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
     pd_reset(&pd, p, &sc);
+    uint64_t stim_frames = 0;
 
     const uint64_t steps = (uint64_t)llround(sc.duration_s * 1e6 / PLANT_DT_US);
     double t_first_contact = -1.0, tof_min_m = INFINITY, dist_min_m = INFINITY;
@@ -93,6 +106,19 @@ int main(int argc, char **argv)
         pd_torque(&pd, &pds, p, &sc, tau);
         plant_apply_torque(p, tau);
         plant_step(p);
+        if (stim_log) {
+            static stim_frame fr[STIM_FRAMES_MAX];
+            const uint32_t n = plant_stimulus(p, fr);
+            for (uint32_t f = 0; f < n; f++) {
+                const uint64_t t_us = (k + 1u) * PLANT_DT_US;
+                fprintf(stim_log, "(%llu.%06llu) vcan1 %03X#", (unsigned long long)(t_us / 1000000u),
+                        (unsigned long long)(t_us % 1000000u), (unsigned)fr[f].id);
+                for (uint8_t b = 0; b < fr[f].len; b++)
+                    fprintf(stim_log, "%02X", fr[f].data[b]);
+                fputc('\n', stim_log);
+            }
+            stim_frames += n;
+        }
         plant_contact c;
         plant_get_contact(p, &c);
         if (c.n_points && t_first_contact < 0.0) {
@@ -149,6 +175,15 @@ int main(int argc, char **argv)
            (unsigned long long)sd->n_tof_samples, (unsigned long long)tof_valid,
            (unsigned long long)tof_blind, (unsigned long long)sd->n_dropouts, tof_min_m,
            (unsigned long long)sd->n_cap_samples, (unsigned)cap_max, dist_min_m);
+    if (stim_log) {
+        const int bad = fclose(stim_log) != 0;
+        printf("stimulus        %llu frames to %s\n", (unsigned long long)stim_frames, stim_path);
+        if (bad) {
+            fprintf(stderr, "plant-run: %s: write failed\n", stim_path);
+            plant_close(p);
+            return 1;
+        }
+    }
     printf("warnings        physics %llu, bad commands %llu\n",
            (unsigned long long)s.physics_warnings, (unsigned long long)s.bad_commands);
     plant_close(p);

@@ -134,7 +134,7 @@ static void test_blind_zone_and_range_limit(void **state)
     sample();
     assert_near(sd.out[0].truth_range_m, 0.02, 1e-9);
     assert_int_equal(sd.out[0].tof_status, SENS_TOF_BLIND);
-    assert_true(sd.out[0].tof_mm > 40);   /* wrong: beyond the blind zone although at 20 mm */
+    assert_int_equal(sd.out[0].tof_mm, 10);   /* wrong (half the truth), inside the blind zone */
 
     const double far[3] = {pm[0] + 1.2 + 0.05, pm[1], pm[2]};
     world(SCEN_SHAPE_BOX, size, far, 1.0);
@@ -249,7 +249,8 @@ static void test_sample_rates(void **state)
         plant_step(p);
     }
     const sens_data *s = plant_sensors(p);
-    assert_int_equal(s->n_tof_samples, 1000000 / sc.sens.tof_period_us);   /* 40 Hz */
+    assert_int_equal(s->n_tof_samples, 1000000 / sc.sens.tof_period_us);   /* 50 Hz */
+    assert_int_equal(sc.sens.tof_period_us, 20000);
     assert_int_equal(s->n_cap_samples, 1000000 / sc.sens.cap_period_us);   /* 200 S/s */
 }
 
