@@ -20,10 +20,17 @@ $(eval $(call c_unit_test,test_sim_sens,tests/unit/sim/test_sens.c $(SIM_SRCS),$
 $(eval $(call c_unit_test,test_sim_stim,tests/unit/sim/test_stim.c $(BUILD)/gen/stimulus_fw.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 
+# The host's kinematics (host/kin, KIN_SRCS) against MuJoCo: FK to 1e-6 m, gravity.
+ifneq ($(KIN_SRCS),)
+$(eval $(call c_unit_test,test_sim_kin,tests/unit/sim/test_kin_vs_mujoco.c sim/common/xrng.c $(KIN_SRCS),$(MUJOCO_LIBS)))
+SIM_KIN_TEST := $(BUILD)/tests/test_sim_kin
+endif
+
 .PHONY: bench-plant sim
 # Native timing of one control step (physics + 32 rays + capacitive model) and the real-time factor.
 bench-plant: $(BUILD)/bin/bench-plant $(SIM_MODEL)
 	@$(BUILD)/bin/bench-plant --model $(SIM_MODEL)
 
 sim: $(SIM_MODEL) $(BUILD)/bin/plant-run $(BUILD)/bin/bench-plant \
-     $(addprefix $(BUILD)/tests/,test_sim_model test_sim_scen test_sim_sens test_sim_stim test_sim_plant)
+     $(addprefix $(BUILD)/tests/,test_sim_model test_sim_scen test_sim_sens test_sim_stim test_sim_plant) \
+     $(SIM_KIN_TEST)

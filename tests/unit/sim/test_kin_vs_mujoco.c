@@ -1,0 +1,128 @@
+/* The host's robot model (host/kin) against the plant's MuJoCo model: frame poses at random
+ * configurations to 1e-6 m, and gravity torques without the payload. With the payload the
+ * two differ: that is the disturbance the paper's accuracy case is about. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <cmocka.h>
+
+#include "tests/unit/sim/sim_assert.h"
+
+#include <mujoco/mujoco.h>
+
+#include "host/kin/kin.h"
+#include "sim/common/xrng.h"
+
+#define MODEL "build/gen/sim/iiwa7_cuffs.xml"
+
+static mjModel *m;
+static mjData *d;
+static int body[KIN_NFRAME];   /* MuJoCo body of kin frames 0..7; flange via its site */
+static int flange, payload;
+
+static int setup(void **state)
+{
+    (void)state;
+    char err[512];
+    m = mj_loadXML(MODEL, NULL, err, sizeof err);
+    if (!m) {
+        fprintf(stderr, "%s: %s\n", MODEL, err);
+        return -1;
+    }
+    d = mj_makeData(m);
+    for (uint32_t i = 0; i < 8; i++) {
+        char name[16];
+        snprintf(name, sizeof name, "link%u", (unsigned)i);
+        body[i] = mj_name2id(m, mjOBJ_BODY, name);
+    }
+    flange = mj_name2id(m, mjOBJ_SITE, "flange");
+    payload = mj_name2id(m, mjOBJ_BODY, "payload");
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    mj_deleteData(d);
+    mj_deleteModel(m);
+    return 0;
+}
+
+static void random_q(xrng *r, double q[KIN_NJ])
+{
+    for (uint32_t j = 0; j < KIN_NJ; j++)
+        q[j] = kin_iiwa7.q_min_rad[j] + xrng_uniform(r) * (kin_iiwa7.q_max_rad[j] - kin_iiwa7.q_min_rad[j]);
+}
+
+static void at(const double q[KIN_NJ])
+{
+    mj_resetData(m, d);
+    for (uint32_t j = 0; j < KIN_NJ; j++)
+        d->qpos[j] = q[j];
+    mj_forward(m, d);   /* qvel = 0: qfrc_bias is gravity alone */
+}
+
+static void test_forward_kinematics_matches_mujoco(void **state)
+{
+    (void)state;
+    xrng r;
+    xrng_seed(&r, 7, 0);
+    kin_data kd;
+    double worst = 0.0;
+    for (int n = 0; n < 1000; n++) {
+        double q[KIN_NJ];
+        random_q(&r, q);
+        at(q);
+        kin_forward(&kin_iiwa7, q, &kd);
+        for (uint32_t f = 0; f < KIN_NFRAME; f++) {
+            const mjtNum *p = f < 8 ? d->xpos + 3 * body[f] : d->site_xpos + 3 * flange;
+            const mjtNum *R = f < 8 ? d->xmat + 9 * body[f] : d->site_xmat + 9 * flange;
+            for (int i = 0; i < 3; i++) {
+                assert_near(kd.pos_m[f][i], p[i], 1e-6);
+                worst = fmax(worst, fabs(kd.pos_m[f][i] - p[i]));
+                for (int c = 0; c < 3; c++)
+                    assert_near(kd.rot[f][i][c], R[3 * i + c], 1e-9);
+            }
+        }
+    }
+    printf("  worst frame position difference %.3g m\n", worst);
+}
+
+static void test_gravity_matches_mujoco_without_payload(void **state)
+{
+    (void)state;
+    const double mass0 = m->body_mass[payload];
+    m->body_mass[payload] = 0.0;
+    xrng r;
+    xrng_seed(&r, 8, 0);
+    kin_data kd;
+    for (int n = 0; n < 500; n++) {
+        double q[KIN_NJ], g[KIN_NJ];
+        random_q(&r, q);
+        at(q);
+        kin_forward(&kin_iiwa7, q, &kd);
+        kin_gravity(&kin_iiwa7, &kd, g);
+        for (uint32_t j = 0; j < KIN_NJ; j++)
+            assert_near(g[j], d->qfrc_bias[j], 1e-6);
+    }
+    /* with the payload the plant needs more torque than the controller's model knows of */
+    m->body_mass[payload] = mass0;
+    const double q[KIN_NJ] = {0, 0.5, 0, -1.5, 0, 1.0, 0};
+    double g[KIN_NJ];
+    at(q);
+    kin_forward(&kin_iiwa7, q, &kd);
+    kin_gravity(&kin_iiwa7, &kd, g);
+    assert_true(fabs(d->qfrc_bias[1] - g[1]) > 0.5);   /* 0.25 kg at ~0.5 m: ~1.2 Nm on A2 */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_forward_kinematics_matches_mujoco),
+        cmocka_unit_test(test_gravity_matches_mujoco_without_payload),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
