@@ -41,3 +41,8 @@ $$(eval $$(call c_unit_test,$(1)_float,tests/unit/firmware/$(1).c $$(FW_SRCS) $$
 endef
 FW_TEST_EXTRA_test_fw_node := $(BUILD)/gen/cuff.c
 $(foreach t,$(filter $(patsubst tests/unit/firmware/%.c,%,$(wildcard tests/unit/firmware/test_fw_*.c)),$(FW_TESTS)),$(eval $(call fw_test_pair,$(t))))
+
+# Fixed/float equivalence harness (tests/py/firmware/test_fixed_float.py).
+FW_REPLAY_SRCS := firmware/port/replay/fw_replay.c firmware/tof/fw_tof.c firmware/cap/fw_cap.c firmware/node/fw_cfg.c
+$(eval $(call c_program,fw-replay-fixed,$(FW_REPLAY_SRCS),-Wl$(comma)--gc-sections,fw-fixed))
+$(eval $(call c_program,fw-replay-float,$(FW_REPLAY_SRCS),,fw-float))
