@@ -254,8 +254,9 @@ static bool factor_h(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
 static void finish(const qp_problem_t *p, qp_workspace_t *w, qp_result_t *res,
                    const double *x, qp_status_t st, int32_t iter)
 {
-    int32_t n = p->n, nc = p->m + 2 * p->n;
+    int32_t n = p->n;
     res->status = st;
+    for (int32_t i = n; i < QP_N_MAX; ++i) res->x[i] = 0.0;
     res->iterations = iter;
     for (int32_t i = 0; i < n; ++i) res->x[i] = x[i];
     double obj = 0.0;
@@ -265,7 +266,7 @@ static void finish(const qp_problem_t *p, qp_workspace_t *w, qp_result_t *res,
         obj += x[i] * (0.5 * hx + p->f[i]);
     }
     res->obj = obj;
-    for (int32_t k = 0; k < nc; ++k) res->lambda[k] = 0.0;
+    for (int32_t k = 0; k < QP_C_MAX; ++k) res->lambda[k] = 0.0;
     res->n_active = w->n_active;
     for (int32_t i = 0; i < w->n_active; ++i) {
         res->active[i] = w->active[i];
@@ -326,29 +327,19 @@ static void warm_start(const qp_problem_t *p, const qp_settings_t *s, qp_workspa
     }
 }
 
-qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                     qp_result_t *res)
+qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w)
 {
-    assert(p != NULL && s != NULL && w != NULL && res != NULL);
-    memset(res, 0, sizeof(*res));
-    w->n_active = 0;
-    memset(w->is_active, 0, sizeof(w->is_active));
-    if (!problem_valid(p)) {
-        res->status = QP_INVALID;
-        return QP_INVALID;
-    }
+    assert(p != NULL && s != NULL && w != NULL);
+    w->ready_for = NULL;
+    if (!problem_valid(p)) return QP_INVALID;
     int32_t n = p->n, m = p->m, nc = m + 2 * n;
     for (int32_t j = 0; j < n; ++j) {
         if (p->lb[j] > p->ub[j]) {
-            res->status = QP_INFEASIBLE;
             w->n_warm = 0;
             return QP_INFEASIBLE;
         }
     }
-    if (!factor_h(p, s, w)) {
-        res->status = QP_NOT_CONVEX;
-        return QP_NOT_CONVEX;
-    }
+    if (!factor_h(p, s, w)) return QP_NOT_CONVEX;
     for (int32_t k = 0; k < m; ++k) {
         double nn = 0.0;
         for (int32_t j = 0; j < n; ++j) nn += p->A[k][j] * p->A[k][j];
@@ -357,7 +348,7 @@ qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
     for (int32_t k = m; k < nc; ++k) w->inv_norm[k] = 1.0;
 
     /* unconstrained optimum x_unc = -H^-1 f = -J J' f */
-    double x[QP_N_MAX], t[QP_N_MAX];
+    double t[QP_N_MAX];
     for (int32_t i = 0; i < n; ++i) {
         double v = 0.0;
         for (int32_t j = 0; j < n; ++j) v += w->J[j][i] * p->f[j];
@@ -367,8 +358,34 @@ qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
         double v = 0.0;
         for (int32_t j = i; j < n; ++j) v -= w->J[i][j] * t[j];
         w->x_unc[i] = v;
-        x[i] = v;
     }
+    w->ready_for = p;
+    return QP_OPTIMAL;
+}
+
+qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                     qp_result_t *res)
+{
+    qp_status_t st = qp_setup(p, s, w);
+    if (st != QP_OPTIMAL) {
+        memset(res, 0, sizeof(*res));
+        res->status = st;
+        return st;
+    }
+    return qp_solve_setup(p, s, w, res);
+}
+
+qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                           qp_result_t *res)
+{
+    assert(p != NULL && s != NULL && w != NULL && res != NULL);
+    assert(w->ready_for == p);      /* qp_setup(p) must come first, once per solve */
+    w->ready_for = NULL;            /* the active-set phase rotates J: the factors are used up */
+    int32_t n = p->n, m = p->m, nc = m + 2 * n;
+    w->n_active = 0;
+    memset(w->is_active, 0, (size_t)nc * sizeof(w->is_active[0]));
+    double x[QP_N_MAX];
+    for (int32_t i = 0; i < n; ++i) x[i] = w->x_unc[i];
     if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m)
         warm_start(p, s, w, x);
 

@@ -72,6 +72,7 @@ typedef struct {
     int32_t warm[QP_N_MAX];
     int32_t n_warm;
     int32_t warm_n, warm_m;
+    const void *ready_for;              /* the problem qp_setup() factored, NULL if none */
 } qp_workspace_t;
 
 typedef struct {
@@ -91,9 +92,18 @@ void qp_workspace_init(qp_workspace_t *w);
  * out of range or repeated are ignored. */
 void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
                            const int32_t *slots, int32_t n_slots);
-/* Solves p. The result's active set is remembered in w for the next warm start. */
+/* Solves p. The result's active set is remembered in w for the next warm start.
+ * Same as qp_setup() followed, if that returned QP_OPTIMAL, by qp_solve_setup(). */
 qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
                      qp_result_t *res);
+/* The two phases of qp_solve(), separately (to time them, or to do the O(n^3) part early):
+ * qp_setup() checks p and factors H (H = L L', J = L^-T, row norms, x_unc); it returns
+ * QP_OPTIMAL when p is ready to solve, else the final status (invalid, not convex, or
+ * infeasible bounds). qp_solve_setup() runs the active-set phase on the factors of the same
+ * p, once: it uses them up. */
+qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w);
+qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                           qp_result_t *res);
 const char *qp_status_name(qp_status_t st);
 
 #endif

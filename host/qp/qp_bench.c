@@ -198,8 +198,10 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     }
     double *t_cold = malloc(n * (size_t)rounds * sizeof(double));
     double *t_warm = malloc(n * (size_t)rounds * sizeof(double));
+    double *t_setup = malloc(n * (size_t)rounds * sizeof(double));
+    double *t_active = malloc(n * (size_t)rounds * sizeof(double));
     qp_result_t *res = malloc(n * sizeof *res);
-    if (!t_cold || !t_warm || !res) {
+    if (!t_cold || !t_warm || !t_setup || !t_active || !res) {
         fprintf(stderr, "qp-bench: out of memory\n");
         return 2;
     }
@@ -237,17 +239,35 @@ static int time_file(const char *path, long rounds, const char *sol_path)
                 res[i] = r;
             }
         }
+        /* the same warm solves again, the two phases timed apart: qp_setup() (checks,
+         * factoring H) and qp_solve_setup() (the active-set phase) */
+        qp_workspace_init(&w);
+        for (size_t i = 0; i < n; ++i) {
+            hot = probs[i];
+            double t0 = now_us();
+            qp_status_t st = qp_setup(&hot, &warm, &w);
+            double t1 = now_us();
+            if (st == QP_OPTIMAL) qp_solve_setup(&hot, &warm, &w, &r);
+            double t2 = now_us();
+            t_setup[(size_t)rd * n + i] = t1 - t0;
+            t_active[(size_t)rd * n + i] = t2 - t1;
+        }
     }
     double cm, c99, wm, w99;
     size_t ns = n * (size_t)rounds;
     stats(t_cold, ns, &cm, &c99);
     stats(t_warm, ns, &wm, &w99);
+    double sm, s99, am, a99;
+    stats(t_setup, ns, &sm, &s99);
+    stats(t_active, ns, &am, &a99);
     printf("{\"instances\":%zu,\"rounds\":%ld,\"optimal\":%ld,\"rows_mean\":%.3f,"
            "\"active_mean\":%.3f,"
            "\"cold\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f},"
-           "\"warm\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f}}\n",
+           "\"warm\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f},"
+           "\"warm_setup\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
+           "\"warm_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f}}\n",
            n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, cm, c99,
-           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n);
+           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n, sm, s99, am, a99);
     int rc = 0;
     if (sol_path) {
         FILE *so = fopen(sol_path, "w");
@@ -263,6 +283,8 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     }
     free(t_cold);
     free(t_warm);
+    free(t_setup);
+    free(t_active);
     free(res);
     free(probs);
     return rc;

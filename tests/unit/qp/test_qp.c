@@ -332,6 +332,30 @@ static void test_warm_start_bad_guess(void **st)
     assert_int_equal(qp_solve(&P, &S, &W, &R), s);
 }
 
+static void test_setup_then_solve(void **st)
+{
+    (void)st;
+    /* the two phases give what qp_solve gives; setup reports the statuses it decides */
+    random_problem(6, 12);
+    qp_result_t r1;
+    qp_workspace_t w2;
+    qp_workspace_init(&w2);
+    assert_int_equal(qp_solve(&P, &S, &W, &r1), QP_OPTIMAL);
+    assert_int_equal(qp_setup(&P, &S, &w2), QP_OPTIMAL);
+    assert_int_equal(qp_solve_setup(&P, &S, &w2, &R), QP_OPTIMAL);
+    assert_memory_equal(R.x, r1.x, sizeof R.x);
+    assert_int_equal(R.iterations, r1.iterations);
+    assert_null(w2.ready_for);          /* the factors are used up */
+    P.H[0][0] = -1.0;
+    assert_int_equal(qp_setup(&P, &S, &w2), QP_NOT_CONVEX);
+    assert_null(w2.ready_for);
+    P.H[0][0] = 1.0;
+    P.lb[1] = P.ub[1] + 1.0;
+    assert_int_equal(qp_setup(&P, &S, &w2), QP_INFEASIBLE);
+    P.n = 0;
+    assert_int_equal(qp_setup(&P, &S, &w2), QP_INVALID);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -346,6 +370,7 @@ int main(void)
         cmocka_unit_test(test_full_size),
         cmocka_unit_test(test_warm_start),
         cmocka_unit_test(test_warm_start_bad_guess),
+        cmocka_unit_test(test_setup_then_solve),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
