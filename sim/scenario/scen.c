@@ -21,7 +21,7 @@ typedef struct {
     const char *const *enums;  /* K_ENUM: names, index = value */
 } key_def;
 
-static const char *const IMP_NAMES[] = {"fixed", "variable", NULL};
+static const char *const IMP_NAMES[] = {"variable", "constant_high", "constant_low", NULL};
 static const char *const SPACE_NAMES[] = {"joint", "cartesian", NULL};
 
 #define SC(f) offsetof(scen_scenario, f)
@@ -32,8 +32,11 @@ static const key_def KEYS_SCENARIO[] = {
     {"seed", K_U64, SC(seed), 1, 0, 0, 0, NULL},
     {NULL, K_DBL, 0, 0, 0, 0, 0, NULL},
 };
+static const key_def KEYS_IMPEDANCE[] = {
+    {"mode", K_ENUM, SC(impedance_mode), 1, 0, 0, 0, IMP_NAMES},
+    {NULL, K_DBL, 0, 0, 0, 0, 0, NULL},
+};
 static const key_def KEYS_CONTROLLER[] = {
-    {"impedance", K_ENUM, SC(impedance), 1, 0, 0, 0, IMP_NAMES},
     {"collision_avoidance", K_BOOL, SC(collision_avoidance), 1, 0, 0, 0, NULL},
     {"safecfg", K_BOOL, SC(safecfg), 1, 0, 0, 0, NULL},
     {"k_max_nm_rad", K_DBL, SC(k_max_nm_rad), 1, 0, 0.0, 1e5, NULL},
@@ -87,7 +90,7 @@ void scen_defaults(scen_scenario *sc)
     snprintf(sc->name, sizeof sc->name, "unnamed");
     sc->duration_s = 10.0;
     sc->seed = 1u;
-    sc->impedance = SCEN_IMP_VARIABLE;
+    sc->impedance_mode = SCEN_IMP_VARIABLE;
     sc->k_max_nm_rad = 1000.0;   /* Fig. 4 of the paper */
     sc->k_min_nm_rad = 25.0;
     sc->d_far_m = 0.30;
@@ -245,6 +248,8 @@ static int set_value(scen_scenario *sc, const char *section, const char *name, c
     const int oi = obst_index(section);
     if (!strcmp(section, "scenario"))
         table = KEYS_SCENARIO;
+    else if (!strcmp(section, "impedance"))
+        table = KEYS_IMPEDANCE;
     else if (!strcmp(section, "controller"))
         table = KEYS_CONTROLLER;
     else if (!strcmp(section, "trajectory"))

@@ -24,7 +24,8 @@
 #define SCEN_NAME_MAX 48u
 
 typedef enum { SCEN_SPACE_JOINT = 0, SCEN_SPACE_CART = 1 } scen_space;
-typedef enum { SCEN_IMP_FIXED = 0, SCEN_IMP_VARIABLE = 1 } scen_impedance;
+/* [impedance] mode: the paper's variable stiffness, or one of the two constant baselines. */
+typedef enum { SCEN_IMP_VARIABLE = 0, SCEN_IMP_CONSTANT_HIGH = 1, SCEN_IMP_CONSTANT_LOW = 2 } scen_impedance;
 /* Values are MuJoCo's mjtGeom numbers, so the plant can use them directly. */
 typedef enum {
     SCEN_SHAPE_NONE = -1, SCEN_SHAPE_SPHERE = 2, SCEN_SHAPE_CAPSULE = 3,
@@ -60,8 +61,8 @@ typedef struct {
     double duration_s;
     uint64_t seed;
 
-    /* [controller]: read by the host, the plant ignores it */
-    int32_t impedance;            /* scen_impedance */
+    /* [impedance] and [controller]: read by the host, the plant ignores them */
+    int32_t impedance_mode;       /* scen_impedance */
     bool collision_avoidance;
     bool safecfg;
     double k_max_nm_rad, k_min_nm_rad;     /* Fig. 4 stiffness range */

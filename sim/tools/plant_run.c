@@ -153,7 +153,7 @@ int main(int argc, char **argv)
     const sens_data *sd = plant_sensors(p);
     printf("scenario        %s (%s), seed %llu\n", sc.name, scen_path, (unsigned long long)sc.seed);
     printf("controller      impedance %s, collision_avoidance %s, safecfg %s\n",
-           sc.impedance == SCEN_IMP_VARIABLE ? "variable" : "fixed",
+           sc.impedance_mode == SCEN_IMP_VARIABLE ? "variable" : sc.impedance_mode == SCEN_IMP_CONSTANT_HIGH ? "constant_high" : "constant_low",
            sc.collision_avoidance ? "on" : "off", sc.safecfg ? "on" : "off");
     printf("simulated       %.3f s in %llu steps, wall %.3f s, real-time factor %.1f\n", st.t_s,
            (unsigned long long)s.steps, wall, wall > 0.0 ? st.t_s / wall : 0.0);

@@ -98,7 +98,7 @@ static void test_bad_files_name_file_line_reason(void **state)
     expect_error("[scenario]\nseed = 1\nseed = 2\n", 3, "duplicate key 'seed'");
     expect_error("[scenario]\nseed = -4\n", 2, "not an unsigned integer");
     expect_error("[controller]\nsafecfg = maybe\n", 2, "not a boolean");
-    expect_error("[controller]\nimpedance = wobbly\n", 2, "not one of the admitted names");
+    expect_error("[impedance]\nmode = wobbly\n", 2, "not one of the admitted names");
     expect_error("[scenario]\nthis line has no equals sign\n", 2, "syntax error");
     expect_error(GOOD "[obstacle0]\nshape = cone\n", 7, "not one of the admitted names");
     expect_error(GOOD "[obstacle9]\nshape = box\n", 7, "unknown section [obstacle9]");
