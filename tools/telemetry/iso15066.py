@@ -30,6 +30,8 @@ TRANSIENT_FACTOR = 2.0
 # The TS defines transient contact qualitatively (the body part can recoil). A force that lasts
 # longer than this within one contact episode is treated as quasi-static (our choice, settable).
 TRANSIENT_WINDOW_S = 0.5
+# Each contact episode is also judged on its own; a run with more lists only the first ones.
+MAX_CONTACTS_LISTED = 100
 # Plant contact force above which the robot is in contact (below: solver noise).
 CONTACT_THRESHOLD_N = 0.5
 
@@ -58,14 +60,24 @@ def judge(t_s, force_n, region=DEFAULT_REGION, transient_window_s=TRANSIENT_WIND
     episodes = contact_episodes(t_s, force_n, threshold_n)
     peak_i = int(np.argmax(force_n)) if force_n.size else None
     peak = float(force_n[peak_i]) if peak_i is not None and force_n[peak_i] > threshold_n else 0.0
+    e_lim = energy_j(f_tr, k)
     sustained = 0.0
     longest = 0.0
+    contacts = []
     for a, b in episodes:
-        longest = max(longest, float(t_s[b - 1] - t_s[a]))
+        duration = float(t_s[b - 1] - t_s[a])
+        longest = max(longest, duration)
         late = t_s[a:b] - t_s[a] > transient_window_s
-        if late.any():
-            sustained = max(sustained, float(force_n[a:b][late].max()))
-    e_meas, e_lim = energy_j(peak, k), energy_j(f_tr, k)
+        ep_sustained = float(force_n[a:b][late].max()) if late.any() else 0.0
+        sustained = max(sustained, ep_sustained)
+        ep_peak = float(force_n[a:b].max())
+        if len(contacts) < MAX_CONTACTS_LISTED:
+            contacts.append({
+                "t_s": float(t_s[a]), "duration_s": duration, "peak_force_n": ep_peak,
+                "sustained_force_n": ep_sustained, "transferred_energy_j": energy_j(ep_peak, k),
+                "pass": ep_peak <= f_tr and ep_sustained <= f_qs and energy_j(ep_peak, k) <= e_lim,
+            })
+    e_meas = energy_j(peak, k)
     criteria = {
         "transient_force": {"limit_n": f_tr, "value_n": peak, "pass": peak <= f_tr},
         "quasi_static_force": {"limit_n": f_qs, "value_n": sustained, "pass": sustained <= f_qs},
@@ -90,6 +102,7 @@ def judge(t_s, force_n, region=DEFAULT_REGION, transient_window_s=TRANSIENT_WIND
             "contact_episodes": len(episodes),
             "longest_contact_s": longest,
         },
+        "contacts": contacts,
         "transient_window_s": transient_window_s,
         "contact_threshold_n": threshold_n,
         "criteria": criteria,

@@ -134,12 +134,15 @@ def test_iso_ts_15066_hand_pass(variable_run):
     assert iso["measured"]["transferred_energy_j"] == pytest.approx(120.0 ** 2 / (2 * 75e3))
     assert iso["measured"]["contact_episodes"] == 1
     assert iso["measured"]["peak_t_s"] == pytest.approx(1.0)
+    (contact,) = iso["contacts"]
+    assert contact["peak_force_n"] == pytest.approx(120.0) and contact["pass"] is True
+    assert 0.9 < contact["t_s"] < 1.0 and contact["duration_s"] < 0.2
     assert all(c["pass"] for c in iso["criteria"].values()) and iso["pass"] is True
 
 
 def test_iso_ts_15066_clamping_fails_quasi_static_only(tmp_path):
     path = tmp_path / "clamp.lcm"
-    synth.write_run(path, peak_force_n=200.0, plateau_force_n=150.0)
+    truth = synth.write_run(path, peak_force_n=200.0, plateau_force_n=150.0)
     iso = report_of(path)["iso_ts_15066"]
     crit = iso["criteria"]
     assert crit["transient_force"]["pass"] is True            # 200 N <= 280 N
@@ -147,6 +150,13 @@ def test_iso_ts_15066_clamping_fails_quasi_static_only(tmp_path):
     assert crit["quasi_static_force"]["pass"] is False        # 150 N held for 0.8 s > 140 N
     assert iso["measured"]["longest_contact_s"] > 0.5
     assert iso["pass"] is False
+    (contact,) = iso["contacts"]
+    on = np.flatnonzero(truth["force_n"] > 0.5)  # one contiguous contact: rising flank, plateau
+    assert np.all(np.diff(on) == 1)
+    assert contact["t_s"] == pytest.approx(truth["t_s"][on[0]])
+    assert contact["duration_s"] == pytest.approx(truth["t_s"][on[-1]] - truth["t_s"][on[0]])
+    assert contact["pass"] is False
+    assert contact["peak_force_n"] == pytest.approx(200.0)
 
 
 def test_iso_ts_15066_hard_impact_fails_transient_and_energy(tmp_path):
