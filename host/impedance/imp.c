@@ -19,7 +19,7 @@ void imp_settings_default(imp_settings_t *set)
         .armature_kgm2 = {0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05},
         .damping = IMP_DAMP_MODAL,
         .tank_on = true,
-        .tank = {.t_max_j = 0.05, .t_min_j = 0.002, .t_init_j = 0.05, .refund = true},
+        .tank = {.t_max_j = 0.2, .t_min_j = 0.002, .t_init_j = 0.2, .refund = true},
     };
 }
 

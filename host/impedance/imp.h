@@ -61,7 +61,8 @@ typedef struct {
                                     0 to use M(q) as given */
     imp_damp_method_t damping;   /* default IMP_DAMP_MODAL */
     bool tank_on;                /* default true */
-    imp_tank_settings_t tank;    /* default T_max 0.05 J, epsilon 0.002 J, T_init 0.05 J, refund */
+    imp_tank_settings_t tank;    /* default T_max 0.2 J, epsilon 0.002 J, T_init 0.2 J, refund
+                                    (sizing: docs/impedance.md) */
 } imp_settings_t;
 
 typedef struct {

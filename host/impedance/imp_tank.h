@@ -22,9 +22,9 @@
 #include <stdint.h>
 
 typedef struct {
-    double t_max_j;   /* T bar: the tank holds no more than this (default 0.05 J) */
+    double t_max_j;   /* T bar: the tank holds no more than this (default 0.2 J) */
     double t_min_j;   /* epsilon: paying never takes T below this (default 0.002 J) */
-    double t_init_j;  /* T at start, in [t_min_j, t_max_j] (default 0.05 J: full) */
+    double t_init_j;  /* T at start, in [t_min_j, t_max_j] (default 0.2 J: full) */
     bool refund;      /* energy released by stiffness decreases returns to the tank (default true) */
 } imp_tank_settings_t;
 

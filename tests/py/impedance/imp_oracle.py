@@ -19,7 +19,7 @@ NJ = 7
 DEFAULTS = dict(mode="variable", k_high=1000.0, k_low=25.0, d_far=0.30, d_near=0.15,
                 k_rise=1000.0, k_fall=200000.0, zeta=0.7, damping="modal",
                 armature=[0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05], tank_on=True,
-                t_max=0.05, t_min=0.002, t_init=0.05, refund=True)
+                t_max=0.2, t_min=0.002, t_init=0.2, refund=True)
 
 
 def run_imp_step(lines):

@@ -17,7 +17,7 @@ def test_answer_format():
     r = out[0]
     assert set(r) == {"steps", "n_refused", "n_bad_dist", "n_bad_input", "n_damp_fallback"}
     s = r["steps"][0]
-    assert s["status"] == "ok" and s["k"] == [1000.0] * NJ and s["tank"] == 0.05
+    assert s["status"] == "ok" and s["k"] == [1000.0] * NJ and s["tank"] == 0.2
     assert len(s["d"]) == NJ and all(len(row) == NJ for row in s["d"])
 
 

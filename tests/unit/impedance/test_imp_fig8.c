@@ -25,7 +25,9 @@
 #define STEPS 6000 /* 6 s at 1 kHz */
 
 static const double MII[N] = {2.8, 2.4, 1.0, 0.9, 0.2, 0.1, 0.02};  /* kg m^2 */
-static const double LOAD[N] = {0, 1.2, 0, -0.8, 0, 0.3, 0};         /* Nm, unknown to the model */
+/* The 0.25 kg payload's gravity torque with the arm stretched out horizontally (levers 0.93,
+ * 0.53 and 0.13 m from A2, A4, A6): the largest it gets, and unknown to the controller's model. */
+static const double LOAD[N] = {0, 2.28, 0, -1.30, 0, 0.32, 0}; /* Nm */
 
 /* Obstacle distance to link 7 (m) over time (s). */
 static double dist_at(double t)
@@ -45,12 +47,13 @@ typedef struct {
 
 static trace_t TR; /* large: static */
 
-static void run(imp_mode_t mode, bool tank_on, trace_t *tr)
+static void run_ex(imp_mode_t mode, bool tank_on, double load_scale, double t_max_j, trace_t *tr)
 {
     imp_settings_t s;
     imp_settings_default(&s);
     s.mode = mode;
     s.tank_on = tank_on;
+    if (t_max_j > 0.0) s.tank.t_max_j = s.tank.t_init_j = t_max_j;
     imp_ws_t ws;
     assert_int_equal(imp_init(&ws, &s, NULL, 0), IMP_OK);
     double m[N * N] = {0}, q0[N], v0[N] = {0};
@@ -58,7 +61,7 @@ static void run(imp_mode_t mode, bool tank_on, trace_t *tr)
     memset(&in, 0, sizeof in);
     for (int i = 0; i < N; ++i) {
         m[i * N + i] = MII[i];
-        q0[i] = LOAD[i] / ws.k_nm_rad[i]; /* start at rest in the loaded equilibrium */
+        q0[i] = -load_scale * LOAD[i] / ws.k_nm_rad[i]; /* at rest in the loaded equilibrium */
     }
     memcpy(in.m_kgm2, m, sizeof m);
     ts_plant_t p;
@@ -72,7 +75,7 @@ static void run(imp_mode_t mode, bool tank_on, trace_t *tr)
         assert_int_equal(imp_process(&ws, &in, &o, 1000u), IMP_OK);
         double f[N], dq[N], e = 0.0, kmin = INFINITY;
         for (int i = 0; i < N; ++i) {
-            f[i] = o.tau_nm[i] + LOAD[i];
+            f[i] = o.tau_nm[i] - load_scale * LOAD[i]; /* the payload pulls q away from q_des */
             kmin = fmin(kmin, o.k_nm_rad[i]);
         }
         ts_plant_step(&p, f, 1e-3, dq);
@@ -84,6 +87,11 @@ static void run(imp_mode_t mode, bool tank_on, trace_t *tr)
         tr->k_min_all[n] = kmin;
     }
     tr->refused = ws.tank.n_refused;
+}
+
+static void run(imp_mode_t mode, bool tank_on, trace_t *tr)
+{
+    run_ex(mode, tank_on, 1.0, 0.0, tr);
 }
 
 static float max_in(const float *v, int a, int b)
@@ -139,7 +147,7 @@ static void test_fig8_variable_with_tank(void **st)
            "(longest %d ms), %llu refusals, all joints back at 1000 Nm/rad at t = %.3f s, final e "
            "%.4f rad\n", e_stiff, e_soft, t_lo, np, longest, (unsigned long long)TR.refused,
            t_back * 1e-3, TR.err[STEPS - 1]);
-    assert_true(e_stiff < 0.003);                          /* stiff: sum |q~| = 2.3 mrad */
+    assert_true(e_stiff < 0.0045);                         /* stiff: sum |LOAD| / 1000 = 3.9 mrad */
     assert_true(e_soft > 20.0f * e_stiff);                 /* soft under the unknown payload */
     assert_float_equal(TR.k2[1700], 25.0, 1e-6);
     assert_true(t_lo < s.tank.t_min_j + 0.001);            /* the tank runs dry ... */
@@ -147,7 +155,7 @@ static void test_fig8_variable_with_tank(void **st)
     assert_true(TR.refused > 0);
     assert_true(np >= 1 && longest >= 100);                /* stepwise: K held >= 0.1 s */
     assert_true(t_back > 0 && t_back < 5000);              /* and it does recover */
-    assert_true(TR.err[STEPS - 1] < 0.003);
+    assert_true(TR.err[STEPS - 1] < 0.0045);
 }
 
 static void test_fig8_without_tank_is_smooth(void **st)
@@ -171,13 +179,36 @@ static void test_fig8_constant_modes(void **st)
     (void)st;
     run(IMP_MODE_CONSTANT_HIGH, true, &TR);
     float hi_max = max_in(TR.err, 0, STEPS);
-    assert_true(hi_max < 0.003);
+    assert_true(hi_max < 0.0045);
     for (int n = 0; n < STEPS; ++n) assert_float_equal(TR.k2[n], 1000.0, 0.0);
     run(IMP_MODE_CONSTANT_LOW, true, &TR);
     float lo_min = min_in(TR.err, 0, STEPS);
     printf("  constant_high: max e %.4f rad; constant_low: min e %.4f rad\n", hi_max, lo_min);
-    assert_true(lo_min > 0.08); /* sum |LOAD| / 25 = 0.092 rad */
+    assert_true(lo_min > 0.15); /* sum |LOAD| / 25 = 0.156 rad */
     for (int n = 0; n < STEPS; ++n) assert_float_equal(TR.k2[n], 25.0, 0.0);
+}
+
+/* The sizing rule of docs/impedance.md: recovering from k_low to k_high under a static unmodelled
+ * torque tau_u costs the tank 1/2 sum tau_u,i^2 (1/k_low - 1/k_high) net, which a resting arm
+ * cannot refill. 1.6 x the payload needs 0.35 J > T_max - epsilon = 0.198 J: the stiffness stays
+ * held below k_high (refusals keep counting) until T_max is raised. */
+static void test_tank_sizing_rule(void **st)
+{
+    (void)st;
+    double need = 0.0;
+    for (int i = 0; i < N; ++i) need += 0.5 * (1.6 * LOAD[i]) * (1.6 * LOAD[i]) * (1 / 25.0 - 1 / 1000.0);
+    assert_true(need > 0.2 - 0.002);
+    run_ex(IMP_MODE_VARIABLE, true, 1.6, 0.0, &TR);
+    uint64_t ref = TR.refused;
+    float k_stall = TR.k2[STEPS - 1];
+    assert_int_equal(first_at_high(&TR, 1800), -1);
+    assert_true(TR.k2[STEPS - 1] < 100.0f && TR.k2[STEPS - 1] == TR.k2[STEPS - 500]); /* stalled */
+    run_ex(IMP_MODE_VARIABLE, true, 1.6, 1.3 * need + 0.002, &TR);
+    int back = first_at_high(&TR, 1800);
+    printf("  sizing: 1.6 x payload needs %.3f J: T_max 0.2 J stalls (K_2 held at %.1f Nm/rad, %llu "
+           "refusals); T_max %.3f J recovers at t = %.3f s\n", need, k_stall,
+           (unsigned long long)ref, 1.3 * need + 0.002, back * 1e-3);
+    assert_true(back > 0);
 }
 
 int main(void)
@@ -186,6 +217,7 @@ int main(void)
         cmocka_unit_test(test_fig8_variable_with_tank),
         cmocka_unit_test(test_fig8_without_tank_is_smooth),
         cmocka_unit_test(test_fig8_constant_modes),
+        cmocka_unit_test(test_tank_sizing_rule),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
