@@ -273,8 +273,11 @@ static void finish(const qp_problem_t *p, qp_workspace_t *w, qp_result_t *res,
         res->lambda[w->active[i]] = fmax(w->u[i], 0.0);
     }
     /* Remember the active set for the next warm start (only a converged one is a good guess,
-     * but a partial one is still better than none). */
-    qp_workspace_set_warm(w, p->n, p->m, w->active, w->n_active);
+     * but a partial one is still better than none). It has no repeats: copy it as it is. */
+    w->warm_n = p->n;
+    w->warm_m = p->m;
+    w->n_warm = w->n_active;
+    for (int32_t i = 0; i < w->n_active; ++i) w->warm[i] = w->active[i];
 }
 
 /* Builds the S-pair of the remembered active set: adds its independent rows, then drops
@@ -346,6 +349,7 @@ qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
         w->inv_norm[k] = nn > 0.0 ? 1.0 / sqrt(nn) : 1.0;
     }
     for (int32_t k = m; k < nc; ++k) w->inv_norm[k] = 1.0;
+    for (int32_t k = 0; k < nc; ++k) w->valid[k] = slot_valid(p, k);
 
     /* unconstrained optimum x_unc = -H^-1 f = -J J' f */
     double t[QP_N_MAX];
@@ -395,7 +399,7 @@ qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_wor
         int32_t ip = -1;
         double worst = -s->tol_feas;
         for (int32_t k = 0; k < nc; ++k) {
-            if (w->is_active[k] || !slot_valid(p, k)) continue;
+            if (w->is_active[k] || !w->valid[k]) continue;
             double sk = (slot_dot(p, k, x) - slot_rhs(p, k)) * w->inv_norm[k];
             if (sk < worst) {
                 worst = sk;

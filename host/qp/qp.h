@@ -68,6 +68,7 @@ typedef struct {
     int32_t active[QP_N_MAX + 1];       /* slots of the active rows, in factor order */
     int32_t n_active;
     bool is_active[QP_C_MAX];
+    bool valid[QP_C_MAX];               /* slot exists (rows always; bounds when finite) */
     /* warm-start memory: the active set of the last solve, valid for (warm_n, warm_m) */
     int32_t warm[QP_N_MAX];
     int32_t n_warm;
