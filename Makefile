@@ -20,6 +20,10 @@ include proto/proto.mk
 include $(sort $(filter-out proto/proto.mk,$(wildcard proto/*.mk)) $(wildcard firmware/*.mk firmware/*/*.mk host/*.mk host/*/*.mk \
                          sim/*.mk sim/*/*.mk tests/*.mk tests/*/*.mk tests/*/*/*.mk tools/*.mk))
 
+# Rules whose sources span several parts (e.g. robot-host) are evaluated once every fragment
+# has defined its source lists: a fragment appends the name of a `define` block to DEFERRED.
+$(foreach d,$(DEFERRED),$(eval $(call $(d))))
+
 .PHONY: all deps test test-c test-py test-can test-mcu demo clean help
 
 all: $(GENERATED) $(ALL_PROGRAMS) $(ALL_LIBS)

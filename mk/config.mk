@@ -8,7 +8,7 @@ CC       := gcc
 CSTD     := -std=c11
 WARN     := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 OPT      := -O2 -g
-CPPFLAGS  = -D_POSIX_C_SOURCE=200809L -I. -I$(BUILD)/gen $(LCM_CFLAGS)
+CPPFLAGS  = -D_POSIX_C_SOURCE=200809L -I. -I$(BUILD)/gen -I$(BUILD)/gen/lcm/c $(LCM_CFLAGS)
 CFLAGS   := $(CSTD) $(WARN) $(OPT)
 LDFLAGS  :=
 LDLIBS   := -lm

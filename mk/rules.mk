@@ -19,6 +19,7 @@ UNIT_TESTS   :=
 ALL_OBJS     :=
 GENERATED    :=
 VARIANTS     :=
+DEFERRED     :=
 
 objs = $(patsubst %.c,$(BUILD)/obj/$(1)/%.o,$(2))
 

@@ -1,0 +1,17 @@
+# host/app: robot-host, the running system (plant + cuff bus + controller + telemetry).
+# Its sources span every module, so its rules are evaluated after all fragments (DEFERRED).
+
+HOST_APP_SRCS := host/app/robot_host_main.c host/app/app_config.c host/app/sil_bus.c host/app/hil_bus.c \
+                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c
+
+# LCM's generated C and the cantools code are not ours: compiled without -Wshadow and friends.
+$(eval $(call add_variant,gen,-Wno-shadow -Wno-missing-prototypes -Wno-strict-prototypes -Wno-unused-parameter))
+
+# The firmware runs in-process in SIL mode: its default (fixed-point) build, like cuff-node's.
+ROBOT_HOST_SRCS = $(sort $(HOST_APP_SRCS) $(HOST_CORE_SRCS) $(CANRX_SRCS) $(FW_SRCS) $(SIM_SRCS))
+define robot_host_rules
+$(call c_program,robot-host,$(ROBOT_HOST_SRCS),$(LCM_LIBS) $(SIM_LIBS))
+$(BUILD)/bin/robot-host: $(call objs,gen,$(LCM_C_SRCS)) | $(SIM_MODEL)
+$(call objs,native,host/app/robot_host_main.c): CPPFLAGS += -DROBOT_HOST_MODEL_DEFAULT='"$(abspath $(SIM_MODEL))"'
+endef
+DEFERRED += robot_host_rules

@@ -1,0 +1,419 @@
+/* robot-host: the running system. The MuJoCo plant, the cuff nodes' stimulus, the cuff bus
+ * (SIL in-process or HIL on SocketCAN), the 1 kHz controller and LCM telemetry.
+ *
+ * One control cycle (every PLANT_DT_US of plant time):
+ *   1. read the plant (q, qdot); hand the sensor samples the plant took to the nodes;
+ *   2. every SYNC period: send SYNC on the cuff bus; (lockstep) wait, bounded, for the frames
+ *      it asks for; check and decode whatever arrived (host/canrx);
+ *   3. supervisor: a cuff whose data cannot be trusted makes its link count as touching;
+ *   4. controller (host/ctrl): perception -> reactive QP -> variable impedance + tank;
+ *   5. apply the torques, step the plant; publish telemetry.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cuff_desc.h"
+#include "host/app/app_config.h"
+#include "host/app/cuffbus.h"
+#include "host/app/hil_bus.h"
+#include "host/canrx/cantx.h"
+#include "host/app/publish.h"
+#include "host/app/sil_bus.h"
+#include "host/app/supervisor.h"
+#include "host/app/stats.h"
+#include "host/app/telem.h"
+#include "host/canrx/canrx.h"
+#include "host/ctrl/ctrl.h"
+#include "host/safecfg/sc.h"
+#include "sim/plant/plant.h"
+#include "sim/plant/plant_mujoco.h"
+
+#define SYNC_PERIOD_US 10000u            /* proto/cuff.dbc: 100 Hz sensor cycle */
+#define STARTUP_TIMEOUT_US 10000000u     /* HIL: nodes must answer within 10 s of wall time */
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig) { (void)sig; g_stop = 1; }
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: robot-host --scenario FILE [--sil | --bus IF --stim IF] [--lockstep | --realtime]\n"
+            "                  [--duration S] [--lcm URL] [--set section.key=value ...]\n"
+            "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
+            "\n"
+            "  --scenario FILE   scenario file (sim/scenarios/*.ini; keys in docs/plant.md)\n"
+            "  --sil             run the three cuff nodes' firmware in this process (default)\n"
+            "  --bus IF          HIL: cuff bus SocketCAN interface (e.g. vcan0), nodes are cuff-node processes\n"
+            "  --stim IF         HIL: stimulus bus interface (e.g. vcan1)\n"
+            "  --lockstep        each SYNC waits (bounded) for the frames it asks for (default)\n"
+            "  --realtime        pace at 1 kHz on an absolute clock_nanosleep schedule; late frames count as late\n"
+            "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
+            "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
+            "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
+            "  --set K=V         override a scenario key, e.g. --set impedance.mode=constant_high\n"
+            "  --model MJCF      MuJoCo model (default %s)\n"
+            "  --lockstep-timeout-ms MS  wall-time bound of one lockstep wait (default 1000)\n"
+            "  --quiet           no progress line\n"
+            "\n"
+            "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error),\n"
+            "2 on a bad command line or scenario.\n",
+            ROBOT_HOST_MODEL_DEFAULT);
+}
+
+static uint64_t mono_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+}
+
+typedef struct {
+    const char *scenario;
+    const char *model;
+    const char *lcm_url;
+    const char *bus_if, *stim_if;
+    int sil, realtime, quiet;
+    double duration_s;
+    uint32_t lockstep_timeout_ms;
+    const char *sets[APP_SETS_MAX];
+    uint32_t n_sets;
+} options;
+
+static int parse_args(int argc, char **argv, options *o)
+{
+    static const struct option longopts[] = {
+        {"scenario", required_argument, NULL, 's'}, {"sil", no_argument, NULL, 'S'},
+        {"bus", required_argument, NULL, 'b'},      {"stim", required_argument, NULL, 't'},
+        {"lockstep", no_argument, NULL, 'L'},       {"realtime", no_argument, NULL, 'R'},
+        {"duration", required_argument, NULL, 'd'}, {"lcm", required_argument, NULL, 'l'},
+        {"set", required_argument, NULL, 'k'},      {"model", required_argument, NULL, 'm'},
+        {"lockstep-timeout-ms", required_argument, NULL, 'T'},
+        {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    memset(o, 0, sizeof *o);
+    o->model = ROBOT_HOST_MODEL_DEFAULT;
+    o->duration_s = -1.0;
+    o->lockstep_timeout_ms = 1000;
+    int lockstep = 0, c;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+        char *end = NULL;
+        switch (c) {
+        case 's': o->scenario = optarg; break;
+        case 'S': o->sil = 1; break;
+        case 'b': o->bus_if = optarg; break;
+        case 't': o->stim_if = optarg; break;
+        case 'L': lockstep = 1; break;
+        case 'R': o->realtime = 1; break;
+        case 'l': o->lcm_url = optarg; break;
+        case 'm': o->model = optarg; break;
+        case 'q': o->quiet = 1; break;
+        case 'd':
+            errno = 0;
+            o->duration_s = strtod(optarg, &end);
+            if (errno || end == optarg || *end || !(o->duration_s > 0.0) || o->duration_s > 86400.0) {
+                fprintf(stderr, "robot-host: --duration wants seconds in (0, 86400], got '%s'\n", optarg);
+                return 2;
+            }
+            break;
+        case 'T': {
+            errno = 0;
+            unsigned long v = strtoul(optarg, &end, 10);
+            if (errno || end == optarg || *end || v == 0 || v > 600000) {
+                fprintf(stderr, "robot-host: --lockstep-timeout-ms wants 1..600000, got '%s'\n", optarg);
+                return 2;
+            }
+            o->lockstep_timeout_ms = (uint32_t)v;
+            break;
+        }
+        case 'k':
+            if (o->n_sets >= APP_SETS_MAX) {
+                fprintf(stderr, "robot-host: more than %u --set options\n", APP_SETS_MAX);
+                return 2;
+            }
+            o->sets[o->n_sets++] = optarg;
+            break;
+        case 'h': usage(stdout); exit(0);
+        default:
+            fprintf(stderr, "robot-host: unknown or incomplete option '%s'\n\n", argv[optind - 1]);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "robot-host: unexpected argument '%s'\n\n", argv[optind]);
+        usage(stderr);
+        return 2;
+    }
+    if (!o->scenario) {
+        fprintf(stderr, "robot-host: --scenario FILE is required\n\n");
+        usage(stderr);
+        return 2;
+    }
+    if (lockstep && o->realtime) {
+        fprintf(stderr, "robot-host: --lockstep and --realtime exclude each other\n");
+        return 2;
+    }
+    if (o->sil && (o->bus_if || o->stim_if)) {
+        fprintf(stderr, "robot-host: --sil runs the nodes in-process; it takes no --bus/--stim\n");
+        return 2;
+    }
+    if (!o->sil && !o->bus_if && !o->stim_if) o->sil = 1;
+    if (!o->sil && (!o->bus_if || !o->stim_if)) {
+        fprintf(stderr, "robot-host: HIL mode needs both --bus IF and --stim IF (e.g. --bus vcan0 --stim vcan1)\n");
+        return 2;
+    }
+    return 0;
+}
+
+/* The newest module readings of the cuff bus as perception wants them. */
+static void readings_from_canrx(const canrx_state *st, perc_reading rd[PERC_NMOD])
+{
+    uint32_t k = 0;
+    for (uint32_t c = 0; c < CUFF_COUNT; c++) {
+        for (uint32_t m = 0; m < CUFF_DESC[c].module_count && k < PERC_NMOD; m++, k++) {
+            const canrx_module *cm = &st->node[c].module[m];
+            rd[k].tof_valid = (uint8_t)(cm->seen && cm->tof_status == 0);
+            rd[k].tof_range_m = 1e-3 * (double)cm->range_mm;
+            rd[k].cap_active = (uint8_t)(cm->seen && cm->cap);
+        }
+    }
+}
+
+static int drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, uint64_t *newest_prox_us)
+{
+    canrx_frame f;
+    uint64_t rx_us;
+    int n = 0;
+    for (int guard = 0; guard < 4096; guard++) {
+        const cuffbus_status s = bus->recv(bus->ctx, &f, &rx_us);
+        if (s != CUFFBUS_OK) break;
+        const canrx_result r = canrx_process_frame(rxc, rx, &f, rx_us);
+        if ((r == CANRX_OK || r == CANRX_OK_LATE) && f.id >= 0x200u && f.id < 0x300u) *newest_prox_us = rx_us;
+        n++;
+    }
+    return n;
+}
+
+static int all_complete(const canrx_config *rxc, const canrx_state *rx)
+{
+    for (uint32_t i = 0; i < rxc->node_count; i++) {
+        if (rx->node[i].expected && !canrx_cycle_complete(rxc, rx, i)) return 0;
+    }
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    options o;
+    int rc = parse_args(argc, argv, &o);
+    if (rc) return rc;
+
+    static app_config cfg;  /* static: large, and one per process */
+    char err[512];
+    if (app_config_load(&cfg, o.scenario, o.sets, o.n_sets, err, sizeof err) != 0) {
+        fprintf(stderr, "robot-host: %s\n", err);
+        return 2;
+    }
+    if (o.duration_s > 0.0) cfg.sc.duration_s = o.duration_s;
+
+    plant *p = plant_open(o.model, err, sizeof err);
+    if (!p) {
+        fprintf(stderr, "robot-host: cannot open the plant model %s: %s\n", o.model, err);
+        return 1;
+    }
+    if (plant_reset(p, &cfg.sc, err, sizeof err) != 0) {
+        fprintf(stderr, "robot-host: scenario %s: %s\n", o.scenario, err);
+        plant_close(p);
+        return 2;
+    }
+
+    static ctrl_model cm;
+    static ctrl_data cd;
+    ctrl_model_init(&cm);
+    app_config_plan(&cfg, cm.km, &cd.plan);
+    if (ctrl_init(&cm, &cfg.ctrl, &cd, cfg.sc.q0_rad, err, sizeof err) != 0) {
+        fprintf(stderr, "robot-host: controller settings: %s\n", err);
+        plant_close(p);
+        return 2;
+    }
+
+    cuffbus bus;
+    if (o.sil) {
+        sil_bus_open(&bus);
+    } else if (hil_bus_open(&bus, o.bus_if, o.stim_if, err, sizeof err) != 0) {
+        fprintf(stderr, "robot-host: %s\n", err);
+        plant_close(p);
+        return 1;
+    }
+
+    telem *tm = telem_open(o.lcm_url, err, sizeof err);
+    if (!tm) {
+        fprintf(stderr, "robot-host: %s\n", err);
+        bus.close(bus.ctx);
+        plant_close(p);
+        return 1;
+    }
+
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+
+    static canrx_config rxc;
+    static canrx_state rx;
+    canrx_config_init(&rxc);
+    canrx_reset(&rxc, &rx);
+    cantx_state tx;
+    cantx_reset(&tx);
+    static supervisor sup;
+    sup_settings sups;
+    sup_settings_default(&sups);
+    sup_init(&sup, &sups);
+    static app_stats stats;
+    app_stats_init(&stats);
+
+    const char *mode_name = o.sil ? (o.realtime ? "sil realtime" : "sil lockstep")
+                                  : (o.realtime ? "hil realtime" : "hil lockstep");
+    publish_run(tm, &cfg, mode_name, 0, 0);
+    telem_event(tm, 0, "run_start", 0, -1.0, mode_name);
+
+    /* Bring the nodes up: heartbeats, then START, until every node reports OPERATIONAL. */
+    {
+        const uint64_t t0 = mono_us();
+        canrx_frame f;
+        uint64_t dummy = 0;
+        uint32_t started = 0;
+        for (uint32_t k = 0; !g_stop; k++) {
+            bus.advance(bus.ctx, 1000);
+            drain(&bus, &rxc, &rx, &dummy);
+            uint32_t op = 0;
+            for (uint32_t i = 0; i < CUFF_COUNT; i++) {
+                if (rx.node[i].hb_seen && rx.node[i].state == 2) op++;
+                else if (rx.node[i].hb_seen && !(started & (1u << i))) {
+                    if (cantx_cmd(&rxc, &tx, CUFF_DESC[i].node_id, CANTX_CMD_START, &f) == CANTX_OK &&
+                        bus.send(bus.ctx, &f) == CUFFBUS_OK)
+                        started |= 1u << i;
+                }
+            }
+            if (op == CUFF_COUNT) break;
+            if (o.sil ? k > 2000 : mono_us() - t0 > STARTUP_TIMEOUT_US) {
+                fprintf(stderr, "robot-host: cuff nodes not operational after %s:", o.sil ? "2 s of SIL time" : "10 s");
+                for (uint32_t i = 0; i < CUFF_COUNT; i++)
+                    fprintf(stderr, " cuff %u %s;", CUFF_DESC[i].cuff,
+                            !rx.node[i].hb_seen ? "no heartbeat" : rx.node[i].state == 2 ? "operational" : "not started");
+                fprintf(stderr, "%s\n", o.sil ? "" : " is cuff-node running on that bus (cuff-node --cuff N --bus IF --stim IF)?");
+                rc = 1;
+                goto out;
+            }
+            if (!o.sil) bus.wait(bus.ctx, 1000);
+        }
+    }
+
+    const uint64_t n_cycles = (uint64_t)llround(cfg.sc.duration_s * 1e6 / PLANT_DT_US);
+    const int progress = !o.quiet && isatty(STDERR_FILENO);
+    uint32_t sync_cycle = 0;
+    uint64_t newest_prox_us = 0;
+    struct timespec next;
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    const uint64_t wall0 = mono_us();
+    uint64_t last_start = 0;
+    plant_state ps;
+    plant_contact pc;
+    ctrl_in in;
+    ctrl_out out;
+    memset(&in, 0, sizeof in);
+
+    for (uint64_t k = 0; k < n_cycles && !g_stop; k++) {
+        const uint64_t t_us = k * PLANT_DT_US;
+        uint64_t start = mono_us();
+        float jitter_us = 0.0f;
+        if (o.realtime) {
+            next.tv_nsec += PLANT_DT_US * 1000L;
+            while (next.tv_nsec >= 1000000000L) { next.tv_nsec -= 1000000000L; next.tv_sec++; }
+            clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
+            start = mono_us();
+            const uint64_t sched = (uint64_t)next.tv_sec * 1000000u + (uint64_t)next.tv_nsec / 1000u;
+            jitter_us = (float)((double)start - (double)sched);
+        }
+        const float cycle_us = last_start ? (float)(start - last_start) : 0.0f;
+        last_start = start;
+
+        plant_get_state(p, &ps);
+        if (bus.stimulate(bus.ctx, plant_sensors(p), plant_sensor_model(p), t_us) != CUFFBUS_OK)
+            sup_bus_error(&sup, tm, t_us, "stimulus write failed");
+
+        if (t_us % SYNC_PERIOD_US == 0) {
+            canrx_frame f;
+            cantx_sync(&rxc, &tx, sync_cycle, &f);
+            canrx_sync(&rxc, &rx, sync_cycle, o.sil ? t_us : mono_us());
+            if (bus.send(bus.ctx, &f) != CUFFBUS_OK) sup_bus_error(&sup, tm, t_us, "SYNC write failed");
+            sync_cycle++;
+        }
+        bus.advance(bus.ctx, PLANT_DT_US);
+        drain(&bus, &rxc, &rx, &newest_prox_us);
+        if (!o.realtime && !o.sil && t_us % SYNC_PERIOD_US == 0) {
+            const uint64_t until = mono_us() + 1000u * (uint64_t)o.lockstep_timeout_ms;
+            while (!all_complete(&rxc, &rx) && !g_stop) {
+                const uint64_t now = mono_us();
+                if (now >= until) break;
+                bus.wait(bus.ctx, (uint32_t)(until - now));
+                drain(&bus, &rxc, &rx, &newest_prox_us);
+            }
+        }
+
+        in.t_us = t_us;
+        memcpy(in.q_rad, ps.q_rad, sizeof in.q_rad);
+        memcpy(in.qd_rad_s, ps.qd_rad_s, sizeof in.qd_rad_s);
+        readings_from_canrx(&rx, in.rd);
+        memset(in.link_forced_near, 0, sizeof in.link_forced_near);
+        sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.sil ? t_us : mono_us(), tm, in.link_forced_near);
+        in.speed = sup.speed;
+
+        const uint64_t c0 = mono_us();
+        ctrl_step(&cm, &cfg.ctrl, &cd, &in, &out, PLANT_DT_US);
+        const uint64_t c1 = mono_us();
+
+        plant_apply_torque(p, out.tau_nm);
+        const uint64_t applied = mono_us();
+        plant_step(p);
+        plant_get_contact(p, &pc);
+
+        cuffsafe_cycle_t cy = {.utime = (int64_t)t_us, .cycle_us = cycle_us, .compute_us = (float)(c1 - c0),
+                               .jitter_us = jitter_us,
+                               .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
+                               .overrun = o.realtime && (mono_us() - start) > PLANT_DT_US};
+        app_stats_cycle(&stats, &cy, o.realtime);
+        cd.qp_solve_us = 0.0f;
+        publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);
+        if (progress && k % 1000 == 0) {
+            const double wall = 1e-6 * (double)(mono_us() - wall0);
+            fprintf(stderr, "\rrobot-host: %s %.1f / %.1f s plant time, %.1fx real time ", cfg.sc.name,
+                    1e-6 * (double)t_us, cfg.sc.duration_s, wall > 0 ? 1e-6 * (double)t_us / wall : 0.0);
+        }
+    }
+    if (progress) fprintf(stderr, "\n");
+    {
+        const double wall_s = 1e-6 * (double)(mono_us() - wall0);
+        plant_stats pst;
+        plant_get_stats(p, &pst);
+        publish_run(tm, &cfg, mode_name, (int64_t)(n_cycles * PLANT_DT_US), 1);
+        telem_event(tm, (int64_t)(n_cycles * PLANT_DT_US), g_stop ? "run_stopped" : "run_end", 0, -1.0, mode_name);
+        if (!o.quiet)
+            app_stats_print(&stats, stderr, cfg.sc.name, mode_name, cfg.sc.duration_s, wall_s, &pst, telem_failures(tm),
+                            &rx, o.realtime);
+    }
+    rc = 0;
+out:
+    telem_close(tm);
+    bus.close(bus.ctx);
+    plant_close(p);
+    return rc;
+}

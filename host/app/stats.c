@@ -1,0 +1,75 @@
+#include "host/app/stats.h"
+
+#include <string.h>
+
+#include "cuff_desc.h"
+
+void app_stats_init(app_stats *s) { memset(s, 0, sizeof *s); }
+
+void stats_hist_add(stats_hist *h, double v)
+{
+    if (!(v >= 0.0)) v = 0.0;
+    uint64_t b = (uint64_t)(v / STATS_BIN_US);
+    if (b >= STATS_BINS) b = STATS_BINS - 1;
+    h->bins[b]++;
+    h->n++;
+    if (v > h->max) h->max = v;
+}
+
+double stats_hist_quantile(const stats_hist *h, double p)
+{
+    if (h->n == 0) return 0.0;
+    const uint64_t want = (uint64_t)(p * (double)h->n);
+    uint64_t acc = 0;
+    for (uint32_t b = 0; b < STATS_BINS; b++) {
+        acc += h->bins[b];
+        if (acc > want) return (b + 0.5) * STATS_BIN_US;
+    }
+    return h->max;
+}
+
+void app_stats_cycle(app_stats *s, const cuffsafe_cycle_t *c, bool realtime)
+{
+    stats_hist_add(&s->compute_us, c->compute_us);
+    if (realtime) {
+        if (c->cycle_us > 0.0f) stats_hist_add(&s->cycle_us, c->cycle_us);
+        stats_hist_add(&s->jitter_us, c->jitter_us);
+        if (c->sensor_to_torque_us > 0.0f) stats_hist_add(&s->s2t_us, c->sensor_to_torque_us);
+        if (c->overrun) s->overruns++;
+    }
+}
+
+static void line(FILE *out, const char *name, const stats_hist *h)
+{
+    fprintf(out, "  %-22s median %8.2f  p99 %8.2f  max %8.2f us  (%llu samples)\n", name, stats_hist_quantile(h, 0.5),
+            stats_hist_quantile(h, 0.99), h->max, (unsigned long long)h->n);
+}
+
+void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode, double plant_s,
+                     double wall_s, const plant_stats *ps, uint64_t telem_failures, const canrx_state *rx,
+                     bool realtime)
+{
+    fprintf(out, "robot-host: %s (%s): %.3f s plant time in %.3f s wall time, %.1fx real time\n", scenario, mode,
+            plant_s, wall_s, wall_s > 0 ? plant_s / wall_s : 0.0);
+    line(out, "controller compute", &s->compute_us);
+    if (realtime) {
+        line(out, "cycle period", &s->cycle_us);
+        line(out, "wake-up jitter", &s->jitter_us);
+        line(out, "sensor-to-torque", &s->s2t_us);
+        fprintf(out, "  overruns               %llu\n", (unsigned long long)s->overruns);
+    }
+    unsigned long long sat = 0;
+    for (uint32_t j = 0; j < PLANT_NJ; j++) sat += ps->saturations[j];
+    fprintf(out, "  plant: %llu steps, %llu torque saturations, %llu bad commands, %llu physics warnings\n",
+            (unsigned long long)ps->steps, sat, (unsigned long long)ps->bad_commands,
+            (unsigned long long)ps->physics_warnings);
+    for (uint32_t i = 0; i < CUFF_COUNT; i++) {
+        const canrx_counters *c = &rx->node[i].cnt;
+        fprintf(out, "  cuff %u: %u ok, %u late, %u missing, %u lost, %u repeated, %u wrong seq, %u bad crc, "
+                     "%u bad dlc, %u unknown id, %u flood\n",
+                (unsigned)CUFF_DESC[i].cuff, c->frames_ok, c->late, c->missing, c->lost, c->repeated, c->wrong_seq,
+                c->bad_crc, c->bad_dlc, c->unknown_id, c->flood);
+    }
+    fprintf(out, "  bus: %u frames, %u unknown id, %u host ids from others, %u flood; telemetry failures %llu\n",
+            rx->frames_total, rx->unknown_id, rx->host_id, rx->flood, (unsigned long long)telem_failures);
+}

@@ -1,0 +1,36 @@
+/* stats: robot-host's end-of-run summary (cycle timing percentiles, counters), kept in a fixed
+ * histogram so the loop never allocates. */
+#ifndef HOST_APP_STATS_H
+#define HOST_APP_STATS_H
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "cuffsafe_cycle_t.h"
+#include "host/canrx/canrx.h"
+#include "sim/plant/plant.h"
+
+#define STATS_BIN_US 0.25
+#define STATS_BINS 80000u            /* 0 .. 20 ms */
+
+typedef struct {
+    uint32_t bins[STATS_BINS];
+    uint64_t n;
+    double max;
+} stats_hist;
+
+typedef struct {
+    stats_hist compute_us, cycle_us, jitter_us, s2t_us;
+    uint64_t overruns;
+} app_stats;
+
+void app_stats_init(app_stats *s);
+void stats_hist_add(stats_hist *h, double v);
+/* Value below which a fraction p (0..1) of the samples lie. */
+double stats_hist_quantile(const stats_hist *h, double p);
+void app_stats_cycle(app_stats *s, const cuffsafe_cycle_t *c, bool realtime);
+void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode, double plant_s,
+                     double wall_s, const plant_stats *ps, uint64_t telem_failures, const canrx_state *rx,
+                     bool realtime);
+
+#endif

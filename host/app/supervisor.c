@@ -1,0 +1,160 @@
+#include "host/app/supervisor.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static const char *const KIND_NAMES[SUP_KIND_COUNT] = {
+    "heartbeat_timeout", "frame_timeout", "crc",   "counter",      "dlc",
+    "unknown_id",        "flood",         "stuck_sensor", "implausible", "bus_error"};
+
+const char *sup_kind_name(sup_kind k) { return k < SUP_KIND_COUNT ? KIND_NAMES[k] : "?"; }
+
+void sup_settings_default(sup_settings *s)
+{
+    s->hb_timeout_us = 300000u;
+    s->recover_us = 500000u;
+    s->degraded_speed = 0.3;
+    s->range_rate_max_m_s = 5.0;
+    s->cap_tof_far_mm = 300u;
+    s->implausible_cycles = 5u;
+}
+
+void sup_init(supervisor *sv, const sup_settings *s)
+{
+    memset(sv, 0, sizeof *sv);
+    sv->set = *s;
+    sv->speed = 1.0;
+}
+
+static void raise_fault(supervisor *sv, uint32_t i, sup_kind k, uint64_t t_us, double latency_ms, telem *tm,
+                        const char *detail)
+{
+    sup_node *n = &sv->node[i];
+    n->last_bad_us = t_us;
+    if (n->active[k]) return;
+    n->active[k] = true;
+    n->since_us[k] = t_us;
+    n->faults++;
+    sv->faults_total++;
+    if (tm) telem_event(tm, (int64_t)t_us, sup_kind_name(k), (int8_t)CUFF_DESC[i].cuff, latency_ms, detail);
+}
+
+void sup_bus_error(supervisor *sv, telem *tm, uint64_t t_us, const char *what)
+{
+    sv->bus_errors++;
+    for (uint32_t i = 0; i < CUFF_COUNT; i++) raise_fault(sv, i, SUP_BUS_ERROR, t_us, -1.0, tm, what);
+}
+
+/* Counter deltas since the last cycle: each increase is a fault of its kind. */
+static void check_counters(supervisor *sv, uint32_t i, const canrx_node *cn, uint64_t t_us, telem *tm)
+{
+    sup_node *n = &sv->node[i];
+    const canrx_counters *c = &cn->cnt, *s = &n->seen;
+    char d[96];
+#define DELTA(field, kind, label)                                                              \
+    if (c->field > s->field) {                                                                 \
+        snprintf(d, sizeof d, "%u %s", (unsigned)(c->field - s->field), label);               \
+        raise_fault(sv, i, kind, t_us, -1.0, tm, d);                                           \
+    }
+    DELTA(missing, SUP_FRAME_TIMEOUT, "PROX frames missing at the deadline")
+    DELTA(bad_crc, SUP_CRC, "frames with a bad E2E CRC")
+    DELTA(repeated, SUP_COUNTER, "repeated E2E counters")
+    DELTA(wrong_seq, SUP_COUNTER, "out-of-sequence E2E counters")
+    DELTA(lost, SUP_COUNTER, "frames lost per E2E counter gaps")
+    DELTA(bad_dlc, SUP_DLC, "frames with a wrong DLC")
+    DELTA(unknown_id, SUP_UNKNOWN_ID, "frames at unknown ids in the node's range")
+    DELTA(flood, SUP_FLOOD, "frames dropped above the node's rate bound")
+    DELTA(bad_value, SUP_IMPLAUSIBLE, "signals outside their DBC range")
+#undef DELTA
+    n->seen = *c;
+}
+
+/* Plausibility of the module data of the current SYNC cycle. */
+static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint8_t modules, uint64_t t_us,
+                          telem *tm)
+{
+    sup_node *n = &sv->node[i];
+    for (uint32_t m = 0; m < modules; m++) {
+        const canrx_module *md = &cn->module[m];
+        if (!md->seen || md->cycle == n->prev_cycle[m]) continue;
+        char d[96];
+        if (md->tof_status == 0 && n->prev_rx_us[m] != 0 && md->rx_us > n->prev_rx_us[m]) {
+            const double dt_s = 1e-6 * (double)(md->rx_us - n->prev_rx_us[m]);
+            const double rate = 1e-3 * (double)(md->range_mm > n->prev_range_mm[m] ? md->range_mm - n->prev_range_mm[m]
+                                                                                      : n->prev_range_mm[m] - md->range_mm) /
+                                (dt_s > 0.005 ? dt_s : 0.005);
+            if (n->prev_range_mm[m] != 0 && rate > sv->set.range_rate_max_m_s) {
+                snprintf(d, sizeof d, "module %u range jumped %u -> %u mm", (unsigned)m,
+                         (unsigned)n->prev_range_mm[m], (unsigned)md->range_mm);
+                raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, tm, d);
+            }
+        }
+        const bool contradict = md->cap && md->tof_status == 0 && md->range_mm > sv->set.cap_tof_far_mm;
+        n->contradict_cycles[m] = contradict ? n->contradict_cycles[m] + 1 : 0;
+        if (n->contradict_cycles[m] >= sv->set.implausible_cycles) {
+            snprintf(d, sizeof d, "module %u capacitive near while ToF reads %u mm", (unsigned)m, (unsigned)md->range_mm);
+            raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, tm, d);
+        }
+        n->prev_range_mm[m] = md->tof_status == 0 ? md->range_mm : 0;
+        n->prev_cycle[m] = md->cycle;
+        n->prev_rx_us[m] = md->rx_us;
+    }
+}
+
+void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped, uint64_t t_us,
+              uint64_t now_us, telem *tm, bool link_forced_near[7])
+{
+    if (bus_dropped > sv->seen_dropped) {
+        sv->seen_dropped = bus_dropped;
+        sup_bus_error(sv, tm, t_us, "frames dropped or not written by the bus");
+    }
+    const bool bus_unknown = rx->unknown_id > sv->node[0].seen_bus_unknown;
+    const bool bus_flood = rx->flood > sv->node[0].seen_bus_flood;
+    sv->n_untrusted = 0;
+    for (uint32_t i = 0; i < rxc->node_count && i < CUFF_COUNT; i++) {
+        sup_node *n = &sv->node[i];
+        const canrx_node *cn = &rx->node[i];
+        check_counters(sv, i, cn, t_us, tm);
+        if (bus_unknown) raise_fault(sv, i, SUP_UNKNOWN_ID, t_us, -1.0, tm, "frames at ids unknown on the cuff bus");
+        if (bus_flood) raise_fault(sv, i, SUP_FLOOD, t_us, -1.0, tm, "cuff bus flooded");
+        const uint64_t hb_age = cn->hb_seen && now_us > cn->hb_rx_us ? now_us - cn->hb_rx_us : 0;
+        if (cn->hb_seen && hb_age > sv->set.hb_timeout_us) {
+            char d[64];
+            snprintf(d, sizeof d, "no heartbeat for %.0f ms", 1e-3 * (double)hb_age);
+            /* latency from the first heartbeat that did not come (one period after the last) */
+            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, 1e-3 * (double)(hb_age - SUP_HB_PERIOD_US), tm, d);
+        }
+        if (cn->hb_seen && cn->state != 2) {
+            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, -1.0, tm, "node not operational");
+        }
+        if (cn->diag_stuck_mask) {
+            char d[64];
+            snprintf(d, sizeof d, "stuck module mask 0x%03x", (unsigned)cn->diag_stuck_mask);
+            raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, tm, d);
+        }
+        check_modules(sv, i, cn, rxc->node[i].module_count, t_us, tm);
+
+        bool any = false;
+        for (uint32_t k = 0; k < SUP_KIND_COUNT; k++) any |= n->active[k];
+        if (any && t_us - n->last_bad_us >= sv->set.recover_us) {
+            for (uint32_t k = 0; k < SUP_KIND_COUNT; k++) n->active[k] = false;
+            any = false;
+            sv->recoveries_total++;
+            if (tm) telem_event(tm, (int64_t)t_us, "recovered", (int8_t)CUFF_DESC[i].cuff, -1.0, "healthy again");
+        }
+        n->untrusted = any;
+        if (any) {
+            sv->n_untrusted++;
+            const uint8_t link = CUFF_DESC[i].link;
+            if (link >= 1 && link <= 7) link_forced_near[link - 1] = true;
+        }
+    }
+    sv->node[0].seen_bus_unknown = rx->unknown_id;
+    sv->node[0].seen_bus_flood = rx->flood;
+    const bool stop = sv->n_untrusted > 1;
+    if (stop != sv->stop && tm)
+        telem_event(tm, (int64_t)t_us, stop ? "soft_stop" : "soft_stop_end", 0, -1.0,
+                    stop ? "more than one cuff untrusted: controlled soft stop" : "at most one cuff untrusted");
+    sv->stop = stop;
+    sv->speed = stop ? 0.0 : sv->n_untrusted ? sv->set.degraded_speed : 1.0;
+}

@@ -1,0 +1,53 @@
+/* telem: robot-host's telemetry on LCM (types in proto/telemetry.lcm, channels below).
+ *
+ * The URL is LCM's: NULL or "" for LCM's default (udpm://239.255.76.67:7667?ttl=0, or
+ * $LCM_DEFAULT_URL), "file:///path/run.lcmlog?mode=w" to write a log directly, "memq://" for
+ * tests. Publishing never blocks the control loop for long (udpm sends are non-blocking on
+ * loopback; a file write is buffered) and failures are counted, not fatal.
+ */
+#ifndef HOST_APP_TELEM_H
+#define HOST_APP_TELEM_H
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "cuffsafe_cycle_t.h"
+#include "cuffsafe_event_t.h"
+#include "cuffsafe_impedance_t.h"
+#include "cuffsafe_manip_t.h"
+#include "cuffsafe_node_health_t.h"
+#include "cuffsafe_proximity_t.h"
+#include "cuffsafe_qp_t.h"
+#include "cuffsafe_robot_state_t.h"
+#include "cuffsafe_run_t.h"
+
+#define TELEM_CH_ROBOT_STATE "CUFF_ROBOT_STATE"
+#define TELEM_CH_PROXIMITY "CUFF_PROXIMITY"
+#define TELEM_CH_IMPEDANCE "CUFF_IMPEDANCE"
+#define TELEM_CH_QP "CUFF_QP"
+#define TELEM_CH_MANIP "CUFF_MANIP"
+#define TELEM_CH_NODE_HEALTH "CUFF_NODE_HEALTH"
+#define TELEM_CH_CYCLE "CUFF_CYCLE"
+#define TELEM_CH_EVENT "CUFF_EVENT"
+#define TELEM_CH_RUN "CUFF_RUN"
+
+typedef struct telem telem;
+
+/* NULL with a message in err when LCM cannot be opened with that URL. */
+telem *telem_open(const char *url, char *err, uint32_t err_len);
+void telem_close(telem *t);
+/* Failed publishes since open. */
+uint64_t telem_failures(const telem *t);
+
+void telem_robot_state(telem *t, const cuffsafe_robot_state_t *m);
+void telem_proximity(telem *t, const cuffsafe_proximity_t *m);
+void telem_impedance(telem *t, const cuffsafe_impedance_t *m);
+void telem_qp(telem *t, const cuffsafe_qp_t *m);
+void telem_manip(telem *t, const cuffsafe_manip_t *m);
+void telem_node_health(telem *t, const cuffsafe_node_health_t *m);
+void telem_cycle(telem *t, const cuffsafe_cycle_t *m);
+void telem_run(telem *t, const cuffsafe_run_t *m);
+/* An event; kind and detail are copied by LCM's encoder before return. */
+void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double detect_latency_ms,
+                 const char *detail);
+
+#endif

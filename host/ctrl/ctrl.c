@@ -1,0 +1,124 @@
+#include "host/ctrl/ctrl.h"
+
+#include <math.h>
+#include <string.h>
+
+void ctrl_model_init(ctrl_model *cm)
+{
+    cm->km = &kin_iiwa7;
+    perc_model_init(&cm->pm);
+    rx_model_iiwa7(&cm->rxm);
+}
+
+void ctrl_settings_default(ctrl_settings *cs)
+{
+    perc_settings_default(&cs->perc);
+    rx_settings_default(&cs->rx);
+    imp_settings_default(&cs->imp);
+    traj_settings_default(&cs->traj);
+    sc_settings_default(&cs->sc);
+    cs->sc.enabled = 0;
+    cs->forced_dist_m = 0.0;
+}
+
+int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
+              const double q0_rad[KIN_NJ], char *err, size_t err_len)
+{
+    (void)cm;
+    memcpy(cd->q_des_rad, q0_rad, sizeof cd->q_des_rad);
+    rx_workspace_init(&cd->rxw);
+    cd->n_cycles = 0;
+    cd->traj_t_s = 0.0;
+    cd->n_perc_soft_errors = 0;
+    cd->qp_solve_us = 0.0f;
+    return (int)imp_init(&cd->imp, &cs->imp, err, err_len);
+}
+
+/* Rows of (3): one per link whose closest obstacle is inside the influence distance. */
+static void fill_obstacles(const ctrl_settings *cs, const perc_result *pr, rx_input_t *in)
+{
+    in->n_obs = 0;
+    for (uint32_t l = 0; l < KIN_NJ && in->n_obs < RX_OBS_MAX; l++) {
+        const perc_link_closest *c = &pr->link[l];
+        if (!c->valid || !(c->dist_m < cs->rx.d_influence_m)) continue;
+        const int32_t k = in->n_obs++;
+        in->dist_m[k] = c->dist_m;
+        memcpy(in->s_hat[k], c->s_hat, sizeof in->s_hat[k]);
+        memcpy(in->Jc[k], c->jc, sizeof in->Jc[k]);
+    }
+    in->has_ja = pr->nearest_link != 0;
+    memcpy(in->Ja, pr->ja, sizeof in->Ja);
+}
+
+void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, const ctrl_in *in,
+               ctrl_out *out, uint32_t dt_us)
+{
+    const double dt_s = 1e-6 * (double)dt_us;
+    double speed = in->speed;
+    if (!(speed >= 0.0)) speed = 0.0;   /* NaN counts as stop */
+    if (speed > 1.0) speed = 1.0;
+
+    /* Perception at the measured configuration. */
+    cd->n_perc_soft_errors += perc_cycle(&cs->perc, cm->km, &cm->pm, in->q_rad, in->rd, &cd->d,
+                                         &cd->cloud, &cd->closest);
+
+    /* Reactive motion at the commanded configuration. */
+    kin_forward(cm->km, cd->q_des_rad, &cd->d_des);
+    /* Slowing down stretches the task's time; stopping freezes it, so the reference holds. */
+    cd->traj_t_s += speed * dt_s;
+    traj_eval(&cd->plan, cm->km, cd->traj_t_s, &cd->ref);
+    for (int i = 0; i < 3; i++) {
+        cd->ref.v_m_s[i] *= speed;
+        cd->ref.w_rad_s[i] *= speed;
+    }
+    traj_twist(&cs->traj, &cd->ref, &cd->d_des, cd->xd);
+    rx_input_t *rx = &cd->rxin;
+    kin_jac_flange(&cd->d_des, rx->J);
+    memcpy(rx->xd, cd->xd, sizeof rx->xd);
+    memcpy(rx->q_rad, cd->q_des_rad, sizeof rx->q_rad);
+    fill_obstacles(cs, &cd->closest, rx);
+    /* Safe configuration (12): m_c and J_mc at the nearest link's anticipated contact. */
+    sc_settings on = cs->sc;
+    on.enabled = 1;
+    sc_from_perception(&on, &cd->d, &cd->closest, &cd->sc);
+    cd->m_c_sum = 0.0;
+    for (uint32_t j = 0; j < KIN_NJ; j++) cd->m_c_sum += cd->sc.m_c[j];
+    rx->has_f_extra = cs->sc.enabled && cd->sc.link != 0;
+    if (rx->has_f_extra) memcpy(rx->f_extra, cd->sc.f_lin, sizeof rx->f_extra);
+    rx_process(&cm->rxm, &cs->rx, rx, &cd->rxw, &cd->rxr, dt_us);
+    for (uint32_t j = 0; j < KIN_NJ; j++) {
+        out->qd_des_rad_s[j] = cd->rxr.qd_radps[j];
+        cd->q_des_rad[j] += dt_s * cd->rxr.qd_radps[j];
+    }
+
+    /* Distances that drive the stiffness; fail-safe links count as touching. */
+    out->min_dist_m = INFINITY;
+    for (uint32_t l = 0; l < KIN_NJ; l++) {
+        const perc_link_closest *c = &cd->closest.link[l];
+        double dl = c->valid ? c->dist_m : INFINITY;
+        if (in->link_forced_near[l] && cs->forced_dist_m < dl) dl = cs->forced_dist_m;
+        out->dist_link_m[l] = dl;
+        if (dl < out->min_dist_m) out->min_dist_m = dl;
+    }
+
+    /* Variable impedance with the controller's own (payload-free) dynamics. */
+    imp_in_t *ii = &cd->impin;
+    memcpy(ii->q_rad, in->q_rad, sizeof ii->q_rad);
+    memcpy(ii->qd_rad_s, in->qd_rad_s, sizeof ii->qd_rad_s);
+    memcpy(ii->q_des_rad, cd->q_des_rad, sizeof ii->q_des_rad);
+    memcpy(ii->qd_des_rad_s, out->qd_des_rad_s, sizeof ii->qd_des_rad_s);
+    memcpy(ii->dist_link_m, out->dist_link_m, sizeof ii->dist_link_m);
+    kin_gravity(cm->km, &cd->d, ii->g_nm);
+    double mass[KIN_NJ][KIN_NJ];
+    kin_mass_matrix(cm->km, &cd->d, mass);
+    memcpy(ii->m_kgm2, mass, sizeof ii->m_kgm2);
+    imp_process(&cd->imp, ii, &cd->impout, dt_us);
+
+    out->e_sum_rad = 0.0;
+    for (uint32_t j = 0; j < KIN_NJ; j++) {
+        out->tau_nm[j] = cd->impout.tau_nm[j];
+        out->q_des_rad[j] = cd->q_des_rad[j];
+        out->e_sum_rad += fabs(cd->q_des_rad[j] - in->q_rad[j]);
+    }
+    cd->n_cycles++;
+}

@@ -1,0 +1,94 @@
+/* ctrl: one cycle of the proximity-aware controller, the paper's Fig. 2 in code.
+ *
+ *   readings (32 modules) --perception--> points, closest point per link, J_a
+ *   trajectory reference  --reactive QP (1)-(4) [+ safe configuration (12)]--> qd_des; q_des += qd_des dt
+ *   (m_c of (10) at the anticipated contact is computed every cycle, for telemetry, whether
+ *   the safe-configuration term is on or not)
+ *   distances per link    --variable impedance (5) + energy tank (7)-(9)--> tau = g(q) + K q~ + D qd~
+ *
+ * Perception and the stiffness map use the measured configuration q (obstacles are near the
+ * real robot); the task Jacobian and the joint limits use the commanded configuration q_des.
+ * Fail-safe input: a link flagged in `link_forced_near` is treated as having an obstacle at
+ * `forced_dist_m` (the supervisor's reaction to a cuff whose data cannot be trusted).
+ *
+ * Style: model (const), settings, data (all state and workspaces); ctrl_step(..., dt_us) does
+ * no I/O and no allocation, and every loop is bounded by the fixed sizes.
+ */
+#ifndef HOST_CTRL_CTRL_H
+#define HOST_CTRL_CTRL_H
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "host/ctrl/traj.h"
+#include "host/impedance/imp.h"
+#include "host/kin/kin.h"
+#include "host/perception/perc.h"
+#include "host/reactive/reactive.h"
+#include "host/safecfg/sc.h"
+
+typedef struct {
+    const kin_model *km;
+    perc_model pm;
+    rx_model_t rxm;
+} ctrl_model;
+
+typedef struct {
+    perc_settings perc;
+    rx_settings_t rx;
+    imp_settings_t imp;
+    traj_settings traj;
+    sc_settings sc;            /* safe configuration term (12); sc.enabled switches it */
+    double forced_dist_m;      /* distance a fail-safe link is treated as having (0.0 m) */
+} ctrl_settings;
+
+typedef struct {
+    uint64_t t_us;
+    double q_rad[KIN_NJ];
+    double qd_rad_s[KIN_NJ];
+    perc_reading rd[PERC_NMOD];       /* this cycle's newest reading per module */
+    bool link_forced_near[KIN_NJ];    /* links 1..7 at 0..6 */
+    double speed;                     /* task speed factor 0..1 (supervisor: slow down, stop) */
+} ctrl_in;
+
+typedef struct {
+    double tau_nm[KIN_NJ];
+    double q_des_rad[KIN_NJ];
+    double qd_des_rad_s[KIN_NJ];
+    double e_sum_rad;                 /* sum |q_des - q| */
+    double dist_link_m[KIN_NJ];       /* what drove the stiffness (INFINITY: nothing near) */
+    double min_dist_m;
+} ctrl_out;
+
+typedef struct {
+    traj_plan plan;
+    double traj_t_s;                  /* task time: advances at speed x plant time */
+    double q_des_rad[KIN_NJ];
+    kin_data d;                       /* at the measured q */
+    kin_data d_des;                   /* at q_des */
+    perc_cloud cloud;
+    perc_result closest;
+    rx_input_t rxin;
+    rx_workspace_t rxw;
+    rx_result_t rxr;
+    imp_in_t impin;
+    imp_ws_t imp;
+    imp_out_t impout;
+    traj_ref ref;
+    sc_result sc;                     /* m_c at the anticipated contact (computed even when off) */
+    double m_c_sum;                   /* sum of m_c: the scalar of Fig. 7 */
+    double xd[6];
+    uint64_t n_cycles;
+    uint64_t n_perc_soft_errors;
+    float qp_solve_us;                /* filled by the caller, who owns the clock */
+} ctrl_data;
+
+void ctrl_model_init(ctrl_model *cm);
+void ctrl_settings_default(ctrl_settings *cs);
+/* Start at q0 with the plan in cd->plan already built (traj_begin/traj_add). Returns IMP_OK or
+ * the impedance settings error (message in err). */
+int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
+              const double q0_rad[KIN_NJ], char *err, size_t err_len);
+void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, const ctrl_in *in,
+               ctrl_out *out, uint32_t dt_us);
+
+#endif
