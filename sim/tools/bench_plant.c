@@ -15,12 +15,17 @@
 
 #define STEPS_MAX 200000u
 
-static double now_us(void)
+static double clock_us(clockid_t id)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(id, &t);
     return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
 }
+
+static double now_us(void) { return clock_us(CLOCK_MONOTONIC); }
+/* CPU time of this thread: what the step costs, without the time other processes on a
+ * shared machine take the core away (which the wall-clock p99 does include). */
+static double cpu_us(void) { return clock_us(CLOCK_THREAD_CPUTIME_ID); }
 
 static int cmp_dbl(const void *a, const void *b)
 {
@@ -69,14 +74,16 @@ int main(int argc, char **argv)
     sens_reset(&sd, sc.seed);
     const sens_model *sm = plant_sensor_model(p);
 
+    double cpu_full_us = 0.0;
     for (unsigned long k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
         pd_torque(&pd, &pds, p, &sc, tau);
         plant_apply_torque(p, tau);
-        const double t0 = now_us();
+        const double c0 = cpu_us(), t0 = now_us();
         plant_step(p);
         sens_sample_all(&sd, sm, &sc.sens, plant_mj_model(p), plant_mj_data(p));
         sample_us[k] = now_us() - t0;
+        cpu_full_us += cpu_us() - c0;
     }
     qsort(sample_us, steps, sizeof sample_us[0], cmp_dbl);
     const double med = sample_us[steps / 2], p99 = sample_us[(steps * 99) / 100];
@@ -86,21 +93,24 @@ int main(int argc, char **argv)
         return 1;
     }
     pd_reset(&pd, p, &sc);
-    double plant_us = 0.0;
+    double plant_us = 0.0, plant_cpu_us = 0.0;
     for (unsigned long k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
         pd_torque(&pd, &pds, p, &sc, tau);
         plant_apply_torque(p, tau);
-        const double t0 = now_us();
+        const double c0 = cpu_us(), t0 = now_us();
         plant_step(p);
         plant_us += now_us() - t0;
+        plant_cpu_us += cpu_us() - c0;
     }
     printf("bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u modules\n",
            steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sc.name, (unsigned)sm->n_modules);
-    printf("step + %u rays + capacitive model: median %.2f us, p99 %.2f us\n",
-           (unsigned)sm->n_modules, med, p99);
-    printf("plant alone (sensors at their rates): %.2f us/step, real-time factor %.0f\n",
-           plant_us / (double)steps, (double)steps * PLANT_DT_US / plant_us);
+    printf("step + %u rays + capacitive model: median %.2f us, p99 %.2f us (wall); mean %.2f us CPU\n",
+           (unsigned)sm->n_modules, med, p99, cpu_full_us / (double)steps);
+    printf("plant alone (sensors at their rates): %.2f us/step wall, real-time factor %.0f "
+           "(CPU %.2f us/step, factor %.0f)\n",
+           plant_us / (double)steps, (double)steps * PLANT_DT_US / plant_us,
+           plant_cpu_us / (double)steps, (double)steps * PLANT_DT_US / plant_cpu_us);
     plant_close(p);
     return 0;
 }
