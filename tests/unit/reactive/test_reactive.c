@@ -272,6 +272,47 @@ static void test_random_cycles_warm(void **st)
     assert_true(it_warm < it_cold);
 }
 
+static void test_random_scenes_always_commanded(void **st)
+{
+    (void)st;
+    /* crowded random scenes, many points inside d_s from all sides: the answer is always a
+     * finite command within the joint bounds, exact rows hold in RX_MODE_QP and hold up to
+     * sigma in RX_MODE_SLACK; both modes occur */
+    int32_t n_mode[3] = {0, 0, 0};
+    for (int32_t t = 0; t < 2000; ++t) {
+        setup_input();
+        for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.5 * nrand();
+        IN.n_obs = 1 + (int32_t)(8.0 * (0.5 + 0.5 * nrand()));
+        if (IN.n_obs > RX_OBS_MAX) IN.n_obs = RX_OBS_MAX;
+        for (int32_t i = 0; i < IN.n_obs; ++i) {
+            IN.dist_m[i] = 0.16 * (0.5 + 0.5 * nrand());
+            double v[3] = {nrand(), nrand(), nrand()};
+            double nv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 1e-12;
+            for (int32_t k = 0; k < 3; ++k) IN.s_hat[i][k] = v[k] / nv;
+            int32_t link = (int32_t)(3.5 + 3.5 * nrand());   /* joints beyond the link: 0 */
+            for (int32_t k = 0; k < 3; ++k)
+                for (int32_t j = 0; j < RX_N; ++j) IN.Jc[i][k][j] = j <= link ? 0.4 * nrand() : 0.0;
+        }
+        IN.has_ja = t % 2 == 0;
+        for (int32_t j = 0; j < RX_N; ++j) IN.Ja[j] = 0.2 * nrand();
+        rx_mode_t md = rx_process(&M, &S, &IN, &W, &R, 1000);
+        assert_true(md == RX_MODE_QP || md == RX_MODE_SLACK);
+        n_mode[md] += 1;
+        double sig = md == RX_MODE_SLACK ? R.slack_mps : 0.0;
+        assert_true(sig >= 0.0);
+        for (int32_t j = 0; j < RX_N; ++j) {
+            assert_true(isfinite(R.qd_radps[j]));
+            assert_true(R.qd_radps[j] <= M.qd_ub_radps[j] + 1e-9 && R.qd_radps[j] >= M.qd_lb_radps[j] - 1e-9);
+        }
+        for (int32_t i = 0; i < IN.n_obs; ++i)
+            assert_true(approach_speed(i, R.qd_radps) <= rx_approach_limit(&S, IN.dist_m[i]) + sig + 1e-8);
+        if (IN.has_ja) assert_true(-row_dot(IN.Ja, R.qd_radps) <= sig + 1e-8);
+    }
+    print_message("random scenes: %d exact, %d slack, %d stop\n", n_mode[0], n_mode[1], n_mode[2]);
+    assert_true(n_mode[RX_MODE_QP] > 100 && n_mode[RX_MODE_SLACK] > 40);
+    assert_int_equal(W.n_stops, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -284,6 +325,7 @@ int main(void)
         cmocka_unit_test_setup(test_conflict_slack, setup),
         cmocka_unit_test_setup(test_stop_fallback, setup),
         cmocka_unit_test_setup(test_random_cycles_warm, setup),
+        cmocka_unit_test_setup(test_random_scenes_always_commanded, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
