@@ -22,7 +22,7 @@ typedef enum {
     IMP_DAMP_MODAL = 1,
 } imp_damp_method_t;
 
-/* Cyclic Jacobi sweeps allowed; a 7 x 7 symmetric matrix converges in 5..8. */
+/* Cyclic Jacobi sweeps allowed; a 7 x 7 symmetric matrix converges in 2..7 (5 typically). */
 #define IMP_DAMP_MAX_SWEEPS 12
 
 typedef struct {
