@@ -113,6 +113,49 @@ static void test_problem_round_trip(void **st)
     assert_memory_equal(&q, &P, sizeof q);
 }
 
+static void test_mutated_lines(void **st)
+{
+    (void)st;
+    /* 20000 random edits of a good line, under ASan/UBSan: each one either parses into a
+     * problem the solver accepts or not, or fails with a message; nothing crashes */
+    static const char good[] = "{\"H\":[[2,1],[1,3]],\"f\":[1,-1],\"A\":[[1,1],[0.5,-2]],"
+                               "\"b\":[1,2],\"lb\":[-1,null],\"ub\":[null,4]}";
+    static const char alphabet[] = "[]{},:\"0123456789.-eEnul ";
+    uint64_t x = 88172645463325252ull;
+    int32_t n_ok = 0, n_err = 0;
+    for (int32_t t = 0; t < 20000; ++t) {
+        char line[256];
+        size_t len = sizeof good - 1;
+        memcpy(line, good, len + 1);
+        int32_t edits = 1 + (int32_t)(t % 4);
+        for (int32_t e = 0; e < edits; ++e) {
+            x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+            size_t k = (size_t)(x % len);
+            char c = alphabet[(x >> 20) % (sizeof alphabet - 1)];
+            switch ((x >> 40) % 3) {
+            case 0: memmove(line + k, line + k + 1, len - k); --len; break;
+            case 1: if (len + 2 < sizeof line) { memmove(line + k + 1, line + k, len - k + 1); line[k] = c; ++len; } break;
+            default: line[k] = c; break;
+            }
+        }
+        err[0] = '\0';
+        if (qp_json_parse(line, &P, err, sizeof err)) {
+            static qp_settings_t s;
+            static qp_workspace_t w;
+            static qp_result_t r;
+            qp_settings_default(&s);
+            qp_workspace_init(&w);
+            qp_status_t q = qp_solve(&P, &s, &w, &r);
+            assert_true(q >= QP_OPTIMAL && q <= QP_INVALID);
+            ++n_ok;
+        } else {
+            assert_true(strlen(err) > 5);
+            ++n_err;
+        }
+    }
+    assert_true(n_ok > 100 && n_err > 10000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -121,6 +164,7 @@ int main(void)
         cmocka_unit_test(test_malformed),
         cmocka_unit_test(test_result_line),
         cmocka_unit_test(test_problem_round_trip),
+        cmocka_unit_test(test_mutated_lines),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
