@@ -137,8 +137,11 @@ static int parse_numbers(const char *s, double *out, uint32_t max, uint32_t *n, 
     }
 }
 
-static int set_key(void *base, const key_def *k, const char *value, char *why, size_t wl)
+/* *n_given: how many values a numeric key was given (others: 1). */
+static int set_key(void *base, const key_def *k, const char *value, uint32_t *n_given, char *why,
+                   size_t wl)
 {
+    *n_given = 1;
     char *p = (char *)base + k->off;
     switch (k->kind) {
     case K_STR:
@@ -191,6 +194,7 @@ static int set_key(void *base, const key_def *k, const char *value, char *why, s
             snprintf(why, wl, "expected %u value(s), got %u", (unsigned)k->n, (unsigned)n);
             return -1;
         }
+        *n_given = n;
         for (uint32_t i = 0; i < n; i++) {
             const double x = k->kind == K_RAD ? v[i] * DEG2RAD : v[i];
             if (x < k->lo || x > k->hi) {
@@ -311,14 +315,11 @@ static int set_value(scen_scenario *sc, const char *section, const char *name, c
         snprintf(why, wl, "unknown key '%s' in [%s]", name, section);
         return -1;
     }
-    if (set_key(base, k, value, why, wl))
+    uint32_t n_given;
+    if (set_key(base, k, value, &n_given, why, wl))
         return -1;
-    if (oi >= 0 && !strcmp(name, "size_m")) {
-        double v[3];
-        uint32_t n;
-        (void)parse_numbers(value, v, 3, &n, why, wl);
-        sc->obst[oi].n_size = n;
-    }
+    if (k->off == SO(size_m) && table == KEYS_OBSTACLE)
+        sc->obst[oi].n_size = n_given;
     return 0;
 }
 
