@@ -31,15 +31,22 @@ class Log:
     path: str
     size_bytes: int
     n_events: int
-    messages: dict       # channel -> list of decoded messages, in log order
+    messages: dict       # channel -> list of decoded messages, in log order (decoded channels only)
+    counts: dict         # channel -> number of events, for every known channel
     unknown_channels: dict  # channel -> count of events on channels we do not know (skipped)
 
     def of(self, channel):
         return self.messages.get(channel, [])
 
 
-def read_log(path):
-    """Decode every event of the log at path; raise LogError on anything malformed."""
+def read_log(path, channels=None):
+    """Decode the events of the log at path; raise LogError on anything malformed.
+
+    channels: the known channels to decode (default all); the framing of every event is
+    checked and every known channel counted either way.
+    """
+    decode = set(CHANNELS if channels is None else channels)
+    assert decode <= set(CHANNELS), f"not telemetry channels: {sorted(decode - set(CHANNELS))}"
     path = os.fspath(path)
     if not os.path.isfile(path):
         raise LogError(path, None, "no such file")
@@ -48,6 +55,7 @@ def read_log(path):
     except (IOError, OSError, ValueError) as exc:
         raise LogError(path, None, f"cannot open as an LCM log: {exc}") from exc
     messages = {ch: [] for ch in CHANNELS}
+    counts = {ch: 0 for ch in CHANNELS}
     unknown = {}
     n_events = 0
     try:
@@ -75,6 +83,9 @@ def read_log(path):
             if lcm_type is None:
                 unknown[ev.channel] = unknown.get(ev.channel, 0) + 1
                 continue
+            counts[ev.channel] += 1
+            if ev.channel not in decode:
+                continue
             try:
                 messages[ev.channel].append(lcm_type.decode(ev.data))
             except Exception as exc:  # generated decode raises ValueError or struct.error
@@ -86,7 +97,8 @@ def read_log(path):
         ev_log.close()
     if n_events == 0:
         raise LogError(path, 0, "contains no LCM events")
-    if not any(messages.values()):
+    if not any(counts.values()):
         raise LogError(path, None, f"contains no telemetry (none of {', '.join(CHANNELS)}); "
                                    f"channels found: {', '.join(sorted(unknown))}")
-    return Log(path=path, size_bytes=size, n_events=n_events, messages=messages, unknown_channels=unknown)
+    return Log(path=path, size_bytes=size, n_events=n_events, messages=messages, counts=counts,
+               unknown_channels=unknown)

@@ -26,6 +26,8 @@ import numpy as np  # noqa: E402
 from . import series  # noqa: E402
 from .logread import LogError, read_log  # noqa: E402
 
+# What the figures use: the other channels are checked but not decoded (faster on long runs).
+PLOT_CHANNELS = ("CUFF_ROBOT_STATE", "CUFF_PROXIMITY", "CUFF_IMPEDANCE", "CUFF_MANIP", "CUFF_RUN")
 NO_OBSTACLE_M = 100.0  # link_distance_m / distance_m of 1e3 means "none": leave such samples out
 
 
@@ -152,7 +154,7 @@ def main(argv=None):
     if not 20 <= args.dpi <= 600:
         ap.error(f"--dpi must be between 20 and 600, got {args.dpi}")
     try:
-        logs = [read_log(p) for p in args.logs]
+        logs = [read_log(p, PLOT_CHANNELS) for p in args.logs]
     except LogError as exc:
         print(f"tools/plot: error: {exc}", file=sys.stderr)
         return 1

@@ -106,7 +106,7 @@ def build_report(log, body_region=iso15066.DEFAULT_REGION, transient_window_s=is
         "log": log.path,
         "run": run,
         "duration_s": (t1 - t0) / 1e6,
-        "samples": {ch: len(m) for ch, m in log.messages.items()},
+        "samples": dict(log.counts),
         "unknown_channels": log.unknown_channels,
         "e_sum_max_free_rad": _f(e_free.max()) if e_free.size else None,
         "e_sum_rms_free_rad": _f(np.sqrt(np.mean(e_free ** 2))) if e_free.size else None,
