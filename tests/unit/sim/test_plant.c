@@ -112,6 +112,29 @@ static void test_gravity_hold_and_torque_sensors(void **state)
     assert_true(fabs(st.tau_msr_nm[1]) > 20.0);
 }
 
+static void test_payload_from_scenario(void **state)
+{
+    (void)state;
+    load(p, "sim/scenarios/free_motion.ini");
+    sc.payload_mass_kg = 0.0;
+    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    const double g_bare = plant_mj_data(p)->qfrc_bias[1];
+    sc.payload_mass_kg = 1.0;
+    sc.payload_com_m[0] = 0.05, sc.payload_com_m[1] = 0.0, sc.payload_com_m[2] = 0.1;
+    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    const mjModel *m = plant_mj_model(p);
+    const mjData *d = plant_mj_data(p);
+    const int pb = plant_mj_link_body(p, 8);
+    assert_near(m->body_mass[pb], 1.0, 0.0);
+    /* A2 lifts the payload's weight at its horizontal lever: the COM's x from A2's axis */
+    const double lever = d->xipos[3 * pb] - d->xanchor[3 * 1];
+    assert_true(lever > 0.3);
+    assert_near(fabs(d->qfrc_bias[1] - g_bare), 1.0 * 9.81 * lever, 1e-9);
+    /* the COM sits where the scenario put it: flange + R_flange * com (tool pointing down) */
+    const mjtNum *fl = d->site_xpos + 3 * plant_mj_flange_site(p);
+    assert_near(d->xipos[3 * pb + 2], fl[2] - 0.1, 1e-9);
+}
+
 /* qfrc_constraint without the joint-friction rows: what the contacts alone push. */
 static void contact_joint_force(const mjModel *m, const mjData *d, double out[PLANT_NJ])
 {
@@ -229,6 +252,7 @@ int main(void)
         cmocka_unit_test(test_q0_outside_range_is_refused),
         cmocka_unit_test(test_saturation_and_bad_commands_counted),
         cmocka_unit_test(test_gravity_hold_and_torque_sensors),
+        cmocka_unit_test(test_payload_from_scenario),
         cmocka_unit_test(test_impact_contact_and_external_torque),
         cmocka_unit_test(test_deterministic_bit_for_bit),
     };
