@@ -179,8 +179,10 @@ imp_status_t imp_process(imp_ws_t *ws, const imp_in_t *in, imp_out_t *out, uint3
     }
 
     /* 4. damping, on the inertia the joint really has: links plus reflected rotor */
-    double m_eff[N * N];
-    memcpy(m_eff, in->m_kgm2, sizeof m_eff);
+    double m_eff[N * N]; /* symmetrised: a rounding-level asymmetry of M must not bias D */
+    for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j)
+            m_eff[i * N + j] = 0.5 * (in->m_kgm2[i * N + j] + in->m_kgm2[j * N + i]);
     for (int i = 0; i < N; ++i) m_eff[i * N + i] += s->armature_kgm2[i];
     if (imp_damping(s->damping, s->zeta, ws->k_nm_rad, m_eff, out->d_nms_rad, &ws->dws) ==
         IMP_DAMP_FELL_BACK)
