@@ -128,6 +128,8 @@ imp_status_t imp_process(imp_ws_t *ws, const imp_in_t *in, imp_out_t *out, uint3
         memcpy(out->k_nm_rad, ws->k_nm_rad, sizeof out->k_nm_rad);
         out->tank_j = ws->tank.t_j;
         out->tank_x = imp_tank_x(&ws->tank);
+        out->refused_mask = 0; /* nothing was exchanged this cycle */
+        out->dk_work_j = out->diss_j = out->heat_j = 0.0;
         out->status = IMP_E_INPUT;
         return IMP_E_INPUT;
     }

@@ -123,8 +123,9 @@ void imp_set_mode(imp_ws_t *ws, imp_mode_t mode);
 
 /* One control cycle of dt_us microseconds (> 0). On IMP_E_INPUT (a non-finite q, qdot, q_des,
  * qdot_des, g or M entry, or M_ii <= 0) nothing in the state changes, the cycle is counted in
- * n_bad_input and out->tau_nm repeats the last valid command; the supervisor decides what to do
- * about persistent errors. */
+ * n_bad_input and out->tau_nm repeats the last valid command (out->k_nm_rad and the tank fields
+ * report the unchanged state, the exchange fields are 0, the rest of *out is not written); the
+ * supervisor decides what to do about persistent errors. */
 imp_status_t imp_process(imp_ws_t *ws, const imp_in_t *in, imp_out_t *out, uint32_t dt_us);
 
 const char *imp_mode_name(imp_mode_t mode);
