@@ -5,7 +5,8 @@
  * as c'x >= e (A x <= b becomes -a'x >= -b). The method keeps the factors
  *     H = L L',   J = L^-T Q,   J' N = [R; 0]
  * of the active normals N, so the primal step z = J2 J2' c_p (J2 = null-space columns) and
- * the dual step r = R^-1 J1' c_p cost O(n^2) per add/drop, with Givens rotations to update.
+ * the dual step r = R^-1 J1' c_p cost O(n^2) per add/drop; an add updates the factors with one
+ * Householder reflection of the null-space columns, a drop with Givens rotations.
  * See docs/qp.md for the derivation of the warm start.
  */
 #include "host/qp/qp.h"
@@ -130,16 +131,29 @@ static void rotate_j_cols(qp_workspace_t *w, int32_t n, int32_t j0, double c, do
 }
 
 /* Appends the constraint whose d = J'c is in w->d to the factors (caller checked that it is
- * independent of the active ones). */
+ * independent of the active ones). One Householder reflection of the null-space columns
+ * J2 = J[:, iq..n) maps d2 = J2'c to (|d2|, 0, ..., 0): one sqrt instead of n - iq - 1
+ * Givens rotations, each with its own sqrt and divisions. */
 static void add_to_factors(qp_workspace_t *w, int32_t n)
 {
     int32_t iq = w->n_active;
-    for (int32_t j = n - 1; j > iq; --j) {
-        if (w->d[j] == 0.0) continue;
-        double c, s;
-        w->d[j - 1] = givens(w->d[j - 1], w->d[j], &c, &s);
-        w->d[j] = 0.0;
-        rotate_j_cols(w, n, j - 1, c, s);
+    double tail = 0.0;                      /* |d[iq+1 .. n)|^2 */
+    for (int32_t i = iq + 1; i < n; ++i) tail += w->d[i] * w->d[i];
+    if (tail > 0.0) {
+        double a0 = w->d[iq];
+        double nrm = sqrt(a0 * a0 + tail);
+        /* v = d2 - nrm e1, with v0 formed without cancellation (Golub & Van Loan 5.1.1) */
+        double v0 = (a0 <= 0.0) ? a0 - nrm : -tail / (a0 + nrm);
+        double beta = 2.0 / (v0 * v0 + tail);
+        w->d[iq] = v0;                      /* d[iq..n) now holds v */
+        for (int32_t k = 0; k < n; ++k) {
+            double sdot = 0.0;
+            for (int32_t i = iq; i < n; ++i) sdot += w->J[k][i] * w->d[i];
+            sdot *= beta;
+            for (int32_t i = iq; i < n; ++i) w->J[k][i] -= sdot * w->d[i];
+        }
+        w->d[iq] = nrm;
+        for (int32_t i = iq + 1; i < n; ++i) w->d[i] = 0.0;
     }
     for (int32_t i = 0; i <= iq; ++i) w->R[i][iq] = w->d[i];
     for (int32_t i = iq + 1; i < n; ++i) w->R[i][iq] = 0.0;
@@ -259,11 +273,12 @@ static void finish(const qp_problem_t *p, qp_workspace_t *w, qp_result_t *res,
     for (int32_t i = n; i < QP_N_MAX; ++i) res->x[i] = 0.0;
     res->iterations = iter;
     for (int32_t i = 0; i < n; ++i) res->x[i] = x[i];
+    /* 1/2 x'Hx + f'x from the lower triangle: sum_i x_i (f_i + H_ii x_i / 2 + sum_j<i H_ij x_j) */
     double obj = 0.0;
     for (int32_t i = 0; i < n; ++i) {
-        double hx = 0.0;
-        for (int32_t j = 0; j < n; ++j) hx += (i >= j ? p->H[i][j] : p->H[j][i]) * x[j];
-        obj += x[i] * (0.5 * hx + p->f[i]);
+        double hx = 0.5 * p->H[i][i] * x[i];
+        for (int32_t j = 0; j < i; ++j) hx += p->H[i][j] * x[j];
+        obj += x[i] * (hx + p->f[i]);
     }
     res->obj = obj;
     for (int32_t k = 0; k < QP_C_MAX; ++k) res->lambda[k] = 0.0;
@@ -398,12 +413,26 @@ qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_wor
         /* Step 1: the most violated inactive row (violation scaled by its normal). */
         int32_t ip = -1;
         double worst = -s->tol_feas;
-        for (int32_t k = 0; k < nc; ++k) {
-            if (w->is_active[k] || !w->valid[k]) continue;
-            double sk = (slot_dot(p, k, x) - slot_rhs(p, k)) * w->inv_norm[k];
+        for (int32_t k = 0; k < m; ++k) {         /* rows: slack b - a'x */
+            if (w->is_active[k]) continue;
+            double ax = 0.0;
+            for (int32_t j = 0; j < n; ++j) ax += p->A[k][j] * x[j];
+            double sk = (p->b[k] - ax) * w->inv_norm[k];
             if (sk < worst) {
                 worst = sk;
                 ip = k;
+            }
+        }
+        for (int32_t j = 0; j < n; ++j) {         /* bounds: ub - x, x - lb */
+            int32_t ku = m + j, kl = m + n + j;
+            double su = p->ub[j] - x[j], sl = x[j] - p->lb[j];
+            if (w->valid[ku] && !w->is_active[ku] && su < worst) {
+                worst = su;
+                ip = ku;
+            }
+            if (w->valid[kl] && !w->is_active[kl] && sl < worst) {
+                worst = sl;
+                ip = kl;
             }
         }
         if (ip < 0) {
