@@ -93,10 +93,11 @@ static void slot_jtc(const qp_problem_t *p, qp_workspace_t *w, int32_t k)
 {
     int32_t n = p->n, m = p->m;
     if (k < m) {
-        for (int32_t i = 0; i < n; ++i) {
-            double s = 0.0;
-            for (int32_t j = 0; j < n; ++j) s -= w->J[j][i] * p->A[k][j];
-            w->d[i] = s;
+        /* row by row through J: contiguous, and the compiler vectorises the inner loop */
+        for (int32_t i = 0; i < n; ++i) w->d[i] = 0.0;
+        for (int32_t j = 0; j < n; ++j) {
+            double a = p->A[k][j];
+            for (int32_t i = 0; i < n; ++i) w->d[i] -= a * w->J[j][i];
         }
     } else if (k < m + n) {
         for (int32_t i = 0; i < n; ++i) w->d[i] = -w->J[k - m][i];
