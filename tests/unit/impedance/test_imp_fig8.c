@@ -211,6 +211,29 @@ static void test_tank_sizing_rule(void **st)
     assert_true(back > 0);
 }
 
+/* The same experiment at the payload torque of the approach scenario's pose (sim/scenarios/
+ * approach.ini, q0 = (0 30 0 -90 0 60 0) deg: levers about 0.56 / 0.36 / 0.02 m from A2 / A4 / A6,
+ * i.e. 1.37 / 0.88 / 0.05 Nm, taken as 0.6 x LOAD) for several tank sizes: the smaller the
+ * tank, the more refusals and the later the recovery (the trade-off of docs/impedance.md).
+ * Printed as a table. */
+static void test_tank_size_sweep(void **st)
+{
+    (void)st;
+    static const double t_max[] = {0.06, 0.08, 0.1, 0.2, 0.4};
+    uint64_t prev_ref = UINT64_MAX;
+    int prev_back = 1 << 30;
+    for (size_t k = 0; k < sizeof t_max / sizeof t_max[0]; ++k) {
+        run_ex(IMP_MODE_VARIABLE, true, 0.6, t_max[k], &TR);
+        int back = first_at_high(&TR, 1800);
+        printf("  approach-pose payload, T_max %.2f J: %5llu refusals, back at 1000 Nm/rad at t = %.3f s\n",
+               t_max[k], (unsigned long long)TR.refused, back * 1e-3);
+        assert_true(back > 0);
+        assert_true(TR.refused <= prev_ref && back <= prev_back);
+        prev_ref = TR.refused;
+        prev_back = back;
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -218,6 +241,7 @@ int main(void)
         cmocka_unit_test(test_fig8_without_tank_is_smooth),
         cmocka_unit_test(test_fig8_constant_modes),
         cmocka_unit_test(test_tank_sizing_rule),
+        cmocka_unit_test(test_tank_size_sweep),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
