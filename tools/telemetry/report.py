@@ -55,7 +55,10 @@ def _cycle_time(log, run_mode):
     else:
         realtime = bool(cycles) and bool((series.field(cycles, "cycle_us") > 0).any())
     source = "cycle_us" if realtime else "compute_us"
-    out = _stats(series.field(cycles, source) if cycles else [])
+    v = series.field(cycles, source) if cycles else np.zeros(0)
+    if realtime:
+        v = v[v > 0]  # the first cycle has no previous start: robot-host reports 0
+    out = _stats(v)
     out["source"] = source
     if cycles:
         out["overruns"] = int(series.field(cycles, "overrun", bool).sum())

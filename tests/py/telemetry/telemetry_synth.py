@@ -49,6 +49,7 @@ def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False,
     tank_floor = 0.5
     compute_us = rng.lognormal(np.log(80.0), 0.2, n)
     cycle_us = 1000.0 + rng.normal(0.0, 5.0, n) if realtime else np.zeros(n)
+    cycle_us[0] = 0.0  # as robot-host: the first cycle has no period
     qp_status = np.zeros(n, dtype=int)
     qp_status[rng.choice(n, 5, replace=False)] = 1
     qp_iter = rng.integers(1, 12, n)

@@ -105,7 +105,8 @@ def test_cycle_time_from_cycle_us_in_realtime(tmp_path):
     path = tmp_path / "rt.lcm"
     truth = synth.write_run(path, realtime=True)
     c = report_of(path)["cycle_time_us"]
-    v = f32(truth["cycle_us"])
+    v = f32(truth["cycle_us"])[1:]  # the first cycle's 0 (no period yet) is left out
+    assert c["n"] == truth["n"] - 1
     assert c["source"] == "cycle_us"
     assert c["median"] == pytest.approx(np.median(v)) and 990 < c["median"] < 1010
     assert c["p99"] == pytest.approx(np.percentile(v, 99))
