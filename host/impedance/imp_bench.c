@@ -95,5 +95,13 @@ int main(int argc, char **argv)
                t_ns[(size_t)((double)cycles * 0.99)] * 1e-3, t_ns[cycles - 1] * 1e-3,
                (unsigned long long)ws.tank.n_refused, sink);
     }
+    /* p99 and max include preemption by whatever else runs on the machine: say how busy it was. */
+    FILE *la = fopen("/proc/loadavg", "r");
+    double l1 = -1.0;
+    if (la) {
+        if (fscanf(la, "%lf", &l1) != 1) l1 = -1.0;
+        fclose(la);
+    }
+    if (l1 >= 0.0) printf("  (1-minute load average during the run: %.2f)\n", l1);
     return 0;
 }
