@@ -257,3 +257,18 @@ def test_several_logs_give_one_object_per_line_and_errors_do_not_hide_others(var
     assert [o["log"] for o in objs] == [str(path), str(other)]
     assert objs[1]["run"]["impedance_mode"] == "constant_high"
     assert objs[1]["stiffness_min_nm_per_rad"] == pytest.approx(synth.K_HIGH * 0.5)
+
+
+def test_payload_of_the_wrong_type_is_an_error_at_its_offset(tmp_path):
+    from cuffsafe import event_t, robot_state_t
+    p = tmp_path / "wrongtype.lcm"
+    log = lcm.EventLog(str(p), "w")
+    ev = event_t()
+    ev.utime, ev.kind, ev.node, ev.detect_latency_ms, ev.detail = 1, "run_start", 0, -1.0, ""
+    log.write_event(1, "CUFF_EVENT", ev.encode())
+    log.write_event(2, "CUFF_EVENT", robot_state_t().encode())  # right channel, wrong type
+    log.write_event(3, "CUFF_EVENT", ev.encode())
+    log.close()
+    r = run_report(p)
+    assert r.returncode == 1 and str(p) in r.stderr
+    assert f"byte offset {event_starts(p)[1]}" in r.stderr and "event_t" in r.stderr
