@@ -121,6 +121,15 @@ def family(rng, kind):
         A[:k] = rng.standard_normal((k, n))
         b[:k] = A[:k] @ xs
         f = H @ (xs + 2.0 * rng.standard_normal(n)) * -1.0
+    elif kind == "scaled":
+        # rows scaled over 8 decades, the objective over 4: violations must be compared
+        # relative to the row norm, not absolutely
+        sc = 10.0 ** rng.uniform(-4, 4, m)
+        A = A * sc[:, None]
+        b = b * sc
+        s2 = 10.0 ** rng.uniform(-2, 2)
+        H = H * s2
+        f = f * s2
     elif kind == "eqbounds":
         j = rng.integers(0, n, size=max(1, n // 3))
         lb[j] = ub[j] = x0[j]

@@ -1,5 +1,6 @@
 """qp-solve against quadprog (to 1e-6 relative) and osqp on thousands of random problems:
-generic, ill-conditioned, redundant, nearly parallel, degenerate, pinned by equal bounds, and
+generic, ill-conditioned, badly scaled, redundant, nearly parallel, degenerate, pinned by
+equal bounds, and
 infeasible (conflicting rows, rows against bounds), cold and warm started."""
 import math
 
@@ -11,7 +12,7 @@ import scipy.sparse as sp
 from qp_gen import family, kkt_residual, quadprog_solve, run_qp_solve, to_line
 
 FAMILIES = {"generic": 800, "illcond": 300, "redundant": 400, "parallel": 400,
-            "degenerate": 400, "eqbounds": 300, "infeasible": 400}
+            "degenerate": 400, "eqbounds": 300, "infeasible": 400, "scaled": 300}
 
 
 def rel_err(x, ref):
