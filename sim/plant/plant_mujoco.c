@@ -226,6 +226,11 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
             for (int i = 0; i < 3; i++)
                 m->geom_size[3 * g + i] = o->size_m[i];
             m->geom_rbound[g] = geom_rbound(o->shape, o->size_m);
+            /* the obstacle alone sets the contact's softness: MuJoCo mixes the two geoms'
+             * solref by solmix weight, and the robot's geoms weigh 1 */
+            m->geom_solref[mjNREF * g] = o->solref[0];
+            m->geom_solref[mjNREF * g + 1] = o->solref[1];
+            m->geom_solmix[g] = 1e6;
             geoms[n_active] = g;
             mats[n_active] = o->material;
             n_active++;

@@ -81,6 +81,7 @@ static const key_def KEYS_OBSTACLE[] = {
     {"pos_m", K_DBL, SO(pos_m), 3, 0, -10.0, 10.0, NULL},
     {"euler_deg", K_DBL, SO(euler_deg), 3, 0, -360.0, 360.0, NULL},
     {"material", K_DBL, SO(material), 1, 0, 0.0, 10.0, NULL},
+    {"solref", K_DBL, SO(solref), 2, 0, 1e-3, 10.0, NULL},
     {NULL, K_DBL, 0, 0, 0, 0, 0, NULL},
 };
 
@@ -105,6 +106,8 @@ void scen_defaults(scen_scenario *sc)
     for (uint32_t i = 0; i < SCEN_OBST_MAX; i++) {
         sc->obst[i].shape = SCEN_SHAPE_NONE;
         sc->obst[i].material = 1.0;
+        sc->obst[i].solref[0] = 0.02;   /* MuJoCo's default */
+        sc->obst[i].solref[1] = 1.0;
     }
 }
 

@@ -51,6 +51,8 @@ typedef struct {
     double pos_m[3];          /* world position (of a static obstacle, or before its path starts) */
     double euler_deg[3];      /* orientation, intrinsic x-y-z */
     double material;          /* capacitive material factor: 1 = human skin, ~0.3 plastic */
+    double solref[2];         /* contact softness: MuJoCo solref (time constant s, damping ratio);
+                                 MuJoCo's default 0.02 1 is a hard object, ~0.05 1 a forearm */
     uint32_t n_path;          /* 0: static; else piecewise-linear path, held after the last point */
     uint32_t path_set_mask;   /* bit k: wp<k> given */
     scen_path_point path[SCEN_PATH_MAX];

@@ -199,6 +199,36 @@ static void test_impact_contact_and_external_torque(void **state)
     assert_true(c.impulse_ns > 1.0);
 }
 
+static double impact_peak_n(double timeconst_s)
+{
+    load(p, "sim/scenarios/impact.ini");
+    sc.obst[0].solref[0] = timeconst_s;
+    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    assert_near(plant_mj_model(p)->geom_solref[mjNREF * plant_mj_obstacle_geom(p, 0)], timeconst_s, 0.0);
+    pd_settings pds;
+    pd_data pd;
+    pd_default_settings(&pds);
+    pd_reset(&pd, p, &sc);
+    for (int k = 0; k < 4500; k++) {
+        double tau[PLANT_NJ];
+        pd_torque(&pd, &pds, p, &sc, tau);
+        plant_apply_torque(p, tau);
+        plant_step(p);
+    }
+    plant_contact c;
+    plant_get_contact(p, &c);
+    return c.peak_force_n;
+}
+
+static void test_softer_obstacle_lower_peak(void **state)
+{
+    (void)state;
+    const double hard = impact_peak_n(0.02), soft = impact_peak_n(0.2);
+    printf("  impact peak: %.1f N (solref 0.02 s), %.1f N (0.2 s)\n", hard, soft);
+    assert_true(soft > 10.0);
+    assert_true(soft < 0.9 * hard);
+}
+
 static void run_scenario(plant *pl, uint64_t seed, int steps, plant_state *st, sens_data *sd)
 {
     load(pl, "sim/scenarios/moving_obstacle.ini");
@@ -254,6 +284,7 @@ int main(void)
         cmocka_unit_test(test_gravity_hold_and_torque_sensors),
         cmocka_unit_test(test_payload_from_scenario),
         cmocka_unit_test(test_impact_contact_and_external_torque),
+        cmocka_unit_test(test_softer_obstacle_lower_peak),
         cmocka_unit_test(test_deterministic_bit_for_bit),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
