@@ -24,6 +24,7 @@ int app_config_load(app_config *cfg, const char *path, const char *const *sets, 
     ctrl_settings_default(cs);
     cs->rx.collision_avoidance = sc->collision_avoidance;
     cs->sc.enabled = sc->safecfg ? 1u : 0u;
+    cs->sc.w2_gain = sc->safecfg_gain;
     cs->imp.kmap.k_high_nm_rad = sc->k_max_nm_rad;
     cs->imp.kmap.k_low_nm_rad = sc->k_min_nm_rad;
     cs->imp.kmap.d_far_m = sc->d_far_m;

@@ -189,7 +189,12 @@ static void readings_from_canrx(const canrx_state *st, perc_reading rd[PERC_NMOD
     }
 }
 
-static int drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, uint64_t *newest_prox_us)
+/* Hand every pending frame to the receive side. In lockstep runs frames are stamped with the
+ * plant time of the cycle that takes them (plant_time_us), so deadlines and heartbeat ages are
+ * in plant time, as the nodes' own clocks are (cuff-node --clock plant); in real-time runs
+ * (plant_time_us == UINT64_MAX) the bus's receive time counts. */
+static int drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, uint64_t plant_time_us,
+                 uint64_t *newest_prox_us)
 {
     canrx_frame f;
     uint64_t rx_us;
@@ -197,6 +202,7 @@ static int drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, u
     for (int guard = 0; guard < 4096; guard++) {
         const cuffbus_status s = bus->recv(bus->ctx, &f, &rx_us);
         if (s != CUFFBUS_OK) break;
+        if (plant_time_us != UINT64_MAX) rx_us = plant_time_us;
         const canrx_result r = canrx_process_frame(rxc, rx, &f, rx_us);
         if ((r == CANRX_OK || r == CANRX_OK_LATE) && f.id >= 0x200u && f.id < 0x300u) *newest_prox_us = rx_us;
         n++;
@@ -293,9 +299,14 @@ int main(int argc, char **argv)
         uint32_t started = 0;
         for (uint32_t k = 0; !g_stop; k++) {
             bus.advance(bus.ctx, 1000);
-            drain(&bus, &rxc, &rx, &dummy);
+            drain(&bus, &rxc, &rx, o.realtime ? UINT64_MAX : 0, &dummy);
             uint32_t op = 0;
+            /* A node that booted before we listened has sent its boot-up heartbeat already;
+             * RESET makes it boot (and say so) again. */
+            const int poke = !o.sil && k % 500 == 100;
             for (uint32_t i = 0; i < CUFF_COUNT; i++) {
+                if (!rx.node[i].hb_seen && poke && cantx_cmd(&rxc, &tx, CUFF_DESC[i].node_id, CANTX_CMD_RESET, &f) == CANTX_OK)
+                    bus.send(bus.ctx, &f);
                 if (rx.node[i].hb_seen && rx.node[i].state == 2) op++;
                 else if (rx.node[i].hb_seen && !(started & (1u << i))) {
                     if (cantx_cmd(&rxc, &tx, CUFF_DESC[i].node_id, CANTX_CMD_START, &f) == CANTX_OK &&
@@ -353,19 +364,20 @@ int main(int argc, char **argv)
         if (t_us % SYNC_PERIOD_US == 0) {
             canrx_frame f;
             cantx_sync(&rxc, &tx, sync_cycle, &f);
-            canrx_sync(&rxc, &rx, sync_cycle, o.sil ? t_us : mono_us());
+            canrx_sync(&rxc, &rx, sync_cycle, o.realtime ? mono_us() : t_us);
             if (bus.send(bus.ctx, &f) != CUFFBUS_OK) sup_bus_error(&sup, tm, t_us, "SYNC write failed");
             sync_cycle++;
         }
         bus.advance(bus.ctx, PLANT_DT_US);
-        drain(&bus, &rxc, &rx, &newest_prox_us);
+        const uint64_t stamp = o.realtime ? UINT64_MAX : t_us;
+        drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
         if (!o.realtime && !o.sil && t_us % SYNC_PERIOD_US == 0) {
             const uint64_t until = mono_us() + 1000u * (uint64_t)o.lockstep_timeout_ms;
             while (!all_complete(&rxc, &rx) && !g_stop) {
                 const uint64_t now = mono_us();
                 if (now >= until) break;
                 bus.wait(bus.ctx, (uint32_t)(until - now));
-                drain(&bus, &rxc, &rx, &newest_prox_us);
+                drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
             }
         }
 
@@ -374,7 +386,7 @@ int main(int argc, char **argv)
         memcpy(in.qd_rad_s, ps.qd_rad_s, sizeof in.qd_rad_s);
         readings_from_canrx(&rx, in.rd);
         memset(in.link_forced_near, 0, sizeof in.link_forced_near);
-        sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.sil ? t_us : mono_us(), tm, in.link_forced_near);
+        sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.realtime ? mono_us() : t_us, tm, in.link_forced_near);
         in.speed = sup.speed;
 
         const uint64_t c0 = mono_us();
@@ -389,7 +401,8 @@ int main(int argc, char **argv)
         cuffsafe_cycle_t cy = {.utime = (int64_t)t_us, .cycle_us = cycle_us, .compute_us = (float)(c1 - c0),
                                .jitter_us = jitter_us,
                                .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
-                               .overrun = o.realtime && (mono_us() - start) > PLANT_DT_US};
+                               /* overrun: this cycle's work ran past the next cycle's scheduled start */
+                               .overrun = o.realtime && mono_us() > start - (uint64_t)jitter_us + 2u * PLANT_DT_US};
         app_stats_cycle(&stats, &cy, o.realtime);
         cd.qp_solve_us = 0.0f;
         publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);

@@ -39,6 +39,7 @@ static const key_def KEYS_IMPEDANCE[] = {
 static const key_def KEYS_CONTROLLER[] = {
     {"collision_avoidance", K_BOOL, SC(collision_avoidance), 1, 0, 0, 0, NULL},
     {"safecfg", K_BOOL, SC(safecfg), 1, 0, 0, 0, NULL},
+    {"safecfg_gain", K_DBL, SC(safecfg_gain), 1, 0, 0.0, 100.0, NULL},
     {"k_max_nm_rad", K_DBL, SC(k_max_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"k_min_nm_rad", K_DBL, SC(k_min_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"d_far_m", K_DBL, SC(d_far_m), 1, 0, 0.0, 2.0, NULL},
@@ -92,6 +93,7 @@ void scen_defaults(scen_scenario *sc)
     sc->duration_s = 10.0;
     sc->seed = 1u;
     sc->impedance_mode = SCEN_IMP_VARIABLE;
+    sc->safecfg_gain = 0.05;
     sc->k_max_nm_rad = 1000.0;   /* Fig. 4 of the paper */
     sc->k_min_nm_rad = 25.0;
     sc->d_far_m = 0.30;
