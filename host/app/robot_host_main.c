@@ -402,7 +402,7 @@ int main(int argc, char **argv)
                                .jitter_us = jitter_us,
                                .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
                                /* overrun: this cycle's work ran past the next cycle's scheduled start */
-                               .overrun = o.realtime && mono_us() > start - (uint64_t)jitter_us + 2u * PLANT_DT_US};
+                               .overrun = o.realtime && mono_us() > start - (uint64_t)jitter_us + PLANT_DT_US};
         app_stats_cycle(&stats, &cy, o.realtime);
         cd.qp_solve_us = 0.0f;
         publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);
