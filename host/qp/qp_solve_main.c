@@ -75,8 +75,12 @@ int main(int argc, char **argv)
     while ((got = getline(&line, &cap, in)) != -1) {
         ++lineno;
         while (got > 0 && (line[got - 1] == '\n' || line[got - 1] == '\r')) line[--got] = '\0';
-        if (strspn(line, " \t") == (size_t)got) continue;   /* blank line: nothing to answer */
-        bool ok = qp_json_parse(line, &prob, err, sizeof err);
+        /* a blank line still gets its answer, so output line k always answers input line k */
+        bool ok = false;
+        if (strspn(line, " \t") == (size_t)got)
+            snprintf(err, sizeof err, "empty line");
+        else
+            ok = qp_json_parse(line, &prob, err, sizeof err);
         if (ok) {
             qp_status_t st = qp_solve(&prob, &set, &work, &res);
             if (st == QP_NOT_CONVEX) {

@@ -27,6 +27,8 @@ def test_malformed_lines_named_and_skipped():
         ('{"H":[[1,1],[1,1]],"f":[0,0]}', "H is not positive definite"),
         ('{"H":[[1,0.5],[0,1]],"f":[0,0]}', "H is not symmetric"),
         ('{"H":[[1]],"f":[0],"A":[[1]]}', "A given without b"),
+        ('', "empty line"),
+        ('{"H":[[1]],"f":[0],"lb":[Infinity]}', "bad JSON"),
     ]
     lines = []
     for text, _ in bad:
