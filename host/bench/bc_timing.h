@@ -1,0 +1,26 @@
+/* bc_timing: what every timing table of the benchmark needs: a monotonic clock, pinning to one
+ * CPU, the machine's name, and median / p99 of a sample. Not part of the control cycle. */
+#ifndef HOST_BENCH_BC_TIMING_H
+#define HOST_BENCH_BC_TIMING_H
+#include <stddef.h>
+#include <stdint.h>
+
+/* CLOCK_MONOTONIC in nanoseconds. */
+uint64_t bc_now_ns(void);
+
+/* Pin the calling thread to cpu (-1: the highest CPU it may run on). Returns the CPU pinned to,
+ * or -1 with the reason in err (the benchmark then runs unpinned and says so). */
+int bc_pin_cpu(int cpu, char *err, size_t err_len);
+
+/* "model name" of /proc/cpuinfo (or "unknown CPU") and the number of CPUs online. */
+void bc_machine(char *buf, size_t len);
+
+typedef struct {
+    double median, p99, max, mean;
+} bc_stats;
+
+/* Statistics of x[0..n-1] (n >= 1); sorts x in place. p99 is the nearest-rank percentile: the
+ * smallest sample with at least 99 % of the samples at or below it. */
+bc_stats bc_summarise(double *x, uint32_t n);
+
+#endif

@@ -1,0 +1,28 @@
+# host/bench: the whole control-cycle compute benchmark (issue 4 item 8, second half).
+#
+# bench-cycle replays a scenario kinematically (analytic ToF ray casts and capacitive model
+# against the scenario's obstacles) and times ctrl_step and its parts; `make bench-host` runs
+# it after the QP table (host/qp/qp.mk). Its sources span host/ctrl's HOST_CORE_SRCS (lazy, and
+# completed by fragments read after this one), host/app's scenario-to-settings code and the
+# scenario loader, so the rules are evaluated after every fragment (DEFERRED).
+
+BENCH_CYCLE_SRCS = host/bench/bench_cycle_main.c host/bench/bc_replay.c host/bench/bc_scene.c \
+                   host/bench/bc_timing.c host/app/app_config.c firmware/node/fw_cfg.c \
+                   sim/scenario/scen.c sim/sensors/sens.c sim/sensors/sens_dist.c sim/common/xrng.c \
+                   $(HOST_CORE_SRCS)
+
+define bench_cycle_rules
+$(call c_program,bench-cycle,$(sort $(BENCH_CYCLE_SRCS)),$(MUJOCO_LIBS) -linih)
+endef
+DEFERRED += bench_cycle_rules
+
+# Two runs: the approach scenario as the paper runs it (collision avoidance off), and the same
+# replay with every optional part of the cycle switched on (collision-avoidance rows in the QP,
+# safe-configuration term), the heavier case the 50 us target must also hold for.
+.PHONY: bench-cycle-run
+bench-cycle-run: $(BUILD)/bin/bench-cycle
+	@$(BUILD)/bin/bench-cycle --scenario sim/scenarios/approach.ini
+	@$(BUILD)/bin/bench-cycle --scenario sim/scenarios/approach.ini \
+	    --set controller.collision_avoidance=on --set controller.safecfg=on
+
+bench-host: bench-cycle-run
