@@ -23,6 +23,10 @@ void rx_settings_default(rx_settings_t *s)
     s->collision_avoidance = true;
     s->slack_weight = 1e4;
     qp_settings_default(&s->qp);
+    /* A bound on the cycle's worst case: the controller's QPs take 0-5 steps (mean 0.15 warm,
+     * see docs/qp.md), each under 0.3 us; 50 steps cap one solve near 15 us, and a QP that
+     * needs more goes to the slack QP and then to a stop rather than overrun the cycle. */
+    s->qp.max_iter = 50;
 }
 
 void rx_model_iiwa7(rx_model_t *m)
