@@ -1,0 +1,101 @@
+"""robot-host in SIL lockstep: the paper's claims measured, determinism, and bad input."""
+import subprocess
+
+import numpy as np
+import pytest
+
+from hostrun import ROBOT_HOST, SCENARIOS, assert_approach_claims, report, run_sil, series
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sil")
+    out = {}
+    for scen in ("approach", "free_motion", "impact"):
+        for mode in ("variable", "constant_high", "constant_low"):
+            log = d / f"{scen}-{mode}.lcmlog"
+            r = run_sil(log, scen, f"impedance.mode={mode}")
+            assert r.returncode == 0, r.stderr
+            out[scen, mode] = log
+    return out
+
+
+def test_approach_soft_before_obstacle_and_stepwise_recovery(runs):
+    log = runs["approach", "variable"]
+    assert_approach_claims(report(log), series(log))
+
+
+def test_free_motion_accuracy_variable_as_stiff_as_high(runs):
+    e = {m: report(runs["free_motion", m])["e_sum_rms_free_rad"] for m in ("variable", "constant_high", "constant_low")}
+    assert e["variable"] <= 1.10 * e["constant_high"], e
+    assert 2.0 * e["variable"] <= e["constant_low"], e
+
+
+def test_impact_variable_peak_force_at_most_0_7_of_constant_high(runs):
+    f_var = report(runs["impact", "variable"])["peak_contact_force_n"]
+    f_high = report(runs["impact", "constant_high"])["peak_contact_force_n"]
+    assert f_high > 0.0, "impact scenario must make contact"
+    assert f_var <= 0.7 * f_high, (f_var, f_high)
+
+
+def test_tank_never_below_epsilon(runs):
+    for key, log in runs.items():
+        rep = report(log)
+        assert rep["tank_energy_min_j"] >= rep["tank_energy_floor_j"] - 1e-12, key
+
+
+def test_same_seed_same_run_bit_for_bit(tmp_path):
+    a, b = tmp_path / "a.lcmlog", tmp_path / "b.lcmlog"
+    for log in (a, b):
+        assert run_sil(log, "moving_obstacle", duration=3).returncode == 0
+    sa, sb = series(a), series(b)
+    assert len(sa["t_s"]) == 3000
+    assert np.array_equal(sa["q"], sb["q"]) and np.array_equal(sa["k"], sb["k"])
+
+
+def test_different_seed_differs(tmp_path):
+    a, b = tmp_path / "a.lcmlog", tmp_path / "b.lcmlog"
+    assert run_sil(a, "approach", "scenario.seed=1", duration=3).returncode == 0
+    assert run_sil(b, "approach", "scenario.seed=2", duration=3).returncode == 0
+    assert not np.array_equal(series(a)["q"], series(b)["q"])
+
+
+@pytest.mark.parametrize("args,needle", [
+    ([], "--scenario FILE is required"),
+    (["--scenario", "x.ini", "--bogus"], "unknown or incomplete option '--bogus'"),
+    (["--scenario", "x.ini", "--sil", "--bus", "vcan0"], "takes no --bus/--stim"),
+    (["--scenario", "x.ini", "--bus", "vcan0"], "needs both --bus IF and --stim IF"),
+    (["--scenario", "x.ini", "--lockstep", "--realtime"], "exclude each other"),
+    (["--scenario", "x.ini", "--duration", "-3"], "--duration wants seconds"),
+    (["--scenario", "x.ini", "stray"], "unexpected argument 'stray'"),
+])
+def test_bad_command_line_exits_2_with_reason(args, needle):
+    r = subprocess.run([str(ROBOT_HOST)] + args, capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2
+    assert needle in r.stderr
+
+
+def test_missing_scenario_file_named():
+    r = subprocess.run([str(ROBOT_HOST), "--scenario", "/nonexistent/s.ini"], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and "/nonexistent/s.ini" in r.stderr
+
+
+def test_bad_scenario_line_named(tmp_path):
+    p = tmp_path / "bad.ini"
+    p.write_text((SCENARIOS / "approach.ini").read_text().replace("duration_s = 10", "duration_s = ten"))
+    r = subprocess.run([str(ROBOT_HOST), "--scenario", str(p)], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2
+    assert f"{p}:7:" in r.stderr and "ten" in r.stderr   # file, line and reason
+
+
+def test_bad_set_key_named():
+    r = subprocess.run([str(ROBOT_HOST), "--scenario", str(SCENARIOS / "approach.ini"), "--set", "impedance.mode=wobbly"],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and "wobbly" in r.stderr
+
+
+def test_hil_without_socketcan_or_interface_is_a_clear_error():
+    r = subprocess.run([str(ROBOT_HOST), "--scenario", str(SCENARIOS / "approach.ini"), "--bus", "nosuchcan0",
+                        "--stim", "nosuchcan1"], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 1
+    assert "nosuchcan0" in r.stderr or "SocketCAN" in r.stderr
