@@ -11,8 +11,12 @@ BENCH_CYCLE_SRCS = host/bench/bench_cycle_main.c host/bench/bc_replay.c host/ben
                    sim/scenario/scen.c sim/sensors/sens.c sim/sensors/sens_dist.c sim/common/xrng.c \
                    $(HOST_CORE_SRCS)
 
+# The controller's unit test (host/ctrl: trajectory and ctrl_step).
+TEST_CTRL_SRCS = tests/unit/ctrl/test_ctrl.c $(HOST_CORE_SRCS)
+
 define bench_cycle_rules
 $(call c_program,bench-cycle,$(sort $(BENCH_CYCLE_SRCS)),$(MUJOCO_LIBS) -linih)
+$(call c_unit_test,test_ctrl,$(sort $(TEST_CTRL_SRCS)),)
 endef
 DEFERRED += bench_cycle_rules
 
