@@ -9,6 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/resource.h>
+#include <sys/utsname.h>
 #include <unistd.h>
 
 uint64_t bc_now_ns(void)
@@ -47,6 +49,24 @@ int bc_pin_cpu(int cpu, char *err, size_t err_len)
     return cpu;
 }
 
+int bc_set_fifo(int prio, char *err, size_t err_len)
+{
+    struct sched_param sp = {.sched_priority = prio};
+    if (sched_setscheduler(0, prio > 0 ? SCHED_FIFO : SCHED_OTHER, &sp) != 0) {
+        snprintf(err, err_len, "sched_setscheduler(%s, %d): %s", prio > 0 ? "SCHED_FIFO" : "SCHED_OTHER", prio,
+                 strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+uint64_t bc_preemptions(void)
+{
+    struct rusage ru;
+    if (getrusage(RUSAGE_THREAD, &ru) != 0) return 0;
+    return (uint64_t)ru.ru_nivcsw;
+}
+
 void bc_machine(char *buf, size_t len)
 {
     char model[256] = "unknown CPU";
@@ -65,7 +85,14 @@ void bc_machine(char *buf, size_t len)
         }
         fclose(f);
     }
-    snprintf(buf, len, "%s, %ld CPUs online", model, sysconf(_SC_NPROCESSORS_ONLN));
+    /* The same shape as tools/bench-qp's machine line, so the two tables name it alike. */
+    struct utsname u;
+    if (uname(&u) != 0) {
+        snprintf(buf, len, "%s, %ld cores", model, sysconf(_SC_NPROCESSORS_ONLN));
+        return;
+    }
+    snprintf(buf, len, "%.64s: %s, %ld cores, %.32s %.64s", u.nodename, model, sysconf(_SC_NPROCESSORS_ONLN),
+             u.sysname, u.release);
 }
 
 static int cmp_double(const void *a, const void *b)

@@ -12,7 +12,15 @@ uint64_t bc_now_ns(void);
  * or -1 with the reason in err (the benchmark then runs unpinned and says so). */
 int bc_pin_cpu(int cpu, char *err, size_t err_len);
 
-/* "model name" of /proc/cpuinfo (or "unknown CPU") and the number of CPUs online. */
+/* prio 1..99: run under SCHED_FIFO at that priority (needs CAP_SYS_NICE); 0: back to
+ * SCHED_OTHER. 0, or -1 with the reason in err. */
+int bc_set_fifo(int prio, char *err, size_t err_len);
+
+/* Involuntary context switches of the calling thread so far: each one during a timed pass put
+ * some other task's run time inside one of the samples. */
+uint64_t bc_preemptions(void);
+
+/* "host: CPU model (/proc/cpuinfo), N cores, kernel release". */
 void bc_machine(char *buf, size_t len);
 
 typedef struct {

@@ -23,10 +23,20 @@ DEFERRED += bench_cycle_rules
 # Two runs: the approach scenario as the paper runs it (collision avoidance off), and the same
 # replay with every optional part of the cycle switched on (collision-avoidance rows in the QP,
 # safe-configuration term), the heavier case the 50 us target must also hold for.
+# BENCH_CYCLE_FLAGS adds options to both, e.g. BENCH_CYCLE_FLAGS='--fifo 10' (as root) to time
+# under SCHED_FIFO like a real-time controller thread (docs/benchmarks.md).
+BENCH_CYCLE_FLAGS ?=
 .PHONY: bench-cycle-run
 bench-cycle-run: $(BUILD)/bin/bench-cycle
-	@$(BUILD)/bin/bench-cycle --scenario sim/scenarios/approach.ini
-	@$(BUILD)/bin/bench-cycle --scenario sim/scenarios/approach.ini \
+	@$(BUILD)/bin/bench-cycle --scenario sim/scenarios/approach.ini $(BENCH_CYCLE_FLAGS)
+	@$(BUILD)/bin/bench-cycle --scenario sim/scenarios/approach.ini $(BENCH_CYCLE_FLAGS) \
 	    --set controller.collision_avoidance=on --set controller.safecfg=on
 
+# bench-host (host/qp/qp.mk) prints the QP table, then these. Prerequisites run in the order
+# the fragments are read (host/bench before host/qp), so when bench-host is asked for, this
+# part waits for bench-qp: the tables come out in that order, and never overlap under -j,
+# where they would also slow each other down.
 bench-host: bench-cycle-run
+ifneq ($(filter bench-host,$(MAKECMDGOALS)),)
+bench-cycle-run: | bench-qp
+endif

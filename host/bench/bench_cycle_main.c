@@ -2,7 +2,7 @@
  * native build, over the inputs of a kinematic replay of a scenario (host/bench/bc_replay.h).
  *
  * usage: bench-cycle [--scenario FILE] [--set section.key=value]... [--cycles N] [--warmup N]
- *                    [--cpu C]
+ *                    [--cpu C] [--fifo PRIO]
  *
  * The replay (default sim/scenarios/approach.ini, its whole duration at 1 kHz) is recorded
  * once; then the controller is restarted and fed the recorded inputs again and again until N
@@ -14,6 +14,9 @@
  * starts and the tank follow the step's). Both passes check that they computed what the
  * recording computed, bit for bit: a benchmark of some other computation would be worthless.
  * Pinned to one CPU (--cpu, default the highest allowed) so migrations do not show as cycles.
+ * On a shared machine other tasks still preempt the loop; the involuntary context switches of
+ * each pass are counted and printed, and --fifo PRIO runs the two timed passes (a few seconds)
+ * under SCHED_FIFO, as a real-time controller thread would run, to show the compute alone.
  */
 #define _GNU_SOURCE   /* getopt_long */
 #include <errno.h>
@@ -54,6 +57,7 @@ typedef struct {
     uint32_t n_sets;
     uint32_t cycles, warmup;
     int cpu;
+    uint32_t fifo_prio;   /* 0: normal scheduling */
 } options;
 
 static void usage(FILE *f)
@@ -63,7 +67,8 @@ static void usage(FILE *f)
                "  --set S          override a scenario key, as robot-host --set (repeatable)\n"
                "  --cycles N       timed cycles per pass, %u .. %u (default 20000)\n"
                "  --warmup N       untimed cycles before each pass, 0 .. %u (default 2000)\n"
-               "  --cpu C          CPU to pin to (default: the highest this process may use)\n",
+               "  --cpu C          CPU to pin to (default: the highest this process may use)\n"
+               "  --fifo PRIO      time under SCHED_FIFO at priority 1 .. 99 (needs CAP_SYS_NICE; default: off)\n",
             BENCH_CYCLES_MIN, BENCH_CYCLES_MAX, BENCH_CYCLES_MAX);
 }
 
@@ -85,7 +90,8 @@ static int parse_args(int argc, char **argv, options *o)
     static const struct option longopts[] = {
         {"scenario", required_argument, NULL, 's'}, {"set", required_argument, NULL, 'S'},
         {"cycles", required_argument, NULL, 'n'},   {"warmup", required_argument, NULL, 'w'},
-        {"cpu", required_argument, NULL, 'c'},      {"help", no_argument, NULL, 'h'},
+        {"cpu", required_argument, NULL, 'c'},      {"fifo", required_argument, NULL, 'f'},
+        {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
     memset(o, 0, sizeof *o);
@@ -95,7 +101,7 @@ static int parse_args(int argc, char **argv, options *o)
     o->cpu = -1;
     int c;
     uint32_t v;
-    while ((c = getopt_long(argc, argv, "s:n:w:c:h", longopts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "s:n:w:c:f:h", longopts, NULL)) != -1) {
         switch (c) {
         case 's': o->scenario = optarg; break;
         case 'S':
@@ -114,6 +120,9 @@ static int parse_args(int argc, char **argv, options *o)
         case 'c':
             if (parse_u32("--cpu", optarg, 0u, 4095u, &v)) return 2;
             o->cpu = (int)v;
+            break;
+        case 'f':
+            if (parse_u32("--fifo", optarg, 1u, 99u, &o->fifo_prio)) return 2;
             break;
         case 'h': usage(stdout); exit(0);
         default: usage(stderr); return 2;
@@ -239,9 +248,10 @@ static int64_t pass_parts(const ctrl_model *cm, const app_config *cfg, bench_sta
     return n_diff;
 }
 
-static void print_header(const options *o, const app_config *cfg, int cpu, const char *pin_err, uint32_t cycles)
+static void print_header(const options *o, const app_config *cfg, int cpu, const char *pin_err, uint32_t cycles,
+                         const uint64_t preempt[2])
 {
-    char machine[320];
+    char machine[512];
     bc_machine(machine, sizeof machine);
     double load[3] = {0.0, 0.0, 0.0};
     FILE *f = fopen("/proc/loadavg", "r");
@@ -254,7 +264,10 @@ static void print_header(const options *o, const app_config *cfg, int cpu, const
     printf("machine:   %s; ", machine);
     if (cpu >= 0) printf("pinned to CPU %d; ", cpu);
     else printf("NOT pinned (%s); ", pin_err);
-    printf("load average %.2f %.2f %.2f\n", load[0], load[1], load[2]);
+    printf("%s; load average %.2f %.2f %.2f\n", o->fifo_prio ? "SCHED_FIFO" : "normal scheduling", load[0], load[1],
+           load[2]);
+    printf("           preempted (involuntary context switches) %llu times in the full-cycle pass, %llu in the parts pass\n",
+           (unsigned long long)preempt[0], (unsigned long long)preempt[1]);
     printf("inputs:    kinematic replay of '%s' (%s", cfg->sc.name, o->scenario);
     for (uint32_t i = 0; i < o->n_sets; i++) printf(" --set %s", o->sets[i]);
     printf("): %u cycles at 1 kHz, replayed %.1f times per pass\n", r->n, (double)cycles / (double)r->n);
@@ -300,12 +313,22 @@ int main(int argc, char **argv)
         return 2;
     }
 
+    if (o.fifo_prio && bc_set_fifo((int)o.fifo_prio, err, sizeof err) != 0) {
+        fprintf(stderr, "bench-cycle: --fifo %u: %s\n", o.fifo_prio, err);
+        return 2;
+    }
     static bench_state b;
+    uint64_t preempt[2];
+    uint64_t c0 = bc_preemptions();
     const int64_t diff_full = pass_full(&cm, &cfg, &b, o.warmup, o.cycles);
+    preempt[0] = bc_preemptions() - c0;
+    c0 = bc_preemptions();
     const int64_t diff_parts = diff_full < 0 ? -1 : pass_parts(&cm, &cfg, &b, o.warmup, o.cycles);
+    preempt[1] = bc_preemptions() - c0;
+    if (o.fifo_prio && bc_set_fifo(0, err, sizeof err) != 0) fprintf(stderr, "bench-cycle: %s\n", err);
     if (diff_full < 0 || diff_parts < 0) return 1;
 
-    print_header(&o, &cfg, cpu, pin_err, o.cycles);
+    print_header(&o, &cfg, cpu, pin_err, o.cycles, preempt);
     printf("%-32s %10s %10s %10s  (n = %u per row, clock_gettime(CLOCK_MONOTONIC) per call)\n", "part", "median us",
            "p99 us", "max us", o.cycles);
     bc_stats full = {0};
