@@ -328,6 +328,15 @@ int main(int argc, char **argv)
     if (o.fifo_prio && bc_set_fifo(0, err, sizeof err) != 0) fprintf(stderr, "bench-cycle: %s\n", err);
     if (diff_full < 0 || diff_parts < 0) return 1;
 
+    /* What one clock_gettime pair costs, so the smallest rows can be read against it. */
+    double timer_us[1000];
+    for (uint32_t i = 0; i < 1000u; i++) {
+        const uint64_t t0 = bc_now_ns();
+        const uint64_t t1 = bc_now_ns();
+        timer_us[i] = elapsed_us(t0, t1);
+    }
+    const bc_stats timer = bc_summarise(timer_us, 1000u);
+
     print_header(&o, &cfg, cpu, pin_err, o.cycles, preempt);
     printf("%-32s %10s %10s %10s  (n = %u per row, clock_gettime(CLOCK_MONOTONIC) per call)\n", "part", "median us",
            "p99 us", "max us", o.cycles);
@@ -337,6 +346,7 @@ int main(int argc, char **argv)
         if (p == P_FULL) full = s;
         printf("%-32s %10.3f %10.3f %10.3f  %s\n", PART_NAME[p], s.median, s.p99, s.max, PART_WHAT[p]);
     }
+    printf("(an empty clock_gettime pair takes %.3f us median: included in every row)\n", timer.median);
     printf("target: full cycle p99 <= %.0f us (5 %% of the 1 kHz budget): %s (%.3f us)\n", BENCH_TARGET_P99_US,
            full.p99 <= BENCH_TARGET_P99_US ? "met" : "MISSED", full.p99);
     if (diff_full != 0 || diff_parts != 0) {
