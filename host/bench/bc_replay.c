@@ -79,7 +79,13 @@ int bc_record(const ctrl_model *cm, const app_config *cfg, uint32_t n_cycles, bc
         memcpy(q, out.q_des_rad, sizeof q);
         memcpy(qd, out.qd_des_rad_s, sizeof qd);
     }
+    if (sens.n_ray_off_surface != 0u) {
+        snprintf(err, err_len, "sensor model: %llu of %llu ToF hits are not on an obstacle surface",
+                 (unsigned long long)sens.n_ray_off_surface, (unsigned long long)sens.n_ray_checked);
+        return -1;
+    }
     rec->n = n_cycles;
+    rec->n_ray_checked = sens.n_ray_checked;
     rec->n_tof_hits = sens.n_tof_hits;
     rec->n_cap_on = sens.n_cap_on;
     return 0;

@@ -37,6 +37,7 @@ typedef struct {
     uint32_t n_slack, n_stop;                /* cycles in the conflict QP / the stop fallback */
     double k_min_nm_rad;                     /* lowest stiffness commanded */
     uint64_t n_tof_hits, n_cap_on;           /* module samples with a ToF target / electrode on */
+    uint64_t n_ray_checked;                  /* ToF hits found on an obstacle surface (checked) */
 } bc_recording;
 
 /* The plan of the scenario's [trajectory] (as robot-host builds it), then ctrl_init at the

@@ -122,6 +122,13 @@ static void sample_tof(bc_sensors *ss, const bc_scene *s, const perc_cloud *pc, 
         const double u = xrng_uniform(&ss->rng_tof);
         const double n = xrng_gauss(&ss->rng_tof);
         ss->true_range_m[i] = r;
+        if (r >= 0.0) {
+            /* The hit must lie on some obstacle's surface: mju_rayGeom checked by sens_dist_geom. */
+            double hit[3], material;
+            for (int c = 0; c < 3; c++) hit[c] = pc->mod_pos_w[i][c] + r * pc->mod_dir_w[i][c];
+            ss->n_ray_checked++;
+            ss->n_ray_off_surface += !(fabs(bc_surface_dist(s, t_s, hit, &material)) <= 1e-6);
+        }
         perc_reading *rd = &ss->rd[i];
         if (u < st->tof_dropout_p) continue;   /* sample lost: the host keeps the previous one */
         double meas;

@@ -37,6 +37,9 @@ typedef struct {
     double true_range_m[PERC_NMOD]; /* noise-free ToF range of the last sample (-1: no hit) */
     uint64_t n_tof_hits;            /* module samples with a target in range */
     uint64_t n_cap_on;              /* module samples with the electrode on */
+    uint64_t n_ray_checked;         /* ToF hits checked against the surface distance */
+    uint64_t n_ray_off_surface;     /* hits not on an obstacle surface: the two analytic models
+                                       (ray cast, surface distance) disagree, a broken invariant */
 } bc_sensors;
 
 /* 0, or -1 with the reason in err (an obstacle shape the ray caster does not know). */

@@ -279,6 +279,8 @@ static void print_header(const options *o, const app_config *cfg, int cpu, const
            (double)r->n_qp_rows / (double)r->n);
     printf("           closest obstacle %.3f m; lowest K %.1f Nm/rad; slack-QP cycles %u, stop cycles %u\n",
            r->min_dist_m, r->k_min_nm_rad, r->n_slack, r->n_stop);
+    printf("           sensor samples: %llu ToF targets (each hit checked on the obstacle surface), %llu capacitive on\n",
+           (unsigned long long)r->n_tof_hits, (unsigned long long)r->n_cap_on);
 }
 
 int main(int argc, char **argv)
