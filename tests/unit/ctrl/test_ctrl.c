@@ -406,6 +406,32 @@ static void test_ctrl_obstacle_near_link3_spares_distal_joints(void **state)
     assert_near(r->cd.impout.k_nm_rad[6], r->cs.imp.kmap.k_high_nm_rad, 0.0);
 }
 
+/* Fail-safe: a link the supervisor flags counts as touching (forced_dist_m), with no points. */
+static void test_ctrl_forced_near_link(void **state)
+{
+    (void)state;
+    rig *r = rig_start();
+    r->in.link_forced_near[4] = true;   /* link 5 (the middle cuff's link) */
+    for (uint32_t c = 0; c < 20; c++) ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
+    assert_int_equal(r->cd.cloud.n_pts, 0);
+    assert_near(r->out.dist_link_m[4], r->cs.forced_dist_m, 0.0);
+    assert_near(r->out.min_dist_m, r->cs.forced_dist_m, 0.0);
+    /* Joints 1..5 move link 5: soft. Joints 6, 7 move only links 6, 7, where nothing is: stiff. */
+    for (uint32_t j = 0; j < 5; j++) assert_near(r->cd.impout.k_nm_rad[j], r->cs.imp.kmap.k_low_nm_rad, 1e-9);
+    for (uint32_t j = 5; j < KIN_NJ; j++) {
+        assert_true(isinf(r->out.dist_link_m[j]));
+        assert_near(r->cd.impout.k_nm_rad[j], r->cs.imp.kmap.k_high_nm_rad, 0.0);
+    }
+    /* Flag cleared: stiffness recovers, slowly (k_rise), and only as the tank allows. */
+    r->in.link_forced_near[4] = false;
+    ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
+    assert_true(isinf(r->out.dist_link_m[4]));
+    for (uint32_t j = 0; j < 5; j++) {
+        assert_true(r->cd.impout.k_nm_rad[j] <= r->cs.imp.kmap.k_low_nm_rad + r->cs.imp.k_rise_nm_rad_s * DT_S + 1e-9);
+        assert_near(r->cd.impout.k_target_nm_rad[j], r->cs.imp.kmap.k_high_nm_rad, 0.0);
+    }
+}
+
 static double flange_dist(const double qa[KIN_NJ], const double qb[KIN_NJ])
 {
     kin_data a, b;
@@ -503,6 +529,7 @@ int main(void)
         cmocka_unit_test(test_ctrl_static_free_space),
         cmocka_unit_test(test_ctrl_obstacle_near_link7_softens),
         cmocka_unit_test(test_ctrl_obstacle_near_link3_spares_distal_joints),
+        cmocka_unit_test(test_ctrl_forced_near_link),
         cmocka_unit_test(test_ctrl_speed_zero_freezes_reference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
