@@ -348,6 +348,7 @@ int main(int argc, char **argv)
         if (p == P_FULL) full = s;
         printf("%-32s %10.3f %10.3f %10.3f  %s\n", PART_NAME[p], s.median, s.p99, s.max, PART_WHAT[p]);
     }
+    if (o.cycles < 20000u) printf("(fewer than 20000 cycles per row: the p99 rests on few samples)\n");
     printf("(an empty clock_gettime pair takes %.3f us median: included in every row)\n", timer.median);
     printf("target: full cycle p99 <= %.0f us (5 %% of the 1 kHz budget): %s (%.3f us)\n", BENCH_TARGET_P99_US,
            full.p99 <= BENCH_TARGET_P99_US ? "met" : "MISSED", full.p99);
