@@ -67,6 +67,13 @@ mcu_test = $(foreach c,$(3),$(eval $(call mcu_test_core,$(1),$(2),$(c),$(4))))
 $(call mcu_test,fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,cm0plus cm4f)
 $(call mcu_test,e2e_p11,tests/unit/e2e/test_e2e_p11.c proto/e2e/e2e_p11.c,cm0plus cm4f)
 
+# The firmware's own unit tests (firmware/firmware.mk: FW_SRCS, FW_TESTS, FW_TEST_EXTRA_*),
+# fixed point on the M0+ and float on the M4F, as the product images are built.
+# (firmware/firmware.mk is read before this file: the Makefile includes fragments sorted.)
+$(foreach t,$(filter $(patsubst tests/unit/firmware/%.c,%,$(wildcard tests/unit/firmware/test_fw_*.c)),$(FW_TESTS)),\
+  $(call mcu_test,$(t)_fixed,tests/unit/firmware/$(t).c $(FW_SRCS) $(FW_TEST_EXTRA_$(t)),cm0plus,-DFW_FIXED=1)\
+  $(call mcu_test,$(t)_float,tests/unit/firmware/$(t).c $(FW_SRCS) $(FW_TEST_EXTRA_$(t)),cm4f,-DFW_FIXED=0))
+
 # The runner's own check (known pass/fail counts, and a faulting variant); not in the list.
 MCU_SELFTEST := $(MCU_BUILD)/selftest
 define mcu_selftest
