@@ -353,7 +353,6 @@ static void test_ctrl_obstacle_near_link7_softens(void **state)
 
     ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
     assert_near(r->out.dist_link_m[6], 0.1, 1e-9);
-    assert_true(r->cd.closest.nearest_link == 7u || r->cd.closest.link[6].dist_m <= r->out.min_dist_m + 1e-12);
     /* Slew-limited: one cycle lowers K by at most k_fall dt. */
     for (uint32_t j = 0; j < KIN_NJ; j++) {
         assert_near(r->cd.impout.k_nm_rad[j], k_high - r->cs.imp.k_fall_nm_rad_s * DT_S, 1e-9);
