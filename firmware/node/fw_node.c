@@ -287,9 +287,12 @@ static void on_cfg(fw_node *n, const struct cuff_fw_cfg_req_n1_t *m)
     send_cfg_rsp(n, r, m->param, m->index, value);
 }
 
+/* A host message to another node of this robot (cuff description): not ours, not an error.
+ * Ids the layout reserves for node ids no cuff has are unknown. */
 static int known_other_node(uint32_t id, uint8_t self)
 {
-    for (uint8_t k = 1; k <= FW_NODE_ID_MAX; k++) {
+    for (uint8_t c = 0; c < CUFF_COUNT; c++) {
+        uint8_t k = CUFF_DESC[c].node_id;
         if (k != self && (id == FW_ID_CMD(k) || id == FW_ID_CFG_REQ(k))) {
             return 1;
         }

@@ -244,6 +244,13 @@ static void test_receive_errors_counted(void **st)
     assert_int_equal(R.n.cnt.unknown_id, 2);
     f.id = FW_ID_CMD(2); /* another node's command: not ours, not an error */
     fw_node_rx_frame(&R.n, &f);
+    f.id = FW_ID_CFG_REQ(3);
+    fw_node_rx_frame(&R.n, &f);
+    assert_int_equal(R.n.cnt.unknown_id, 2);
+    f.id = FW_ID_CMD(CUFF_COUNT + 1u); /* reserved for a node id no cuff has: unknown */
+    fw_node_rx_frame(&R.n, &f);
+    assert_int_equal(R.n.cnt.unknown_id, 3);
+    R.n.cnt.unknown_id = 2;
     f.id = FW_ID_PROX(2, 0); /* outside the receive range: ignored */
     fw_node_rx_frame(&R.n, &f);
     assert_int_equal(R.n.cnt.unknown_id, 2);
