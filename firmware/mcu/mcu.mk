@@ -46,6 +46,29 @@ $(MCU_BUILD)/obj/$(1)/%.o: %.c | generated
 endef
 mcu_objs = $(patsubst %.c,$(MCU_BUILD)/obj/$(1)/%.o,$(2))
 
+# ---- product images ----------------------------------------------------------------------
+MCU_NODE_SRCS := $(MCU_DIR)/startup.c $(MCU_DIR)/board_common.c $(MCU_DIR)/fdcan.c \
+                 $(MCU_DIR)/mcu_hal.c $(MCU_DIR)/mcu_main.c $(FW_SRCS) $(BUILD)/gen/stimulus_fw.c
+$(eval $(call mcu_flavour,node_fixed_cm0plus,cm0plus,-DMCU_IRQ_COUNT=$(MCU_IRQS_cm0plus) -DFW_FIXED=1))
+$(eval $(call mcu_flavour,node_float_cm4f,cm4f,-DMCU_IRQ_COUNT=$(MCU_IRQS_cm4f) -DFW_FIXED=0))
+
+# mcu_node,IMAGE,FLAVOUR,CORE,BOARD_SRC
+define mcu_node
+$(MCU_BUILD)/$(1).elf: $(call mcu_objs,$(2),$(MCU_NODE_SRCS) $(4)) $(MCU_DIR)/ld/$(MCU_LD_$(3)) $(MCU_DIR)/ld/sections.ld
+	@mkdir -p $$(@D)
+	@echo "  LD [mcu] $$@"
+	@$$(MCU_CC) $$(MCU_CPU_$(3)) $$(MCU_LDFLAGS) --specs=nano.specs -T $(MCU_LD_$(3)) \
+	    -Wl,-Map,$$(@:.elf=.map) $$(filter %.o,$$^) -o $$@
+endef
+$(eval $(call mcu_node,cuff_fixed_cm0plus,node_fixed_cm0plus,cm0plus,$(MCU_DIR)/board_stm32g0b1.c))
+$(eval $(call mcu_node,cuff_float_cm4f,node_float_cm4f,cm4f,$(MCU_DIR)/board_stm32g474.c))
+
+.PHONY: firmware-size
+firmware-size: $(MCU_BUILD)/cuff_fixed_cm0plus.elf $(MCU_BUILD)/cuff_float_cm4f.elf
+	@$(if $(FW_SRCS),,echo "firmware-size: FW_SRCS is empty (firmware/firmware.mk not read first?)" >&2; false)
+	@$(PY) $(MCU_DIR)/mcu_size.py --flash-kib 32 --ram-kib 8 \
+	    $(MCU_BUILD)/cuff_fixed_cm0plus.elf:nofloat $(MCU_BUILD)/cuff_float_cm4f.elf
+
 # ---- on-target unit tests -----------------------------------------------------------------
 # Test images: the test source unchanged, compiled against firmware/mcu/cmocka/cmocka.h (a
 # cmocka-API runner over semihosting stdio, newlib's librdimon), linked for the MPS2 memory map.
