@@ -88,6 +88,11 @@ endef
 mcu_test = $(foreach c,$(3),$(eval $(call mcu_test_core,$(1),$(2),$(c),$(4))))
 
 $(call mcu_test,fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,cm0plus cm4f)
+# The node's stack on RAM images of both controllers (host: fixed build; target: fixed on M0+, float on M4F).
+MCU_NODE_TEST_SRCS := tests/unit/mcu/test_mcu_node.c $(MCU_DIR)/fdcan.c $(MCU_DIR)/mcu_hal.c $(FW_SRCS) \
+                      $(BUILD)/gen/stimulus_fw.c $(BUILD)/gen/cuff.c $(BUILD)/gen/stimulus.c
+$(call mcu_test,mcu_node_fixed,$(MCU_NODE_TEST_SRCS),cm0plus,-DFW_FIXED=1)
+$(call mcu_test,mcu_node_float,$(MCU_NODE_TEST_SRCS),cm4f,-DFW_FIXED=0)
 $(call mcu_test,e2e_p11,tests/unit/e2e/test_e2e_p11.c proto/e2e/e2e_p11.c,cm0plus cm4f)
 
 # The firmware's own unit tests (firmware/firmware.mk: FW_SRCS, FW_TESTS, FW_TEST_EXTRA_*),
@@ -122,5 +127,6 @@ mcu-tests: $(MCU_TESTS) $(MCU_BUILD)/tests.list
 
 # ---- host unit test of the FDCAN driver ---------------------------------------------------
 $(eval $(call c_unit_test,test_fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,))
+$(eval $(call c_unit_test,test_mcu_node,$(MCU_NODE_TEST_SRCS),,san-fixed))
 
 -include $(shell find $(MCU_BUILD)/obj -name '*.d' 2>/dev/null)
