@@ -248,6 +248,49 @@ static void test_rx_flood_overruns_reach_the_node(void **state)
     assert_int_equal(R.hal.can_recv(R.hal.ctx, &f, &lost), FW_HAL_EMPTY);
 }
 
+#if defined(__arm__)
+/* Target only: how deep one main-loop step goes into the stack, by painting the unused stack
+ * below this frame and looking for the lowest word the step overwrote. The product images
+ * reserve 1.5 KiB (the linker scripts of firmware/mcu/ld) for this plus one exception frame and fdcan_isr. */
+#define STACK_PAINT 0xDEADBEEFu
+#define STACK_PAINT_WORDS 2048u /* 8 KiB below this frame: free RAM on the MPS2 map */
+
+__attribute__((noinline)) static uint32_t stack_bytes_of_step(uint32_t dt_us)
+{
+    uint32_t sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    volatile uint32_t *const hi = (volatile uint32_t *)(uintptr_t)((sp - 64u) & ~3u);
+    volatile uint32_t *const lo = hi - STACK_PAINT_WORDS;
+    for (volatile uint32_t *p = lo; p < hi; p++) {
+        *p = STACK_PAINT;
+    }
+    fw_app_step(&R.app, dt_us);
+    volatile uint32_t *p = lo;
+    while (p < hi && *p == STACK_PAINT) {
+        p++;
+    }
+    return (uint32_t)((uintptr_t)hi - (uintptr_t)p) + 64u;
+}
+
+static void test_stack_depth_of_a_busy_step(void **state)
+{
+    (void)state;
+    step(1000);
+    send_cmd(FW_CMD_START);
+    step(1000);
+    /* The busiest step: every module's readings, a SYNC (6 PROX frames), a heartbeat due. */
+    for (uint8_t m = 0; m < 12u; m++) {
+        plant_stim(m, (uint16_t)(400u + m), 5000000u);
+    }
+    send_sync(7);
+    const uint32_t used = stack_bytes_of_step(100000u);
+    controller_tx();
+    print_message("mcu-test: stack of one busy fw_app_step: %lu bytes\n", (unsigned long)used);
+    assert_non_null(last_on_wire(FW_ID_PROX(1, 5)));
+    assert_in_range(used, 64u, 1024u);
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -255,6 +298,9 @@ int main(void)
         cmocka_unit_test_setup(test_boot_start_sync_prox, setup),
         cmocka_unit_test_setup(test_malformed_stimulus_counted, setup),
         cmocka_unit_test_setup(test_rx_flood_overruns_reach_the_node, setup),
+#if defined(__arm__)
+        cmocka_unit_test_setup(test_stack_depth_of_a_busy_step, setup),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
