@@ -8,12 +8,12 @@
 #                        tools/mcu-test runs them under qemu-system-arm (mps2-an385: Cortex-M3,
 #                        runs the ARMv6-M code of the M0+ build; mps2-an386: Cortex-M4F)
 #
-# Nothing here is part of `make` (all): a tree without the ARM toolchain still builds.
-# The host unit test of the FDCAN driver (test_fdcan) is an ordinary c_unit_test.
+#   make mcu-selftest    the on-target runner's own check images (tests/py/mcu/test_mcu_test.py)
+#
+# Nothing here is part of `make` (all): a tree without the ARM toolchain still builds. Two
+# ordinary host unit tests are registered too: test_fdcan and test_mcu_node.
 
 MCU_CC    := arm-none-eabi-gcc
-MCU_SIZE  := arm-none-eabi-size
-MCU_NM    := arm-none-eabi-nm
 MCU_DIR   := firmware/mcu
 MCU_BUILD := $(BUILD)/mcu
 
@@ -116,16 +116,18 @@ $(foreach c,cm0plus cm4f,$(eval $(call mcu_selftest,shim,$(c),))$(eval $(call mc
 .PHONY: mcu-selftest
 mcu-selftest: $(foreach c,cm0plus cm4f,$(MCU_SELFTEST)/shim_$(c).elf $(MCU_SELFTEST)/crash_$(c).elf)
 
-# The list tools/mcu-test runs (core -> qemu machine), so a test that failed to build is
-# missing from the run, not silently absent from the list.
-$(MCU_BUILD)/tests.list: $(MAKEFILE_LIST)
-	@mkdir -p $(@D)
-	@printf '%s\n' $(foreach t,$(MCU_TESTS),"$(t) $(MCU_QEMU_$(lastword $(subst _, ,$(basename $(notdir $(t))))))") > $@
+# The list tools/mcu-test runs (image, qemu machine), so a test that failed to build is
+# missing from the run, not silently absent from the list. Rewritten on every run (the set of
+# firmware tests comes from a wildcard).
+.PHONY: mcu-tests-list
+mcu-tests-list:
+	@mkdir -p $(MCU_BUILD)
+	@printf '%s\n' $(foreach t,$(MCU_TESTS),"$(t) $(MCU_QEMU_$(lastword $(subst _, ,$(basename $(notdir $(t))))))") > $(MCU_BUILD)/tests.list
 
 .PHONY: mcu-tests
-mcu-tests: $(MCU_TESTS) $(MCU_BUILD)/tests.list
+mcu-tests: $(MCU_TESTS) mcu-tests-list
 
-# ---- host unit test of the FDCAN driver ---------------------------------------------------
+# ---- host unit tests ----------------------------------------------------------------------
 $(eval $(call c_unit_test,test_fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,))
 $(eval $(call c_unit_test,test_mcu_node,$(MCU_NODE_TEST_SRCS),,san-fixed))
 
