@@ -71,3 +71,20 @@ def test_size_check_catches_float_and_overflow(size_output):
     assert r.returncode == 1 and "OVER BUDGET" in r.stdout
     r = subprocess.run([sys.executable, str(SIZE), "/nonexistent.elf"], capture_output=True, text=True)
     assert r.returncode == 2 and "/nonexistent.elf" in r.stderr
+
+
+@pytest.mark.parametrize("elf", ["cuff_fixed_cm0plus.elf", "cuff_float_cm4f.elf"])
+def test_vector_table_boots_the_part(size_output, tmp_path, elf):
+    """Word 0 = initial SP at the top of the 8 KiB RAM budget, word 1 = Reset_Handler (Thumb)."""
+    path = ROOT / "build" / "mcu" / elf
+    binfile = tmp_path / "image.bin"
+    subprocess.run(["arm-none-eabi-objcopy", "-O", "binary", "-j", ".isr_vector", str(path),
+                    str(binfile)], check=True)
+    words = [int.from_bytes(binfile.read_bytes()[i:i + 4], "little") for i in range(0, 8, 4)]
+    assert words[0] == 0x20000000 + 8 * 1024
+    nm = subprocess.run(["arm-none-eabi-nm", str(path)], capture_output=True, text=True,
+                        check=True).stdout
+    reset = next(int(line.split()[0], 16) for line in nm.splitlines()
+                 if line.split()[-1] == "Reset_Handler")
+    assert words[1] == reset | 1                  # Thumb bit set, as M-profile requires
+    assert 0x08000000 <= reset < 0x08000000 + 32 * 1024
