@@ -46,3 +46,8 @@ $(foreach t,$(filter $(patsubst tests/unit/firmware/%.c,%,$(wildcard tests/unit/
 FW_REPLAY_SRCS := firmware/port/replay/fw_replay.c firmware/tof/fw_tof.c firmware/cap/fw_cap.c firmware/node/fw_cfg.c
 $(eval $(call c_program,fw-replay-fixed,$(FW_REPLAY_SRCS),-Wl$(comma)--gc-sections,fw-fixed))
 $(eval $(call c_program,fw-replay-float,$(FW_REPLAY_SRCS),,fw-float))
+
+# Native timing of the firmware's work per event: median and p99 (docs/can-bus.md).
+FW_BENCH_SRCS := firmware/port/bench/fw_bench.c $(FW_SRCS)
+$(eval $(call c_program,fw-bench-fixed,$(FW_BENCH_SRCS),-Wl$(comma)--gc-sections,fw-fixed))
+$(eval $(call c_program,fw-bench-float,$(FW_BENCH_SRCS),,fw-float))
