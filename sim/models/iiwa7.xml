@@ -18,7 +18,7 @@
 <mujoco model="iiwa7_r800">
   <compiler angle="degree" inertiafromgeom="false" autolimits="true"/>
   <!-- 1 kHz control with two 0.5 ms physics substeps (see sim/plant/plant.c). -->
-  <option timestep="0.0005" integrator="Euler" gravity="0 0 -9.81"/>
+  <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81"/>
   <size nconmax="200" njmax="500"/>
 
   <default>

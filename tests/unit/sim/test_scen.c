@@ -44,7 +44,9 @@ static void test_approach_is_the_paper_setup(void **state)
     /* the target (wp1) is 0.1 m from the obstacle's near face */
     const double face_x = sc.obst[0].pos_m[0] - sc.obst[0].size_m[0];
     assert_near(face_x - sc.wp[1].v[0], 0.1, 1e-9);
-    assert_near(sc.q0_rad[3], -90.0 * 0.017453292519943295, 1e-12);
+    assert_near(sc.q0_rad[3], -108.166 * 0.017453292519943295, 1e-12);
+    /* the start (wp0, the flange at q0) is 0.4 m from that face: out of the 0.3 m influence zone */
+    assert_near(face_x - sc.wp[0].v[0], 0.4, 1e-9);
     assert_near(sc.payload_mass_kg, 0.25, 0.0);
 
     assert_int_equal(scen_load(&sc, "sim/scenarios/approach_safecfg.ini", err, sizeof err), 0);
