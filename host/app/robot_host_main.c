@@ -398,7 +398,7 @@ int main(int argc, char **argv)
         plant_step(p);
         plant_get_contact(p, &pc);
 
-        cuffsafe_cycle_t cy = {.utime = (int64_t)t_us, .cycle_us = cycle_us, .compute_us = (float)(c1 - c0),
+        cuffsafe_cycle_t cy = {.utime = (int64_t)t_us, .mono_us = (int64_t)start, .cycle_us = cycle_us, .compute_us = (float)(c1 - c0),
                                .jitter_us = jitter_us,
                                .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
                                /* overrun: this cycle's work ran past the next cycle's scheduled start */

@@ -3,6 +3,7 @@
 #include <lcm/lcm.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 struct telem {
     lcm_t *lcm;
@@ -55,8 +56,10 @@ TELEM_PUBLISH(telem_run, cuffsafe_run_t, TELEM_CH_RUN)
 void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double detect_latency_ms,
                  const char *detail)
 {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
     cuffsafe_event_t e = {
-        .utime = utime, .kind = (char *)kind, .node = node,
+        .utime = utime, .mono_us = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000, .kind = (char *)kind, .node = node,
         .detect_latency_ms = detect_latency_ms, .detail = (char *)detail,
     };
     if (cuffsafe_event_t_publish(t->lcm, TELEM_CH_EVENT, &e) != 0) t->failures++;
