@@ -24,7 +24,7 @@ include $(sort $(filter-out proto/proto.mk,$(wildcard proto/*.mk)) $(wildcard fi
 # has defined its source lists: a fragment appends the name of a `define` block to DEFERRED.
 $(foreach d,$(DEFERRED),$(eval $(call $(d))))
 
-.PHONY: all deps test test-c test-py test-can test-mcu demo clean help
+.PHONY: all deps test test-c test-py test-can test-mcu test-fuzz demo clean help
 
 all: $(GENERATED) $(ALL_PROGRAMS) $(ALL_LIBS)
 
@@ -49,6 +49,9 @@ test-can: all
 
 test-mcu:
 	@tools/run-tests mcu
+
+test-fuzz:
+	@tools/run-tests fuzz
 
 unit-tests: $(UNIT_TESTS)
 
