@@ -107,9 +107,9 @@ class Host:
         return self.expect(f"CFG_RSP_N{self.n}", where=lambda d: d["param"] == param)
 
 
-def start_node(cuff, build):
+def start_node(cuff, build, clock="wall"):
     args = [str(ROOT / "build" / "bin" / "cuff-node"), "--cuff", str(cuff), "--bus", BUS,
-            "--stim", STIM_BUS, f"--{build}"]
+            "--stim", STIM_BUS, f"--{build}", "--clock", clock]
     return subprocess.Popen(args, stderr=subprocess.PIPE, text=True)
 
 
@@ -123,10 +123,10 @@ def stop_node(p):
 
 @pytest.fixture
 def rig(request):
-    cuff, build = request.param
+    cuff, build, *clock = request.param
     node_id = cuff  # proto/cuffs.json: node ids equal cuff numbers
     host = Host(node_id)
-    proc = start_node(cuff, build)
+    proc = start_node(cuff, build, *clock)
     yield host, proc
     if proc.poll() is None:  # the test failed before stopping it: show what the node counted
         proc.send_signal(signal.SIGTERM)
@@ -282,3 +282,25 @@ def test_10000_malformed_frames_counted(rig):
     assert not host.e2e_errors, host.e2e_errors[:5]
     err = stop_node(proc)
     assert f"accepted {attempts} " in err                     # only the valid requests
+
+
+@pytest.mark.parametrize("rig", [(3, "float", "plant")], indirect=True)
+def test_plant_clock_drives_node_time(rig):
+    """--clock plant: the node's time is the plant's (STIM_TIME), not the wall clock."""
+    host, proc = rig
+    hb = host.expect("HB_N3", seconds=15.0)
+    assert hb["state"] == 0                       # boot-up heartbeat needs no time
+    host.pump(1.5)                                # 1.5 s of wall time, no plant time
+    assert [nm for _, nm, _ in host.frames].count("HB_N3") == 1
+    msg = STIM.get_message_by_name("STIM_TIME")
+    for k in range(101):                          # plant time 0 .. 1000 ms in 10 ms steps
+        host.stim.send(can.Message(arbitration_id=msg.frame_id, is_extended_id=False,
+                                   data=msg.encode({"time": 10_000 * k})))
+        time.sleep(0.005)
+    host.pump(1.0)
+    hbs = [d for _, nm, d in host.frames if nm == "HB_N3"][1:]
+    assert 9 <= len(hbs) <= 11, len(hbs)          # 100 ms heartbeat period in plant time
+    assert 900 <= hbs[-1]["uptime"] <= 1000
+    assert all(d["state"] == 1 for d in hbs)
+    assert not host.e2e_errors
+    stop_node(proc)
