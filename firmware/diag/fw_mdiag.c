@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "firmware/cap/fw_cap.h"
+#include "firmware/tof/fw_tof.h"
 
 void fw_mdiag_init(fw_mdiag *d)
 {
@@ -30,10 +31,10 @@ void fw_mdiag_tof(fw_mdiag *d, uint8_t dev_status, uint16_t raw_mm)
 {
     assert(d);
     d->tof.age_us = 0;
-    if (dev_status == 0u) {
+    if (dev_status == FW_TOF_DEV_OK) {
         d->tof_errors = 0;
         chan_sample(&d->tof, raw_mm);
-    } else if (dev_status == 2u || dev_status == 4u) {
+    } else if (dev_status == FW_TOF_DEV_SIGNAL_FAIL || dev_status == FW_TOF_DEV_OUT_OF_BOUNDS) {
         d->tof_errors = 0;      /* nothing in view: healthy, but breaks a stuck run */
         d->tof.same = 0;
         d->tof.seen = 1;

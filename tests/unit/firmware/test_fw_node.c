@@ -228,7 +228,6 @@ static void test_receive_errors_counted(void **st)
 {
     (void)st;
     booted_op(1);
-    uint8_t b[8] = {0};
     fw_can_frame f = {FW_ID_SYNC, 3, {0}};
     fw_node_rx_frame(&R.n, &f); /* SYNC with DLC 3 */
     f.dlc = 8;
@@ -274,7 +273,6 @@ static void test_receive_errors_counted(void **st)
     drain();
     assert_int_equal(R.n.cnt.lost, 2);
     assert_int_equal(R.n_out, 6);
-    (void)b;
     assert_int_equal(R.n.nmt.state, FW_NMT_OP);
     /* The DIAG frames report the counters. */
     fw_node_process(&R.n, 500000);
