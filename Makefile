@@ -35,7 +35,7 @@ deps:
 # tools/run-tests runs each suite even when an earlier one failed and exits non-zero
 # if any did.
 test: deps
-	@$(MAKE) --no-print-directory all unit-tests
+	@$(MAKE) -j2 --no-print-directory all unit-tests
 	@tools/run-tests
 
 test-c: unit-tests
@@ -56,7 +56,7 @@ test-fuzz:
 unit-tests: $(UNIT_TESTS)
 
 demo: deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) -j2 --no-print-directory all
 	@tools/demo
 
 clean:
