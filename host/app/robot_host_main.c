@@ -14,10 +14,12 @@
 #include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -56,6 +58,8 @@ static void usage(FILE *out)
             "  --stim IF         HIL: stimulus bus interface (e.g. vcan1)\n"
             "  --lockstep        each SYNC waits (bounded) for the frames it asks for (default)\n"
             "  --realtime        pace at 1 kHz on an absolute clock_nanosleep schedule; late frames count as late\n"
+            "  --rt-priority P   with --realtime: run under SCHED_FIFO priority P (1..99) with memory locked\n"
+            "                    (needs root or CAP_SYS_NICE), as a real-time controller would\n"
             "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
             "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
             "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
@@ -81,7 +85,7 @@ typedef struct {
     const char *model;
     const char *lcm_url;
     const char *bus_if, *stim_if;
-    int sil, realtime, quiet;
+    int sil, realtime, quiet, rt_priority;
     double duration_s;
     uint32_t lockstep_timeout_ms;
     const char *sets[APP_SETS_MAX];
@@ -98,6 +102,7 @@ static int parse_args(int argc, char **argv, options *o)
         {"set", required_argument, NULL, 'k'},      {"model", required_argument, NULL, 'm'},
         {"lockstep-timeout-ms", required_argument, NULL, 'T'},
         {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
+        {"rt-priority", required_argument, NULL, 'P'},
         {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->model = ROBOT_HOST_MODEL_DEFAULT;
@@ -135,6 +140,16 @@ static int parse_args(int argc, char **argv, options *o)
             o->lockstep_timeout_ms = (uint32_t)v;
             break;
         }
+        case 'P': {
+            errno = 0;
+            long v = strtol(optarg, &end, 10);
+            if (errno || end == optarg || *end || v < 1 || v > 99) {
+                fprintf(stderr, "robot-host: --rt-priority wants 1..99, got '%s'\n", optarg);
+                return 2;
+            }
+            o->rt_priority = (int)v;
+            break;
+        }
         case 'k':
             if (o->n_sets >= APP_SETS_MAX) {
                 fprintf(stderr, "robot-host: more than %u --set options\n", APP_SETS_MAX);
@@ -165,6 +180,10 @@ static int parse_args(int argc, char **argv, options *o)
     }
     if (o->sil && (o->bus_if || o->stim_if)) {
         fprintf(stderr, "robot-host: --sil runs the nodes in-process; it takes no --bus/--stim\n");
+        return 2;
+    }
+    if (o->rt_priority && !o->realtime) {
+        fprintf(stderr, "robot-host: --rt-priority needs --realtime\n");
         return 2;
     }
     if (!o->sil && !o->bus_if && !o->stim_if) o->sil = 1;
@@ -210,10 +229,10 @@ static int drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, u
     return n;
 }
 
-static int all_complete(const canrx_config *rxc, const canrx_state *rx)
+static int all_complete(const canrx_config *rxc, const canrx_state *rx, const supervisor *sv, uint64_t now_us)
 {
     for (uint32_t i = 0; i < rxc->node_count; i++) {
-        if (rx->node[i].expected && !canrx_cycle_complete(rxc, rx, i)) return 0;
+        if (rx->node[i].expected && sup_awaited(sv, rx, i, now_us) && !canrx_cycle_complete(rxc, rx, i)) return 0;
     }
     return 1;
 }
@@ -270,6 +289,15 @@ int main(int argc, char **argv)
         return 1;
     }
 
+    if (o.rt_priority) {
+        const struct sched_param sp = {.sched_priority = o.rt_priority};
+        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0 || mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+            fprintf(stderr, "robot-host: --rt-priority %d: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n",
+                    o.rt_priority, strerror(errno));
+            rc = 1;
+            goto out;
+        }
+    }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
 
@@ -299,7 +327,7 @@ int main(int argc, char **argv)
         uint32_t started = 0;
         for (uint32_t k = 0; !g_stop; k++) {
             bus.advance(bus.ctx, 1000);
-            drain(&bus, &rxc, &rx, o.realtime ? UINT64_MAX : 0, &dummy);
+            drain(&bus, &rxc, &rx, !o.realtime ? 0 : o.sil ? mono_us() : UINT64_MAX, &dummy);
             uint32_t op = 0;
             /* A node that booted before we listened has sent its boot-up heartbeat already;
              * RESET makes it boot (and say so) again. */
@@ -353,6 +381,13 @@ int main(int argc, char **argv)
             start = mono_us();
             const uint64_t sched = (uint64_t)next.tv_sec * 1000000u + (uint64_t)next.tv_nsec / 1000u;
             jitter_us = (float)((double)start - (double)sched);
+            /* Woke more than a period late: those slots are gone. Count it and re-anchor the
+             * schedule here rather than running the missed cycles back to back. */
+            if (start > sched + PLANT_DT_US) {
+                stats.missed_slots += (start - sched) / PLANT_DT_US;
+                next.tv_sec = (time_t)(start / 1000000u);
+                next.tv_nsec = (long)(start % 1000000u) * 1000L;
+            }
         }
         const float cycle_us = last_start ? (float)(start - last_start) : 0.0f;
         last_start = start;
@@ -361,19 +396,23 @@ int main(int argc, char **argv)
         if (bus.stimulate(bus.ctx, plant_sensors(p), plant_sensor_model(p), t_us) != CUFFBUS_OK)
             sup_bus_error(&sup, tm, t_us, "stimulus write failed");
 
+        int sync_sent = 0;
         if (t_us % SYNC_PERIOD_US == 0) {
             canrx_frame f;
             cantx_sync(&rxc, &tx, sync_cycle, &f);
             canrx_sync(&rxc, &rx, sync_cycle, o.realtime ? mono_us() : t_us);
             if (bus.send(bus.ctx, &f) != CUFFBUS_OK) sup_bus_error(&sup, tm, t_us, "SYNC write failed");
+            else sync_sent = 1;
             sync_cycle++;
         }
         bus.advance(bus.ctx, PLANT_DT_US);
-        const uint64_t stamp = o.realtime ? UINT64_MAX : t_us;
+        /* SIL real-time: the in-process bus stamps plant time, so take the host clock here. */
+        const uint64_t stamp = !o.realtime ? t_us : o.sil ? mono_us() : UINT64_MAX;
         drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
-        if (!o.realtime && !o.sil && t_us % SYNC_PERIOD_US == 0) {
+        /* No wait when the SYNC did not go out (bus down): no frame will answer it. */
+        if (!o.realtime && !o.sil && sync_sent) {
             const uint64_t until = mono_us() + 1000u * (uint64_t)o.lockstep_timeout_ms;
-            while (!all_complete(&rxc, &rx) && !g_stop) {
+            while (!all_complete(&rxc, &rx, &sup, t_us) && !g_stop) {
                 const uint64_t now = mono_us();
                 if (now >= until) break;
                 bus.wait(bus.ctx, (uint32_t)(until - now));
@@ -388,6 +427,16 @@ int main(int argc, char **argv)
         memset(in.link_forced_near, 0, sizeof in.link_forced_near);
         sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.realtime ? mono_us() : t_us, tm, in.link_forced_near);
         in.speed = sup.speed;
+        {
+            /* A node that rebooted or fell to FAULT during the run is brought back. */
+            sup_cmd cmds[CUFF_COUNT];
+            const uint32_t n_cmd = sup_node_commands(&sup, &rxc, &rx, t_us, cmds);
+            for (uint32_t c = 0; c < n_cmd; c++) {
+                canrx_frame f;
+                if (cantx_cmd(&rxc, &tx, cmds[c].node_id, cmds[c].cmd, &f) != CANTX_OK || bus.send(bus.ctx, &f) != CUFFBUS_OK)
+                    sup_bus_error(&sup, tm, t_us, "node command write failed");
+            }
+        }
 
         const uint64_t c0 = mono_us();
         ctrl_step(&cm, &cfg.ctrl, &cd, &in, &out, PLANT_DT_US);

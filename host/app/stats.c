@@ -56,7 +56,8 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
         line(out, "cycle period", &s->cycle_us);
         line(out, "wake-up jitter", &s->jitter_us);
         line(out, "sensor-to-torque", &s->s2t_us);
-        fprintf(out, "  overruns               %llu\n", (unsigned long long)s->overruns);
+        fprintf(out, "  overruns               %llu (work past the next slot), missed slots %llu\n",
+                (unsigned long long)s->overruns, (unsigned long long)s->missed_slots);
     }
     unsigned long long sat = 0;
     for (uint32_t j = 0; j < PLANT_NJ; j++) sat += ps->saturations[j];

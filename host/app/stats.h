@@ -22,6 +22,7 @@ typedef struct {
 typedef struct {
     stats_hist compute_us, cycle_us, jitter_us, s2t_us;
     uint64_t overruns;
+    uint64_t missed_slots;           /* real-time: 1 ms slots skipped after waking too late */
 } app_stats;
 
 void app_stats_init(app_stats *s);
