@@ -16,3 +16,15 @@ for p in (GEN_PY, ROOT / "proto", ROOT / "tools"):
 os.environ["PYTHONPATH"] = os.pathsep.join(
     [str(GEN_PY), str(ROOT / "proto"), str(ROOT / "tools")] + [os.environ.get("PYTHONPATH", "")]
 ).rstrip(os.pathsep)
+
+
+import pytest  # noqa: E402
+
+
+@pytest.hookimpl(tryfirst=True, hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Expose each phase's result to fixtures (item.rep_setup, rep_call, rep_teardown), so a
+    fixture can keep a failed test's logs."""
+    outcome = yield
+    rep = outcome.get_result()
+    setattr(item, "rep_" + rep.when, rep)
