@@ -1,0 +1,455 @@
+"""tools/cuff-fault on vcan: each subcommand's effect on the bus, seen with python-can and
+decoded with cantools / checked with autosar-e2e (independently of the tool's own code).
+
+Needs vcan0, vcan1, vcan2: natively where the kernel has SocketCAN, else inside tools/canvm:
+    tools/canvm -- .venv/bin/python -m pytest -m vcan tests/can/test_cuff_fault.py
+The usage-error tests need no bus and run in the ordinary (not vcan) suite.
+
+Starting the command costs ~45 s in the software-emulated CAN VM (Python, python-can and
+cantools start-up), so the flood test and the first gateway test run tools/cuff-fault as a
+process (the whole command line path), the others call its main() in this process: the same
+code after interpreter start-up.
+"""
+import json
+import math
+import pathlib
+import subprocess
+import sys
+import threading
+import time
+
+import can
+import cantools
+import pytest
+from e2e.p11 import E2E_P11_DATAID_BOTH, e2e_p11_check, e2e_p11_protect
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+TOOL = ROOT / "tools" / "cuff-fault"
+CUFF = cantools.database.load_file(str(ROOT / "proto" / "cuff.dbc"))
+STIM = cantools.database.load_file(str(ROOT / "proto" / "stimulus.dbc"))
+
+vcan = pytest.mark.vcan
+
+
+sys.path.insert(0, str(ROOT / "tools"))
+from cufffault import cli, gateway  # noqa: E402
+from cufffault.actionlog import ActionLog  # noqa: E402
+
+
+def run_tool(*args, log=None, timeout=300, check=True, process=False):
+    """tools/cuff-fault ARGS as a process (process=True), or its main() in this process."""
+    argv = (["--log", str(log)] if log else []) + [str(a) for a in args]
+    if process:
+        cmd = [sys.executable, str(TOOL)] + argv
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        rc, err = r.returncode, r.stderr
+    else:
+        try:
+            rc = cli.main(argv, "cuff-fault", "")
+        except SystemExit as e:
+            rc = e.code
+        err = ""
+    if check:
+        assert rc == 0, f"{argv} -> {rc}\n{err}"
+    return rc, err
+
+
+def read_log(path):
+    return [json.loads(line) for line in pathlib.Path(path).read_text().splitlines()]
+
+
+def crc_ok(frame_id, data):
+    return e2e_p11_check(bytearray(data), frame_id, length=len(data), data_id_mode=E2E_P11_DATAID_BOTH)
+
+
+class Collector:
+    """Every frame on a bus from now on, read by a python-can Notifier thread (so the
+    socket's receive buffer never overflows while a test sends)."""
+
+    def __init__(self, channel):
+        self.bus = can.Bus(interface="socketcan", channel=channel, receive_own_messages=False)
+        self.frames = []
+        self._lock = threading.Lock()
+        self.notifier = can.Notifier(self.bus, [self._on], timeout=0.05)
+
+    def _on(self, msg):
+        if not msg.is_error_frame:
+            with self._lock:
+                self.frames.append(msg)
+
+    def wait(self, n=None, quiet_s=1.5, limit_s=60.0):
+        """Until n frames arrived (then a short grace for extras), or nothing new for quiet_s."""
+        t_end = time.monotonic() + limit_s
+        last_len, last_t = -1, time.monotonic()
+        while time.monotonic() < t_end:
+            with self._lock:
+                k = len(self.frames)
+            if k != last_len:
+                last_len, last_t = k, time.monotonic()
+            if n is not None and k >= n and time.monotonic() - last_t > 0.3:
+                break
+            if n is None and time.monotonic() - last_t > quiet_s:
+                break
+            if n is not None and k < n and time.monotonic() - last_t > 3 * quiet_s:
+                break
+            time.sleep(0.02)
+        with self._lock:
+            return list(self.frames)
+
+    def close(self):
+        self.notifier.stop()
+        self.bus.shutdown()
+
+
+@pytest.fixture
+def rx0():
+    c = Collector("vcan0")
+    yield c
+    c.close()
+
+
+@pytest.fixture
+def rx1():
+    c = Collector("vcan1")
+    yield c
+    c.close()
+
+
+@pytest.fixture
+def rx2():
+    c = Collector("vcan2")
+    yield c
+    c.close()
+
+
+# ---------------------------------------------------------------- usage (no bus needed)
+
+@pytest.mark.parametrize("argv", [
+    [],                                                    # no subcommand
+    ["bogus"],                                             # unknown subcommand
+    ["flood"],                                             # --bus missing
+    ["flood", "--bus", "vcan0"],                           # neither --count nor --duration
+    ["flood", "--bus", "vcan0", "--count", "1", "--id", "0x800"],   # not an 11-bit id
+    ["spoof", "--bus", "vcan0", "--node", "4", "--count", "1"],     # node not configured
+    ["spoof", "--bus", "vcan0", "--node", "1", "--count", "1", "--range-mm", "2000"],
+    ["spoof", "--bus", "vcan0", "--node", "1", "--count", "1", "--counter-start", "15"],
+    ["gateway", "--node", "1", "--drop", "1.5"],
+    ["gateway", "--node", "1", "--node-bus", "vcan0"],     # both sides the same bus
+    ["stuck-tof", "--node", "3", "--module", "8", "--count", "1"],  # node 3 has modules 0..7
+    ["stuck-tof", "--node", "1", "--mm", "70000", "--count", "1"],  # tof_mm is 16 bits
+    ["noise", "--node", "1", "--burst-ms", "600", "--count", "1"],
+    ["--seed", "-3", "random", "--bus", "vcan0", "--count", "1"],
+])
+def test_usage_errors_exit_2(argv):
+    rc, err = run_tool(*argv, check=False, process=True)
+    assert rc == 2, (argv, rc, err)
+    assert "usage:" in err and "error:" in err
+
+
+def test_help_lists_every_subcommand():
+    r = subprocess.run([sys.executable, str(TOOL), "--help"], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0
+    for sub in ("replay", "spoof", "flood", "dlc", "random", "gateway", "stuck-tof", "stuck-cap",
+                "noise"):
+        assert sub in r.stdout
+
+
+# ---------------------------------------------------------------- additive faults
+
+@vcan
+def test_flood_sends_exact_frames_and_logs_each(rx0, tmp_path):
+    log = tmp_path / "flood.jsonl"
+    run_tool("flood", "--bus", "vcan0", "--id", "0x001", "--dlc", "2", "--count", "300", log=log,
+             process=True)
+    got = rx0.wait(300)
+    assert len(got) == 300
+    assert all(m.arbitration_id == 1 and m.dlc == 2 and bytes(m.data) == b"\0\0" for m in got)
+    recs = read_log(log)
+    assert recs[0]["action"] == "start" and recs[-1] == {**recs[-1], "action": "end", "frames": 300}
+    sends = [r for r in recs if r["action"] == "send"]
+    assert len(sends) == 300 and {r["id"] for r in sends} == {1}
+    mono = [r["t_mono"] for r in recs]
+    assert mono == sorted(mono)
+    assert abs(recs[0]["t_wall"] - time.time()) < 120
+
+
+@vcan
+def test_spoof_heartbeat_with_valid_crc_and_counting_counter(rx0):
+    run_tool("spoof", "--bus", "vcan0", "--node", "2", "--msg", "hb", "--count", "5",
+             "--counter-start", "12", "--state", "3", "--rate-hz", "200")
+    got = rx0.wait(5)
+    assert [m.arbitration_id for m in got] == [0x702] * 5
+    for m in got:
+        sig = CUFF.decode_message(m.arbitration_id, bytes(m.data), decode_choices=False)
+        assert sig["state"] == 3
+        assert crc_ok(m.arbitration_id, bytes(m.data))
+    assert [m.data[1] & 0x0F for m in got] == [12, 13, 14, 0, 1]
+
+
+@vcan
+def test_spoof_bad_crc_and_fixed_counter(rx0):
+    run_tool("spoof", "--bus", "vcan0", "--node", "1", "--msg", "prox", "--count", "12",
+             "--e2e", "bad", "--counter", "fixed", "--counter-start", "4", "--range-mm", "1000",
+             "--rate-hz", "500")
+    got = rx0.wait(12)
+    prox = sorted(m.frame_id for m in CUFF.messages if m.name.startswith("PROX_N1_"))
+    assert [m.arbitration_id for m in got] == prox * 2
+    for m in got:
+        assert not crc_ok(m.arbitration_id, bytes(m.data))
+        assert m.data[1] & 0x0F == 4
+        sig = CUFF.decode_message(m.arbitration_id, bytes(m.data), decode_choices=False)
+        assert sig["m0_range"] == 1000 and sig["m1_range"] == 1000
+
+
+@vcan
+def test_dlc_sweep_gives_every_wrong_dlc(rx0):
+    run_tool("dlc", "--bus", "vcan0", "--node", "3", "--msg", "hb", "--sweep", "--count", "8",
+             "--rate-hz", "500")
+    got = rx0.wait(8)
+    assert [m.arbitration_id for m in got] == [0x703] * 8
+    assert [m.dlc for m in got] == [0, 1, 2, 3, 4, 5, 6, 7]   # all but the contract's 8
+
+
+@vcan
+def test_random_is_reproducible_by_seed(rx0):
+    run_tool("--seed", "7", "random", "--bus", "vcan0", "--count", "60", "--rate-hz", "1000")
+    a = rx0.wait(60)
+    rx0.frames.clear()
+    run_tool("--seed", "7", "random", "--bus", "vcan0", "--count", "60", "--rate-hz", "1000")
+    b = rx0.wait(60)
+    key = lambda fs: [(m.arbitration_id, m.dlc, bytes(m.data)) for m in fs]  # noqa: E731
+    assert len(a) == 60 and key(a) == key(b)
+    ids = {m.frame_id for m in CUFF.messages}
+    assert {m.arbitration_id for m in a} <= ids
+    assert len({m.dlc for m in a}) > 4
+
+
+@vcan
+def test_replay_candump_log_in_order_and_timing(rx0, tmp_path):
+    log = tmp_path / "capture.log"
+    lines = [f"({100.0 + 0.02 * i:.6f}) vcan0 {0x701 + (i % 2):03X}#{i:02X}{'00' * 7}" for i in range(6)]
+    log.write_text("\n".join(lines) + "\n")
+    t0 = time.monotonic()
+    run_tool("replay", "--bus", "vcan0", "--file", log)
+    elapsed = time.monotonic() - t0
+    got = rx0.wait(6)
+    assert [(m.arbitration_id, m.data[0]) for m in got] == [(0x701 + (i % 2), i) for i in range(6)]
+    assert elapsed >= 0.1   # five recorded gaps of 20 ms are kept (lower bound: sleeps)
+    rx0.frames.clear()
+    run_tool("replay", "--bus", "vcan0", "--file", log, "--node", "2", "--speed", "0", "--loop", "2")
+    got = rx0.wait(6)
+    assert [(m.arbitration_id, m.data[0]) for m in got] == [(0x702, i) for i in (1, 3, 5)] * 2
+
+
+# ---------------------------------------------------------------- gateway
+
+def protected_hb(node, k):
+    """A node's heartbeat with a valid E2E, uptime k: every frame distinct."""
+    m = CUFF.get_message_by_name(f"HB_N{node}")
+    data = bytearray(m.encode({"crc": 0, "counter": k % 15, "state": 2, "fault": 0, "uptime": k,
+                               "cfg_gen": 0}))
+    e2e_p11_protect(data, m.frame_id, increment_counter=False, data_id_mode=E2E_P11_DATAID_BOTH)
+    return can.Message(arbitration_id=m.frame_id, data=bytes(data), is_extended_id=False)
+
+
+def hb_uptime(m):
+    return CUFF.decode_message(m.arbitration_id, bytes(m.data), decode_choices=False)["uptime"]
+
+
+class Gateway:
+    """tools/cuff-fault gateway, as a process (stopped with SIGTERM) or in a thread."""
+    runs = 0
+
+    def __init__(self, tmp_path, seed, *args, process=False):
+        Gateway.runs += 1
+        self.log = tmp_path / f"gw{Gateway.runs}.jsonl"   # a fresh log: "ready" is this run's
+        argv = ["--seed", str(seed), "--log", str(self.log), "gateway", *[str(a) for a in args]]
+        self.proc = self.thread = None
+        if process:
+            self.proc = subprocess.Popen([sys.executable, str(TOOL), *argv],
+                                         stderr=subprocess.PIPE, text=True)
+        else:
+            ns = cli.parse(argv)
+            self.stop_event = threading.Event()
+            self.alog = ActionLog(ns.log, "gateway")
+            import random
+            self.thread = threading.Thread(target=gateway.run, daemon=True,
+                                           args=(ns, self.alog, random.Random(ns.seed), self.stop_event))
+            self.thread.start()
+        t_end = time.monotonic() + 240
+        while time.monotonic() < t_end:
+            if self.log.exists() and any(r["action"] == "ready" for r in read_log(self.log)):
+                return
+            if self.proc is not None:
+                assert self.proc.poll() is None, self.proc.stderr.read()
+            else:
+                assert self.thread.is_alive()
+            time.sleep(0.05)
+        raise AssertionError("gateway did not come up")
+
+    def stop(self):
+        if self.proc is not None:
+            self.proc.terminate()
+            _, err = self.proc.communicate(timeout=120)
+            assert self.proc.returncode == 0, err
+        else:
+            self.stop_event.set()
+            self.thread.join(timeout=120)
+            assert not self.thread.is_alive()
+            self.alog.close()
+        recs = read_log(self.log)
+        return recs, next(r for r in reversed(recs) if r["action"] == "end")
+
+
+def send_paced(bus, msgs, gap_s=0.002):
+    for m in msgs:
+        bus.send(m)
+        time.sleep(gap_s)
+
+
+def binomial_ok(k, n, p, sigmas=4.0):
+    return abs(k - n * p) <= sigmas * math.sqrt(n * p * (1 - p)) + 1
+
+
+@vcan
+def test_gateway_drop_rate_and_passthrough(rx0, rx2, tmp_path):
+    gw = Gateway(tmp_path, 11, "--node", "1", "--drop", "0.3", process=True)
+    n = 600
+    with can.Bus(interface="socketcan", channel="vcan2") as node_side, \
+         can.Bus(interface="socketcan", channel="vcan0") as host_side:
+        msgs = []
+        for k in range(n):
+            msgs.append(protected_hb(1, k))
+            if k % 6 == 0:
+                msgs.append(protected_hb(2, k))        # another node: never touched
+        send_paced(node_side, msgs)
+        send_paced(host_side, [can.Message(arbitration_id=0x080, data=bytes([0, i, 0, 0]),
+                                           is_extended_id=False) for i in range(20)])
+        up = rx0.wait(quiet_s=2.0)
+        down = [m for m in rx2.wait(quiet_s=2.0) if m.arbitration_id == 0x080]
+    recs, end = gw.stop()
+    n1 = [m for m in up if m.arbitration_id == 0x701]
+    n2 = [m for m in up if m.arbitration_id == 0x702]
+    assert [hb_uptime(m) for m in n2] == list(range(0, n, 6))
+    dropped = n - len(n1)
+    assert end["drop"] == dropped and end["target"] == n
+    assert len([r for r in recs if r["action"] == "drop"]) == dropped
+    assert binomial_ok(dropped, n, 0.3), dropped
+    # What got through is unchanged and in order.
+    up_t = [hb_uptime(m) for m in n1]
+    assert up_t == sorted(up_t) and all(crc_ok(0x701, bytes(m.data)) for m in n1)
+    assert [m.data[1] for m in down] == list(range(20))   # host -> node side, untouched
+
+
+@vcan
+def test_gateway_duplicate_and_corrupt_rates(rx0, tmp_path):
+    gw = Gateway(tmp_path, 5, "--node", "3", "--dup", "0.2", "--corrupt", "0.2")
+    n = 500
+    sent = [protected_hb(3, k) for k in range(n)]
+    with can.Bus(interface="socketcan", channel="vcan2") as node_side:
+        send_paced(node_side, sent)
+        got = rx0.wait(quiet_s=2.0)
+    recs, end = gw.stop()
+    by_bytes = {bytes(m.data): k for k, m in enumerate(sent)}
+    good = [m for m in got if bytes(m.data) in by_bytes]
+    bad = [m for m in got if bytes(m.data) not in by_bytes]
+    dups = len(got) - n
+    assert end["dup"] == dups and end["corrupt"] == len({bytes(m.data) for m in bad})
+    assert binomial_ok(dups, n, 0.2) and binomial_ok(end["corrupt"], n, 0.2), (dups, end)
+    for m in bad:   # one flipped bit, and the CRC sees it
+        assert not crc_ok(0x703, bytes(m.data))
+        assert min(bin(int.from_bytes(bytes(m.data), "big") ^ int.from_bytes(bytes(s.data), "big")
+                       ).count("1") for s in sent) == 1
+    assert all(crc_ok(0x703, bytes(m.data)) for m in good)
+    logged = [r for r in recs if r["action"] == "corrupt"]
+    assert {r["data"] for r in logged} == {bytes(m.data).hex() for m in bad}
+
+
+@vcan
+def test_gateway_delay_and_reorder(rx0, tmp_path):
+    gw = Gateway(tmp_path, 1, "--node", "1", "--delay", "1", "--delay-ms", "300")
+    with can.Bus(interface="socketcan", channel="vcan2") as node_side:
+        t_sent = time.time()
+        node_side.send(protected_hb(1, 1))
+        node_side.send(protected_hb(2, 2))      # not delayed: overtakes
+        got = rx0.wait(2)
+    gw.stop()
+    assert [m.arbitration_id for m in got] == [0x702, 0x701]
+    # The gateway got it after t_sent and held it 300 ms (receive times are wall clock).
+    assert got[1].timestamp - t_sent >= 0.295
+    rx0.frames.clear()
+    gw = Gateway(tmp_path, 1, "--node", "1", "--reorder", "1", "--hold-ms", "5000")
+    with can.Bus(interface="socketcan", channel="vcan2") as node_side:
+        for k in range(4):
+            node_side.send(protected_hb(1, k))
+            time.sleep(0.05)
+        got = rx0.wait(4)
+    recs, end = gw.stop()
+    order = [hb_uptime(m) for m in got]
+    assert order == [1, 0, 3, 2] and end["reorder"] == 2
+
+
+# ---------------------------------------------------------------- sensor faults (vcan1)
+
+@vcan
+def test_stuck_tof_frames(rx1, tmp_path):
+    log = tmp_path / "tof.jsonl"
+    run_tool("stuck-tof", "--node", "1", "--module", "3", "--mm", "250", "--count", "10",
+             "--rate-hz", "200", log=log)
+    got = rx1.wait(10)
+    assert len(got) == 10 and {m.arbitration_id for m in got} == {0x101}
+    seqs = []
+    for m in got:
+        s = STIM.decode_message(m.arbitration_id, bytes(m.data))
+        assert (s["module"], s["tof_new"], s["tof_mm"], s["tof_status"], s["cap_new"]) == (3, 1, 250, 0, 0)
+        seqs.append(s["seq"])
+    assert [(b - a) % 256 for a, b in zip(seqs, seqs[1:])] == [1] * 9
+    assert len([r for r in read_log(log) if r["action"] == "send"]) == 10
+
+
+@vcan
+def test_stuck_cap_all_modules(rx1):
+    run_tool("stuck-cap", "--node", "3", "--module", "all", "--counts", "4000000", "--count", "16",
+             "--rate-hz", "100")
+    got = rx1.wait(16)
+    dec = [STIM.decode_message(m.arbitration_id, bytes(m.data)) for m in got]
+    assert [d["module"] for d in dec] == list(range(8)) * 2
+    assert all(d["cap_new"] == 1 and d["cap_counts"] == 4000000 and d["tof_new"] == 0 for d in dec)
+
+
+@vcan
+def test_noise_burst(rx1):
+    run_tool("--seed", "3", "noise", "--node", "2", "--module", "5", "--count", "30",
+             "--rate-hz", "500", "--burst-ms", "1000", "--every-ms", "1000", "--max-mm", "1300")
+    a = [STIM.decode_message(m.arbitration_id, bytes(m.data)) for m in rx1.wait(30)]
+    assert len(a) == 30
+    assert all(d["module"] == 5 and 0 <= d["tof_mm"] <= 1300 and d["tof_new"] == 1 for d in a)
+    assert len({d["tof_mm"] for d in a}) > 20     # noise, not a stuck value
+
+
+@vcan
+def test_follow_answers_each_true_reading(rx1, tmp_path):
+    log = tmp_path / "follow.jsonl"
+    t = threading.Thread(target=run_tool, daemon=True, kwargs={"log": log}, args=(
+        "stuck-tof", "--node", "1", "--module", "2", "--mm", "123", "--follow",
+        "--per-sample", "3", "--rate-hz", "0.02", "--count", "4"))
+    t.start()
+    first = rx1.wait(1, limit_s=120)          # the paced frame at t = 0: the tool is up
+    assert len(first) == 1
+    rx1.frames.clear()
+    plant = STIM.get_message_by_name("STIM_N1")
+    with can.Bus(interface="socketcan", channel="vcan1") as b:
+        for mod in (4, 2):                      # module 4 is not the target: no answer
+            b.send(can.Message(arbitration_id=plant.frame_id, is_extended_id=False,
+                               data=plant.encode({"module": mod, "seq": 200, "tof_new": 1,
+                                                  "cap_new": 0, "tof_status": 0,
+                                                  "tof_mm": 800, "cap_counts": 0})))
+            time.sleep(0.5)
+        t.join(timeout=120)                     # --count 4: the paced frame + 3 answers
+    assert not t.is_alive()
+    got = [STIM.decode_message(m.arbitration_id, bytes(m.data)) for m in rx1.wait(quiet_s=1.0)]
+    got = [d for d in got if d["tof_mm"] != 800]    # not the plant frames we sent
+    assert [(d["module"], d["tof_mm"]) for d in got] == [(2, 123)] * 3
+    sends = [r for r in read_log(log) if r["action"] == "send"]
+    assert len(sends) == 4 and sum("follows" in r for r in sends) == 3

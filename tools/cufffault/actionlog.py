@@ -1,0 +1,42 @@
+"""JSON-lines log of injected actions, one object per line:
+
+    {"t_mono": 12.345678, "t_wall": 1765689600.123456, "cmd": "flood", "action": "send",
+     "bus": "vcan0", "id": 0, "dlc": 8, "data": "0000000000000000", ...}
+
+t_mono is time.monotonic() (CLOCK_MONOTONIC, the same clock other processes on this
+machine read, so detection latency = detection t_mono - first injection t_mono);
+t_wall is time.time() (comparable with candump -L and python-can receive timestamps).
+The first line (action "start") records the command line and seed, the last ("end") the
+totals. Without --log nothing is written.
+"""
+from __future__ import annotations
+
+import json
+import time
+
+
+class ActionLog:
+    FLUSHED = ("start", "ready", "end", "error")
+
+    def __init__(self, path, cmd: str):
+        self.cmd = cmd
+        self._f = open(path, "a", buffering=1 << 16) if path else None
+
+    def write(self, action: str, **fields):
+        if self._f is None:
+            return
+        rec = {"t_mono": round(time.monotonic(), 6), "t_wall": round(time.time(), 6),
+               "cmd": self.cmd, "action": action}
+        rec.update(fields)
+        self._f.write(json.dumps(rec, separators=(",", ":")) + "\n")
+        if action in self.FLUSHED:
+            self._f.flush()   # others may wait for these (a gateway's "ready")
+
+    def frame(self, action: str, bus: str, msg, **fields):
+        self.write(action, bus=bus, id=msg.arbitration_id, ext=bool(msg.is_extended_id),
+                   dlc=msg.dlc, data=bytes(msg.data).hex(), **fields)
+
+    def close(self):
+        if self._f is not None:
+            self._f.close()
+            self._f = None

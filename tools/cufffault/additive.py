@@ -1,0 +1,157 @@
+"""Additive faults on a bus: frames are added, nothing is taken away.
+
+replay  frames of a candump -L log, at their recorded spacing (scaled by --speed)
+spoof   frames at a node's ids, encoded with cantools, E2E valid / bad / none, with a
+        chosen alive-counter behaviour (the attacker knows the CRC but not the counter)
+flood   one high-priority id as fast as possible (or at --rate-hz)
+dlc     frames at a node's ids with every DLC but the contract's
+random  random ids (the contract's ranges or any 11-bit id), DLCs and payloads
+"""
+from __future__ import annotations
+
+import random
+
+import can
+
+from . import contract
+from .busio import Pacer, ToolError, open_bus, send
+
+
+def _msg(frame_id, data, ext=False, rtr=False, dlc=None):
+    return can.Message(arbitration_id=frame_id, data=bytes(data), is_extended_id=ext,
+                       is_remote_frame=rtr, dlc=len(data) if dlc is None else dlc)
+
+
+def replay(args, log, rng):
+    try:
+        frames = list(can.CanutilsLogReader(args.file))
+    except (OSError, ValueError) as e:
+        raise ToolError(f"replay: cannot read candump -L log '{args.file}': {e}") from e
+    if args.node is not None:
+        ids = {m.frame_id for m in contract.node_tx_messages(args.node)}
+        frames = [f for f in frames if f.arbitration_id in ids and not f.is_extended_id]
+    if not frames:
+        raise ToolError(f"replay: no frames to replay in '{args.file}'"
+                        + (f" for node {args.node}" if args.node is not None else ""))
+    bus = open_bus(args.bus)
+    n = 0
+    try:
+        import time
+        for loop in range(args.loop):
+            t0_log = frames[0].timestamp
+            t0 = time.monotonic()
+            for f in frames:
+                if args.count is not None and n >= args.count:
+                    return n
+                if args.speed > 0:
+                    due = t0 + (f.timestamp - t0_log) / args.speed
+                    if due > time.monotonic():
+                        time.sleep(due - time.monotonic())
+                m = _msg(f.arbitration_id, f.data, f.is_extended_id, f.is_remote_frame, f.dlc)
+                send(bus, m)
+                log.frame("send", args.bus, m, loop=loop)
+                n += 1
+    finally:
+        bus.shutdown()
+    return n
+
+
+SPOOF_KINDS = ("hb", "prox", "diag", "cfg_rsp", "all")
+
+
+def _spoof_signals(msg, args):
+    name = msg.name
+    if name.startswith("HB_"):
+        return {"state": args.state, "fault": 0, "uptime": 0, "cfg_gen": 0}
+    if name.startswith("PROX_"):
+        sig = {"cycle": args.cycle % 16}
+        for j in (0, 1):
+            sig.update({f"m{j}_range": args.range_mm, f"m{j}_status": 0, f"m{j}_cap": 0,
+                        f"m{j}_cap_strength": 0})
+        return sig
+    return {}
+
+
+def spoof(args, log, rng):
+    msgs = contract.node_tx_messages(args.node)
+    pick = {"hb": "HB_", "prox": "PROX_", "diag": "DIAG_", "cfg_rsp": "CFG_RSP_", "all": ""}[args.msg]
+    msgs = [m for m in msgs if m.name.startswith(pick)]
+    counters = {m.frame_id: (args.counter_start if args.counter_start is not None
+                             else rng.randrange(15)) for m in msgs}
+    bus = open_bus(args.bus)
+    n = 0
+    try:
+        for i in Pacer(args.rate_hz, args.count, args.duration):
+            m = msgs[i % len(msgs)]
+            c = counters[m.frame_id]
+            data = contract.encode(m, _spoof_signals(m, args), c, args.e2e)
+            if args.counter == "next":
+                counters[m.frame_id] = (c + 1) % 15
+            elif args.counter == "random":
+                counters[m.frame_id] = rng.randrange(15)
+            out = _msg(m.frame_id, data)
+            send(bus, out)
+            log.frame("send", args.bus, out, node=args.node, message=m.name, counter=c,
+                      e2e=args.e2e)
+            n += 1
+    finally:
+        bus.shutdown()
+    return n
+
+
+def flood(args, log, rng):
+    bus = open_bus(args.bus)
+    n = 0
+    try:
+        for _ in Pacer(args.rate_hz, args.count, args.duration):
+            data = bytes(rng.randrange(256) for _ in range(args.dlc)) if args.random_payload \
+                else bytes(args.dlc)
+            m = _msg(args.id, data)
+            send(bus, m)
+            log.frame("send", args.bus, m)
+            n += 1
+    finally:
+        bus.shutdown()
+    return n
+
+
+def dlc(args, log, rng):
+    msgs = contract.node_tx_messages(args.node)
+    if args.msg != "all":
+        pick = {"hb": "HB_", "prox": "PROX_", "diag": "DIAG_", "cfg_rsp": "CFG_RSP_"}[args.msg]
+        msgs = [m for m in msgs if m.name.startswith(pick)]
+    bus = open_bus(args.bus)
+    n = 0
+    try:
+        for i in Pacer(args.rate_hz, args.count, args.duration):
+            m = msgs[i % len(msgs)]
+            wrong = [d for d in range(9) if d != m.length]
+            d = wrong[(i // len(msgs)) % len(wrong)] if args.sweep else rng.choice(wrong)
+            # A payload that would be valid at the right length: only the DLC is wrong.
+            good = contract.encode(m, {}, rng.randrange(15), "valid")
+            data = (good + bytes(8))[:d]
+            out = _msg(m.frame_id, data)
+            send(bus, out)
+            log.frame("send", args.bus, out, node=args.node, message=m.name,
+                      contract_dlc=m.length)
+            n += 1
+    finally:
+        bus.shutdown()
+    return n
+
+
+def random_frames(args, log, rng):
+    ids = sorted(m.frame_id for m in contract.cuff_db().messages)
+    bus = open_bus(args.bus)
+    n = 0
+    try:
+        for _ in Pacer(args.rate_hz, args.count, args.duration):
+            fid = rng.choice(ids) if args.ids == "contract" else rng.randrange(0x800)
+            d = rng.randrange(9)
+            out = _msg(fid, bytes(rng.randrange(256) for _ in range(d)))
+            send(bus, out)
+            log.frame("send", args.bus, out)
+            n += 1
+    finally:
+        bus.shutdown()
+    return n

@@ -1,0 +1,256 @@
+"""Command line of tools/cuff-fault (the usage text is the module docstring of
+tools/cuff-fault)."""
+from __future__ import annotations
+
+import argparse
+import random
+import sys
+
+from . import additive, contract, gateway, sensor
+from .actionlog import ActionLog
+from .busio import ToolError
+
+
+def _prob(s):
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a probability: '{s}'") from None
+    if not 0.0 <= v <= 1.0:
+        raise argparse.ArgumentTypeError(f"probability must be in [0, 1], got {s}")
+    return v
+
+
+def _nonneg(kind):
+    def conv(s):
+        try:
+            v = kind(s, 0) if kind is int else kind(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: '{s}'") from None
+        if v < 0:
+            raise argparse.ArgumentTypeError(f"must be >= 0, got {s}")
+        return v
+    return conv
+
+
+def _positive(kind):
+    def conv(s):
+        v = _nonneg(kind)(s)
+        if v == 0:
+            raise argparse.ArgumentTypeError(f"must be > 0, got {s}")
+        return v
+    return conv
+
+
+def _node(s):
+    try:
+        n = int(s, 0)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a node id: '{s}'") from None
+    ids = contract.node_ids()
+    if n not in ids:
+        raise argparse.ArgumentTypeError(f"node {n} is not a configured cuff node "
+                                         f"(proto/cuffs.json has {ids})")
+    return n
+
+
+def _can_id(s):
+    v = _nonneg(int)(s)
+    if v > 0x7FF:
+        raise argparse.ArgumentTypeError(f"11-bit id wanted (0..0x7FF), got {s}")
+    return v
+
+
+def _amount(p, rate_default):
+    p.add_argument("--count", type=_nonneg(int), help="stop after this many frames")
+    p.add_argument("--duration", type=_positive(float), help="stop after this many seconds")
+    p.add_argument("--rate-hz", type=_nonneg(float), default=rate_default,
+                   help=f"frames per second, 0 = as fast as possible (default {rate_default:g})")
+
+
+def build_parser(prog, description):
+    ap = argparse.ArgumentParser(prog=prog, description=description,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seed", type=_nonneg(int), default=1,
+                    help="seed of every random choice (default 1): same seed, same faults")
+    ap.add_argument("--log", metavar="FILE", help="append every injected action as JSON lines")
+    sub = ap.add_subparsers(dest="cmd", metavar="SUBCOMMAND", required=True)
+
+    p = sub.add_parser("replay", help="replay captured frames (candump -L log)")
+    p.add_argument("--bus", required=True)
+    p.add_argument("--file", required=True, help="candump -L log")
+    p.add_argument("--node", type=_node, help="replay only this node's frames")
+    p.add_argument("--speed", type=_nonneg(float), default=1.0,
+                   help="time scale of the recorded spacing; 0 = back to back (default 1)")
+    p.add_argument("--loop", type=_positive(int), default=1, help="times through the log")
+    p.add_argument("--count", type=_nonneg(int), help="stop after this many frames")
+
+    p = sub.add_parser("spoof", help="frames at a node's ids (cantools-encoded)")
+    p.add_argument("--bus", required=True)
+    p.add_argument("--node", type=_node, required=True)
+    p.add_argument("--msg", choices=additive.SPOOF_KINDS, default="hb")
+    p.add_argument("--e2e", choices=("valid", "bad", "none"), default="valid",
+                   help="valid: correct CRC; bad: CRC off by one; none: CRC byte 0")
+    p.add_argument("--counter", choices=("fixed", "next", "random"), default="next",
+                   help="alive counter per frame: fixed, incrementing, or random")
+    p.add_argument("--counter-start", type=_prob_counter, help="first counter (default: random)")
+    p.add_argument("--state", type=int, choices=range(4), default=2, help="HB state (default 2)")
+    p.add_argument("--range-mm", type=int, default=1000,
+                   help="PROX range of every module (default 1000: nothing near)")
+    p.add_argument("--cycle", type=_nonneg(int), default=0, help="PROX cycle number")
+    _amount(p, 100.0)
+
+    p = sub.add_parser("flood", help="high-priority frames as fast as possible")
+    p.add_argument("--bus", required=True)
+    p.add_argument("--id", type=_can_id, default=0, help="11-bit id (default 0x000)")
+    p.add_argument("--dlc", type=int, choices=range(9), default=8)
+    p.add_argument("--random-payload", action="store_true")
+    _amount(p, 0.0)
+
+    p = sub.add_parser("dlc", help="frames at a node's ids with wrong DLCs")
+    p.add_argument("--bus", required=True)
+    p.add_argument("--node", type=_node, required=True)
+    p.add_argument("--msg", choices=("hb", "prox", "diag", "cfg_rsp", "all"), default="all")
+    p.add_argument("--sweep", action="store_true",
+                   help="every wrong DLC in turn instead of random ones")
+    _amount(p, 100.0)
+
+    p = sub.add_parser("random", help="random ids, DLCs and payloads")
+    p.add_argument("--bus", required=True)
+    p.add_argument("--ids", choices=("contract", "any"), default="contract",
+                   help="ids of cuff.dbc only, or any 11-bit id")
+    _amount(p, 100.0)
+
+    p = sub.add_parser("gateway", help="faulty link node-side bus <-> host-side bus")
+    p.add_argument("--node-bus", default="vcan2")
+    p.add_argument("--host-bus", default="vcan0")
+    p.add_argument("--node", type=_node, required=True, help="the node whose frames suffer")
+    p.add_argument("--direction", choices=("up", "down", "both"), default="up",
+                   help="up: node -> host frames (default); down: host -> node commands")
+    p.add_argument("--drop", type=_prob, default=0.0)
+    p.add_argument("--corrupt", type=_prob, default=0.0)
+    p.add_argument("--dup", type=_prob, default=0.0)
+    p.add_argument("--delay", type=_prob, default=0.0)
+    p.add_argument("--delay-ms", type=_nonneg(float), default=20.0)
+    p.add_argument("--reorder", type=_prob, default=0.0)
+    p.add_argument("--hold-ms", type=_positive(float), default=50.0,
+                   help="longest a reordered frame is held back (default 50)")
+    p.add_argument("--duration", type=_positive(float), help="seconds (default: until SIGTERM)")
+    p.add_argument("--count", type=_nonneg(int), help="stop after this many target frames")
+
+    for name, hlp in (("stuck-tof", "ToF of a module stuck at a range"),
+                      ("stuck-cap", "capacitive channel of a module stuck on"),
+                      ("noise", "bursts of random readings")):
+        p = sub.add_parser(name, help=hlp)
+        p.add_argument("--stim", default="vcan1", help="stimulus bus (default vcan1)")
+        p.add_argument("--node", type=_node, required=True)
+        p.add_argument("--module", default="0", type=_module, help="module index or 'all'")
+        p.add_argument("--follow", action="store_true",
+                       help="also answer every true reading of the module at once")
+        p.add_argument("--per-sample", type=_positive(int), default=2,
+                       help="frames sent per true reading with --follow (default 2)")
+        if name == "stuck-tof":
+            p.add_argument("--mm", type=int, default=500, help="the stuck range (default 500)")
+            p.add_argument("--status", type=int, default=0, help="VL53L1X status (default 0)")
+        elif name == "stuck-cap":
+            p.add_argument("--counts", type=int, default=5_000_000,
+                           help="the stuck raw count (default 5e6 aF: far above any baseline)")
+        else:
+            p.add_argument("--burst-ms", type=_positive(float), default=100.0)
+            p.add_argument("--every-ms", type=_positive(float), default=500.0)
+            p.add_argument("--max-mm", type=int, default=1300)
+            p.add_argument("--max-counts", type=int, default=2_000_000)
+        _amount(p, 500.0)
+    return ap
+
+
+def _prob_counter(s):
+    v = _nonneg(int)(s)
+    if v > 14:
+        raise argparse.ArgumentTypeError(f"alive counter runs 0..14, got {s}")
+    return v
+
+
+def _module(s):
+    if s == "all":
+        return s
+    v = _nonneg(int)(s)
+    return str(v)
+
+
+def _check(ap, args):
+    """Cross-field checks argparse cannot express; parser.error exits 2."""
+    if args.cmd in ("spoof", "flood", "dlc", "random") and args.count is None and args.duration is None:
+        ap.error(f"{args.cmd}: give --count or --duration")
+    if args.cmd in ("stuck-tof", "stuck-cap", "noise"):
+        if args.count is None and args.duration is None:
+            ap.error(f"{args.cmd}: give --count or --duration")
+        if args.rate_hz <= 0:
+            ap.error(f"{args.cmd}: --rate-hz must be > 0")
+        msg = contract.stim_db().get_message_by_name(f"STIM_N{args.node}")
+        top = int(msg.get_signal_by_name("module").maximum)
+        if args.module != "all" and int(args.module) > top:
+            ap.error(f"{args.cmd}: node {args.node} has modules 0..{top}, got --module {args.module}")
+        def sig_range(name):
+            s = msg.get_signal_by_name(name)
+            return int(s.minimum), int(s.maximum)
+        checks = {"stuck-tof": [("mm", "tof_mm"), ("status", "tof_status")],
+                  "stuck-cap": [("counts", "cap_counts")],
+                  "noise": [("max_mm", "tof_mm"), ("max_counts", "cap_counts")]}[args.cmd]
+        for opt, sig in checks:
+            lo, hi = sig_range(sig)
+            v = getattr(args, opt)
+            if not lo <= v <= hi:
+                ap.error(f"{args.cmd}: --{opt.replace('_', '-')} must be in {lo}..{hi} "
+                         f"({sig} of stimulus.dbc), got {v}")
+        if args.cmd == "noise" and args.burst_ms > args.every_ms:
+            ap.error("noise: --burst-ms must not exceed --every-ms")
+    if args.cmd == "spoof":
+        lo, hi = 0, 1023
+        if not lo <= args.range_mm <= hi:
+            ap.error(f"spoof: --range-mm must be in {lo}..{hi} (PROX mX_range), got {args.range_mm}")
+    if args.cmd == "gateway" and args.node_bus == args.host_bus:
+        ap.error("gateway: --node-bus and --host-bus must differ")
+
+
+def parse(argv, prog="cuff-fault", description=None):
+    """Parsed and cross-checked arguments (usage errors exit 2)."""
+    ap = build_parser(prog, description)
+    args = ap.parse_args(argv)
+    _check(ap, args)
+    return args
+
+
+def main(argv, prog, description):
+    args = parse(argv, prog, description)
+    rng = random.Random(args.seed)
+    log = ActionLog(args.log, args.cmd)
+    log.write("start", argv=list(argv), seed=args.seed)
+    try:
+        if args.cmd == "replay":
+            n = additive.replay(args, log, rng)
+        elif args.cmd == "spoof":
+            n = additive.spoof(args, log, rng)
+        elif args.cmd == "flood":
+            n = additive.flood(args, log, rng)
+        elif args.cmd == "dlc":
+            n = additive.dlc(args, log, rng)
+        elif args.cmd == "random":
+            n = additive.random_frames(args, log, rng)
+        elif args.cmd == "gateway":
+            t = gateway.run(args, log, rng)
+            print(f"{prog} gateway: " + ", ".join(f"{k} {v}" for k, v in t.items()), file=sys.stderr)
+            return 0
+        else:
+            n = sensor.run(args.cmd, args, log, rng)
+        log.write("end", frames=n)
+        print(f"{prog} {args.cmd}: {n} frames sent", file=sys.stderr)
+        return 0
+    except ToolError as e:
+        log.write("error", message=str(e))
+        print(f"{prog}: error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        log.close()

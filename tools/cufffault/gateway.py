@@ -1,0 +1,154 @@
+"""A faulty link between the node-side bus (vcan2, where the cuff nodes sit) and the
+host-side bus (vcan0, where robot-host listens): every frame is forwarded in both
+directions; frames of one chosen node (its own ids from cuff.dbc: node -> host for
+--direction up, the host's commands to it for down) suffer faults at given rates.
+
+Per target frame, independent draws in this order (one seeded random.Random):
+  drop     (p --drop)     not forwarded
+  corrupt  (p --corrupt)  one random bit of the payload flipped (any byte: the E2E CRC-8
+                          detects every single-bit error)
+  dup      (p --dup)      forwarded twice
+  delay    (p --delay)    forwarded --delay-ms later (others overtake it)
+  reorder  (p --reorder)  held until the next target frame has gone (or --hold-ms passed)
+Every fault is logged (actionlog); forwarded clean frames are only counted (in "end").
+The gateway never sees its own frames (python-can opens the sockets without
+receive_own_messages), so nothing loops.
+"""
+from __future__ import annotations
+
+import heapq
+import selectors
+import signal
+import time
+
+import can
+
+from . import contract
+from .busio import open_bus, send
+
+
+def _copy(m, data=None):
+    return can.Message(arbitration_id=m.arbitration_id, is_extended_id=m.is_extended_id,
+                       is_remote_frame=m.is_remote_frame, dlc=m.dlc,
+                       data=bytes(m.data) if data is None else data)
+
+
+def run(args, log, rng, stop_event=None):
+    """Forward until --duration, --count target frames, SIGTERM/SIGINT, or stop_event is set
+    (for callers that run the gateway in a thread, where signals cannot be caught)."""
+    up_ids = {m.frame_id for m in contract.node_tx_messages(args.node)}
+    down_ids = {m.frame_id for m in contract.node_rx_messages(args.node)}
+    target = {"up": (up_ids, set()), "down": (set(), down_ids), "both": (up_ids, down_ids)}[args.direction]
+    node_bus = open_bus(args.node_bus)
+    host_bus = open_bus(args.host_bus)
+    buses = {"up": (node_bus, host_bus, args.host_bus), "down": (host_bus, node_bus, args.node_bus)}
+    sel = selectors.DefaultSelector()
+    sel.register(node_bus.fileno(), selectors.EVENT_READ, "up")
+    sel.register(host_bus.fileno(), selectors.EVENT_READ, "down")
+    totals = {"forwarded": 0, "target": 0, "drop": 0, "corrupt": 0, "dup": 0, "delay": 0,
+              "reorder": 0}
+    pending = []     # heap of (due_mono, seq, out_bus_name, msg)
+    held = {}        # direction -> (deadline, msg): the frame a reorder holds back
+    seq = 0
+    stop = []
+    if stop_event is None:
+        signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+        signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    t_end = time.monotonic() + args.duration if args.duration else None
+    log.write("ready", node_bus=args.node_bus, host_bus=args.host_bus, node=args.node)
+
+    def out(direction, msg):
+        send(buses[direction][1], msg)
+        totals["forwarded"] += 1
+
+    def release_held(direction):
+        if direction in held:
+            _, m = held.pop(direction)
+            out(direction, m)
+
+    try:
+        while not stop and not (stop_event is not None and stop_event.is_set()):
+            now = time.monotonic()
+            if t_end is not None and now >= t_end:
+                break
+            if args.count is not None and totals["target"] >= args.count and not pending and not held:
+                break
+            while pending and pending[0][0] <= now:
+                _, _, d, m = heapq.heappop(pending)
+                out(d, m)
+            for d in list(held):
+                if held[d][0] <= now:
+                    release_held(d)
+            waits = [0.05]
+            if pending:
+                waits.append(pending[0][0] - now)
+            waits += [h[0] - now for h in held.values()]
+            for key, _ in sel.select(timeout=max(0.0, min(waits))):
+                direction = key.data
+                src = buses[direction][0]
+                m = src.recv(timeout=0.0)
+                while m is not None:
+                    if not m.is_error_frame:
+                        seq = _handle(direction, m, target, args, rng, log, totals, pending,
+                                      held, out, release_held, buses, seq)
+                    m = src.recv(timeout=0.0)
+        # Let what is still in flight out before going.
+        for d in list(held):
+            release_held(d)
+        while pending:
+            due, _, d, m = heapq.heappop(pending)
+            if due > time.monotonic():
+                time.sleep(due - time.monotonic())
+            out(d, m)
+    finally:
+        log.write("end", **totals)
+        node_bus.shutdown()
+        host_bus.shutdown()
+    return totals
+
+
+def _handle(direction, m, target, args, rng, log, totals, pending, held, out, release_held,
+            buses, seq):
+    ids = target[0] if direction == "up" else target[1]
+    bus_name = buses[direction][2]
+    if m.is_extended_id or m.arbitration_id not in ids:
+        out(direction, _copy(m))
+        return seq
+    totals["target"] += 1
+    if rng.random() < args.drop:
+        totals["drop"] += 1
+        log.frame("drop", bus_name, m, direction=direction)
+        return seq
+    fwd = _copy(m)
+    if args.corrupt and rng.random() < args.corrupt and m.dlc > 0:
+        bit = rng.randrange(8 * m.dlc)
+        data = bytearray(m.data)
+        data[bit // 8] ^= 1 << (bit % 8)
+        fwd = _copy(m, bytes(data))
+        totals["corrupt"] += 1
+        log.frame("corrupt", bus_name, fwd, direction=direction, bit=bit,
+                  original=bytes(m.data).hex())
+    copies = 1
+    if args.dup and rng.random() < args.dup:
+        copies = 2
+        totals["dup"] += 1
+        log.frame("dup", bus_name, fwd, direction=direction)
+    if args.delay and rng.random() < args.delay:
+        totals["delay"] += 1
+        log.frame("delay", bus_name, fwd, direction=direction, delay_ms=args.delay_ms)
+        for _ in range(copies):
+            seq += 1
+            heapq.heappush(pending, (time.monotonic() + args.delay_ms / 1000.0, seq, direction,
+                                     _copy(fwd)))
+        return seq
+    if args.reorder and direction not in held and rng.random() < args.reorder:
+        totals["reorder"] += 1
+        log.frame("reorder", bus_name, fwd, direction=direction)
+        held[direction] = (time.monotonic() + args.hold_ms / 1000.0, fwd)
+        for _ in range(copies - 1):
+            out(direction, _copy(fwd))
+        return seq
+    for _ in range(copies):
+        out(direction, _copy(fwd))
+    release_held(direction)   # a held frame goes right after the one that overtook it
+    return seq
