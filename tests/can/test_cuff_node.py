@@ -191,6 +191,8 @@ def test_stimulus_sync_proximity(rig):
     assert len(hbs) >= 5
     err = stop_node(proc)
     assert "stim_bad 2" in err, err
+    build = "float" if n == 3 else "fixed"      # --float exec'd build/bin/cuff-node-float
+    assert f"{build} build" in err, err
 
 
 @pytest.mark.parametrize("rig", [(2, "fixed")], indirect=True)
