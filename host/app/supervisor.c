@@ -1,5 +1,7 @@
 #include "host/app/supervisor.h"
 
+#include "host/canrx/cantx.h"
+
 #include <stdio.h>
 #include <string.h>
 
@@ -17,6 +19,7 @@ void sup_settings_default(sup_settings *s)
     s->range_rate_max_m_s = 5.0;
     s->cap_tof_far_mm = 300u;
     s->implausible_cycles = 5u;
+    s->stuck_cycles = 50u;
 }
 
 void sup_init(supervisor *sv, const sup_settings *s)
@@ -89,7 +92,27 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
                 raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, tm, d);
             }
         }
-        const bool contradict = md->cap && md->tof_status == 0 && md->range_mm > sv->set.cap_tof_far_mm;
+        /* Stuck: the ToF's noise (some mm) moves a real module's filtered range within a few
+         * samples; the same valid value for stuck_cycles SYNC cycles (25 ToF samples) is a part
+         * that no longer measures. Any other status ends the run. The node's own STUCK status
+         * counts at once. */
+        if (md->tof_status != 0) {
+            n->same_cycles[m] = 0;
+        } else if (n->same_cycles[m] > 0 && md->range_mm == n->same_range_mm[m]) {
+            if (n->same_cycles[m] < UINT32_MAX) n->same_cycles[m]++;
+        } else {
+            n->same_range_mm[m] = md->range_mm;
+            n->same_cycles[m] = 1;
+        }
+        if (md->tof_status == 4u || n->same_cycles[m] >= sv->set.stuck_cycles) {
+            snprintf(d, sizeof d, "module %u ToF %s at %u mm", (unsigned)m,
+                     md->tof_status == 4u ? "reported stuck" : "unchanged", (unsigned)n->same_range_mm[m]);
+            raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, tm, d);
+        }
+        /* Capacitive near means something within a few cm; a ToF that sees nothing in its
+         * whole range (NO_TARGET) or something beyond cap_tof_far_mm contradicts it. */
+        const bool contradict = md->cap && ((md->tof_status == 0 && md->range_mm > sv->set.cap_tof_far_mm) ||
+                                            md->tof_status == 2u);
         n->contradict_cycles[m] = contradict ? n->contradict_cycles[m] + 1 : 0;
         if (n->contradict_cycles[m] >= sv->set.implausible_cycles) {
             snprintf(d, sizeof d, "module %u capacitive near while ToF reads %u mm", (unsigned)m, (unsigned)md->range_mm);
@@ -157,4 +180,28 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
                     stop ? "more than one cuff untrusted: controlled soft stop" : "at most one cuff untrusted");
     sv->stop = stop;
     sv->speed = stop ? 0.0 : sv->n_untrusted ? sv->set.degraded_speed : 1.0;
+}
+
+uint32_t sup_node_commands(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t t_us,
+                           sup_cmd cmds[CUFF_COUNT])
+{
+    uint32_t n_cmd = 0;
+    for (uint32_t i = 0; i < rxc->node_count && i < CUFF_COUNT; i++) {
+        const canrx_node *cn = &rx->node[i];
+        sup_node *n = &sv->node[i];
+        if (!cn->hb_seen || cn->state == 2u) continue;
+        if (n->cmd_sent && t_us - n->cmd_us < SUP_RESTART_PERIOD_US) continue;
+        cmds[n_cmd].node_id = (uint8_t)CUFF_DESC[i].node_id;
+        cmds[n_cmd].cmd = (uint8_t)(cn->state == 3u ? CANTX_CMD_CLEAR_FAULT : CANTX_CMD_START);
+        n_cmd++;
+        n->cmd_us = t_us;
+        n->cmd_sent = true;
+    }
+    return n_cmd;
+}
+
+bool sup_awaited(const supervisor *sv, const canrx_state *rx, uint32_t i, uint64_t now_us)
+{
+    const canrx_node *cn = &rx->node[i];
+    return !(cn->hb_seen && now_us > cn->hb_rx_us && now_us - cn->hb_rx_us > sv->set.hb_timeout_us);
 }

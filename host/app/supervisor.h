@@ -9,9 +9,12 @@
  *   dlc                a frame with the wrong length
  *   unknown_id         an id in a node's range that is none of its messages, or unknown on the bus
  *   flood              more frames than the bus or a node can legitimately send in a window
- *   stuck_sensor       the node's diagnostics report a stuck module
- *   implausible        ToF and capacitive contradict each other, or a range jumps faster than
- *                      anything physical
+ *   stuck_sensor       the node's diagnostics or PROX status report a stuck module, or a
+ *                      module's valid range stays the same to the mm for stuck_cycles SYNC
+ *                      cycles (a real ToF's noise moves it every few samples)
+ *   implausible        ToF and capacitive contradict each other (capacitive near while the
+ *                      ToF sees nothing or something far), a range jumps faster than anything
+ *                      physical, or a signal is outside its DBC range
  *   bus_error          the bus refused a write or went down
  * Reaction: while a cuff is faulted it is untrusted; its link is treated as touching an obstacle
  * (so the joints that move it go soft) and the task slows to `degraded_speed`; with more than
@@ -29,6 +32,7 @@
 #include "host/canrx/canrx.h"
 
 #define SUP_HB_PERIOD_US 100000u  /* the nodes' heartbeat period (proto/cuff.dbc) */
+#define SUP_RESTART_PERIOD_US 100000u /* a restart command is repeated at most this often */
 
 typedef enum {
     SUP_HEARTBEAT_TIMEOUT = 0,
@@ -51,6 +55,7 @@ typedef struct {
     double range_rate_max_m_s;    /* faster range changes are implausible: 5 m/s */
     uint32_t cap_tof_far_mm;      /* capacitive "touching" while ToF sees beyond this: 300 mm */
     uint32_t implausible_cycles;  /* ... for this many SYNC cycles in a row: 5 */
+    uint32_t stuck_cycles;        /* a valid range unchanged to the mm this many SYNC cycles: 50 */
 } sup_settings;
 
 typedef struct {
@@ -64,8 +69,19 @@ typedef struct {
     uint32_t prev_cycle[CUFF_MODULES_MAX];
     uint64_t prev_rx_us[CUFF_MODULES_MAX];
     uint32_t contradict_cycles[CUFF_MODULES_MAX];
+    uint16_t same_range_mm[CUFF_MODULES_MAX];   /* the last valid range, for the stuck check */
+    uint32_t same_cycles[CUFF_MODULES_MAX];     /* SYNC cycles it has been valid and unchanged */
     uint32_t faults;                     /* faults detected since start */
+    uint64_t cmd_us;                     /* plant time of the last restart command (0: none) */
+    bool cmd_sent;
 } sup_node;
+
+/* A command the host should send to bring a node back (cmd: CANTX_CMD_START or
+ * CANTX_CMD_CLEAR_FAULT of host/canrx/cantx.h). */
+typedef struct {
+    uint8_t node_id;
+    uint8_t cmd;
+} sup_cmd;
 
 typedef struct {
     sup_settings set;
@@ -88,5 +104,16 @@ void sup_bus_error(supervisor *sv, telem *tm, uint64_t t_us, const char *what);
 void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped, uint64_t t_us,
               uint64_t now_us, telem *tm, bool link_forced_near[7]);
 const char *sup_kind_name(sup_kind k);
+/* After start-up: the commands that bring a node that rebooted (BOOT / PRE_OPERATIONAL, e.g. its
+ * process was restarted) or fell to FAULT (e.g. no SYNC while the bus was down) back to
+ * OPERATIONAL: CLEAR_FAULT for FAULT, START otherwise, each node at most once per
+ * SUP_RESTART_PERIOD_US of t_us. Returns the number of commands written to cmds. The node stays
+ * untrusted until it has been healthy for recover_us (sup_step). */
+uint32_t sup_node_commands(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t t_us,
+                           sup_cmd cmds[CUFF_COUNT]);
+/* Lockstep: whether to wait for node i's frames after a SYNC. Not for a node whose heartbeat is
+ * overdue (now_us on the receive clock): it is silent, and waiting the full bound every SYNC
+ * would only slow the run while the fault is already known. */
+bool sup_awaited(const supervisor *sv, const canrx_state *rx, uint32_t i, uint64_t now_us);
 
 #endif
