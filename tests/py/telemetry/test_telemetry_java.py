@@ -100,3 +100,23 @@ def test_lcm_spy_wrapper_starts_the_real_lcm_spy(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "LCM_SPY")}
     r = subprocess.run([str(SPY), "--help"], capture_output=True, text=True, env=env, timeout=60)
     assert "lcm-spy is the Lightweight Communications and Marshalling" in r.stdout + r.stderr
+
+
+def test_java_types_decode_a_log_robot_host_recorded(decoder, tmp_path):
+    """The C publisher and the Java types agree: every event of a real robot-host run decodes."""
+    log = tmp_path / "robot-host.lcmlog"
+    r = subprocess.run([str(ROOT / "build" / "bin" / "robot-host"), "--sil", "--quiet", "--duration", "0.2",
+                        "--scenario", str(ROOT / "sim" / "scenarios" / "approach.ini"), "--lcm", f"file://{log}?mode=w"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    d = decode(decoder, log)
+    assert d.returncode == 0, d.stderr
+    rows = parse(d.stdout)
+    by = {}
+    for ch, typ, f in rows:
+        by.setdefault((ch, typ), []).append(f)
+    assert len(by[("CUFF_ROBOT_STATE", "robot_state_t")]) == 200
+    assert len(by[("CUFF_IMPEDANCE", "impedance_t")]) == 200
+    assert len(by[("CUFF_RUN", "run_t")]) == 2 and len(by[("CUFF_NODE_HEALTH", "node_health_t")]) == 60
+    assert {typ for _, typ, _ in rows} == {"robot_state_t", "proximity_t", "impedance_t", "qp_t", "manip_t",
+                                           "node_health_t", "cycle_t", "event_t", "run_t"}
