@@ -374,15 +374,18 @@ void plant_step(plant *p)
 {
     const mjModel *m = p->m;
     mjData *d = p->d;
+    /* mj_step split in two (Euler): mj_step1 (positions, velocities, collisions) already ran at
+     * this state, at the end of the previous step or at reset; mj_step2 applies the held torque
+     * command and integrates; mj_step1 at the new state then gives what the sensors see and what
+     * the getters report, and is the first half of the next step. Same physics as mj_step, without
+     * a second kinematics pass for the sensors. */
     for (uint32_t s = 0; s < PLANT_SUBSTEPS; s++) {
-        move_obstacles(p, d->time);
-        mj_step(m, d);
+        mj_step2(m, d);
         measure_contacts(p, m->opt.timestep);
+        if (s + 1 == PLANT_SUBSTEPS) measure_torques(p);
+        move_obstacles(p, d->time);
+        mj_step1(m, d);
     }
-    measure_torques(p);
-    /* Kinematics at the new state: what the sensors see and what the getters report. */
-    move_obstacles(p, d->time);
-    mj_kinematics(m, d);
     sens_process(&p->sd, &p->sm, &p->sc.sens, m, d, PLANT_DT_US);
 
     p->stats.steps++;
