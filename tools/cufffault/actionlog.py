@@ -22,18 +22,21 @@ class ActionLog:
         self.cmd = cmd
         self._f = open(path, "a", buffering=1 << 16) if path else None
 
-    def write(self, action: str, **fields):
+    def write(self, action: str, t_mono: float | None = None, **fields):
+        """t_mono: when the action happened (default: now), e.g. busio.send's return value."""
         if self._f is None:
             return
-        rec = {"t_mono": round(time.monotonic(), 6), "t_wall": round(time.time(), 6),
+        now = time.monotonic()
+        t = now if t_mono is None else t_mono
+        rec = {"t_mono": round(t, 6), "t_wall": round(time.time() - (now - t), 6),
                "cmd": self.cmd, "action": action}
         rec.update(fields)
         self._f.write(json.dumps(rec, separators=(",", ":")) + "\n")
         if action in self.FLUSHED:
             self._f.flush()   # others may wait for these (a gateway's "ready")
 
-    def frame(self, action: str, bus: str, msg, **fields):
-        self.write(action, bus=bus, id=msg.arbitration_id, ext=bool(msg.is_extended_id),
+    def frame(self, action: str, bus: str, msg, t_mono: float | None = None, **fields):
+        self.write(action, t_mono=t_mono, bus=bus, id=msg.arbitration_id, ext=bool(msg.is_extended_id),
                    dlc=msg.dlc, data=bytes(msg.data).hex(), **fields)
 
     def close(self):

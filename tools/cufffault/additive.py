@@ -48,8 +48,8 @@ def replay(args, log, rng):
                     if due > time.monotonic():
                         time.sleep(due - time.monotonic())
                 m = _msg(f.arbitration_id, f.data, f.is_extended_id, f.is_remote_frame, f.dlc)
-                send(bus, m)
-                log.frame("send", args.bus, m, loop=loop)
+                t_sent = send(bus, m)
+                log.frame("send", args.bus, m, t_mono=t_sent, loop=loop)
                 n += 1
     finally:
         bus.shutdown()
@@ -90,8 +90,8 @@ def spoof(args, log, rng):
             elif args.counter == "random":
                 counters[m.frame_id] = rng.randrange(15)
             out = _msg(m.frame_id, data)
-            send(bus, out)
-            log.frame("send", args.bus, out, node=args.node, message=m.name, counter=c,
+            t_sent = send(bus, out)
+            log.frame("send", args.bus, out, t_mono=t_sent, node=args.node, message=m.name, counter=c,
                       e2e=args.e2e)
             n += 1
     finally:
@@ -107,8 +107,8 @@ def flood(args, log, rng):
             data = bytes(rng.randrange(256) for _ in range(args.dlc)) if args.random_payload \
                 else bytes(args.dlc)
             m = _msg(args.id, data)
-            send(bus, m)
-            log.frame("send", args.bus, m)
+            t_sent = send(bus, m)
+            log.frame("send", args.bus, m, t_mono=t_sent)
             n += 1
     finally:
         bus.shutdown()
@@ -131,8 +131,8 @@ def dlc(args, log, rng):
             good = contract.encode(m, {}, rng.randrange(15), "valid")
             data = (good + bytes(8))[:d]
             out = _msg(m.frame_id, data)
-            send(bus, out)
-            log.frame("send", args.bus, out, node=args.node, message=m.name,
+            t_sent = send(bus, out)
+            log.frame("send", args.bus, out, t_mono=t_sent, node=args.node, message=m.name,
                       contract_dlc=m.length)
             n += 1
     finally:
@@ -149,8 +149,8 @@ def random_frames(args, log, rng):
             fid = rng.choice(ids) if args.ids == "contract" else rng.randrange(0x800)
             d = rng.randrange(9)
             out = _msg(fid, bytes(rng.randrange(256) for _ in range(d)))
-            send(bus, out)
-            log.frame("send", args.bus, out)
+            t_sent = send(bus, out)
+            log.frame("send", args.bus, out, t_mono=t_sent)
             n += 1
     finally:
         bus.shutdown()

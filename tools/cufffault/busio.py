@@ -18,13 +18,16 @@ def open_bus(channel: str, receive_own: bool = False):
                         "(is it up? tools/vcan-up, or run inside tools/canvm)") from e
 
 
-def send(bus, msg, retries: int = 200):
+def send(bus, msg, retries: int = 200) -> float:
     """Send, waiting out a full transmit queue (ENOBUFS) for up to ~1 s; a flood from
-    Python can outrun the kernel's queue on a real interface."""
+    Python can outrun the kernel's queue on a real interface. Returns time.monotonic() taken
+    just before the write that succeeded: the injection time to log (taken after the write,
+    a slow machine would log the action later than a fast receiver sees it)."""
     for _ in range(retries):
         try:
+            t_sent = time.monotonic()
             bus.send(msg)
-            return
+            return t_sent
         except can.CanOperationError as e:
             if getattr(e, "error_code", None) not in (105, None):  # ENOBUFS
                 raise ToolError(f"send on {bus.channel_info}: {e}") from e

@@ -24,7 +24,7 @@ import time
 import can
 
 from . import contract
-from .busio import open_bus, send
+from .busio import ToolError, open_bus, send
 
 
 def _copy(m, data=None):
@@ -58,8 +58,22 @@ def run(args, log, rng, stop_event=None):
     log.write("ready", node_bus=args.node_bus, host_bus=args.host_bus, node=args.node)
 
     def out(direction, msg):
-        send(buses[direction][1], msg)
+        # A link that is down (ip link set ... down) loses what it cannot carry, like a real
+        # gateway's; the gateway itself keeps running and forwards again once it is up.
+        try:
+            send(buses[direction][1], msg)
+        except (ToolError, can.CanOperationError) as e:
+            bus_down(direction, e)
+            return
         totals["forwarded"] += 1
+
+    down = set()
+
+    def bus_down(direction, e):
+        totals["bus_errors"] = totals.get("bus_errors", 0) + 1
+        if direction not in down:
+            down.add(direction)
+            log.write("bus_error", direction=direction, error=str(e))
 
     def release_held(direction):
         if direction in held:
@@ -86,12 +100,17 @@ def run(args, log, rng, stop_event=None):
             for key, _ in sel.select(timeout=max(0.0, min(waits))):
                 direction = key.data
                 src = buses[direction][0]
-                m = src.recv(timeout=0.0)
-                while m is not None:
-                    if not m.is_error_frame:
-                        seq = _handle(direction, m, target, args, rng, log, totals, pending,
-                                      held, out, release_held, buses, seq)
+                try:
                     m = src.recv(timeout=0.0)
+                    while m is not None:
+                        down.discard(direction)
+                        if not m.is_error_frame:
+                            seq = _handle(direction, m, target, args, rng, log, totals, pending,
+                                          held, out, release_held, buses, seq)
+                        m = src.recv(timeout=0.0)
+                except can.CanOperationError as e:   # the interface went down: wait for it
+                    bus_down(direction, e)
+                    time.sleep(0.01)
         # Let what is still in flight out before going.
         for d in list(held):
             release_held(d)

@@ -78,8 +78,8 @@ def run(kind, args, log, rng):
                             break
                         out = _frame(msg, mod, seq, *rd)
                         seq += 1
-                        send(bus, out)
-                        log.frame("send", args.stim, out, node=args.node, module=mod, fault=kind,
+                        t_sent = send(bus, out)
+                        log.frame("send", args.stim, out, t_mono=t_sent, node=args.node, module=mod, fault=kind,
                                   tof=rd[0], cap=rd[1])
                         n += 1
                 i += 1
@@ -105,8 +105,8 @@ def run(kind, args, log, rng):
                     break
                 out = _frame(msg, int(sig["module"]), seq, *rd)
                 seq += 1
-                send(bus, out)
-                log.frame("send", args.stim, out, node=args.node, module=int(sig["module"]),
+                t_sent = send(bus, out)
+                log.frame("send", args.stim, out, t_mono=t_sent, node=args.node, module=int(sig["module"]),
                           fault=kind, tof=rd[0], cap=rd[1], follows=int(true.data[7]))
                 n += 1
     finally:
