@@ -15,3 +15,9 @@ $(BUILD)/bin/robot-host: $(call objs,gen,$(LCM_C_SRCS)) | $(SIM_MODEL)
 $(call objs,native,host/app/robot_host_main.c): CPPFLAGS += -DROBOT_HOST_MODEL_DEFAULT='"$(abspath $(SIM_MODEL))"'
 endef
 DEFERRED += robot_host_rules
+
+define supervisor_test_rules
+$(call c_unit_test,test_supervisor,tests/unit/app/test_supervisor.c host/app/supervisor.c host/app/telem.c $(CANRX_SRCS),$(LCM_LIBS))
+$(BUILD)/tests/test_supervisor: $(call objs,gen,$(LCM_C_SRCS))
+endef
+DEFERRED += supervisor_test_rules

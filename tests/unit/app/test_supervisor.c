@@ -1,0 +1,148 @@
+/* The supervisor's decisions from the receive side's state: which cuffs are trusted, which links
+ * count as touching, how fast the task may go, when a fault clears, and node re-starts. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "host/app/supervisor.h"
+#include "host/canrx/cantx.h"
+
+static canrx_config rxc;
+static canrx_state rx;
+static supervisor sv;
+static bool near[7];
+
+static int setup(void **state)
+{
+    (void)state;
+    canrx_config_init(&rxc);
+    canrx_reset(&rxc, &rx);
+    sup_settings s;
+    sup_settings_default(&s);
+    sup_init(&sv, &s);
+    for (uint32_t i = 0; i < CUFF_COUNT; i++) {
+        rx.node[i].hb_seen = 1;
+        rx.node[i].state = 2;     /* OPERATIONAL */
+        rx.node[i].hb_rx_us = 0;
+    }
+    return 0;
+}
+
+/* One cycle at plant time t_us with heartbeats fresh (now == last heartbeat + 50 ms). */
+static void step(uint64_t t_us)
+{
+    memset(near, 0, sizeof near);
+    for (uint32_t i = 0; i < CUFF_COUNT; i++)
+        if (rx.node[i].state == 2) rx.node[i].hb_rx_us = t_us > 50000 ? t_us - 50000 : 0;
+    sup_step(&sv, &rxc, &rx, 0, t_us, t_us, NULL, near);
+}
+
+static void test_healthy_bus_is_trusted(void **state)
+{
+    (void)state;
+    for (uint64_t t = 0; t < 1000000; t += 1000) step(t);
+    assert_int_equal(sv.n_untrusted, 0);
+    assert_true(sv.speed == 1.0);
+    for (int l = 0; l < 7; l++) assert_false(near[l]);
+    assert_int_equal(sv.faults_total, 0);
+}
+
+static void test_bad_crc_makes_its_cuff_untrusted_then_recovers(void **state)
+{
+    (void)state;
+    step(0);
+    rx.node[0].cnt.bad_crc += 1;                 /* cuff 1, on link 3 */
+    step(1000);
+    assert_true(sv.node[0].active[SUP_CRC]);
+    assert_true(sv.node[0].untrusted);
+    assert_true(near[CUFF_DESC[0].link - 1]);
+    assert_false(near[CUFF_DESC[1].link - 1]);
+    assert_true(sv.speed == sv.set.degraded_speed);
+    /* healthy for just under recover_us: still untrusted */
+    step(1000 + sv.set.recover_us - 1000);
+    assert_true(sv.node[0].untrusted);
+    step(1000 + sv.set.recover_us);
+    assert_false(sv.node[0].untrusted);
+    assert_false(near[CUFF_DESC[0].link - 1]);
+    assert_int_equal(sv.recoveries_total, 1);
+    assert_true(sv.speed == 1.0);
+}
+
+static void test_two_cuffs_untrusted_is_a_soft_stop(void **state)
+{
+    (void)state;
+    step(0);
+    rx.node[0].cnt.repeated += 1;
+    rx.node[2].cnt.bad_dlc += 2;
+    step(1000);
+    assert_true(sv.node[0].active[SUP_COUNTER]);
+    assert_true(sv.node[2].active[SUP_DLC]);
+    assert_true(sv.stop);
+    assert_true(sv.speed == 0.0);
+    assert_true(near[CUFF_DESC[0].link - 1] && near[CUFF_DESC[2].link - 1]);
+}
+
+static void test_heartbeat_timeout_bound(void **state)
+{
+    (void)state;
+    step(0);
+    const uint64_t last_hb = 100000;
+    rx.node[1].hb_rx_us = last_hb;             /* cuff 2's last heartbeat; the others stay fresh */
+    const uint64_t t_late = last_hb + sv.set.hb_timeout_us + 1000;
+    rx.node[0].hb_rx_us = rx.node[2].hb_rx_us = t_late - 50000;
+    memset(near, 0, sizeof near);
+    /* exactly at the bound: not yet */
+    sup_step(&sv, &rxc, &rx, 0, last_hb + sv.set.hb_timeout_us, last_hb + sv.set.hb_timeout_us, NULL, near);
+    assert_false(sv.node[1].active[SUP_HEARTBEAT_TIMEOUT]);
+    sup_step(&sv, &rxc, &rx, 0, t_late, t_late, NULL, near);
+    assert_true(sv.node[1].active[SUP_HEARTBEAT_TIMEOUT]);
+    assert_true(near[CUFF_DESC[1].link - 1]);
+    /* lockstep does not wait for a silent node */
+    assert_false(sv.node[0].active[SUP_HEARTBEAT_TIMEOUT]);
+    assert_false(sup_awaited(&sv, &rx, 1, t_late));
+    assert_true(sup_awaited(&sv, &rx, 0, t_late));
+}
+
+static void test_missing_frames_and_bus_errors(void **state)
+{
+    (void)state;
+    step(0);
+    rx.node[2].cnt.missing += 3;
+    step(1000);
+    assert_true(sv.node[2].active[SUP_FRAME_TIMEOUT]);
+    memset(near, 0, sizeof near);
+    sup_step(&sv, &rxc, &rx, 5, 2000, 2000, NULL, near);      /* the bus layer dropped 5 frames */
+    for (uint32_t i = 0; i < CUFF_COUNT; i++) assert_true(sv.node[i].active[SUP_BUS_ERROR]);
+    assert_true(sv.stop);
+}
+
+static void test_rebooted_node_is_restarted_at_most_once_per_period(void **state)
+{
+    (void)state;
+    sup_cmd cmds[CUFF_COUNT];
+    rx.node[1].state = 1;                      /* PRE_OPERATIONAL after a reboot */
+    rx.node[2].state = 3;                      /* FAULT */
+    assert_int_equal(sup_node_commands(&sv, &rxc, &rx, 0, cmds), 2);
+    assert_int_equal(cmds[0].node_id, CUFF_DESC[1].node_id);
+    assert_int_equal(cmds[0].cmd, CANTX_CMD_START);
+    assert_int_equal(cmds[1].node_id, CUFF_DESC[2].node_id);
+    assert_int_equal(cmds[1].cmd, CANTX_CMD_CLEAR_FAULT);
+    assert_int_equal(sup_node_commands(&sv, &rxc, &rx, 1000, cmds), 0);
+    assert_int_equal(sup_node_commands(&sv, &rxc, &rx, SUP_RESTART_PERIOD_US, cmds), 2);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(test_healthy_bus_is_trusted, setup),
+        cmocka_unit_test_setup(test_bad_crc_makes_its_cuff_untrusted_then_recovers, setup),
+        cmocka_unit_test_setup(test_two_cuffs_untrusted_is_a_soft_stop, setup),
+        cmocka_unit_test_setup(test_heartbeat_timeout_bound, setup),
+        cmocka_unit_test_setup(test_missing_frames_and_bus_errors, setup),
+        cmocka_unit_test_setup(test_rebooted_node_is_restarted_at_most_once_per_period, setup),
+    };
+    return cmocka_run_group_tests_name("supervisor", tests, NULL, NULL);
+}
