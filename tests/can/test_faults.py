@@ -131,9 +131,10 @@ class Campaign:
         return out
 
     def on_bus(self, r):
-        """When an injected frame really was on vcan0: the injector logs after its send (in a
-        slow VM that can be a few control cycles later), candump has the kernel's receive
-        time. The log's own t_wall - t_mono pair converts it to CLOCK_MONOTONIC."""
+        """When an injected frame really was on vcan0: candump has the kernel's receive time,
+        which is what the host saw (the injector stamps the moment just before its write; in a
+        slow VM the write itself may take a while). The log's own t_wall - t_mono pair converts
+        it to CLOCK_MONOTONIC; the copy nearest the logged time counts."""
         if self.dump is None:
             self.dump = {}
             for line in (self.dir / "candump-vcan0.log").read_text().splitlines():
@@ -142,9 +143,10 @@ class Campaign:
                     cid, data = parts[2].split("#", 1)
                     self.dump.setdefault((int(cid, 16), data.lower()), []).append(float(parts[0].strip("()")))
         times = self.dump.get((r["id"], r["data"].lower()), [])
-        seen = [t for t in times if r["t_wall"] - 1.0 <= t <= r["t_wall"]]
+        seen = [t for t in times if abs(t - r["t_wall"]) <= 1.0]
         assert seen, f"injected frame {r['id']:#x}#{r['data']} at {r['t_wall']} not in candump-vcan0.log"
-        return r["t_mono"] - (r["t_wall"] - seen[-1])
+        t_bus = min(seen, key=lambda t: abs(t - r["t_wall"]))
+        return r["t_mono"] - (r["t_wall"] - t_bus)
 
     def end_us(self, name):
         """Plant time the fault ended: the undo action (stop, SIGCONT, restart, link up) or the
