@@ -241,7 +241,8 @@ def check_step(c, name):
                            if max(k[j] for j in joints) <= K_SOFT), None)
             assert soft_t is not None and (soft_t - det) / 1e3 <= REACT_MS, \
                 f"{name}: joints 1-{len(joints)} not <= {K_SOFT} Nm/rad within {REACT_MS} ms of the detection"
-            rows.append({"kind": kind, "node": n, "bound_ms": bound_ms, "latency_ms": round(lat_ms, 1),
+            # the table's latency is the figure the bound was checked on (from ref)
+            rows.append({"kind": kind, "node": n, "bound_ms": bound_ms, "latency_ms": round((det - ref) / 1e3, 1),
                          "react_ms": round((soft_t - det) / 1e3, 1)})
         if spec["exclusive"]:
             assert kinds == set(spec["detect"]), f"{name}: cuff {n} raised {sorted(kinds)}, only {set(spec['detect'])} expected"
