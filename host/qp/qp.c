@@ -12,9 +12,20 @@
 #include "host/qp/qp.h"
 
 #include <assert.h>
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
+
+/* Every step of the method is written once as an inline function of the size n; the public
+ * entry points call it with n as a compile-time constant for the arm's 7 joints (and 8, the
+ * slack QP), so those copies get fixed-length, unrolled and vectorised loops, and with the
+ * run-time n for every other size. Same code, same results bit for bit (tests/unit/qp). */
+#if defined(__GNUC__)
+#define QP_INLINE static inline __attribute__((always_inline))
+#else
+#define QP_INLINE static inline
+#endif
 
 void qp_settings_default(qp_settings_t *s)
 {
@@ -30,9 +41,9 @@ void qp_workspace_init(qp_workspace_t *w)
     memset(w, 0, sizeof(*w));
 }
 
-static bool slot_valid(const qp_problem_t *p, int32_t k)
+QP_INLINE bool slot_valid(const qp_problem_t *p, int32_t n, int32_t k)
 {
-    int32_t n = p->n, m = p->m;
+    int32_t m = p->m;
     if (k < 0 || k >= m + 2 * n) return false;
     if (k < m) return true;
     if (k < m + n) return isfinite(p->ub[k - m]) != 0;
@@ -67,9 +78,9 @@ const char *qp_status_name(qp_status_t st)
 }
 
 /* c_k'v for slot k (internal >= form). */
-static double slot_dot(const qp_problem_t *p, int32_t k, const double *v)
+QP_INLINE double slot_dot(const qp_problem_t *p, int32_t n, int32_t k, const double *v)
 {
-    int32_t n = p->n, m = p->m;
+    int32_t m = p->m;
     if (k < m) {
         double s = 0.0;
         for (int32_t j = 0; j < n; ++j) s -= p->A[k][j] * v[j];
@@ -80,18 +91,18 @@ static double slot_dot(const qp_problem_t *p, int32_t k, const double *v)
 }
 
 /* e_k for slot k. */
-static double slot_rhs(const qp_problem_t *p, int32_t k)
+QP_INLINE double slot_rhs(const qp_problem_t *p, int32_t n, int32_t k)
 {
-    int32_t n = p->n, m = p->m;
+    int32_t m = p->m;
     if (k < m) return -p->b[k];
     if (k < m + n) return -p->ub[k - m];
     return p->lb[k - m - n];
 }
 
 /* d = J' c_k */
-static void slot_jtc(const qp_problem_t *p, qp_workspace_t *w, int32_t k)
+QP_INLINE void slot_jtc(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t k)
 {
-    int32_t n = p->n, m = p->m;
+    int32_t m = p->m;
     if (k < m) {
         /* row by row through J: contiguous, and the compiler vectorises the inner loop */
         for (int32_t i = 0; i < n; ++i) w->d[i] = 0.0;
@@ -107,7 +118,7 @@ static void slot_jtc(const qp_problem_t *p, qp_workspace_t *w, int32_t k)
 }
 
 /* Givens rotation (c, s) with c*a + s*b = h >= 0, -s*a + c*b = 0. */
-static double givens(double a, double b, double *c, double *s)
+QP_INLINE double givens(double a, double b, double *c, double *s)
 {
     /* sqrt, not hypot: the entries are products of J (~H^-1/2) and constraint normals, far
      * from overflow, and glibc's careful hypot costs a third of a rotation */
@@ -122,7 +133,7 @@ static double givens(double a, double b, double *c, double *s)
     return h;
 }
 
-static void rotate_j_cols(qp_workspace_t *w, int32_t n, int32_t j0, double c, double s)
+QP_INLINE void rotate_j_cols(qp_workspace_t *w, int32_t n, int32_t j0, double c, double s)
 {
     for (int32_t k = 0; k < n; ++k) {
         double a = w->J[k][j0], b = w->J[k][j0 + 1];
@@ -135,7 +146,7 @@ static void rotate_j_cols(qp_workspace_t *w, int32_t n, int32_t j0, double c, do
  * independent of the active ones). One Householder reflection of the null-space columns
  * J2 = J[:, iq..n) maps d2 = J2'c to (|d2|, 0, ..., 0): one sqrt instead of n - iq - 1
  * Givens rotations, each with its own sqrt and divisions. */
-static void add_to_factors(qp_workspace_t *w, int32_t n)
+QP_INLINE void add_to_factors(qp_workspace_t *w, int32_t n)
 {
     int32_t iq = w->n_active;
     double tail = 0.0;                      /* |d[iq+1 .. n)|^2 */
@@ -162,7 +173,7 @@ static void add_to_factors(qp_workspace_t *w, int32_t n)
 
 /* Removes the active row at position pos; u[pos+1 .. n_active] (the candidate's multiplier
  * sits at u[n_active]) moves down with it. */
-static void delete_from_factors(qp_workspace_t *w, int32_t n, int32_t pos)
+QP_INLINE void delete_from_factors(qp_workspace_t *w, int32_t n, int32_t pos)
 {
     int32_t iq = w->n_active;
     assert(pos >= 0 && pos < iq);
@@ -194,7 +205,7 @@ static void delete_from_factors(qp_workspace_t *w, int32_t n, int32_t pos)
 
 /* True when the slot's normal (already in w->d = J'c) is numerically dependent on the
  * active normals; stores |d2|^2 (the H^-1 norm of the part outside their span). */
-static bool dependent(const qp_workspace_t *w, int32_t n, double tol_dep, double *d2sq)
+QP_INLINE bool dependent(const qp_workspace_t *w, int32_t n, double tol_dep, double *d2sq)
 {
     double all = 0.0, tail = 0.0;
     for (int32_t i = 0; i < n; ++i) {
@@ -207,7 +218,7 @@ static bool dependent(const qp_workspace_t *w, int32_t n, double tol_dep, double
 }
 
 /* r = R^-1 d[0 .. n_active) */
-static void dual_step(qp_workspace_t *w)
+QP_INLINE void dual_step(qp_workspace_t *w)
 {
     for (int32_t i = w->n_active - 1; i >= 0; --i) {
         double s = w->d[i];
@@ -216,27 +227,34 @@ static void dual_step(qp_workspace_t *w)
     }
 }
 
-static bool problem_valid(const qp_problem_t *p)
+/* +-inf or NaN: one plain compare, no branch. */
+QP_INLINE int nonfinite(double v)
 {
-    if (p->n < 1 || p->n > QP_N_MAX || p->m < 0 || p->m > QP_M_MAX) return false;
-    for (int32_t i = 0; i < p->n; ++i) {
-        if (!isfinite(p->f[i]) || isnan(p->lb[i]) || isnan(p->ub[i])) return false;
-        if (p->lb[i] == INFINITY || p->ub[i] == -INFINITY) return false;
-        for (int32_t j = 0; j <= i; ++j)
-            if (!isfinite(p->H[i][j])) return false;
-    }
-    for (int32_t i = 0; i < p->m; ++i) {
-        if (!isfinite(p->b[i])) return false;
-        for (int32_t j = 0; j < p->n; ++j)
-            if (!isfinite(p->A[i][j])) return false;
-    }
-    return true;
+    return !(fabs(v) <= DBL_MAX);
 }
 
-/* H = L L' and J = L^-T; false if H is not positive definite. */
-static bool factor_h(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w)
+/* Every entry that must be finite is; lb/ub may be infinite on their open side only.
+ * Branch-free (a flag or-ed over plain compares), so the loops vectorise: this runs on
+ * every solve. */
+QP_INLINE bool problem_valid(const qp_problem_t *p, int32_t n)
 {
-    int32_t n = p->n;
+    int bad = 0;
+    for (int32_t i = 0; i < n; ++i) {
+        bad |= nonfinite(p->f[i]);
+        bad |= (p->lb[i] != p->lb[i]) | (p->ub[i] != p->ub[i]);            /* NaN */
+        bad |= (p->lb[i] == INFINITY) | (p->ub[i] == -INFINITY);
+        for (int32_t j = 0; j <= i; ++j) bad |= nonfinite(p->H[i][j]);
+    }
+    for (int32_t i = 0; i < p->m; ++i) {
+        bad |= nonfinite(p->b[i]);
+        for (int32_t j = 0; j < n; ++j) bad |= nonfinite(p->A[i][j]);
+    }
+    return !bad;
+}
+
+/* H = L L' (and 1/L_jj in inv_ljj); false if H is not positive definite. */
+QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w)
+{
     double dmax = 0.0;
     for (int32_t i = 0; i < n; ++i) dmax = fmax(dmax, fabs(p->H[i][i]));
     if (!(dmax > 0.0)) return false;
@@ -247,29 +265,49 @@ static bool factor_h(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
         double ljj = sqrt(piv);
         double inv = 1.0 / ljj;
         w->L[j][j] = ljj;
-        w->r[j] = inv;                  /* 1/L_jj, reused below (r is free until step 2) */
+        w->inv_ljj[j] = inv;
         for (int32_t i = j + 1; i < n; ++i) {
             double v = p->H[i][j];
             for (int32_t k = 0; k < j; ++k) v -= w->L[i][k] * w->L[j][k];
             w->L[i][j] = v * inv;
         }
     }
-    /* J = (L^-1)': column c of L^-1 by forward substitution, stored as row c of J. */
+    return true;
+}
+
+/* J = (L^-1)', the start of the active-set factors. Only a solve that has a row to add (from
+ * the warm set or violated) needs it; the common cycle, whose unconstrained optimum is
+ * feasible, ends without it. */
+QP_INLINE void make_j(qp_workspace_t *w, int32_t n)
+{
+    if (w->j_ready) return;
+    /* column c of L^-1 by forward substitution, stored as row c of J */
     for (int32_t c = 0; c < n; ++c) {
         for (int32_t i = 0; i < n; ++i) w->J[c][i] = 0.0;
         for (int32_t i = c; i < n; ++i) {
             double v = (i == c) ? 1.0 : 0.0;
             for (int32_t k = c; k < i; ++k) v -= w->L[i][k] * w->J[c][k];
-            w->J[c][i] = v * w->r[i];
+            w->J[c][i] = v * w->inv_ljj[i];
         }
     }
-    return true;
+    w->j_ready = true;
 }
 
-static void finish(const qp_problem_t *p, qp_workspace_t *w, qp_result_t *res,
-                   const double *x, qp_status_t st, int32_t iter)
+/* 1/|a_k| of row k, computed when step 1 first meets the row violated (most rows of a
+ * controller's QP never are, so their square roots are never taken); 0 = not yet known. */
+QP_INLINE double row_inv_norm(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t k)
 {
-    int32_t n = p->n;
+    if (w->inv_norm[k] == 0.0) {
+        double nn = 0.0;
+        for (int32_t j = 0; j < n; ++j) nn += p->A[k][j] * p->A[k][j];
+        w->inv_norm[k] = nn > 0.0 ? 1.0 / sqrt(nn) : 1.0;
+    }
+    return w->inv_norm[k];
+}
+
+QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_result_t *res,
+                      const double *x, qp_status_t st, int32_t iter)
+{
     res->status = st;
     for (int32_t i = n; i < QP_N_MAX; ++i) res->x[i] = 0.0;
     res->iterations = iter;
@@ -299,15 +337,14 @@ static void finish(const qp_problem_t *p, qp_workspace_t *w, qp_result_t *res,
 /* Builds the S-pair of the remembered active set: adds its independent rows, then drops
  * rows with negative multipliers until the equality-constrained optimum is dual feasible.
  * Leaves x = x_unc + J1 R^-T (e_A - N'x_unc). */
-static void warm_start(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                       double *x)
+QP_INLINE void warm_start(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+                          double *x)
 {
-    int32_t n = p->n;
     for (int32_t i = 0; i < w->n_warm && w->n_active < n; ++i) {
         int32_t k = w->warm[i];
-        if (!slot_valid(p, k) || w->is_active[k]) continue;
+        if (!slot_valid(p, n, k) || w->is_active[k]) continue;
         double d2sq;
-        slot_jtc(p, w, k);
+        slot_jtc(p, n, w, k);
         if (dependent(w, n, s->tol_dep, &d2sq)) continue;
         add_to_factors(w, n);
         w->active[w->n_active] = k;
@@ -319,7 +356,7 @@ static void warm_start(const qp_problem_t *p, const qp_settings_t *s, qp_workspa
         int32_t iq = w->n_active;
         /* R' v = e_A - N' x_unc, then R u = v */
         for (int32_t i = 0; i < iq; ++i) {
-            double t = slot_rhs(p, w->active[i]) - slot_dot(p, w->active[i], w->x_unc);
+            double t = slot_rhs(p, n, w->active[i]) - slot_dot(p, n, w->active[i], w->x_unc);
             for (int32_t k = 0; k < i; ++k) t -= w->R[k][i] * v[k];
             v[i] = t / w->R[i][i];
         }
@@ -346,82 +383,70 @@ static void warm_start(const qp_problem_t *p, const qp_settings_t *s, qp_workspa
     }
 }
 
-qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w)
+QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w)
 {
-    assert(p != NULL && s != NULL && w != NULL);
-    w->ready_for = NULL;
-    if (!problem_valid(p)) return QP_INVALID;
-    int32_t n = p->n, m = p->m, nc = m + 2 * n;
+    if (!problem_valid(p, n)) return QP_INVALID;
+    int32_t m = p->m;
+    int bad_bounds = 0;
+    for (int32_t j = 0; j < n; ++j) bad_bounds |= p->lb[j] > p->ub[j];
+    if (bad_bounds) {
+        w->n_warm = 0;
+        return QP_INFEASIBLE;
+    }
+    if (!factor_h(p, n, s, w)) return QP_NOT_CONVEX;
+    for (int32_t k = 0; k < m; ++k) w->inv_norm[k] = 0.0;    /* row norms: on demand */
     for (int32_t j = 0; j < n; ++j) {
-        if (p->lb[j] > p->ub[j]) {
-            w->n_warm = 0;
-            return QP_INFEASIBLE;
-        }
+        w->valid[m + j] = isfinite(p->ub[j]) != 0;
+        w->valid[m + n + j] = isfinite(p->lb[j]) != 0;
     }
-    if (!factor_h(p, s, w)) return QP_NOT_CONVEX;
-    for (int32_t k = 0; k < m; ++k) {
-        double nn = 0.0;
-        for (int32_t j = 0; j < n; ++j) nn += p->A[k][j] * p->A[k][j];
-        w->inv_norm[k] = nn > 0.0 ? 1.0 / sqrt(nn) : 1.0;
-    }
-    for (int32_t k = m; k < nc; ++k) w->inv_norm[k] = 1.0;
-    for (int32_t k = 0; k < nc; ++k) w->valid[k] = slot_valid(p, k);
 
-    /* unconstrained optimum x_unc = -H^-1 f = -J J' f */
-    double t[QP_N_MAX];
+    /* unconstrained optimum x_unc = -H^-1 f: L y = -f, then L' x_unc = y */
+    double y[QP_N_MAX];
     for (int32_t i = 0; i < n; ++i) {
-        double v = 0.0;
-        for (int32_t j = 0; j < n; ++j) v += w->J[j][i] * p->f[j];
-        t[i] = v;
+        double v = -p->f[i];
+        for (int32_t k = 0; k < i; ++k) v -= w->L[i][k] * y[k];
+        y[i] = v * w->inv_ljj[i];
     }
-    for (int32_t i = 0; i < n; ++i) {
-        double v = 0.0;
-        for (int32_t j = i; j < n; ++j) v -= w->J[i][j] * t[j];
-        w->x_unc[i] = v;
+    for (int32_t i = n - 1; i >= 0; --i) {
+        double v = y[i];
+        for (int32_t k = i + 1; k < n; ++k) v -= w->L[k][i] * w->x_unc[k];
+        w->x_unc[i] = v * w->inv_ljj[i];
     }
+    w->j_ready = false;
     w->ready_for = p;
     return QP_OPTIMAL;
 }
 
-qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                     qp_result_t *res)
+QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s,
+                                   qp_workspace_t *w, qp_result_t *res)
 {
-    qp_status_t st = qp_setup(p, s, w);
-    if (st != QP_OPTIMAL) {
-        memset(res, 0, sizeof(*res));
-        res->status = st;
-        return st;
-    }
-    return qp_solve_setup(p, s, w, res);
-}
-
-qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                           qp_result_t *res)
-{
-    assert(p != NULL && s != NULL && w != NULL && res != NULL);
-    assert(w->ready_for == p);      /* qp_setup(p) must come first, once per solve */
-    w->ready_for = NULL;            /* the active-set phase rotates J: the factors are used up */
-    int32_t n = p->n, m = p->m, nc = m + 2 * n;
+    int32_t m = p->m, nc = m + 2 * n;
     w->n_active = 0;
     memset(w->is_active, 0, (size_t)nc * sizeof(w->is_active[0]));
     double x[QP_N_MAX];
     for (int32_t i = 0; i < n; ++i) x[i] = w->x_unc[i];
-    if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m)
-        warm_start(p, s, w, x);
+    if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m) {
+        make_j(w, n);
+        warm_start(p, n, s, w, x);
+    }
 
     int32_t iter = 0;
     for (;;) {
-        /* Step 1: the most violated inactive row (violation scaled by its normal). */
+        /* Step 1: the most violated inactive row (violation scaled by its normal; only a
+         * row with b - a'x < 0 can be, so only those need their norm). */
         int32_t ip = -1;
         double worst = -s->tol_feas;
         for (int32_t k = 0; k < m; ++k) {         /* rows: slack b - a'x */
             if (w->is_active[k]) continue;
             double ax = 0.0;
             for (int32_t j = 0; j < n; ++j) ax += p->A[k][j] * x[j];
-            double sk = (p->b[k] - ax) * w->inv_norm[k];
-            if (sk < worst) {
-                worst = sk;
-                ip = k;
+            double sk = p->b[k] - ax;
+            if (sk < 0.0) {
+                sk *= row_inv_norm(p, n, w, k);
+                if (sk < worst) {
+                    worst = sk;
+                    ip = k;
+                }
             }
         }
         for (int32_t j = 0; j < n; ++j) {         /* bounds: ub - x, x - lb */
@@ -437,21 +462,22 @@ qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_wor
             }
         }
         if (ip < 0) {
-            finish(p, w, res, x, QP_OPTIMAL, iter);
+            finish(p, n, w, res, x, QP_OPTIMAL, iter);
             return QP_OPTIMAL;
         }
         w->u[w->n_active] = 0.0;
+        make_j(w, n);
         /* Step 2: move until ip is satisfied, dropping rows whose multiplier hits zero. */
         for (;;) {
             if (iter >= s->max_iter) {
-                finish(p, w, res, x, QP_MAX_ITER, iter);
+                finish(p, n, w, res, x, QP_MAX_ITER, iter);
                 return QP_MAX_ITER;
             }
             iter += 1;
             int32_t iq = w->n_active;
-            double sp = slot_dot(p, ip, x) - slot_rhs(p, ip);
+            double sp = slot_dot(p, n, ip, x) - slot_rhs(p, n, ip);
             double d2sq;
-            slot_jtc(p, w, ip);
+            slot_jtc(p, n, w, ip);
             bool dep = dependent(w, n, s->tol_dep, &d2sq);
             dual_step(w);
             double t1 = INFINITY;
@@ -469,7 +495,7 @@ qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_wor
             double step = fmin(t1, t2);
             if (step == INFINITY) {
                 /* ip is a non-negative combination of active rows yet violated: no x exists */
-                finish(p, w, res, x, QP_INFEASIBLE, iter);
+                finish(p, n, w, res, x, QP_INFEASIBLE, iter);
                 w->n_warm = 0;
                 return QP_INFEASIBLE;
             }
@@ -494,5 +520,42 @@ qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_wor
             }
             delete_from_factors(w, n, l);   /* partial step */
         }
+    }
+}
+
+qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w)
+{
+    assert(p != NULL && s != NULL && w != NULL);
+    w->ready_for = NULL;
+    if (p->n < 1 || p->n > QP_N_MAX || p->m < 0 || p->m > QP_M_MAX) return QP_INVALID;
+    switch (p->n) {
+    case 7: return setup_n(p, 7, s, w);     /* the arm's joint velocities */
+    case 8: return setup_n(p, 8, s, w);     /* the same with the slack */
+    default: return setup_n(p, p->n, s, w);
+    }
+}
+
+qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                     qp_result_t *res)
+{
+    qp_status_t st = qp_setup(p, s, w);
+    if (st != QP_OPTIMAL) {
+        memset(res, 0, sizeof(*res));
+        res->status = st;
+        return st;
+    }
+    return qp_solve_setup(p, s, w, res);
+}
+
+qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
+                           qp_result_t *res)
+{
+    assert(p != NULL && s != NULL && w != NULL && res != NULL);
+    assert(w->ready_for == p);      /* qp_setup(p) must come first, once per solve */
+    w->ready_for = NULL;            /* the active-set phase rotates J: the factors are used up */
+    switch (p->n) {
+    case 7: return active_set_n(p, 7, s, w, res);
+    case 8: return active_set_n(p, 8, s, w, res);
+    default: return active_set_n(p, p->n, s, w, res);
     }
 }

@@ -58,13 +58,15 @@ typedef struct {
 typedef struct {
     /* factors: H = L L', J = L^-T Q, J' N_active = [R; 0] */
     double L[QP_N_MAX][QP_N_MAX];
+    double inv_ljj[QP_N_MAX];           /* 1 / L_jj */
+    bool j_ready;                       /* J = L^-T formed (done on the first row added) */
     double J[QP_N_MAX][QP_N_MAX];
     double R[QP_N_MAX][QP_N_MAX];
     double d[QP_N_MAX];
     double r[QP_N_MAX];
     double u[QP_N_MAX + 1];             /* multipliers of the active rows (+1 for the candidate) */
     double x_unc[QP_N_MAX];
-    double inv_norm[QP_C_MAX];          /* 1/|normal| per slot, scales violations */
+    double inv_norm[QP_M_MAX];          /* 1/|a_k| per row, scales violations; 0 = not yet computed */
     int32_t active[QP_N_MAX + 1];       /* slots of the active rows, in factor order */
     int32_t n_active;
     bool is_active[QP_C_MAX];
@@ -98,7 +100,7 @@ void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
 qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
                      qp_result_t *res);
 /* The two phases of qp_solve(), separately (to time them, or to do the O(n^3) part early):
- * qp_setup() checks p and factors H (H = L L', J = L^-T, row norms, x_unc); it returns
+ * qp_setup() checks p, factors H = L L' and finds the unconstrained optimum x_unc; it returns
  * QP_OPTIMAL when p is ready to solve, else the final status (invalid, not convex, or
  * infeasible bounds). qp_solve_setup() runs the active-set phase on the factors of the same
  * p, once: it uses them up. */
