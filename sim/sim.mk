@@ -8,7 +8,7 @@ GENERATED += $(SIM_MODEL)
 
 # build/gen/stimulus.c: cantools' packers for proto/stimulus.dbc (proto/can.mk makes it).
 SIM_SRCS := sim/common/xrng.c sim/sensors/sens_dist.c sim/sensors/sens.c sim/sensors/stim_enc.c \
-            sim/scenario/scen.c sim/plant/plant_mujoco.c $(BUILD)/gen/stimulus.c
+            sim/scenario/scen.c sim/plant/plant_mujoco.c sim/plant/plant_cull.c $(BUILD)/gen/stimulus.c
 SIM_LIBS := $(MUJOCO_LIBS) -linih
 
 $(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))

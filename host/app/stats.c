@@ -61,9 +61,10 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
     }
     unsigned long long sat = 0;
     for (uint32_t j = 0; j < PLANT_NJ; j++) sat += ps->saturations[j];
-    fprintf(out, "  plant: %llu steps, %llu torque saturations, %llu bad commands, %llu physics warnings\n",
+    fprintf(out, "  plant: %llu steps, %llu torque saturations, %llu bad commands, %llu physics warnings, "
+                 "%llu collision passes skipped (no contact possible)\n",
             (unsigned long long)ps->steps, sat, (unsigned long long)ps->bad_commands,
-            (unsigned long long)ps->physics_warnings);
+            (unsigned long long)ps->physics_warnings, (unsigned long long)ps->collision_skips);
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         const canrx_counters *c = &rx->node[i].cnt;
         fprintf(out, "  cuff %u: %u ok, %u late, %u missing, %u lost, %u repeated, %u wrong seq, %u bad crc, "

@@ -47,6 +47,8 @@ typedef struct {
     uint64_t saturations[PLANT_NJ];   /* commands clipped at the torque limit, per joint */
     uint64_t bad_commands;            /* non-finite torque commands (replaced by 0 Nm) */
     uint64_t physics_warnings;        /* MuJoCo warnings (instability, contact overflow) */
+    uint64_t collision_skips;         /* steps whose collision pass was skipped: no contact was
+                                         possible (plant_set_contact_cull) */
 } plant_stats;
 
 /* Load the model (the only heap use: here). NULL on failure with the reason in err. */
@@ -65,6 +67,10 @@ void plant_step(plant *p);
 void plant_get_state(const plant *p, plant_state *st);
 void plant_get_contact(const plant *p, plant_contact *c);
 void plant_get_stats(const plant *p, plant_stats *s);
+/* Contact cull (default on): a step's collision pass runs only when some geom pair may be
+ * in contact by then (bounding spheres and a motion bound); skipping it where none can be
+ * leaves the physics identical to the bit. Off: every step runs MuJoCo's full pass. */
+void plant_set_contact_cull(plant *p, int on);
 /* Published torque limits (Nm), as the model has them. */
 void plant_torque_limits(const plant *p, double tau_max_nm[PLANT_NJ]);
 

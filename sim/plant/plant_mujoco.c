@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "sim/common/xrng.h"
+#include "sim/plant/plant_cull.h"
 
 #define PLANT_LINKS 9u        /* link0..link7 and the payload */
 #define RNG_STREAM_TAU 3u     /* sens uses 1 and 2 */
@@ -31,6 +32,10 @@ struct plant {
     plant_state st;
     plant_contact ct;
     plant_stats stats;
+
+    plant_cull cull;                       /* sim/plant/plant_cull.h */
+    int cull_on;                           /* plant_set_contact_cull */
+    double q_coll[PLANT_NJ];
 };
 
 static int find_id(const mjModel *m, int type, const char *name, char *err, size_t err_len)
@@ -110,6 +115,7 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
         goto fail;
     }
     scen_defaults(&p->sc);
+    p->cull_on = 1;
     return p;
 fail:
     mj_deleteModel(m);
@@ -237,6 +243,7 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
         }
     }
     sens_set_obstacles(&p->sm, n_active, geoms, mats);
+    plant_cull_build(&p->cull, m, p->qadr);
 
     mjData *d = p->d;
     mj_setConst(m, d);   /* derived model constants after the payload change (uses d as scratch) */
@@ -253,7 +260,9 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     }
     for (uint32_t j = 0; j < PLANT_NJ; j++)
         d->qpos[p->qadr[j]] = sc->q0_rad[j];
+    m->opt.disableflags &= ~mjDSBL_CONTACT;
     mj_forward(m, d);
+    plant_cull_mark(&p->cull, d);
 
     xrng_seed(&p->rng_tau, sc->seed, RNG_STREAM_TAU);
     sens_reset(&p->sd, sc->seed);
@@ -384,7 +393,15 @@ void plant_step(plant *p)
         measure_contacts(p, m->opt.timestep);
         if (s + 1 == PLANT_SUBSTEPS) measure_torques(p);
         move_obstacles(p, d->time);
+        /* Collision detection only where a contact is possible (sim/plant/plant_cull.h). */
+        if (!p->cull_on || plant_cull_contact_possible(&p->cull, m, d)) {
+            p->m->opt.disableflags &= ~mjDSBL_CONTACT;
+        } else {
+            p->m->opt.disableflags |= mjDSBL_CONTACT;
+            p->stats.collision_skips++;
+        }
         mj_step1(m, d);
+        plant_cull_mark(&p->cull, d);
     }
     sens_process(&p->sd, &p->sm, &p->sc.sens, m, d, PLANT_DT_US);
 
@@ -400,6 +417,7 @@ void plant_step(plant *p)
     p->stats.physics_warnings = w;
 }
 
+void plant_set_contact_cull(plant *p, int on) { p->cull_on = on != 0; }
 void plant_get_state(const plant *p, plant_state *st) { *st = p->st; }
 void plant_get_contact(const plant *p, plant_contact *c) { *c = p->ct; }
 void plant_get_stats(const plant *p, plant_stats *s) { *s = p->stats; }

@@ -275,6 +275,62 @@ static void test_deterministic_bit_for_bit(void **state)
     plant_close(q);
 }
 
+/* The contact cull skips MuJoCo's collision pass only where no contact can come of it: with
+ * it and without it, every step of a run with contacts (impact) and of one with a moving
+ * obstacle is the same to the bit, and it did skip. */
+static void cull_compare(const char *scenario, int steps, int want_contact)
+{
+    plant *off = plant_open(MODEL, err, sizeof err);
+    assert_non_null(off);
+    plant_set_contact_cull(off, 0);
+    load(p, scenario);
+    load(off, scenario);
+    pd_settings pds;
+    pd_data pa, pb;
+    pd_default_settings(&pds);
+    pd_reset(&pa, p, &sc);
+    pd_reset(&pb, off, &sc);
+    int touched = 0;
+    for (int k = 0; k < steps; k++) {
+        double ta[PLANT_NJ], tb[PLANT_NJ];
+        pd_torque(&pa, &pds, p, &sc, ta);
+        pd_torque(&pb, &pds, off, &sc, tb);
+        plant_apply_torque(p, ta);
+        plant_apply_torque(off, tb);
+        plant_step(p);
+        plant_step(off);
+        plant_state sa, sb;
+        plant_contact ca, cb;
+        plant_get_state(p, &sa);
+        plant_get_state(off, &sb);
+        plant_get_contact(p, &ca);
+        plant_get_contact(off, &cb);
+        if (memcmp(&sa, &sb, sizeof sa) != 0 || memcmp(&ca, &cb, sizeof ca) != 0)
+            fail_msg("%s: step %d differs with the contact cull", scenario, k);
+        assert_int_equal(plant_mj_data(p)->ncon, plant_mj_data(off)->ncon);
+        touched += ca.n_points > 0;
+    }
+    plant_stats a, b;
+    plant_get_stats(p, &a);
+    plant_get_stats(off, &b);
+    printf("  %s: %d steps, %llu collision passes skipped, %d in contact\n", scenario, steps,
+           (unsigned long long)a.collision_skips, touched);
+    assert_int_equal(b.collision_skips, 0);
+    assert_true(a.collision_skips > (uint64_t)steps / 10);
+    if (want_contact) {
+        assert_true(touched > 100);
+        assert_true(a.collision_skips < (uint64_t)steps - (uint64_t)touched);
+    }
+    plant_close(off);
+}
+
+static void test_contact_cull_changes_nothing(void **state)
+{
+    (void)state;
+    cull_compare("sim/scenarios/impact.ini", 5000, 1);
+    cull_compare("sim/scenarios/moving_obstacle.ini", 4000, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -286,6 +342,7 @@ int main(void)
         cmocka_unit_test(test_impact_contact_and_external_torque),
         cmocka_unit_test(test_softer_obstacle_lower_peak),
         cmocka_unit_test(test_deterministic_bit_for_bit),
+        cmocka_unit_test(test_contact_cull_changes_nothing),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
