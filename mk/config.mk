@@ -7,7 +7,10 @@ PY       := $(VENV)/bin/python
 CC       := gcc
 CSTD     := -std=c11
 WARN     := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
-OPT      := -O2 -g
+# -O3, not -O2: GCC 12 at -O2 vectorises only loops that need no scalar epilogue, and the
+# controller's 7-joint loops all need one; -O3 vectorises them (without reassociating floating
+# point, so results are unchanged) and takes a quarter off the control cycle (docs/benchmarks.md).
+OPT      := -O3 -g
 CPPFLAGS  = -D_POSIX_C_SOURCE=200809L -I. -I$(BUILD)/gen -I$(BUILD)/gen/lcm/c $(LCM_CFLAGS)
 CFLAGS   := $(CSTD) $(WARN) $(OPT)
 LDFLAGS  :=

@@ -23,10 +23,16 @@ DEFERRED     :=
 
 objs = $(patsubst %.c,$(BUILD)/obj/$(1)/%.o,$(2))
 
+# Each variant's compile flags are kept in build/obj/VARIANT/.flags, rewritten (at parse
+# time) only when they change; its objects depend on that file, so `make OPT=-O0` or a new
+# warning flag rebuilds what it affects, and an unchanged build stays "nothing to be done".
+flags_stamp = $(shell mkdir -p $(BUILD)/obj/$(1) && printf '%s\n' '$(2)' | cmp -s - $(BUILD)/obj/$(1)/.flags || printf '%s\n' '$(2)' > $(BUILD)/obj/$(1)/.flags)
+
 define add_variant
 VARIANTS += $(1)
 VCFLAGS_$(1) := $(2)
-$(BUILD)/obj/$(1)/%.o: %.c | generated
+$$(call flags_stamp,$(1),$$(CC) $$(CFLAGS) $$(VCFLAGS_$(1)))
+$(BUILD)/obj/$(1)/%.o: %.c $(BUILD)/obj/$(1)/.flags | generated
 	@mkdir -p $$(@D)
 	@echo "  CC [$(1)] $$<"
 	@$$(CC) $$(CPPFLAGS) $$(CFLAGS) $$(VCFLAGS_$(1)) -MMD -MP -c $$< -o $$@

@@ -21,3 +21,9 @@ $(call c_unit_test,test_supervisor,tests/unit/app/test_supervisor.c host/app/sup
 $(BUILD)/tests/test_supervisor: $(call objs,gen,$(LCM_C_SRCS))
 endef
 DEFERRED += supervisor_test_rules
+
+# SIL speed (issue 6): robot-host --sil on every scenario, real-time factor and cycle time,
+# with the MuJoCo plant alone beside it (tools/bench-sil; a tool, not a test).
+.PHONY: bench-sil
+bench-sil: $(BUILD)/bin/robot-host $(BUILD)/bin/bench-plant $(GENERATED)
+	@$(PY) tools/bench-sil $(BENCH_SIL_FLAGS)

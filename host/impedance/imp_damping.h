@@ -22,8 +22,11 @@ typedef enum {
     IMP_DAMP_MODAL = 1,
 } imp_damp_method_t;
 
-/* Cyclic Jacobi sweeps allowed; a 7 x 7 symmetric matrix converges in 2..7 (5 typically). */
+/* Cyclic Jacobi sweeps allowed; a 7 x 7 symmetric matrix converges in 2..7 from cold (5
+ * typically), in 2..3 warm-started from the previous cycle's eigenvectors. */
 #define IMP_DAMP_MAX_SWEEPS 12
+/* Warm-started calls between re-orthonormalisations of the carried eigenvectors. */
+#define IMP_DAMP_REORTHO_EVERY 32u
 
 typedef struct {
     double l[IMP_NJ * IMP_NJ];   /* Cholesky factor of M, lower, row-major (7 x 7) */
@@ -31,6 +34,8 @@ typedef struct {
     double v[IMP_NJ * IMP_NJ];   /* eigenvectors of a, columns (7 x 7) */
     double w[IMP_NJ * IMP_NJ];   /* L V diag(lambda^1/4) (7 x 7) */
     uint32_t sweeps;             /* sweeps used by the last MODAL call */
+    uint8_t have_v;              /* v holds the last call's eigenvectors: the warm start */
+    uint32_t warm_calls;         /* warm-started calls, for the periodic re-orthonormalisation */
 } imp_damp_ws_t;
 
 typedef enum {
@@ -38,8 +43,11 @@ typedef enum {
     IMP_DAMP_FELL_BACK = 1,  /* M not positive definite for Cholesky: DIAG used instead */
 } imp_damp_status_t;
 
+/* Empties the workspace: the next MODAL call starts cold. */
+void imp_damp_ws_init(imp_damp_ws_t *ws);
 /* d_nms_rad (7 x 7, row-major) from k_nm_rad (7, all >= 0) and m_kgm2 (7 x 7, row-major,
- * symmetric, positive diagonal). */
+ * symmetric, positive diagonal). ws (from imp_damp_ws_init) carries the eigenvectors from
+ * call to call as the warm start of the next MODAL call. */
 imp_damp_status_t imp_damping(imp_damp_method_t method, double zeta, const double k_nm_rad[IMP_NJ],
                               const double m_kgm2[IMP_NJ * IMP_NJ], double d_nms_rad[IMP_NJ * IMP_NJ],
                               imp_damp_ws_t *ws);

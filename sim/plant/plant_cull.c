@@ -96,8 +96,15 @@ static void slot_pose(plant_cull *pc, const mjModel *m, const mjData *d, uint32_
     }
     for (int k = 0; k < 3; k++)
         c[k] = d->geom_xpos[3 * g + k];
+    if (pc->on_arm[i] && m->geom_type[g] != mjGEOM_PLANE)
+        return;   /* an arm geom counts by its bounding sphere: no rotation needed */
     for (int k = 0; k < 9; k++)
         r[k] = d->geom_xmat[9 * g + k];
+}
+
+static double pos_part(double x)
+{
+    return x > 0.0 ? x : 0.0;
 }
 
 /* Distance (m) from point x to the surface of geom g at pose (c, r), negative inside where
@@ -113,18 +120,18 @@ static double point_geom_dist(const mjModel *m, int g, const double c[3], const 
     case mjGEOM_PLANE: return l[2];
     case mjGEOM_SPHERE: return sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) - sz[0];
     case mjGEOM_CAPSULE: {
-        const double z = fabs(l[2]) > sz[1] ? fabs(l[2]) - sz[1] : 0.0;
+        const double z = pos_part(fabs(l[2]) - sz[1]);
         return sqrt(l[0] * l[0] + l[1] * l[1] + z * z) - sz[0];
     }
     case mjGEOM_CYLINDER: {
-        const double dr = fmax(sqrt(l[0] * l[0] + l[1] * l[1]) - sz[0], 0.0);
-        const double dz = fmax(fabs(l[2]) - sz[1], 0.0);
+        const double dr = pos_part(sqrt(l[0] * l[0] + l[1] * l[1]) - sz[0]);
+        const double dz = pos_part(fabs(l[2]) - sz[1]);
         return sqrt(dr * dr + dz * dz);
     }
     case mjGEOM_BOX: {
         double o2 = 0.0;
         for (int k = 0; k < 3; k++) {
-            const double o = fmax(fabs(l[k]) - sz[k], 0.0);
+            const double o = pos_part(fabs(l[k]) - sz[k]);
             o2 += o * o;
         }
         return sqrt(o2);
@@ -157,7 +164,12 @@ bool plant_cull_contact_possible(plant_cull *pc, const mjModel *m, const mjData 
             gap = sqrt(dx * dx + dy * dy + dz * dz) - m->geom_rbound[g1] - m->geom_rbound[g2];
         } else if (m->geom_type[g1] == mjGEOM_PLANE) {
             gap = point_geom_dist(m, g1, pc->c[s1], pc->r[s1], pc->c[s2]) - m->geom_rbound[g2];
-        } else {   /* g1's sphere against g2's shape */
+        } else {   /* g1's sphere against g2's shape; its bounding sphere first, cheaply */
+            const double *a = pc->c[s1], *b = pc->c[s2];
+            const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+            const double reach = slack + m->geom_rbound[g1] + m->geom_rbound[g2];
+            if (dx * dx + dy * dy + dz * dz > reach * reach)
+                continue;
             gap = point_geom_dist(m, g2, pc->c[s2], pc->r[s2], pc->c[s1]) - m->geom_rbound[g1];
         }
         if (gap <= slack)

@@ -55,6 +55,7 @@ static void test_diag_formula(void **st)
     ts_random_mass(&r, 0.01, 3.0, 0.5, m);
     for (int i = 0; i < N; ++i) k[i] = ts_uniform(&r, 25.0, 1000.0);
     imp_damp_ws_t ws;
+    imp_damp_ws_init(&ws);
     assert_int_equal(imp_damping(IMP_DAMP_DIAG, 0.7, k, m, d, &ws), IMP_DAMP_OK);
     for (int i = 0; i < N; ++i)
         for (int j = 0; j < N; ++j)
@@ -69,6 +70,7 @@ static void test_modal_equals_diag_for_diagonal_mass(void **st)
     const double mii[N] = {3.1, 2.5, 0.9, 0.8, 0.1, 0.05, 0.01};
     for (int i = 0; i < N; ++i) m[i * N + i] = mii[i];
     imp_damp_ws_t ws;
+    imp_damp_ws_init(&ws);
     assert_int_equal(imp_damping(IMP_DAMP_MODAL, 0.7, k, m, d1, &ws), IMP_DAMP_OK);
     imp_damping(IMP_DAMP_DIAG, 0.7, k, m, d2, &ws);
     for (int i = 0; i < N * N; ++i) assert_float_equal(d1[i], d2[i], 1e-9 * (1 + fabs(d2[i])));
@@ -82,6 +84,7 @@ static void test_modal_property_random(void **st)
     (void)st;
     ts_rng_t r = {42};
     imp_damp_ws_t ws;
+    imp_damp_ws_init(&ws);
     uint32_t max_sweeps = 0;
     for (int trial = 0; trial < 2000; ++trial) {
         double m[N * N], d[N * N], k[N], kk[N * N] = {0}, mi[N * N], t1[N * N], t2[N * N];
@@ -128,6 +131,7 @@ static void test_scalar_case(void **st)
     double k[N] = {400, 0, 0, 0, 0, 0, 0};
     for (int i = 0; i < N; ++i) m[i * N + i] = i == 0 ? 0.25 : 1.0;
     imp_damp_ws_t ws;
+    imp_damp_ws_init(&ws);
     imp_damping(IMP_DAMP_MODAL, 0.5, k, m, d, &ws);
     assert_float_equal(d[0], 10.0, 1e-12);
     for (int i = 1; i < N * N; ++i) assert_float_equal(d[i], 0.0, 1e-12);
@@ -142,9 +146,45 @@ static void test_not_positive_definite_falls_back(void **st)
     m[1] = m[N] = 1.5;
     double k[N] = {100, 100, 100, 100, 100, 100, 100};
     imp_damp_ws_t ws;
+    imp_damp_ws_init(&ws);
     assert_int_equal(imp_damping(IMP_DAMP_MODAL, 0.7, k, m, d, &ws), IMP_DAMP_FELL_BACK);
     assert_float_equal(d[0], 14.0, 1e-12);
     assert_float_equal(d[1], 0.0, 0.0);
+}
+
+/* Warm start: along a smooth sequence (M drifting as a moving arm's does, K slewing down and
+ * up), D from the carried workspace equals D from a fresh one on every call, and the warm
+ * calls need fewer sweeps. */
+static void test_warm_start_same_result_fewer_sweeps(void **st)
+{
+    (void)st;
+    ts_rng_t r = {7};
+    double m0[N * N], m1[N * N];
+    ts_random_mass(&r, 0.01, 3.0, 0.6, m0);
+    ts_random_mass(&r, 0.01, 3.0, 0.6, m1);
+    imp_damp_ws_t warm, cold;
+    imp_damp_ws_init(&warm);
+    uint32_t sw_warm = 0, sw_cold = 0;
+    const int steps = 1000;
+    for (int n = 0; n < steps; ++n) {
+        const double u = (double)n / steps, w = 0.5 - 0.5 * cos(6.283185307179586 * u);
+        double m[N * N], k[N], dw[N * N], dc[N * N];
+        for (int i = 0; i < N * N; ++i) m[i] = (1.0 - u) * m0[i] + u * m1[i];   /* stays PD */
+        for (int i = 0; i < N; ++i) k[i] = 1000.0 - 975.0 * w * (i + 1) / N;
+        assert_int_equal(imp_damping(IMP_DAMP_MODAL, 0.7, k, m, dw, &warm), IMP_DAMP_OK);
+        imp_damp_ws_init(&cold);
+        assert_int_equal(imp_damping(IMP_DAMP_MODAL, 0.7, k, m, dc, &cold), IMP_DAMP_OK);
+        double scale = 0.0;
+        for (int i = 0; i < N * N; ++i) scale = fmax(scale, fabs(dc[i]));
+        for (int i = 0; i < N * N; ++i) assert_float_equal(dw[i], dc[i], 1e-11 * scale);
+        if (n > 0) {
+            sw_warm += warm.sweeps;
+            sw_cold += cold.sweeps;
+        }
+    }
+    print_message("  sweeps per call: warm %.2f, cold %.2f\n", (double)sw_warm / (steps - 1),
+                  (double)sw_cold / (steps - 1));
+    assert_true(2 * sw_warm < sw_cold + sw_cold / 4);   /* well under two thirds */
 }
 
 int main(void)
@@ -155,6 +195,7 @@ int main(void)
         cmocka_unit_test(test_modal_property_random),
         cmocka_unit_test(test_scalar_case),
         cmocka_unit_test(test_not_positive_definite_falls_back),
+        cmocka_unit_test(test_warm_start_same_result_fewer_sweeps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
