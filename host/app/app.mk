@@ -22,6 +22,12 @@ $(BUILD)/tests/test_supervisor: $(call objs,gen,$(LCM_C_SRCS))
 endef
 DEFERRED += supervisor_test_rules
 
+define telem_test_rules
+$(call c_unit_test,test_telem,tests/unit/app/test_telem.c host/app/telem.c,$(LCM_LIBS))
+$(BUILD)/tests/test_telem: $(call objs,gen,$(LCM_C_SRCS))
+endef
+DEFERRED += telem_test_rules
+
 # SIL speed (issue 6): robot-host --sil on every scenario, real-time factor and cycle time,
 # with the MuJoCo plant alone beside it (tools/bench-sil; a tool, not a test).
 .PHONY: bench-sil

@@ -281,7 +281,7 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    telem *tm = telem_open(o.lcm_url, err, sizeof err);
+    telem *tm = telem_open(o.lcm_url, !o.realtime, err, sizeof err);
     if (!tm) {
         fprintf(stderr, "robot-host: %s\n", err);
         bus.close(bus.ctx);
@@ -463,11 +463,12 @@ int main(int argc, char **argv)
     }
     if (progress) fprintf(stderr, "\n");
     {
-        const double wall_s = 1e-6 * (double)(mono_us() - wall0);
         plant_stats pst;
         plant_get_stats(p, &pst);
         publish_run(tm, &cfg, mode_name, (int64_t)(n_cycles * PLANT_DT_US), 1);
         telem_event(tm, (int64_t)(n_cycles * PLANT_DT_US), g_stop ? "run_stopped" : "run_end", 0, -1.0, mode_name);
+        telem_flush(tm);   /* the run's wall time includes getting its telemetry out */
+        const double wall_s = 1e-6 * (double)(mono_us() - wall0);
         if (!o.quiet)
             app_stats_print(&stats, stderr, cfg.sc.name, mode_name, cfg.sc.duration_s, wall_s, &pst, telem_failures(tm),
                             &rx, o.realtime);

@@ -1,47 +1,242 @@
+/* Telemetry: the control loop encodes each message into a ring sized at open; one writer
+ * thread hands them to LCM (see telem.h for why and for the full-ring policy).
+ *
+ * Ring records, 8-byte aligned, never split across the end:
+ *   u32 data_len | u16 channel_len | u16 0 | channel + NUL, padded to 8 | data, padded to 8
+ * A record that does not fit before the end leaves the rest of the ring unused: a header with
+ * data_len == WRAP marks it when at least a header's room is left, else the end itself does.
+ * One producer (the loop), one consumer (the writer); the mutex guards head, tail and used,
+ * and neither side holds it while it encodes or publishes: the producer writes only the
+ * space it reserved, the consumer reads only what was committed. */
 #include "host/app/telem.h"
 
+#include <errno.h>
 #include <lcm/lcm.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
+
+#define RING_BYTES (4u << 20)           /* 4 MiB: about 3 s of every channel at 1 kHz */
+#define WRAP UINT32_MAX
+#define HDR 8u
+#define WAKE_FILL (RING_BYTES / 4u)     /* the loop wakes the writer early past this fill */
+#define WRITER_PERIOD_NS 2000000L       /* else the writer looks every 2 ms: the added latency */
 
 struct telem {
     lcm_t *lcm;
-    uint64_t failures;
+    int lossless;
+    uint8_t *ring;
+    size_t head, tail, used;            /* guarded by mu */
+    int stop;                           /* guarded by mu */
+    pthread_mutex_t mu;
+    pthread_cond_t data, space;         /* data: for the writer; space: for a waiting loop */
+    pthread_t writer;
+    atomic_uint_fast64_t failures;      /* LCM refused a message, or the ring dropped one */
 };
 
-telem *telem_open(const char *url, char *err, uint32_t err_len)
+static size_t pad8(size_t n) { return (n + 7u) & ~(size_t)7u; }
+
+static void deadline_in(struct timespec *ts, long ns)
 {
-    /* Start-up only: the one allocation of the telemetry path. */
+    clock_gettime(CLOCK_MONOTONIC, ts);
+    ts->tv_nsec += ns;
+    while (ts->tv_nsec >= 1000000000L) {
+        ts->tv_nsec -= 1000000000L;
+        ts->tv_sec++;
+    }
+}
+
+/* Publishes the committed records from tail, up to `avail` bytes; returns the bytes taken. */
+static size_t drain_span(telem *t, size_t pos, size_t avail)
+{
+    size_t done = 0;
+    while (done < avail) {
+        if (pos == RING_BYTES) {
+            pos = 0;
+            continue;
+        }
+        uint32_t len;
+        uint16_t chlen;
+        memcpy(&len, t->ring + pos, sizeof len);
+        if (len == WRAP) {
+            done += RING_BYTES - pos;
+            pos = 0;
+            continue;
+        }
+        memcpy(&chlen, t->ring + pos + 4, sizeof chlen);
+        const char *channel = (const char *)(t->ring + pos + HDR);
+        const uint8_t *data = t->ring + pos + HDR + pad8((size_t)chlen + 1u);
+        if (lcm_publish(t->lcm, channel, data, len) != 0) atomic_fetch_add(&t->failures, 1);
+        const size_t rec = HDR + pad8((size_t)chlen + 1u) + pad8(len);
+        pos += rec;
+        done += rec;
+    }
+    return done;
+}
+
+/* The bytes a record at `head` takes, with the unused end of the ring if it must wrap. */
+static size_t wrap_waste(size_t head, size_t rec) { return RING_BYTES - head < rec ? RING_BYTES - head : 0; }
+
+static void *writer_main(void *arg)
+{
+    telem *t = arg;
+    pthread_mutex_lock(&t->mu);
+    for (;;) {
+        while (t->used == 0 && !t->stop) {
+            struct timespec ts;
+            deadline_in(&ts, WRITER_PERIOD_NS);
+            pthread_cond_timedwait(&t->data, &t->mu, &ts);
+        }
+        if (t->used == 0 && t->stop) break;
+        const size_t pos = t->tail, avail = t->used;
+        pthread_mutex_unlock(&t->mu);
+        const size_t done = drain_span(t, pos, avail);
+        pthread_mutex_lock(&t->mu);
+        t->tail = (pos + done) % RING_BYTES;
+        t->used -= done;
+        pthread_cond_broadcast(&t->space);
+    }
+    pthread_mutex_unlock(&t->mu);
+    return NULL;
+}
+
+telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
+{
+    /* Start-up only: the allocations of the telemetry path. */
     telem *t = calloc(1, sizeof *t);
-    if (!t) {
-        snprintf(err, err_len, "out of memory");
+    if (t) t->ring = malloc(RING_BYTES);
+    if (!t || !t->ring) {
+        snprintf(err, err_len, "out of memory for the telemetry ring");
+        if (t) free(t);
         return NULL;
     }
+    t->lossless = lossless;
+    atomic_init(&t->failures, 0);
     t->lcm = lcm_create(url && url[0] ? url : NULL);
     if (!t->lcm) {
         snprintf(err, err_len, "cannot open LCM with URL '%s' (see lcm_create: e.g. udpm://239.255.76.67:7667?ttl=0, "
                  "file:///path/log.lcmlog?mode=w, memq://); for udpm without a multicast route, run under tools/netns-run",
                  url && url[0] ? url : "(LCM default)");
+        free(t->ring);
+        free(t);
+        return NULL;
+    }
+    pthread_condattr_t ca;
+    pthread_condattr_init(&ca);
+    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+    pthread_mutex_init(&t->mu, NULL);
+    pthread_cond_init(&t->data, &ca);
+    pthread_cond_init(&t->space, NULL);
+    pthread_condattr_destroy(&ca);
+    const int e = pthread_create(&t->writer, NULL, writer_main, t);
+    if (e != 0) {
+        snprintf(err, err_len, "cannot start the telemetry writer thread: %s", strerror(e));
+        lcm_destroy(t->lcm);
+        free(t->ring);
         free(t);
         return NULL;
     }
     return t;
 }
 
+void telem_flush(telem *t)
+{
+    pthread_mutex_lock(&t->mu);
+    while (t->used > 0) {
+        pthread_cond_signal(&t->data);
+        pthread_cond_wait(&t->space, &t->mu);
+    }
+    pthread_mutex_unlock(&t->mu);
+}
+
 void telem_close(telem *t)
 {
     if (!t) return;
+    pthread_mutex_lock(&t->mu);
+    t->stop = 1;
+    pthread_cond_signal(&t->data);
+    pthread_mutex_unlock(&t->mu);
+    pthread_join(t->writer, NULL);   /* it publishes everything still queued first */
     lcm_destroy(t->lcm);
+    pthread_cond_destroy(&t->data);
+    pthread_cond_destroy(&t->space);
+    pthread_mutex_destroy(&t->mu);
+    free(t->ring);
     free(t);
 }
 
-uint64_t telem_failures(const telem *t) { return t->failures; }
+uint64_t telem_failures(const telem *t) { return atomic_load(&((telem *)t)->failures); }
 
-#define TELEM_PUBLISH(fn, type, channel)                                  \
-    void fn(telem *t, const type *m)                                       \
-    {                                                                      \
-        if (type##_publish(t->lcm, channel, m) != 0) t->failures++;        \
+/* Reserves room for one record of `len` data bytes on `channel` and returns where its data
+ * goes (NULL: dropped and counted); telem_commit makes it the writer's. */
+static uint8_t *reserve(telem *t, const char *channel, size_t len, size_t *rec_out, size_t *at_out)
+{
+    const size_t chlen = strlen(channel);
+    const size_t rec = HDR + pad8(chlen + 1u) + pad8(len);
+    if (rec > RING_BYTES / 2u || chlen > UINT16_MAX || len >= WRAP) {
+        atomic_fetch_add(&t->failures, 1);
+        return NULL;
+    }
+    pthread_mutex_lock(&t->mu);
+    size_t head = t->head, waste = wrap_waste(head, rec);
+    while (t->used + waste + rec > RING_BYTES) {
+        if (!t->lossless) {
+            pthread_mutex_unlock(&t->mu);
+            atomic_fetch_add(&t->failures, 1);
+            return NULL;
+        }
+        pthread_cond_signal(&t->data);
+        pthread_cond_wait(&t->space, &t->mu);
+        head = t->head;
+        waste = wrap_waste(head, rec);
+    }
+    pthread_mutex_unlock(&t->mu);
+    if (waste >= HDR) {
+        const uint32_t w = WRAP;
+        memcpy(t->ring + head, &w, sizeof w);
+    }
+    const size_t at = waste ? 0 : head;
+    const uint32_t len32 = (uint32_t)len;
+    const uint16_t ch16 = (uint16_t)chlen, zero = 0;
+    memcpy(t->ring + at, &len32, sizeof len32);
+    memcpy(t->ring + at + 4, &ch16, sizeof ch16);
+    memcpy(t->ring + at + 6, &zero, sizeof zero);
+    memcpy(t->ring + at + HDR, channel, chlen + 1u);
+    *rec_out = waste + rec;
+    *at_out = at + rec;
+    return t->ring + at + HDR + pad8(chlen + 1u);
+}
+
+static void commit(telem *t, size_t rec, size_t new_head)
+{
+    pthread_mutex_lock(&t->mu);
+    t->used += rec;
+    t->head = new_head % RING_BYTES;
+    if (t->used > WAKE_FILL) pthread_cond_signal(&t->data);
+    pthread_mutex_unlock(&t->mu);
+}
+
+static void telem_event_msg(telem *t, const cuffsafe_event_t *m);
+
+#define TELEM_PUBLISH(fn, type, channel)                                              \
+    void fn(telem *t, const type *m)                                                   \
+    {                                                                                  \
+        const int len = type##_encoded_size(m);                                        \
+        size_t rec, head;                                                              \
+        uint8_t *buf = len > 0 ? reserve(t, channel, (size_t)len, &rec, &head) : NULL; \
+        if (!buf) {                                                                    \
+            if (len <= 0) atomic_fetch_add(&t->failures, 1);                           \
+            return;                                                                    \
+        }                                                                              \
+        if (type##_encode(buf, 0, len, m) != len) {                                    \
+            /* cannot happen for a size the encoder itself gave; keep the slot empty */ \
+            atomic_fetch_add(&t->failures, 1);                                         \
+            memset(buf, 0, (size_t)len);                                               \
+        }                                                                              \
+        commit(t, rec, head);                                                          \
     }
 
 TELEM_PUBLISH(telem_robot_state, cuffsafe_robot_state_t, TELEM_CH_ROBOT_STATE)
@@ -52,6 +247,7 @@ TELEM_PUBLISH(telem_manip, cuffsafe_manip_t, TELEM_CH_MANIP)
 TELEM_PUBLISH(telem_node_health, cuffsafe_node_health_t, TELEM_CH_NODE_HEALTH)
 TELEM_PUBLISH(telem_cycle, cuffsafe_cycle_t, TELEM_CH_CYCLE)
 TELEM_PUBLISH(telem_run, cuffsafe_run_t, TELEM_CH_RUN)
+TELEM_PUBLISH(telem_event_msg, cuffsafe_event_t, TELEM_CH_EVENT)
 
 void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double detect_latency_ms,
                  const char *detail)
@@ -62,5 +258,5 @@ void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double 
         .utime = utime, .mono_us = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000, .kind = (char *)kind, .node = node,
         .detect_latency_ms = detect_latency_ms, .detail = (char *)detail,
     };
-    if (cuffsafe_event_t_publish(t->lcm, TELEM_CH_EVENT, &e) != 0) t->failures++;
+    telem_event_msg(t, &e);
 }

@@ -2,8 +2,16 @@
  *
  * The URL is LCM's: NULL or "" for LCM's default (udpm://239.255.76.67:7667?ttl=0, or
  * $LCM_DEFAULT_URL), "file:///path/run.lcmlog?mode=w" to write a log directly, "memq://" for
- * tests. Publishing never blocks the control loop for long (udpm sends are non-blocking on
- * loopback; a file write is buffered) and failures are counted, not fatal.
+ * tests.
+ *
+ * The control loop only encodes: each telem_* call encodes its message into a ring sized at
+ * open (no allocation per message) and returns; a writer thread hands the messages to LCM in
+ * order (a sendto per message for udpm, buffered writes for a log), at most 2 ms later. So
+ * sockets and file I/O never sit in the 1 kHz cycle, and on a machine with a second core they
+ * cost the loop nothing. When the ring is full: a lossless telem (lockstep runs, whose logs
+ * must be complete) waits for the writer; otherwise (real-time runs, where the cycle must not
+ * wait) the message is dropped. Drops and messages LCM refused are counted (telem_failures),
+ * never fatal.
  */
 #ifndef HOST_APP_TELEM_H
 #define HOST_APP_TELEM_H
@@ -32,10 +40,13 @@
 
 typedef struct telem telem;
 
-/* NULL with a message in err when LCM cannot be opened with that URL. */
-telem *telem_open(const char *url, char *err, uint32_t err_len);
+/* NULL with a message in err when LCM cannot be opened with that URL. lossless: see above. */
+telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len);
+/* Publishes everything queued, then stops the writer and closes LCM. */
 void telem_close(telem *t);
-/* Failed publishes since open. */
+/* Returns once the writer has handed every message queued so far to LCM. */
+void telem_flush(telem *t);
+/* Messages dropped (ring full, real-time) or refused by LCM since open. */
 uint64_t telem_failures(const telem *t);
 
 void telem_robot_state(telem *t, const cuffsafe_robot_state_t *m);

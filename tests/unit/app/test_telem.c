@@ -1,0 +1,92 @@
+/* The telemetry ring and its writer thread (host/app/telem.c): a lossless telem delivers every
+ * message, in order and unchanged, through many wrap-arounds of the ring, variable sizes
+ * mixed; flush returns only once all of it is with LCM; a bad URL is an error, not a crash. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include <lcm/lcm.h>
+
+#include "host/app/telem.h"
+
+#define N_MSG 30000   /* ~1 KB each with the proximity ones: several times the 4 MiB ring */
+
+static char path[64];
+
+static void test_lossless_in_order_through_wraps(void **state)
+{
+    (void)state;
+    snprintf(path, sizeof path, "/tmp/test_telem_%d.lcmlog", (int)getpid());
+    char url[96], err[256] = "";
+    snprintf(url, sizeof url, "file://%s?mode=w", path);
+    telem *t = telem_open(url, 1, err, sizeof err);
+    assert_non_null(t);
+    static double pts[64][3];
+    static double *rows[64];   /* LCM's C type: a variable-length 2-D array is row pointers */
+    static int8_t cuff[64], kind[64];
+    for (int k = 0; k < 64; k++) rows[k] = pts[k];
+    for (int i = 0; i < N_MSG; i++) {
+        if (i % 3 == 2) {   /* proximity, its size varying with the point count */
+            const int16_t n = (int16_t)(i % 64);
+            for (int k = 0; k < n; k++) pts[k][0] = pts[k][1] = pts[k][2] = (double)i;
+            cuffsafe_proximity_t m = {.utime = i, .n_points = n, .points_m = rows, .point_cuff = cuff,
+                                      .point_kind = kind, .min_distance_m = (double)i};
+            telem_proximity(t, &m);
+        } else {
+            cuffsafe_robot_state_t m = {.utime = i, .e_sum_rad = (double)i};
+            telem_robot_state(t, &m);
+        }
+    }
+    telem_flush(t);
+    assert_int_equal(telem_failures(t), 0);
+    telem_close(t);
+
+    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+    assert_non_null(log);
+    int i = 0;
+    for (lcm_eventlog_event_t *ev; (ev = lcm_eventlog_read_next_event(log)) != NULL; i++) {
+        if (i % 3 == 2) {
+            assert_string_equal(ev->channel, TELEM_CH_PROXIMITY);
+            cuffsafe_proximity_t m;
+            assert_true(cuffsafe_proximity_t_decode(ev->data, 0, (int)ev->datalen, &m) > 0);
+            assert_int_equal(m.utime, i);
+            assert_int_equal(m.n_points, i % 64);
+            if (m.n_points > 0) assert_true(m.points_m[m.n_points - 1][2] == (double)i);
+            assert_true(m.min_distance_m == (double)i);
+            cuffsafe_proximity_t_decode_cleanup(&m);
+        } else {
+            assert_string_equal(ev->channel, TELEM_CH_ROBOT_STATE);
+            cuffsafe_robot_state_t m;
+            assert_true(cuffsafe_robot_state_t_decode(ev->data, 0, (int)ev->datalen, &m) > 0);
+            assert_int_equal(m.utime, i);
+            assert_true(m.e_sum_rad == (double)i);
+        }
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(log);
+    unlink(path);
+    assert_int_equal(i, N_MSG);
+}
+
+static void test_bad_url_is_an_error(void **state)
+{
+    (void)state;
+    char err[256] = "";
+    assert_null(telem_open("nosuchprovider://x", 1, err, sizeof err));
+    assert_non_null(strstr(err, "nosuchprovider://x"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_lossless_in_order_through_wraps),
+        cmocka_unit_test(test_bad_url_is_an_error),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
