@@ -12,7 +12,8 @@ E2E_SRCS := proto/e2e/e2e_p11.c
 FW_SRCS  := firmware/tof/fw_tof.c firmware/cap/fw_cap.c firmware/diag/fw_mdiag.c \
             firmware/node/fw_cfg.c firmware/node/fw_nmt.c firmware/node/fw_node.c \
             firmware/node/fw_app.c $(E2E_SRCS) $(BUILD)/gen/cuff_fw.c
-FW_LINUX_SRCS := firmware/port/linux/cuff_node.c firmware/port/linux/lx_hal.c $(BUILD)/gen/stimulus_fw.c
+FW_LINUX_SRCS := firmware/port/linux/cuff_node.c firmware/port/linux/lx_hal.c firmware/port/stim/fw_stim.c \
+                 $(BUILD)/gen/stimulus_fw.c
 
 # cantools 45 emits <signal>_is_in_phys_range(double) even with --no-floating-point-numbers;
 # nothing calls them. Under -mgeneral-regs-only they compile to soft-float calls that x86

@@ -48,7 +48,8 @@ mcu_objs = $(patsubst %.c,$(MCU_BUILD)/obj/$(1)/%.o,$(2))
 
 # ---- product images ----------------------------------------------------------------------
 MCU_NODE_SRCS := $(MCU_DIR)/startup.c $(MCU_DIR)/board_common.c $(MCU_DIR)/fdcan.c \
-                 $(MCU_DIR)/mcu_hal.c $(MCU_DIR)/mcu_main.c $(FW_SRCS) $(BUILD)/gen/stimulus_fw.c
+                 $(MCU_DIR)/mcu_hal.c $(MCU_DIR)/mcu_main.c firmware/port/stim/fw_stim.c $(FW_SRCS) \
+                 $(BUILD)/gen/stimulus_fw.c
 $(eval $(call mcu_flavour,node_fixed_cm0plus,cm0plus,-DMCU_IRQ_COUNT=$(MCU_IRQS_cm0plus) -DFW_FIXED=1))
 $(eval $(call mcu_flavour,node_float_cm4f,cm4f,-DMCU_IRQ_COUNT=$(MCU_IRQS_cm4f) -DFW_FIXED=0))
 
@@ -89,7 +90,7 @@ mcu_test = $(foreach c,$(3),$(eval $(call mcu_test_core,$(1),$(2),$(c),$(4))))
 
 $(call mcu_test,fdcan,tests/unit/mcu/test_fdcan.c $(MCU_DIR)/fdcan.c,cm0plus cm4f)
 # The node's stack on RAM images of both controllers (host: fixed build; target: fixed on M0+, float on M4F).
-MCU_NODE_TEST_SRCS := tests/unit/mcu/test_mcu_node.c $(MCU_DIR)/fdcan.c $(MCU_DIR)/mcu_hal.c $(FW_SRCS) \
+MCU_NODE_TEST_SRCS := tests/unit/mcu/test_mcu_node.c $(MCU_DIR)/fdcan.c $(MCU_DIR)/mcu_hal.c firmware/port/stim/fw_stim.c $(FW_SRCS) \
                       $(BUILD)/gen/stimulus_fw.c $(BUILD)/gen/cuff.c $(BUILD)/gen/stimulus.c
 $(call mcu_test,mcu_node_fixed,$(MCU_NODE_TEST_SRCS),cm0plus,-DFW_FIXED=1)
 $(call mcu_test,mcu_node_float,$(MCU_NODE_TEST_SRCS),cm4f,-DFW_FIXED=0)

@@ -10,7 +10,6 @@
 #define MCU_CAN_SAMPLE_PM 875u   /* CiA 301 recommendation at 1 Mbit/s */
 #define MCU_STIM_SCAN_MAX 64u    /* frames looked at per sensor_recv call (bounded) */
 
-#define STIM_ID(node) (STIMULUS_FW_STIM_N1_FRAME_ID + (uint32_t)(node) - 1u)
 
 fw_hal_status mcu_hal_init(mcu_hal *h, uint8_t node_id, uint8_t module_count,
                            volatile uint32_t *const regs[2], volatile uint32_t *const mram[2],
@@ -18,7 +17,7 @@ fw_hal_status mcu_hal_init(mcu_hal *h, uint8_t node_id, uint8_t module_count,
 {
     memset(h, 0, sizeof *h);
     h->node_id = node_id;
-    h->module_count = module_count;
+    fw_stim_init(&h->stim_rx, node_id, module_count);
     /* The node's receive ranges only; the node checks every id itself as well. */
     fdcan_settings cuff = {.kernel_clock_hz = can_clock_hz, .bitrate_bps = MCU_CAN_BITRATE,
                            .sample_point_pm = MCU_CAN_SAMPLE_PM, .n_filters = 2};
@@ -30,7 +29,7 @@ fw_hal_status mcu_hal_init(mcu_hal *h, uint8_t node_id, uint8_t module_count,
                            .sample_point_pm = MCU_CAN_SAMPLE_PM, .n_filters = 2};
     stim.filters[0].code = STIMULUS_FW_STIM_TIME_FRAME_ID;
     stim.filters[0].mask = 0x7FFu;
-    stim.filters[1].code = (uint16_t)STIM_ID(node_id);
+    stim.filters[1].code = (uint16_t)fw_stim_id(node_id);
     stim.filters[1].mask = 0x7FFu;
     if (fdcan_init(&h->cuff, regs[0], mram[0], &cuff) != FW_HAL_OK) {
         return FW_HAL_ERROR;
@@ -54,9 +53,7 @@ static fw_hal_status hal_recv(void *ctx, fw_can_frame *f, uint32_t *overruns)
 static fw_hal_status hal_sensor(void *ctx, fw_sensor_sample *s)
 {
     mcu_hal *h = ctx;
-    if (h->has_pending) {
-        *s = h->pending;
-        h->has_pending = 0u;
+    if (fw_stim_take_pending(&h->stim_rx, s)) {
         return FW_HAL_OK;
     }
     for (uint32_t i = 0; i < MCU_STIM_SCAN_MAX; i++) {
@@ -65,34 +62,7 @@ static fw_hal_status hal_sensor(void *ctx, fw_sensor_sample *s)
         if (st != FW_HAL_OK) {
             return st;
         }
-        if (cf.id == STIMULUS_FW_STIM_TIME_FRAME_ID) {
-            struct stimulus_fw_stim_time_t t;
-            if (cf.dlc != STIMULUS_FW_STIM_TIME_LENGTH ||
-                stimulus_fw_stim_time_unpack(&t, cf.data, cf.dlc) != 0) {
-                h->stim_bad++;
-                continue;
-            }
-            h->plant_time_us = (uint32_t)t.time;
-            h->stim_frames++;
-            continue;
-        }
-        struct stimulus_fw_stim_n1_t m;
-        if (cf.id != STIM_ID(h->node_id) || cf.dlc != STIMULUS_FW_STIM_N1_LENGTH ||
-            stimulus_fw_stim_n1_unpack(&m, cf.data, cf.dlc) != 0 || m.module >= h->module_count) {
-            h->stim_bad++;
-            continue;
-        }
-        h->stim_frames++;
-        const fw_sensor_sample tof = {m.module, FW_SENSOR_TOF, m.tof_status, 0u, m.tof_mm, 0u};
-        const fw_sensor_sample cap = {m.module, FW_SENSOR_CAP, 0u, 0u, 0u, m.cap_counts};
-        if (m.tof_new && m.cap_new) {
-            *s = tof;
-            h->pending = cap;
-            h->has_pending = 1u;
-            return FW_HAL_OK;
-        }
-        if (m.tof_new || m.cap_new) {
-            *s = m.tof_new ? tof : cap;
+        if (fw_stim_frame(&h->stim_rx, cf.id, cf.data, cf.dlc, s)) {
             return FW_HAL_OK;
         }
     }

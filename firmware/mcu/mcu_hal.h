@@ -11,17 +11,13 @@
 
 #include "firmware/hal/fw_hal.h"
 #include "firmware/mcu/fdcan.h"
+#include "firmware/port/stim/fw_stim.h"
 
 typedef struct {
     fdcan_dev cuff;
     fdcan_dev stim;
     uint8_t node_id;
-    uint8_t module_count;
-    uint8_t has_pending;     /* a STIM frame carried both readings: the CAP one waits here */
-    fw_sensor_sample pending;
-    uint32_t stim_frames;    /* stimulus frames that gave a reading or the plant time */
-    uint32_t stim_bad;       /* malformed stimulus frames (wrong DLC, module out of range) */
-    uint32_t plant_time_us;  /* last STIM_TIME */
+    fw_stim stim_rx;         /* the stimulus bus's decoder: samples, plant time, counters */
     uint16_t tof_hz;         /* rates the node configured (recorded; the plant decides) */
     uint16_t cap_sps;
 } mcu_hal;

@@ -185,12 +185,12 @@ int main(int argc, char **argv)
         uint64_t dt = t - last;
         last = t;
         if (plant_clock) {
-            if (lx.plant_time_seen && !plant_started) {
-                last_plant = lx.plant_time_us;
+            if (lx.stim.plant_time_seen && !plant_started) {
+                last_plant = lx.stim.plant_time_us;
                 plant_started = 1;
             }
-            dt = (plant_started && lx.plant_time_us > last_plant) ? lx.plant_time_us - last_plant : 0u;
-            last_plant = plant_started ? lx.plant_time_us : 0u;
+            dt = (plant_started && lx.stim.plant_time_us > last_plant) ? lx.stim.plant_time_us - last_plant : 0u;
+            last_plant = plant_started ? lx.stim.plant_time_us : 0u;
         }
         fw_app_step(&app, dt > DT_MAX_US ? DT_MAX_US : (uint32_t)dt);
     }
@@ -201,7 +201,7 @@ int main(int argc, char **argv)
             "stim_frames %u stim_bad %u\n",
             prog, cuff, app.node.nmt.state, c->accepted, c->syncs, c->wrong_dlc, c->bad_crc,
             c->unknown_id, c->repeated, c->wrong_seq, c->lost, c->flood, c->tx_fail,
-            lx.stim_frames, lx.stim_bad);
+            lx.stim.frames, lx.stim.bad);
     lx_hal_close(&lx);
     return rc;
 }

@@ -15,10 +15,9 @@
 #include <linux/can/raw.h>
 
 #include "firmware/node/fw_node.h"
+#include "firmware/port/stim/fw_stim.h"
 #include "stimulus_fw.h"
 
-#define LX_ID_STIM_TIME STIMULUS_FW_STIM_TIME_FRAME_ID
-#define LX_ID_STIM(n) (STIMULUS_FW_STIM_N1_FRAME_ID - 1u + (n))
 
 static int open_can(const char *ifname, const struct can_filter *flt, size_t n_flt, int ovfl,
                     char *err, size_t err_len)
@@ -66,15 +65,15 @@ int lx_hal_open(lx_hal *h, const char *bus_if, const char *stim_if, uint8_t node
     memset(h, 0, sizeof *h);
     h->cuff_fd = h->stim_fd = -1;
     h->node_id = node_id;
-    h->module_count = module_count;
+    fw_stim_init(&h->stim, node_id, module_count);
     /* The node's receive range only (standard ids; the node checks ids itself too). */
     const struct can_filter cuff_flt[] = {
         {FW_RX_RANGE_A, FW_RX_RANGE_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG},
         {FW_RX_RANGE_B, FW_RX_RANGE_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG},
     };
     const struct can_filter stim_flt[] = {
-        {LX_ID_STIM_TIME, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG},
-        {LX_ID_STIM(node_id), CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG},
+        {STIMULUS_FW_STIM_TIME_FRAME_ID, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG},
+        {fw_stim_id(node_id), CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG},
     };
     h->cuff_fd = open_can(bus_if, cuff_flt, 2, 1, err, err_len);
     if (h->cuff_fd < 0) {
@@ -165,9 +164,7 @@ static fw_hal_status lx_recv(void *ctx, fw_can_frame *f, uint32_t *overruns)
 static fw_hal_status lx_sensor(void *ctx, fw_sensor_sample *s)
 {
     lx_hal *h = ctx;
-    if (h->has_pending) {
-        *s = h->pending;
-        h->has_pending = 0;
+    if (fw_stim_take_pending(&h->stim, s)) {
         return FW_HAL_OK;
     }
     /* Bounded: frames that yield no sample (time, malformed) are skipped, at most 64. */
@@ -178,47 +175,12 @@ static fw_hal_status lx_sensor(void *ctx, fw_sensor_sample *s)
             return (errno == EAGAIN || errno == EWOULDBLOCK) ? FW_HAL_EMPTY : FW_HAL_ERROR;
         }
         if (n != (ssize_t)sizeof cf) {
-            h->stim_bad++;
+            h->stim.bad++;
             continue;
         }
-        uint32_t id = cf.can_id & CAN_SFF_MASK;
-        if (id == LX_ID_STIM_TIME) {
-            struct stimulus_fw_stim_time_t t;
-            if (cf.can_dlc != STIMULUS_FW_STIM_TIME_LENGTH ||
-                stimulus_fw_stim_time_unpack(&t, cf.data, cf.can_dlc) != 0) {
-                h->stim_bad++;
-                continue;
-            }
-            h->plant_time_us = t.time;
-            h->plant_time_seen = 1;
-            h->stim_frames++;
-            continue;
-        }
-        struct stimulus_fw_stim_n1_t m;
-        if (id != LX_ID_STIM(h->node_id) || cf.can_dlc != STIMULUS_FW_STIM_N1_LENGTH ||
-            stimulus_fw_stim_n1_unpack(&m, cf.data, cf.can_dlc) != 0 ||
-            m.module >= h->module_count) {
-            h->stim_bad++;
-            continue;
-        }
-        h->stim_frames++;
-        fw_sensor_sample tof = {m.module, FW_SENSOR_TOF, m.tof_status, 0, m.tof_mm, 0};
-        fw_sensor_sample cap = {m.module, FW_SENSOR_CAP, 0, 0, 0, m.cap_counts};
-        if (m.tof_new && m.cap_new) {
-            *s = tof;
-            h->pending = cap;
-            h->has_pending = 1;
+        if (fw_stim_frame(&h->stim, cf.can_id & CAN_SFF_MASK, cf.data, cf.can_dlc, s)) {
             return FW_HAL_OK;
         }
-        if (m.tof_new) {
-            *s = tof;
-            return FW_HAL_OK;
-        }
-        if (m.cap_new) {
-            *s = cap;
-            return FW_HAL_OK;
-        }
-        /* neither flag: a frame with no reading, nothing to do */
     }
     return FW_HAL_EMPTY;
 }

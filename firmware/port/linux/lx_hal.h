@@ -8,20 +8,15 @@
 #include <stdint.h>
 
 #include "firmware/hal/fw_hal.h"
+#include "firmware/port/stim/fw_stim.h"
 
 typedef struct {
     int cuff_fd;
     int stim_fd;
     uint8_t node_id;
-    uint8_t module_count;
     uint32_t ovfl_seen;          /* kernel drop counter of the cuff socket, last value read */
-    fw_sensor_sample pending;    /* a STIM frame can carry two samples: the second waits */
-    uint8_t has_pending;
-    uint64_t plant_time_us;      /* from STIM_TIME */
-    uint8_t plant_time_seen;
+    fw_stim stim;                /* the stimulus bus's decoder: samples, plant time, counters */
     uint16_t tof_hz, cap_sps;    /* rates the node asked for (the plant decides here) */
-    uint32_t stim_frames;        /* stimulus frames accepted */
-    uint32_t stim_bad;           /* stimulus frames with a wrong DLC or module */
     uint32_t tx_busy;            /* sends refused by a full socket buffer */
 } lx_hal;
 

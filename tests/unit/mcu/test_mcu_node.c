@@ -205,8 +205,8 @@ static void test_boot_start_sync_prox(void **state)
         assert_int_equal(m.m0_range, 500 + 2 * p);
         assert_int_equal(m.m1_range, 500 + 2 * p + 1);
     }
-    assert_int_equal(R.hal_dev.stim_frames, 12);
-    assert_int_equal(R.hal_dev.stim_bad, 0);
+    assert_int_equal(R.hal_dev.stim_rx.frames, 12);
+    assert_int_equal(R.hal_dev.stim_rx.bad, 0);
 }
 
 static void test_malformed_stimulus_counted(void **state)
@@ -218,7 +218,7 @@ static void test_malformed_stimulus_counted(void **state)
     controller_rx(1, STIMULUS_STIM_TIME_FRAME_ID, junk, 3);
     fw_sensor_sample s;
     assert_int_equal(R.hal.sensor_recv(R.hal.ctx, &s), FW_HAL_EMPTY);
-    assert_int_equal(R.hal_dev.stim_bad, 3);
+    assert_int_equal(R.hal_dev.stim_rx.bad, 3);
     plant_stim(2, 300, 1234);
     assert_int_equal(R.hal.sensor_recv(R.hal.ctx, &s), FW_HAL_OK);
     assert_int_equal(s.kind, FW_SENSOR_TOF);
