@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "cuff_desc.h"
+#include "host/app/mono_clock.h"
 #include "sim/sensors/stim_enc.h"
 
 typedef struct {
@@ -28,13 +29,6 @@ typedef struct {
 } hil_bus_ctx;
 
 static hil_bus_ctx g_hil;
-
-static uint64_t mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
-}
 
 static int open_raw(const char *ifname, int receive, char *err, size_t err_len)
 {
@@ -115,7 +109,7 @@ static cuffbus_status bus_recv(void *ctx, canrx_frame *f, uint64_t *rx_us)
         if (n < 0 && errno != EAGAIN) b->rx_errors++;
         return n < 0 && errno != EAGAIN ? CUFFBUS_ERROR : CUFFBUS_EMPTY;
     }
-    *rx_us = mono_us();
+    *rx_us = app_mono_us();
     f->flags = (uint8_t)(((cf.can_id & CAN_EFF_FLAG) ? CANRX_FLAG_EXT : 0) | ((cf.can_id & CAN_RTR_FLAG) ? CANRX_FLAG_RTR : 0));
     f->id = cf.can_id & ((cf.can_id & CAN_EFF_FLAG) ? CAN_EFF_MASK : CAN_SFF_MASK);
     f->len = cf.can_dlc;

@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "cuff_desc.h"
+#include "host/app/mono_clock.h"
 #include "host/app/app_config.h"
 #include "host/app/cuffbus.h"
 #include "host/app/hil_bus.h"
@@ -71,13 +72,6 @@ static void usage(FILE *out)
             "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error),\n"
             "2 on a bad command line or scenario.\n",
             ROBOT_HOST_MODEL_DEFAULT);
-}
-
-static uint64_t mono_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
 }
 
 typedef struct {
@@ -321,13 +315,13 @@ int main(int argc, char **argv)
 
     /* Bring the nodes up: heartbeats, then START, until every node reports OPERATIONAL. */
     {
-        const uint64_t t0 = mono_us();
+        const uint64_t t0 = app_mono_us();
         canrx_frame f;
         uint64_t dummy = 0;
         uint32_t started = 0;
         for (uint32_t k = 0; !g_stop; k++) {
             bus.advance(bus.ctx, 1000);
-            drain(&bus, &rxc, &rx, !o.realtime ? 0 : o.sil ? mono_us() : UINT64_MAX, &dummy);
+            drain(&bus, &rxc, &rx, !o.realtime ? 0 : o.sil ? app_mono_us() : UINT64_MAX, &dummy);
             uint32_t op = 0;
             /* A node that booted before we listened has sent its boot-up heartbeat already;
              * RESET makes it boot (and say so) again. */
@@ -343,7 +337,7 @@ int main(int argc, char **argv)
                 }
             }
             if (op == CUFF_COUNT) break;
-            if (o.sil ? k > 2000 : mono_us() - t0 > STARTUP_TIMEOUT_US) {
+            if (o.sil ? k > 2000 : app_mono_us() - t0 > STARTUP_TIMEOUT_US) {
                 fprintf(stderr, "robot-host: cuff nodes not operational after %s:", o.sil ? "2 s of SIL time" : "10 s");
                 for (uint32_t i = 0; i < CUFF_COUNT; i++)
                     fprintf(stderr, " cuff %u %s;", CUFF_DESC[i].cuff,
@@ -362,7 +356,7 @@ int main(int argc, char **argv)
     uint64_t newest_prox_us = 0;
     struct timespec next;
     clock_gettime(CLOCK_MONOTONIC, &next);
-    const uint64_t wall0 = mono_us();
+    const uint64_t wall0 = app_mono_us();
     uint64_t last_start = 0;
     plant_state ps;
     plant_contact pc;
@@ -372,13 +366,13 @@ int main(int argc, char **argv)
 
     for (uint64_t k = 0; k < n_cycles && !g_stop; k++) {
         const uint64_t t_us = k * PLANT_DT_US;
-        uint64_t start = mono_us();
+        uint64_t start = app_mono_us();
         float jitter_us = 0.0f;
         if (o.realtime) {
             next.tv_nsec += PLANT_DT_US * 1000L;
             while (next.tv_nsec >= 1000000000L) { next.tv_nsec -= 1000000000L; next.tv_sec++; }
             clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
-            start = mono_us();
+            start = app_mono_us();
             const uint64_t sched = (uint64_t)next.tv_sec * 1000000u + (uint64_t)next.tv_nsec / 1000u;
             jitter_us = (float)((double)start - (double)sched);
             /* Woke more than a period late: those slots are gone. Count it and re-anchor the
@@ -400,20 +394,20 @@ int main(int argc, char **argv)
         if (t_us % SYNC_PERIOD_US == 0) {
             canrx_frame f;
             cantx_sync(&rxc, &tx, sync_cycle, &f);
-            canrx_sync(&rxc, &rx, sync_cycle, o.realtime ? mono_us() : t_us);
+            canrx_sync(&rxc, &rx, sync_cycle, o.realtime ? app_mono_us() : t_us);
             if (bus.send(bus.ctx, &f) != CUFFBUS_OK) sup_bus_error(&sup, tm, t_us, "SYNC write failed");
             else sync_sent = 1;
             sync_cycle++;
         }
         bus.advance(bus.ctx, PLANT_DT_US);
         /* SIL real-time: the in-process bus stamps plant time, so take the host clock here. */
-        const uint64_t stamp = !o.realtime ? t_us : o.sil ? mono_us() : UINT64_MAX;
+        const uint64_t stamp = !o.realtime ? t_us : o.sil ? app_mono_us() : UINT64_MAX;
         drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
         /* No wait when the SYNC did not go out (bus down): no frame will answer it. */
         if (!o.realtime && !o.sil && sync_sent) {
-            const uint64_t until = mono_us() + 1000u * (uint64_t)o.lockstep_timeout_ms;
+            const uint64_t until = app_mono_us() + 1000u * (uint64_t)o.lockstep_timeout_ms;
             while (!all_complete(&rxc, &rx, &sup, t_us) && !g_stop) {
-                const uint64_t now = mono_us();
+                const uint64_t now = app_mono_us();
                 if (now >= until) break;
                 bus.wait(bus.ctx, (uint32_t)(until - now));
                 drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
@@ -425,7 +419,7 @@ int main(int argc, char **argv)
         memcpy(in.qd_rad_s, ps.qd_rad_s, sizeof in.qd_rad_s);
         readings_from_canrx(&rx, in.rd);
         memset(in.link_forced_near, 0, sizeof in.link_forced_near);
-        sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.realtime ? mono_us() : t_us, tm, in.link_forced_near);
+        sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.realtime ? app_mono_us() : t_us, tm, in.link_forced_near);
         in.speed = sup.speed;
         {
             /* A node that rebooted or fell to FAULT during the run is brought back. */
@@ -438,12 +432,12 @@ int main(int argc, char **argv)
             }
         }
 
-        const uint64_t c0 = mono_us();
+        const uint64_t c0 = app_mono_us();
         ctrl_step(&cm, &cfg.ctrl, &cd, &in, &out, PLANT_DT_US);
-        const uint64_t c1 = mono_us();
+        const uint64_t c1 = app_mono_us();
 
         plant_apply_torque(p, out.tau_nm);
-        const uint64_t applied = mono_us();
+        const uint64_t applied = app_mono_us();
         plant_step(p);
         plant_get_contact(p, &pc);
 
@@ -451,12 +445,12 @@ int main(int argc, char **argv)
                                .jitter_us = jitter_us,
                                .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
                                /* overrun: this cycle's work ran past the next cycle's scheduled start */
-                               .overrun = o.realtime && mono_us() > start - (uint64_t)jitter_us + PLANT_DT_US};
+                               .overrun = o.realtime && app_mono_us() > start - (uint64_t)jitter_us + PLANT_DT_US};
         app_stats_cycle(&stats, &cy, o.realtime);
         cd.qp_solve_us = 0.0f;
         publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);
         if (progress && k % 1000 == 0) {
-            const double wall = 1e-6 * (double)(mono_us() - wall0);
+            const double wall = 1e-6 * (double)(app_mono_us() - wall0);
             fprintf(stderr, "\rrobot-host: %s %.1f / %.1f s plant time, %.1fx real time ", cfg.sc.name,
                     1e-6 * (double)t_us, cfg.sc.duration_s, wall > 0 ? 1e-6 * (double)t_us / wall : 0.0);
         }
@@ -468,7 +462,7 @@ int main(int argc, char **argv)
         publish_run(tm, &cfg, mode_name, (int64_t)(n_cycles * PLANT_DT_US), 1);
         telem_event(tm, (int64_t)(n_cycles * PLANT_DT_US), g_stop ? "run_stopped" : "run_end", 0, -1.0, mode_name);
         telem_flush(tm);   /* the run's wall time includes getting its telemetry out */
-        const double wall_s = 1e-6 * (double)(mono_us() - wall0);
+        const double wall_s = 1e-6 * (double)(app_mono_us() - wall0);
         if (!o.quiet)
             app_stats_print(&stats, stderr, cfg.sc.name, mode_name, cfg.sc.duration_s, wall_s, &pst, telem_failures(tm),
                             &rx, o.realtime);

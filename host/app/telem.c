@@ -10,6 +10,8 @@
  * space it reserved, the consumer reads only what was committed. */
 #include "host/app/telem.h"
 
+#include "host/app/mono_clock.h"
+
 #include <errno.h>
 #include <lcm/lcm.h>
 #include <pthread.h>
@@ -252,10 +254,8 @@ TELEM_PUBLISH(telem_event_msg, cuffsafe_event_t, TELEM_CH_EVENT)
 void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double detect_latency_ms,
                  const char *detail)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
     cuffsafe_event_t e = {
-        .utime = utime, .mono_us = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000, .kind = (char *)kind, .node = node,
+        .utime = utime, .mono_us = (int64_t)app_mono_us(), .kind = (char *)kind, .node = node,
         .detect_latency_ms = detect_latency_ms, .detail = (char *)detail,
     };
     telem_event_msg(t, &e);
