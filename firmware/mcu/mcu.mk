@@ -47,7 +47,7 @@ endef
 mcu_objs = $(patsubst %.c,$(MCU_BUILD)/obj/$(1)/%.o,$(2))
 
 # ---- product images ----------------------------------------------------------------------
-MCU_NODE_SRCS := $(MCU_DIR)/startup.c $(MCU_DIR)/board_common.c $(MCU_DIR)/fdcan.c \
+MCU_NODE_SRCS := $(MCU_DIR)/startup.c $(MCU_DIR)/board_common.c $(MCU_DIR)/board_stm32.c $(MCU_DIR)/fdcan.c \
                  $(MCU_DIR)/mcu_hal.c $(MCU_DIR)/mcu_main.c firmware/port/stim/fw_stim.c $(FW_SRCS) \
                  $(BUILD)/gen/stimulus_fw.c
 $(eval $(call mcu_flavour,node_fixed_cm0plus,cm0plus,-DMCU_IRQ_COUNT=$(MCU_IRQS_cm0plus) -DFW_FIXED=1))
