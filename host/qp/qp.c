@@ -309,6 +309,7 @@ QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_re
                       const double *x, qp_status_t st, int32_t iter)
 {
     res->status = st;
+    res->warm_kept = false;
     for (int32_t i = n; i < QP_N_MAX; ++i) res->x[i] = 0.0;
     res->iterations = iter;
     for (int32_t i = 0; i < n; ++i) res->x[i] = x[i];
@@ -320,7 +321,7 @@ QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_re
         obj += x[i] * (hx + p->f[i]);
     }
     res->obj = obj;
-    for (int32_t k = 0; k < QP_C_MAX; ++k) res->lambda[k] = 0.0;
+    for (int32_t k = 0; k < p->m + 2 * n; ++k) res->lambda[k] = 0.0;   /* the problem's slots */
     res->n_active = w->n_active;
     for (int32_t i = 0; i < w->n_active; ++i) {
         res->active[i] = w->active[i];
@@ -330,6 +331,7 @@ QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_re
      * but a partial one is still better than none). It has no repeats: copy it as it is. */
     w->warm_n = p->n;
     w->warm_m = p->m;
+    w->warm_settled = iter == 0;
     w->n_warm = w->n_active;
     for (int32_t i = 0; i < w->n_active; ++i) w->warm[i] = w->active[i];
 }
@@ -417,6 +419,128 @@ QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_setting
     return QP_OPTIMAL;
 }
 
+/* Step 1 of the method: the inactive slot violated most at x (violation scaled by the
+ * normal's length; only a row with b - a'x < 0 can be violated, so only those need their
+ * norm), or -1 when x is feasible to tol_feas. */
+QP_INLINE int32_t most_violated(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+                                const double *x)
+{
+    const int32_t m = p->m;
+    int32_t ip = -1;
+    double worst = -s->tol_feas;
+    for (int32_t k = 0; k < m; ++k) {         /* rows: slack b - a'x */
+        if (w->is_active[k]) continue;
+        double ax = 0.0;
+        for (int32_t j = 0; j < n; ++j) ax += p->A[k][j] * x[j];
+        double sk = p->b[k] - ax;
+        if (sk < 0.0) {
+            sk *= row_inv_norm(p, n, w, k);
+            if (sk < worst) {
+                worst = sk;
+                ip = k;
+            }
+        }
+    }
+    for (int32_t j = 0; j < n; ++j) {         /* bounds: ub - x, x - lb */
+        int32_t ku = m + j, kl = m + n + j;
+        double su = p->ub[j] - x[j], sl = x[j] - p->lb[j];
+        if (w->valid[ku] && !w->is_active[ku] && su < worst) {
+            worst = su;
+            ip = ku;
+        }
+        if (w->valid[kl] && !w->is_active[kl] && sl < worst) {
+            worst = sl;
+            ip = kl;
+        }
+    }
+    return ip;
+}
+
+/* Warm start, direct: most cycles of a controller end with the active set they started
+ * with. So first try the remembered set W as it is: with Y = L^-1 C_W (C_W: its normals in
+ * the >= form), the equality-constrained optimum has multipliers u from (Y'Y) u =
+ * e_W - C_W' x_unc and x = x_unc + L^-T Y u. If W is independent (Cholesky pivots of Y'Y
+ * above tol_dep^2 of their diagonal), u >= 0 and x violates nothing else, then x, u satisfy
+ * the KKT conditions: the optimum, found with a few triangular solves instead of building
+ * the method's factors (J = L^-T, one reflection per row). Otherwise nothing is kept and the
+ * method's own warm start runs. O(k n^2) for k = |W|. */
+QP_INLINE bool warm_direct(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+                           double *x)
+{
+    const int32_t k = w->n_warm, m = p->m;
+    double y[QP_N_MAX][QP_N_MAX];   /* row i: L^-1 c_i (k x n) */
+    double g[QP_N_MAX][QP_N_MAX];   /* Cholesky factor of Y Y' (k x k, lower) */
+    double u[QP_N_MAX], v[QP_N_MAX];
+    for (int32_t i = 0; i < k; ++i) {
+        const int32_t slot = w->warm[i];
+        if (!slot_valid(p, n, slot)) return false;
+        double c[QP_N_MAX];
+        for (int32_t j = 0; j < n; ++j) c[j] = 0.0;
+        if (slot < m) {
+            for (int32_t j = 0; j < n; ++j) c[j] = -p->A[slot][j];
+        } else if (slot < m + n) {
+            c[slot - m] = -1.0;
+        } else {
+            c[slot - m - n] = 1.0;
+        }
+        for (int32_t r = 0; r < n; ++r) {   /* L y = c */
+            double t = c[r];
+            for (int32_t q = 0; q < r; ++q) t -= w->L[r][q] * y[i][q];
+            y[i][r] = t * w->inv_ljj[r];
+        }
+        u[i] = slot_rhs(p, n, slot) - slot_dot(p, n, slot, w->x_unc);
+    }
+    const double tol2 = s->tol_dep * s->tol_dep;
+    for (int32_t i = 0; i < k; ++i) {       /* Y Y' = G G' */
+        for (int32_t j = 0; j <= i; ++j) {
+            double t = 0.0;
+            for (int32_t r = 0; r < n; ++r) t += y[i][r] * y[j][r];
+            const double sij = t;
+            for (int32_t q = 0; q < j; ++q) t -= g[i][q] * g[j][q];
+            if (j == i) {
+                if (!(t > tol2 * sij)) return false;   /* dependent on the rows before it */
+                g[i][i] = sqrt(t);
+            } else {
+                g[i][j] = t / g[j][j];
+            }
+        }
+    }
+    for (int32_t i = 0; i < k; ++i) {       /* G G' u = rhs */
+        double t = u[i];
+        for (int32_t q = 0; q < i; ++q) t -= g[i][q] * u[q];
+        u[i] = t / g[i][i];
+    }
+    for (int32_t i = k - 1; i >= 0; --i) {
+        double t = u[i];
+        for (int32_t q = i + 1; q < k; ++q) t -= g[q][i] * u[q];
+        u[i] = t / g[i][i];
+        if (u[i] < 0.0) return false;       /* W is not the optimal active set */
+    }
+    for (int32_t r = 0; r < n; ++r) {       /* v = Y' u, then L' dx = v */
+        double t = 0.0;
+        for (int32_t i = 0; i < k; ++i) t += y[i][r] * u[i];
+        v[r] = t;
+    }
+    for (int32_t r = n - 1; r >= 0; --r) {
+        double t = v[r];
+        for (int32_t q = r + 1; q < n; ++q) t -= w->L[q][r] * v[q];
+        v[r] = t * w->inv_ljj[r];
+        x[r] = w->x_unc[r] + v[r];
+    }
+    for (int32_t i = 0; i < k; ++i) w->is_active[w->warm[i]] = true;
+    if (most_violated(p, n, s, w, x) >= 0) {
+        for (int32_t i = 0; i < k; ++i) w->is_active[w->warm[i]] = false;
+        for (int32_t r = 0; r < n; ++r) x[r] = w->x_unc[r];
+        return false;
+    }
+    for (int32_t i = 0; i < k; ++i) {
+        w->active[i] = w->warm[i];
+        w->u[i] = u[i];
+    }
+    w->n_active = k;
+    return true;
+}
+
 QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s,
                                    qp_workspace_t *w, qp_result_t *res)
 {
@@ -426,41 +550,21 @@ QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_se
     double x[QP_N_MAX];
     for (int32_t i = 0; i < n; ++i) x[i] = w->x_unc[i];
     if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m) {
+        /* While the set is changing (the last solve stepped) the direct try would mostly
+         * fail and only add its cost to the slow solves: go straight to the method. */
+        if (w->warm_settled && warm_direct(p, n, s, w, x)) {
+            finish(p, n, w, res, x, QP_OPTIMAL, 0);
+            res->warm_kept = true;
+            return QP_OPTIMAL;
+        }
         make_j(w, n);
         warm_start(p, n, s, w, x);
     }
 
     int32_t iter = 0;
     for (;;) {
-        /* Step 1: the most violated inactive row (violation scaled by its normal; only a
-         * row with b - a'x < 0 can be, so only those need their norm). */
-        int32_t ip = -1;
-        double worst = -s->tol_feas;
-        for (int32_t k = 0; k < m; ++k) {         /* rows: slack b - a'x */
-            if (w->is_active[k]) continue;
-            double ax = 0.0;
-            for (int32_t j = 0; j < n; ++j) ax += p->A[k][j] * x[j];
-            double sk = p->b[k] - ax;
-            if (sk < 0.0) {
-                sk *= row_inv_norm(p, n, w, k);
-                if (sk < worst) {
-                    worst = sk;
-                    ip = k;
-                }
-            }
-        }
-        for (int32_t j = 0; j < n; ++j) {         /* bounds: ub - x, x - lb */
-            int32_t ku = m + j, kl = m + n + j;
-            double su = p->ub[j] - x[j], sl = x[j] - p->lb[j];
-            if (w->valid[ku] && !w->is_active[ku] && su < worst) {
-                worst = su;
-                ip = ku;
-            }
-            if (w->valid[kl] && !w->is_active[kl] && sl < worst) {
-                worst = sl;
-                ip = kl;
-            }
-        }
+        /* Step 1: the most violated inactive row. */
+        const int32_t ip = most_violated(p, n, s, w, x);
         if (ip < 0) {
             finish(p, n, w, res, x, QP_OPTIMAL, iter);
             return QP_OPTIMAL;

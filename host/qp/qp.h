@@ -75,6 +75,8 @@ typedef struct {
     int32_t warm[QP_N_MAX];
     int32_t n_warm;
     int32_t warm_n, warm_m;
+    bool warm_settled;                  /* the last solve took no add/drop step: its set is
+                                           worth trying as it stands (qp.c warm_direct) */
     const void *ready_for;              /* the problem qp_setup() factored, NULL if none */
 } qp_workspace_t;
 
@@ -86,13 +88,16 @@ typedef struct {
     double lambda[QP_C_MAX];            /* (m + 2n) multipliers >= 0 per slot, 0 if inactive */
     int32_t active[QP_N_MAX];           /* active slots at exit */
     int32_t n_active;
+    bool warm_kept;                     /* the warm-start set was optimal as it stood (solved
+                                           directly, without the method's factors) */
 } qp_result_t;
 
 void qp_settings_default(qp_settings_t *s);
 /* Empties the workspace (forgets any warm-start active set). */
 void qp_workspace_init(qp_workspace_t *w);
 /* Sets the active set the next warm-started solve of an (n, m) problem starts from. Slots
- * out of range or repeated are ignored. */
+ * out of range or repeated are ignored. Whether the set is first tried as it stands (the
+ * direct warm start) still follows the last solve: yes when it took no add/drop step. */
 void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
                            const int32_t *slots, int32_t n_slots);
 /* Solves p. The result's active set is remembered in w for the next warm start.

@@ -215,7 +215,7 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     qp_settings_default(&cold);
     cold.warm_start = false;
     qp_settings_default(&warm);
-    long it_cold = 0, it_warm = 0, n_opt = 0, act = 0, rows = 0;
+    long it_cold = 0, it_warm = 0, n_opt = 0, act = 0, rows = 0, kept = 0;
     for (long rd = 0; rd < rounds; ++rd) {
         qp_workspace_init(&w);
         for (size_t i = 0; i < n; ++i) {
@@ -233,6 +233,7 @@ static int time_file(const char *path, long rounds, const char *sol_path)
             t_warm[(size_t)rd * n + i] = now_us() - t0;
             if (rd == 0) {
                 it_warm += r.iterations;
+                kept += r.warm_kept;
                 n_opt += r.status == QP_OPTIMAL;
                 act += r.n_active;
                 rows += probs[i].m;
@@ -263,11 +264,11 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     printf("{\"instances\":%zu,\"rounds\":%ld,\"optimal\":%ld,\"rows_mean\":%.3f,"
            "\"active_mean\":%.3f,"
            "\"cold\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f},"
-           "\"warm\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f},"
+           "\"warm\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f,\"kept\":%.4f},"
            "\"warm_setup\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
            "\"warm_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f}}\n",
            n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, cm, c99,
-           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n, sm, s99, am, a99);
+           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n, (double)kept / (double)n, sm, s99, am, a99);
     int rc = 0;
     if (sol_path) {
         FILE *so = fopen(sol_path, "w");

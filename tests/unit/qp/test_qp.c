@@ -287,7 +287,7 @@ static void test_warm_start(void **st)
     for (int32_t i = 0; i < 7; ++i) P.f[i] = 6.0 * nrand();
     for (int32_t k = 0; k < P.m; ++k) P.b[k] = 0.2 + 0.5 * urand();
     qp_problem_t base = P;
-    int32_t it_cold = 0, it_warm = 0;
+    int32_t it_cold = 0, it_warm = 0, kept = 0;
     qp_settings_t sc = S;
     sc.warm_start = false;
     qp_workspace_init(&cold);
@@ -302,10 +302,18 @@ static void test_warm_start(void **st)
         assert_kkt(1e-8);
         it_cold += rc.iterations;
         it_warm += R.iterations;
+        kept += R.warm_kept;
+        if (R.warm_kept) {
+            assert_true(R.n_active > 0);
+            assert_int_equal(R.iterations, 0);
+            assert_int_equal(R.n_active, rc.n_active);
+        }
+        assert_false(rc.warm_kept);
     }
-    print_message("warm start: %d steps cold, %d warm\n", it_cold, it_warm);
+    print_message("warm start: %d steps cold, %d warm; %d of 200 kept the remembered set\n", it_cold, it_warm, kept);
     assert_true(it_cold > 100);
     assert_true(it_warm * 2 < it_cold);
+    assert_true(kept > 50);   /* the direct warm start (qp.c warm_direct) ends most of them */
 }
 
 static void test_warm_start_bad_guess(void **st)
