@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -292,6 +293,10 @@ int main(int argc, char **argv)
             goto out;
         }
     }
+    /* A normal thread's sleeps may end up to 50 us late by default (timer slack), which a
+     * 1 kHz schedule should not give away; SCHED_FIFO threads have none anyway. */
+    if (o.realtime && prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) != 0)
+        fprintf(stderr, "robot-host: warning: cannot set the timer slack: %s\n", strerror(errno));
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
 
