@@ -227,27 +227,25 @@ QP_INLINE void dual_step(qp_workspace_t *w)
     }
 }
 
-/* +-inf or NaN: one plain compare, no branch. */
-QP_INLINE int nonfinite(double v)
-{
-    return !(fabs(v) <= DBL_MAX);
-}
-
-/* Every entry that must be finite is; lb/ub may be infinite on their open side only.
- * Branch-free (a flag or-ed over plain compares), so the loops vectorise: this runs on
- * every solve. */
+/* Every entry that must be finite is; lb/ub may be infinite on their open side only. This
+ * runs on every solve, so without a branch per entry: 0 * v is +-0 for a finite v and NaN
+ * for +-inf or NaN, and column-wise sums of those (no reassociation, so the loops vectorise
+ * across the row) end as 0 only if every entry was finite. */
 QP_INLINE bool problem_valid(const qp_problem_t *p, int32_t n)
 {
-    int bad = 0;
-    for (int32_t i = 0; i < n; ++i) {
-        bad |= nonfinite(p->f[i]);
-        bad |= (p->lb[i] != p->lb[i]) | (p->ub[i] != p->ub[i]);            /* NaN */
-        bad |= (p->lb[i] == INFINITY) | (p->ub[i] == -INFINITY);
-        for (int32_t j = 0; j <= i; ++j) bad |= nonfinite(p->H[i][j]);
-    }
-    for (int32_t i = 0; i < p->m; ++i) {
-        bad |= nonfinite(p->b[i]);
-        for (int32_t j = 0; j < n; ++j) bad |= nonfinite(p->A[i][j]);
+    double col[QP_N_MAX];
+    for (int32_t j = 0; j < n; ++j) col[j] = p->f[j] * 0.0;
+    for (int32_t i = 0; i < p->m; ++i)
+        for (int32_t j = 0; j < n; ++j) col[j] += p->A[i][j] * 0.0;
+    double acc = 0.0;
+    for (int32_t i = 0; i < n; ++i)
+        for (int32_t j = 0; j <= i; ++j) acc += p->H[i][j] * 0.0;
+    for (int32_t i = 0; i < p->m; ++i) acc += p->b[i] * 0.0;
+    int bad = acc != 0.0;   /* NaN != 0 */
+    for (int32_t j = 0; j < n; ++j) {
+        bad |= col[j] != 0.0;
+        bad |= (p->lb[j] != p->lb[j]) | (p->ub[j] != p->ub[j]);            /* NaN */
+        bad |= (p->lb[j] == INFINITY) | (p->ub[j] == -INFINITY);
     }
     return !bad;
 }
@@ -256,7 +254,10 @@ QP_INLINE bool problem_valid(const qp_problem_t *p, int32_t n)
 QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w)
 {
     double dmax = 0.0;
-    for (int32_t i = 0; i < n; ++i) dmax = fmax(dmax, fabs(p->H[i][i]));
+    for (int32_t i = 0; i < n; ++i) {
+        const double hii = fabs(p->H[i][i]);   /* finite: checked before */
+        dmax = hii > dmax ? hii : dmax;
+    }
     if (!(dmax > 0.0)) return false;
     for (int32_t j = 0; j < n; ++j) {
         double piv = p->H[j][j];

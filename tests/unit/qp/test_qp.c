@@ -219,6 +219,36 @@ static void test_not_convex_and_invalid(void **st)
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
 }
 
+/* Every non-finite entry the solver reads is refused, at the specialised sizes (7, 8) and a
+ * generic one; what it does not read (H's upper triangle) and open bounds are not. */
+static void test_invalid_entries(void **st)
+{
+    (void)st;
+    const double bad[] = {NAN, INFINITY, -INFINITY};
+    const int32_t sizes[] = {7, 8, 3};
+    for (uint32_t z = 0; z < 3; ++z) {
+        const int32_t n = sizes[z], m = 5;
+        random_problem(n, m);
+        const qp_problem_t good = P;
+        P.H[0][n - 1] = NAN;   /* upper triangle: not read */
+        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
+        for (uint32_t k = 0; k < 3; ++k) {
+            const double v = bad[k];
+            P = good; P.H[n - 1][1] = v;     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good; P.H[2][2] = v;         assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good; P.f[n - 1] = v;        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good; P.A[m - 1][n - 1] = v; assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good; P.A[0][0] = v;         assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good; P.b[m - 1] = v;        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+        }
+        P = good; P.lb[n - 1] = NAN;      assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+        P = good; P.ub[0] = NAN;          assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+        P = good; P.ub[1] = -INFINITY;    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+        P = good; P.lb[1] = -INFINITY; P.ub[1] = INFINITY;
+        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
+    }
+}
+
 static void test_max_iter(void **st)
 {
     (void)st;
@@ -376,6 +406,7 @@ int main(void)
         cmocka_unit_test(test_max_iter),
         cmocka_unit_test(test_random_kkt),
         cmocka_unit_test(test_full_size),
+        cmocka_unit_test(test_invalid_entries),
         cmocka_unit_test(test_warm_start),
         cmocka_unit_test(test_warm_start_bad_guess),
         cmocka_unit_test(test_setup_then_solve),
