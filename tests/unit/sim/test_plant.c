@@ -10,32 +10,11 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "tests/unit/sim/plant_fixture.h"
 #include "tests/unit/sim/sim_assert.h"
 
 #include "sim/plant/plant_mujoco.h"
 #include "sim/tools/pd_hold.h"
-
-#define MODEL "build/gen/sim/iiwa7_cuffs.xml"
-
-static plant *p;
-static scen_scenario sc;
-static char err[512];
-
-static int setup(void **state)
-{
-    (void)state;
-    p = plant_open(MODEL, err, sizeof err);
-    if (!p)
-        fprintf(stderr, "%s\n", err);
-    return p ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    plant_close(p);
-    return 0;
-}
 
 static void load(plant *pl, const char *path)
 {

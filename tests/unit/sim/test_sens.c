@@ -9,34 +9,14 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "tests/unit/sim/plant_fixture.h"
 #include "tests/unit/sim/sim_assert.h"
 
 #include "cuff_geom.h"
 #include "sim/plant/plant_mujoco.h"
 #include "sim/sensors/sens_dist.h"
 
-#define MODEL "build/gen/sim/iiwa7_cuffs.xml"
-
-static plant *p;
-static scen_scenario sc;
 static sens_data sd;
-static char err[512];
-
-static int setup(void **state)
-{
-    (void)state;
-    p = plant_open(MODEL, err, sizeof err);
-    if (!p)
-        fprintf(stderr, "%s\n", err);
-    return p ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    plant_close(p);
-    return 0;
-}
 
 /* Arm straight up (q = 0), noise, drift and dropouts off, one obstacle. */
 static void world(int32_t shape, const double size[3], const double pos[3], double material)

@@ -1,0 +1,32 @@
+/* The cmocka group fixture the plant-level sim tests share: one plant opened on the generated
+ * model for the whole group (setup / teardown), the scenario last loaded, an error buffer. */
+#ifndef TESTS_SIM_PLANT_FIXTURE_H
+#define TESTS_SIM_PLANT_FIXTURE_H
+
+#include <stdio.h>
+
+#include "sim/plant/plant_mujoco.h"
+
+#define MODEL "build/gen/sim/iiwa7_cuffs.xml"
+
+static plant *p;
+static scen_scenario sc;
+static char err[512];
+
+static int setup(void **state)
+{
+    (void)state;
+    p = plant_open(MODEL, err, sizeof err);
+    if (!p)
+        fprintf(stderr, "%s\n", err);
+    return p ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    plant_close(p);
+    return 0;
+}
+
+#endif
