@@ -26,6 +26,7 @@
 #define HDR 8u
 #define WAKE_FILL (RING_BYTES / 4u)     /* the loop wakes the writer early past this fill */
 #define WRITER_PERIOD_NS 2000000L       /* else the writer looks every 2 ms: the added latency */
+#define WRITER_STACK_BYTES (256u << 10)
 
 struct telem {
     lcm_t *lcm;
@@ -133,7 +134,13 @@ telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
     pthread_cond_init(&t->data, &ca);
     pthread_cond_init(&t->space, NULL);
     pthread_condattr_destroy(&ca);
-    const int e = pthread_create(&t->writer, NULL, writer_main, t);
+    /* A small stack: the writer only calls lcm_publish. It matters under --rt-priority, whose
+     * mlockall would otherwise pin the default 8 MiB thread stack in RAM. */
+    pthread_attr_t ta;
+    pthread_attr_init(&ta);
+    pthread_attr_setstacksize(&ta, WRITER_STACK_BYTES);
+    const int e = pthread_create(&t->writer, &ta, writer_main, t);
+    pthread_attr_destroy(&ta);
     if (e != 0) {
         snprintf(err, err_len, "cannot start the telemetry writer thread: %s", strerror(e));
         lcm_destroy(t->lcm);
