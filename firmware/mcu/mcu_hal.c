@@ -10,13 +10,11 @@
 #define MCU_CAN_SAMPLE_PM 875u   /* CiA 301 recommendation at 1 Mbit/s */
 #define MCU_STIM_SCAN_MAX 64u    /* frames looked at per sensor_recv call (bounded) */
 
-
 fw_hal_status mcu_hal_init(mcu_hal *h, uint8_t node_id, uint8_t module_count,
                            volatile uint32_t *const regs[2], volatile uint32_t *const mram[2],
                            uint32_t can_clock_hz)
 {
     memset(h, 0, sizeof *h);
-    h->node_id = node_id;
     fw_stim_init(&h->stim_rx, node_id, module_count);
     /* The node's receive ranges only; the node checks every id itself as well. */
     fdcan_settings cuff = {.kernel_clock_hz = can_clock_hz, .bitrate_bps = MCU_CAN_BITRATE,

@@ -35,7 +35,6 @@ struct plant {
 
     plant_cull cull;                       /* sim/plant/plant_cull.h */
     int cull_on;                           /* plant_set_contact_cull */
-    double q_coll[PLANT_NJ];
 };
 
 static int find_id(const mjModel *m, int type, const char *name, char *err, size_t err_len)

@@ -18,7 +18,6 @@
 #include "firmware/port/stim/fw_stim.h"
 #include "stimulus_fw.h"
 
-
 static int open_can(const char *ifname, const struct can_filter *flt, size_t n_flt, int ovfl,
                     char *err, size_t err_len)
 {
@@ -64,7 +63,6 @@ int lx_hal_open(lx_hal *h, const char *bus_if, const char *stim_if, uint8_t node
 {
     memset(h, 0, sizeof *h);
     h->cuff_fd = h->stim_fd = -1;
-    h->node_id = node_id;
     fw_stim_init(&h->stim, node_id, module_count);
     /* The node's receive range only (standard ids; the node checks ids itself too). */
     const struct can_filter cuff_flt[] = {

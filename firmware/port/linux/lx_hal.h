@@ -13,9 +13,8 @@
 typedef struct {
     int cuff_fd;
     int stim_fd;
-    uint8_t node_id;
     uint32_t ovfl_seen;          /* kernel drop counter of the cuff socket, last value read */
-    fw_stim stim;                /* the stimulus bus's decoder: samples, plant time, counters */
+    fw_stim stim;                /* the stimulus bus's decoder: node id, samples, plant time, counters */
     uint16_t tof_hz, cap_sps;    /* rates the node asked for (the plant decides here) */
     uint32_t tx_busy;            /* sends refused by a full socket buffer */
 } lx_hal;
