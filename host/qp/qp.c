@@ -20,7 +20,8 @@
 /* Every step of the method is written once as an inline function of the size n; the public
  * entry points call it with n as a compile-time constant for the arm's 7 joints (and 8, the
  * slack QP), so those copies get fixed-length, unrolled and vectorised loops, and with the
- * run-time n for every other size. Same code, same results bit for bit (tests/unit/qp). */
+ * run-time n for every other size. Same code and, as nothing is reassociated, the same
+ * floating-point operations in the same order. */
 #if defined(__GNUC__)
 #define QP_INLINE static inline __attribute__((always_inline))
 #else
@@ -97,6 +98,20 @@ QP_INLINE double slot_rhs(const qp_problem_t *p, int32_t n, int32_t k)
     if (k < m) return -p->b[k];
     if (k < m + n) return -p->ub[k - m];
     return p->lb[k - m - n];
+}
+
+/* c_k itself (n), the normal of slot k in the internal >= form. */
+QP_INLINE void slot_normal(const qp_problem_t *p, int32_t n, int32_t k, double *c)
+{
+    int32_t m = p->m;
+    for (int32_t j = 0; j < n; ++j) c[j] = 0.0;
+    if (k < m) {
+        for (int32_t j = 0; j < n; ++j) c[j] = -p->A[k][j];
+    } else if (k < m + n) {
+        c[k - m] = -1.0;
+    } else {
+        c[k - m - n] = 1.0;
+    }
 }
 
 /* d = J' c_k */
@@ -468,7 +483,7 @@ QP_INLINE int32_t most_violated(const qp_problem_t *p, int32_t n, const qp_setti
 QP_INLINE bool warm_direct(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
                            double *x)
 {
-    const int32_t k = w->n_warm, m = p->m;
+    const int32_t k = w->n_warm;
     double y[QP_N_MAX][QP_N_MAX];   /* row i: L^-1 c_i (k x n) */
     double g[QP_N_MAX][QP_N_MAX];   /* Cholesky factor of Y Y' (k x k, lower) */
     double u[QP_N_MAX], v[QP_N_MAX];
@@ -476,14 +491,7 @@ QP_INLINE bool warm_direct(const qp_problem_t *p, int32_t n, const qp_settings_t
         const int32_t slot = w->warm[i];
         if (!slot_valid(p, n, slot)) return false;
         double c[QP_N_MAX];
-        for (int32_t j = 0; j < n; ++j) c[j] = 0.0;
-        if (slot < m) {
-            for (int32_t j = 0; j < n; ++j) c[j] = -p->A[slot][j];
-        } else if (slot < m + n) {
-            c[slot - m] = -1.0;
-        } else {
-            c[slot - m - n] = 1.0;
-        }
+        slot_normal(p, n, slot, c);
         for (int32_t r = 0; r < n; ++r) {   /* L y = c */
             double t = c[r];
             for (int32_t q = 0; q < r; ++q) t -= w->L[r][q] * y[i][q];
