@@ -25,10 +25,10 @@
 #include <unistd.h>
 
 #include "cuff_desc.h"
-#include "host/app/mono_clock.h"
 #include "host/app/app_config.h"
 #include "host/app/cuffbus.h"
 #include "host/app/hil_bus.h"
+#include "host/app/mono_clock.h"
 #include "host/canrx/cantx.h"
 #include "host/app/publish.h"
 #include "host/app/sil_bus.h"

@@ -55,8 +55,8 @@ static void congruence(const double l[N * N], const double k[N], double a[N * N]
 }
 
 /* Modified Gram-Schmidt on the columns of v: the warm start's eigenvectors pick up rounding
- * from the rotations of every call (about 1e-16 per call); re-orthonormalising every
- * IMP_DAMP_REORTHO_EVERY calls keeps that drift below 1e-14. */
+ * from the rotations of every call; re-orthonormalising every IMP_DAMP_REORTHO_EVERY calls
+ * keeps that drift to the rounding of a few dozen calls instead of letting it grow. */
 static void orthonormalise(double v[N * N])
 {
     for (int j = 0; j < N; ++j) {
