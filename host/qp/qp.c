@@ -242,6 +242,37 @@ QP_INLINE void dual_step(qp_workspace_t *w)
     }
 }
 
+/* The active row (of k) with the most negative multiplier, -1 if none is negative. */
+QP_INLINE int32_t most_negative(const double *u, int32_t k)
+{
+    int32_t worst = -1;
+    double umin = 0.0;
+    for (int32_t i = 0; i < k; ++i)
+        if (u[i] < umin) {
+            umin = u[i];
+            worst = i;
+        }
+    return worst;
+}
+
+/* The dual step length at which the first multiplier of the k active rows reaches zero
+ * along -r (min u_i / r_i over r_i > 0), that row in *l; INFINITY and -1 if none does. */
+QP_INLINE double dual_ratio(const qp_workspace_t *w, int32_t k, int32_t *l)
+{
+    double t1 = INFINITY;
+    *l = -1;
+    for (int32_t i = 0; i < k; ++i) {
+        if (w->r[i] > 0.0) {
+            const double ti = w->u[i] / w->r[i];
+            if (ti < t1) {
+                t1 = ti;
+                *l = i;
+            }
+        }
+    }
+    return t1;
+}
+
 /* Every entry that must be finite is; lb/ub may be infinite on their open side only. This
  * runs on every solve, so without a branch per entry: 0 * v is +-0 for a finite v and NaN
  * for +-inf or NaN, and column-wise sums of those (no reassociation, so the loops vectorise
@@ -291,12 +322,10 @@ QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s
     return true;
 }
 
-/* J = (L^-1)', the start of the active-set factors. Only a solve that has a row to add (from
- * the warm set or violated) needs it; the common cycle, whose unconstrained optimum is
- * feasible, ends without it. */
+/* J = (L^-1)', the start of the null-space form's factors (formed only when a solve hands
+ * over to that form). */
 QP_INLINE void make_j(qp_workspace_t *w, int32_t n)
 {
-    if (w->j_ready) return;
     /* column c of L^-1 by forward substitution, stored as row c of J */
     for (int32_t c = 0; c < n; ++c) {
         for (int32_t i = 0; i < n; ++i) w->J[c][i] = 0.0;
@@ -306,7 +335,6 @@ QP_INLINE void make_j(qp_workspace_t *w, int32_t n)
             w->J[c][i] = v * w->inv_ljj[i];
         }
     }
-    w->j_ready = true;
 }
 
 /* 1/|a_k| of row k, computed when step 1 first meets the row violated (most rows of a
@@ -326,6 +354,7 @@ QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_re
 {
     res->status = st;
     res->warm_kept = false;
+    res->fallback = false;
     for (int32_t i = n; i < QP_N_MAX; ++i) res->x[i] = 0.0;
     res->iterations = iter;
     for (int32_t i = 0; i < n; ++i) res->x[i] = x[i];
@@ -347,7 +376,6 @@ QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_re
      * but a partial one is still better than none). It has no repeats: copy it as it is. */
     w->warm_n = p->n;
     w->warm_m = p->m;
-    w->warm_settled = iter == 0;
     w->n_warm = w->n_active;
     for (int32_t i = 0; i < w->n_active; ++i) w->warm[i] = w->active[i];
 }
@@ -383,13 +411,7 @@ QP_INLINE void warm_start(const qp_problem_t *p, int32_t n, const qp_settings_t 
             for (int32_t k = i + 1; k < iq; ++k) t -= w->R[i][k] * w->u[k];
             w->u[i] = t / w->R[i][i];
         }
-        int32_t worst = -1;
-        double umin = 0.0;
-        for (int32_t i = 0; i < iq; ++i)
-            if (w->u[i] < umin) {
-                umin = w->u[i];
-                worst = i;
-            }
+        const int32_t worst = most_negative(w->u, iq);
         if (worst < 0) break;
         w->u[iq] = 0.0;
         delete_from_factors(w, n, worst);
@@ -398,6 +420,143 @@ QP_INLINE void warm_start(const qp_problem_t *p, int32_t n, const qp_settings_t 
         double t = w->x_unc[i];
         for (int32_t k = 0; k < w->n_active; ++k) t += w->J[i][k] * v[k];
         x[i] = t;
+    }
+}
+
+/* ---- range-space form: Y = L^-1 C_W, Y Y' = G G' ----------------------------------------
+ * The method's first form, as in daqp: with y_p = L^-1 c_p the candidate's normal in the
+ * metric of H, its dual step is r = (Y Y')^-1 Y y_p and its primal step z = L^-T q with
+ * q = y_p - Y' r, the part of y_p outside the span of the active rows; c_p' z = |q|^2. An add
+ * appends one row to G, a drop restores G with Givens rotations: O(k n) per step for k active
+ * rows, and no J = L^-T to form. Forming Y Y' squares the conditioning of the active normals,
+ * so a candidate nearer than RS_TOL (sine of the angle) to the span of the active rows is
+ * not taken here: the null-space form below, whose J is orthogonal in that metric, takes
+ * the solve over from the current active set. */
+#define RS_TOL 1e-5
+
+/* y = L^-1 c_k for slot k (a bound's normal is +-e_j: y starts at entry j) */
+QP_INLINE void solve_l_slot(const qp_problem_t *p, int32_t n, const qp_workspace_t *w, int32_t k, double *y)
+{
+    const int32_t m = p->m;
+    int32_t j0 = 0;
+    if (k < m) {
+        for (int32_t r = 0; r < n; ++r) y[r] = -p->A[k][r];
+    } else {
+        j0 = k < m + n ? k - m : k - m - n;
+        for (int32_t r = 0; r < n; ++r) y[r] = 0.0;
+        y[j0] = k < m + n ? -1.0 : 1.0;
+    }
+    for (int32_t r = j0; r < n; ++r) {
+        double t = y[r];
+        for (int32_t q = j0; q < r; ++q) t -= w->L[r][q] * y[q];
+        y[r] = t * w->inv_ljj[r];
+    }
+}
+
+/* v := L^-T v (column by column, so each pass is a contiguous row of L) */
+QP_INLINE void solve_lt(int32_t n, const qp_workspace_t *w, double *v)
+{
+    for (int32_t r = n - 1; r >= 0; --r) {
+        const double vr = v[r] * w->inv_ljj[r];
+        v[r] = vr;
+        for (int32_t q = 0; q < r; ++q) v[q] -= w->L[r][q] * vr;
+    }
+}
+
+/* For the candidate y (n): g = G^-1 Y y, r = G^-T g (into w->r), q = y - Y' r. Returns |q|^2. */
+QP_INLINE double rs_directions(qp_workspace_t *w, int32_t n, const double *y, double *g, double *q)
+{
+    const int32_t k = w->n_active;
+    for (int32_t i = 0; i < k; ++i) {
+        double t = 0.0;
+        for (int32_t j = 0; j < n; ++j) t += w->Y[i][j] * y[j];
+        for (int32_t j = 0; j < i; ++j) t -= w->G[i][j] * g[j];
+        g[i] = t * w->inv_gii[i];
+    }
+    for (int32_t i = k - 1; i >= 0; --i) {
+        double t = g[i];
+        for (int32_t j = i + 1; j < k; ++j) t -= w->G[j][i] * w->r[j];
+        w->r[i] = t * w->inv_gii[i];
+    }
+    for (int32_t j = 0; j < n; ++j) q[j] = y[j];
+    for (int32_t i = 0; i < k; ++i) {
+        const double ri = w->r[i];
+        for (int32_t j = 0; j < n; ++j) q[j] -= ri * w->Y[i][j];
+    }
+    double qq = 0.0;
+    for (int32_t j = 0; j < n; ++j) qq += q[j] * q[j];
+    return qq;
+}
+
+/* Appends slot to the active rows: y its L^-1 c, g and qq = |q|^2 from rs_directions. */
+QP_INLINE void rs_append(qp_workspace_t *w, int32_t n, int32_t slot, const double *y, const double *g, double qq)
+{
+    const int32_t k = w->n_active;
+    for (int32_t j = 0; j < n; ++j) w->Y[k][j] = y[j];
+    for (int32_t j = 0; j < k; ++j) w->G[k][j] = g[j];
+    const double gkk = sqrt(qq);
+    w->G[k][k] = gkk;
+    w->inv_gii[k] = 1.0 / gkk;
+    w->active[k] = slot;
+    w->is_active[slot] = true;
+    w->n_active = k + 1;
+}
+
+/* Removes active row l; u[l+1 .. n_active] (the candidate's multiplier sits at u[n_active])
+ * moves down with it. Row l out of G leaves rows l.. with one entry right of the diagonal:
+ * a rotation of columns (j, j+1) per row takes it out, and G G' stays Y Y'. */
+QP_INLINE void rs_delete(qp_workspace_t *w, int32_t n, int32_t l)
+{
+    int32_t k = w->n_active;
+    assert(l >= 0 && l < k);
+    w->is_active[w->active[l]] = false;
+    for (int32_t i = l; i < k - 1; ++i) {
+        w->active[i] = w->active[i + 1];
+        w->e_w[i] = w->e_w[i + 1];
+        for (int32_t j = 0; j < n; ++j) w->Y[i][j] = w->Y[i + 1][j];
+        for (int32_t j = 0; j <= i + 1; ++j) w->G[i][j] = w->G[i + 1][j];
+    }
+    for (int32_t i = l; i < k; ++i) w->u[i] = w->u[i + 1];
+    w->u[k] = 0.0;
+    k -= 1;
+    w->n_active = k;
+    for (int32_t j = l; j < k; ++j) {
+        double c, s;
+        const double h = givens(w->G[j][j], w->G[j][j + 1], &c, &s);
+        w->G[j][j] = h;
+        w->G[j][j + 1] = 0.0;
+        for (int32_t i = j + 1; i < k; ++i) {
+            const double a = w->G[i][j], b = w->G[i][j + 1];
+            w->G[i][j] = c * a + s * b;
+            w->G[i][j + 1] = -s * a + c * b;
+        }
+        w->inv_gii[j] = 1.0 / h;
+    }
+}
+
+/* The warm set into the range-space factors (the end of qp_setup, as daqp's setup activates
+ * its warm working set): rows absent, repeated or too near the span of those before are left
+ * out (the set is only a guess). */
+QP_INLINE void rs_factor_warm(const qp_problem_t *p, int32_t n, qp_workspace_t *w)
+{
+    w->warm_whole = true;
+    for (int32_t i = 0; i < w->n_warm && w->n_active < n; ++i) {
+        const int32_t slot = w->warm[i];
+        if (!slot_valid(p, n, slot) || w->is_active[slot]) {
+            w->warm_whole = false;
+            continue;
+        }
+        double y[QP_N_MAX], g[QP_N_MAX], q[QP_N_MAX];
+        solve_l_slot(p, n, w, slot, y);
+        double yy = 0.0;
+        for (int32_t j = 0; j < n; ++j) yy += y[j] * y[j];
+        const double qq = rs_directions(w, n, y, g, q);
+        if (!(qq > RS_TOL * RS_TOL * yy)) {
+            w->warm_whole = false;
+            continue;
+        }
+        w->e_w[w->n_active] = slot_rhs(p, n, slot) - slot_dot(p, n, slot, w->x_unc);
+        rs_append(w, n, slot, y, g, qq);
     }
 }
 
@@ -430,7 +589,10 @@ QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_setting
         for (int32_t k = i + 1; k < n; ++k) v -= w->L[k][i] * w->x_unc[k];
         w->x_unc[i] = v * w->inv_ljj[i];
     }
-    w->j_ready = false;
+    w->n_active = 0;
+    memset(w->is_active, 0, (size_t)(m + 2 * n) * sizeof(w->is_active[0]));
+    w->warm_whole = false;
+    if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m) rs_factor_warm(p, n, w);
     w->ready_for = p;
     return QP_OPTIMAL;
 }
@@ -472,102 +634,43 @@ QP_INLINE int32_t most_violated(const qp_problem_t *p, int32_t n, const qp_setti
     return ip;
 }
 
-/* Warm start, direct: most cycles of a controller end with the active set they started
- * with. So first try the remembered set W as it is: with Y = L^-1 C_W (C_W: its normals in
- * the >= form), the equality-constrained optimum has multipliers u from (Y'Y) u =
- * e_W - C_W' x_unc and x = x_unc + L^-T Y u. If W is independent (Cholesky pivots of Y'Y
- * above tol_dep^2 of their diagonal), u >= 0 and x violates nothing else, then x, u satisfy
- * the KKT conditions: the optimum, found with a few triangular solves instead of building
- * the method's factors (J = L^-T, one reflection per row). Otherwise nothing is kept and the
- * method's own warm start runs. O(k n^2) for k = |W|. */
-QP_INLINE bool warm_direct(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
-                           double *x)
+/* The range-space form, from the active set qp_setup() factored (the warm set, or none):
+ * first its S-pair (the set's multipliers; the most negative row dropped until none is),
+ * then Goldfarb-Idnani steps. Returns true when the solve has ended (res filled), false
+ * when a candidate lies too near the span of the active rows for this form (RS_TOL), with
+ * *iter_io the steps taken so far: the null-space form then goes on from the active set. */
+QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+                         qp_result_t *res, double *x, int32_t *iter_io)
 {
-    const int32_t k = w->n_warm;
-    double y[QP_N_MAX][QP_N_MAX];   /* row i: L^-1 c_i (k x n) */
-    double g[QP_N_MAX][QP_N_MAX];   /* Cholesky factor of Y Y' (k x k, lower) */
-    double u[QP_N_MAX], v[QP_N_MAX];
-    for (int32_t i = 0; i < k; ++i) {
-        const int32_t slot = w->warm[i];
-        if (!slot_valid(p, n, slot)) return false;
-        double c[QP_N_MAX];
-        slot_normal(p, n, slot, c);
-        for (int32_t r = 0; r < n; ++r) {   /* L y = c */
-            double t = c[r];
-            for (int32_t q = 0; q < r; ++q) t -= w->L[r][q] * y[i][q];
-            y[i][r] = t * w->inv_ljj[r];
+    bool dropped = false;
+    for (int32_t pass = 0; pass <= n && w->n_active > 0; ++pass) {
+        const int32_t k = w->n_active;
+        double v[QP_N_MAX];                 /* G G' u = e_W - C_W' x_unc */
+        for (int32_t i = 0; i < k; ++i) {
+            double t = w->e_w[i];
+            for (int32_t j = 0; j < i; ++j) t -= w->G[i][j] * v[j];
+            v[i] = t * w->inv_gii[i];
         }
-        u[i] = slot_rhs(p, n, slot) - slot_dot(p, n, slot, w->x_unc);
-    }
-    const double tol2 = s->tol_dep * s->tol_dep;
-    for (int32_t i = 0; i < k; ++i) {       /* Y Y' = G G' */
-        for (int32_t j = 0; j <= i; ++j) {
-            double t = 0.0;
-            for (int32_t r = 0; r < n; ++r) t += y[i][r] * y[j][r];
-            const double sij = t;
-            for (int32_t q = 0; q < j; ++q) t -= g[i][q] * g[j][q];
-            if (j == i) {
-                if (!(t > tol2 * sij)) return false;   /* dependent on the rows before it */
-                g[i][i] = sqrt(t);
-            } else {
-                g[i][j] = t / g[j][j];
-            }
+        for (int32_t i = k - 1; i >= 0; --i) {
+            double t = v[i];
+            for (int32_t j = i + 1; j < k; ++j) t -= w->G[j][i] * w->u[j];
+            w->u[i] = t * w->inv_gii[i];
         }
+        const int32_t worst = most_negative(w->u, k);
+        if (worst < 0) break;
+        w->u[k] = 0.0;
+        rs_delete(w, n, worst);
+        dropped = true;
     }
-    for (int32_t i = 0; i < k; ++i) {       /* G G' u = rhs */
-        double t = u[i];
-        for (int32_t q = 0; q < i; ++q) t -= g[i][q] * u[q];
-        u[i] = t / g[i][i];
-    }
-    for (int32_t i = k - 1; i >= 0; --i) {
-        double t = u[i];
-        for (int32_t q = i + 1; q < k; ++q) t -= g[q][i] * u[q];
-        u[i] = t / g[i][i];
-        if (u[i] < 0.0) return false;       /* W is not the optimal active set */
-    }
-    for (int32_t r = 0; r < n; ++r) {       /* v = Y' u, then L' dx = v */
-        double t = 0.0;
-        for (int32_t i = 0; i < k; ++i) t += y[i][r] * u[i];
-        v[r] = t;
-    }
-    for (int32_t r = n - 1; r >= 0; --r) {
-        double t = v[r];
-        for (int32_t q = r + 1; q < n; ++q) t -= w->L[q][r] * v[q];
-        v[r] = t * w->inv_ljj[r];
-        x[r] = w->x_unc[r] + v[r];
-    }
-    for (int32_t i = 0; i < k; ++i) w->is_active[w->warm[i]] = true;
-    if (most_violated(p, n, s, w, x) >= 0) {
-        for (int32_t i = 0; i < k; ++i) w->is_active[w->warm[i]] = false;
-        for (int32_t r = 0; r < n; ++r) x[r] = w->x_unc[r];
-        return false;
-    }
-    for (int32_t i = 0; i < k; ++i) {
-        w->active[i] = w->warm[i];
-        w->u[i] = u[i];
-    }
-    w->n_active = k;
-    return true;
-}
-
-QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s,
-                                   qp_workspace_t *w, qp_result_t *res)
-{
-    int32_t m = p->m, nc = m + 2 * n;
-    w->n_active = 0;
-    memset(w->is_active, 0, (size_t)nc * sizeof(w->is_active[0]));
-    double x[QP_N_MAX];
-    for (int32_t i = 0; i < n; ++i) x[i] = w->x_unc[i];
-    if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m) {
-        /* While the set is changing (the last solve stepped) the direct try would mostly
-         * fail and only add its cost to the slow solves: go straight to the method. */
-        if (w->warm_settled && warm_direct(p, n, s, w, x)) {
-            finish(p, n, w, res, x, QP_OPTIMAL, 0);
-            res->warm_kept = true;
-            return QP_OPTIMAL;
+    {                                       /* x = x_unc + L^-T Y' u */
+        double v[QP_N_MAX];
+        for (int32_t j = 0; j < n; ++j) v[j] = 0.0;
+        for (int32_t i = 0; i < w->n_active; ++i) {
+            const double ui = w->u[i];
+            for (int32_t j = 0; j < n; ++j) v[j] += ui * w->Y[i][j];
         }
-        make_j(w, n);
-        warm_start(p, n, s, w, x);
+        solve_lt(n, w, v);
+        for (int32_t j = 0; j < n; ++j) x[j] = w->x_unc[j] + v[j];
     }
 
     int32_t iter = 0;
@@ -576,10 +679,68 @@ QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_se
         const int32_t ip = most_violated(p, n, s, w, x);
         if (ip < 0) {
             finish(p, n, w, res, x, QP_OPTIMAL, iter);
+            res->warm_kept = iter == 0 && !dropped && w->warm_whole && w->n_active > 0;
+            return true;
+        }
+        double y[QP_N_MAX];
+        solve_l_slot(p, n, w, ip, y);
+        double yy = 0.0;
+        for (int32_t j = 0; j < n; ++j) yy += y[j] * y[j];
+        w->u[w->n_active] = 0.0;
+        /* Step 2: move until ip is satisfied, dropping rows whose multiplier hits zero. */
+        for (;;) {
+            if (iter >= s->max_iter) {
+                finish(p, n, w, res, x, QP_MAX_ITER, iter);
+                return true;
+            }
+            const int32_t k = w->n_active;
+            double g[QP_N_MAX], q[QP_N_MAX];
+            const double qq = rs_directions(w, n, y, g, q);
+            if (!(qq > RS_TOL * RS_TOL * yy)) {
+                *iter_io = iter;
+                return false;
+            }
+            iter += 1;
+            const double sp = slot_dot(p, n, ip, x) - slot_rhs(p, n, ip);
+            int32_t l;
+            const double t1 = dual_ratio(w, k, &l);
+            const double t2 = fmax(0.0, -sp / qq);
+            const double step = fmin(t1, t2);
+            for (int32_t i = 0; i < k; ++i) w->u[i] -= step * w->r[i];
+            w->u[k] += step;
+            solve_lt(n, w, q);              /* z = L^-T q */
+            for (int32_t j = 0; j < n; ++j) x[j] += step * q[j];
+            if (t2 <= t1) {                 /* full step: ip becomes active */
+                rs_append(w, n, ip, y, g, qq);
+                break;
+            }
+            rs_delete(w, n, l);             /* partial step */
+        }
+    }
+}
+
+/* The null-space form (Goldfarb-Idnani's own factors, J orthogonal in the metric of H) from
+ * the active set the range-space form leaves, after iter steps: its rows re-added to J, R as
+ * a warm start, then the method to the end. It decides dependent candidates (a dual step
+ * only) and infeasibility. */
+QP_INLINE qp_status_t ns_method(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+                                qp_result_t *res, double *x, int32_t iter)
+{
+    int32_t m = p->m, nc = m + 2 * n;
+    w->n_warm = w->n_active;
+    for (int32_t i = 0; i < w->n_active; ++i) w->warm[i] = w->active[i];
+    w->n_active = 0;
+    memset(w->is_active, 0, (size_t)nc * sizeof(w->is_active[0]));
+    make_j(w, n);
+    warm_start(p, n, s, w, x);
+    for (;;) {
+        /* Step 1: the most violated inactive row. */
+        const int32_t ip = most_violated(p, n, s, w, x);
+        if (ip < 0) {
+            finish(p, n, w, res, x, QP_OPTIMAL, iter);
             return QP_OPTIMAL;
         }
         w->u[w->n_active] = 0.0;
-        make_j(w, n);
         /* Step 2: move until ip is satisfied, dropping rows whose multiplier hits zero. */
         for (;;) {
             if (iter >= s->max_iter) {
@@ -593,17 +754,8 @@ QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_se
             slot_jtc(p, n, w, ip);
             bool dep = dependent(w, n, s->tol_dep, &d2sq);
             dual_step(w);
-            double t1 = INFINITY;
-            int32_t l = -1;
-            for (int32_t k = 0; k < iq; ++k) {
-                if (w->r[k] > 0.0) {
-                    double tk = w->u[k] / w->r[k];
-                    if (tk < t1) {
-                        t1 = tk;
-                        l = k;
-                    }
-                }
-            }
+            int32_t l;
+            const double t1 = dual_ratio(w, iq, &l);
             double t2 = dep ? INFINITY : fmax(0.0, -sp / d2sq);
             double step = fmin(t1, t2);
             if (step == INFINITY) {
@@ -634,6 +786,17 @@ QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_se
             delete_from_factors(w, n, l);   /* partial step */
         }
     }
+}
+
+QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s,
+                                   qp_workspace_t *w, qp_result_t *res)
+{
+    double x[QP_N_MAX];
+    int32_t iter = 0;
+    if (rs_method(p, n, s, w, res, x, &iter)) return res->status;
+    const qp_status_t st = ns_method(p, n, s, w, res, x, iter);
+    res->fallback = true;
+    return st;
 }
 
 qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w)

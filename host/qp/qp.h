@@ -56,27 +56,33 @@ typedef struct {
 } qp_settings_t;
 
 typedef struct {
-    /* factors: H = L L', J = L^-T Q, J' N_active = [R; 0] */
+    /* H = L L' (both forms of the method) */
     double L[QP_N_MAX][QP_N_MAX];
     double inv_ljj[QP_N_MAX];           /* 1 / L_jj */
-    bool j_ready;                       /* J = L^-T formed (done on the first row added) */
+    double x_unc[QP_N_MAX];
+    /* range-space form (the first form, qp.c): Y = L^-1 C_W, row i for active[i], and G,
+     * the lower Cholesky factor of Y Y' (k x k) */
+    double Y[QP_N_MAX][QP_N_MAX];
+    double G[QP_N_MAX][QP_N_MAX];
+    double inv_gii[QP_N_MAX];           /* 1 / G_ii */
+    double e_w[QP_N_MAX];               /* e_i - c_i' x_unc of the active rows */
+    /* null-space form (the fallback): J = L^-T Q, J' N_active = [R; 0] */
     double J[QP_N_MAX][QP_N_MAX];
     double R[QP_N_MAX][QP_N_MAX];
     double d[QP_N_MAX];
     double r[QP_N_MAX];
+    /* the active set, shared by both forms */
     double u[QP_N_MAX + 1];             /* multipliers of the active rows (+1 for the candidate) */
-    double x_unc[QP_N_MAX];
-    double inv_norm[QP_M_MAX];          /* 1/|a_k| per row, scales violations; 0 = not yet computed */
     int32_t active[QP_N_MAX + 1];       /* slots of the active rows, in factor order */
     int32_t n_active;
     bool is_active[QP_C_MAX];
     bool valid[QP_C_MAX];               /* slot exists (rows always; bounds when finite) */
+    double inv_norm[QP_M_MAX];          /* 1/|a_k| per row, scales violations; 0 = not yet computed */
     /* warm-start memory: the active set of the last solve, valid for (warm_n, warm_m) */
     int32_t warm[QP_N_MAX];
     int32_t n_warm;
     int32_t warm_n, warm_m;
-    bool warm_settled;                  /* the last solve took no add/drop step: its set is
-                                           worth trying as it stands (qp.c warm_direct) */
+    bool warm_whole;                    /* qp_setup() factored every row of the warm set */
     const void *ready_for;              /* the problem qp_setup() factored, NULL if none */
 } qp_workspace_t;
 
@@ -88,27 +94,30 @@ typedef struct {
     double lambda[QP_C_MAX];            /* (m + 2n) multipliers >= 0 per slot, 0 if inactive */
     int32_t active[QP_N_MAX];           /* active slots at exit */
     int32_t n_active;
-    bool warm_kept;                     /* the warm-start set was optimal as it stood (solved
-                                           directly, without the method's factors) */
+    bool warm_kept;                     /* the warm-start set was optimal as it stood: no
+                                           add/drop step was taken */
+    bool fallback;                      /* the solve ended in the null-space form: a candidate
+                                           lay within RS_TOL of the active rows' span (qp.c) */
 } qp_result_t;
 
 void qp_settings_default(qp_settings_t *s);
 /* Empties the workspace (forgets any warm-start active set). */
 void qp_workspace_init(qp_workspace_t *w);
 /* Sets the active set the next warm-started solve of an (n, m) problem starts from. Slots
- * out of range or repeated are ignored. Whether the set is first tried as it stands (the
- * direct warm start) still follows the last solve: yes when it took no add/drop step. */
+ * out of range or repeated are ignored. */
 void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
                            const int32_t *slots, int32_t n_slots);
 /* Solves p. The result's active set is remembered in w for the next warm start.
  * Same as qp_setup() followed, if that returned QP_OPTIMAL, by qp_solve_setup(). */
 qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
                      qp_result_t *res);
-/* The two phases of qp_solve(), separately (to time them, or to do the O(n^3) part early):
- * qp_setup() checks p, factors H = L L' and finds the unconstrained optimum x_unc; it returns
- * QP_OPTIMAL when p is ready to solve, else the final status (invalid, not convex, or
- * infeasible bounds). qp_solve_setup() runs the active-set phase on the factors of the same
- * p, once: it uses them up. */
+/* The two phases of qp_solve(), separately (to time them, or to do the factoring early):
+ * qp_setup() checks p, factors H = L L', finds the unconstrained optimum x_unc and, for a
+ * warm start, factors the remembered active set (Y, G); it returns QP_OPTIMAL when p is
+ * ready to solve, else the final status (invalid, not convex, or infeasible bounds).
+ * qp_solve_setup() runs the active-set phase on the factors of the same p, once: it uses
+ * them up. The split is daqp's: its setup_time too covers factoring H, the rows and the
+ * warm working set, its solve_time the iterations from there. */
 qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w);
 qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
                            qp_result_t *res);

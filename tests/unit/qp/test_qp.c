@@ -249,6 +249,41 @@ static void test_invalid_entries(void **st)
     }
 }
 
+static void test_near_parallel_hands_over(void **st)
+{
+    (void)st;
+    /* min 1/2 |x|^2 s.t. x1 <= -1 (row 0) and x1 + 1e-7 x2 <= -1 - 1e-7 (row 1), warm
+     * started from {row 0}: at its optimum (-1, 0, 0) row 1 is violated, and its normal lies
+     * within 1e-7 of row 0's direction, nearer than RS_TOL, so the range-space form hands
+     * the solve to the null-space form. The optimum has row 1 alone active:
+     * x = -t (1, 1e-7, 0), t = (1 + 1e-7) / (1 + 1e-14). */
+    reset(3, 2);
+    for (int32_t i = 0; i < 3; ++i) P.H[i][i] = 1.0;
+    P.A[0][0] = 1.0;
+    P.b[0] = -1.0;
+    P.A[1][0] = 1.0;
+    P.A[1][1] = 1e-7;
+    P.b[1] = -1.0 - 1e-7;
+    const int32_t row0 = 0;
+    qp_workspace_set_warm(&W, 3, 2, &row0, 1);
+    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
+    assert_true(R.fallback);
+    assert_kkt(1e-12);
+    const double t = (1.0 + 1e-7) / (1.0 + 1e-14);
+    assert_true(fabs(R.x[0] + t) < 1e-15 && fabs(R.x[1] + 1e-7 * t) < 1e-20 && R.x[2] == 0.0);
+    assert_int_equal(R.n_active, 1);
+    assert_int_equal(R.active[0], 1);
+    /* the same start with row 1 at a right angle stays in the range-space form */
+    P.A[1][0] = 0.0;
+    P.A[1][1] = 1.0;
+    P.b[1] = -1.0;
+    qp_workspace_set_warm(&W, 3, 2, &row0, 1);
+    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
+    assert_false(R.fallback);
+    assert_int_equal(R.n_active, 2);
+    assert_true(fabs(R.x[0] + 1.0) < 1e-15 && fabs(R.x[1] + 1.0) < 1e-15);
+}
+
 static void test_max_iter(void **st)
 {
     (void)st;
@@ -271,7 +306,7 @@ static void test_max_iter(void **st)
 static void test_random_kkt(void **st)
 {
     (void)st;
-    int32_t n_opt = 0, n_inf = 0;
+    int32_t n_opt = 0, n_inf = 0, n_opt_fallback = 0;
     for (int32_t t = 0; t < 3000; ++t) {
         int32_t n = 1 + (int32_t)(urand() * QP_N_MAX);
         int32_t m = (int32_t)(urand() * 40.0);
@@ -285,14 +320,19 @@ static void test_random_kkt(void **st)
         if (s == QP_OPTIMAL) {
             assert_kkt(1e-8);
             ++n_opt;
+            n_opt_fallback += R.fallback;
         } else {
             ++n_inf;
         }
     }
-    print_message("random: %d optimal, %d infeasible\n", n_opt, n_inf);
+    print_message("random: %d optimal (%d of them ended in the null-space form), %d infeasible\n",
+                  n_opt, n_opt_fallback, n_inf);
     /* the generator makes both kinds: a solver that answers one way only fails here */
     assert_true(n_opt > 1000);
     assert_true(n_inf > 50);
+    /* both forms of the method reach optima here: the nearly parallel pairs hand over */
+    assert_true(n_opt_fallback > 20);
+    assert_true(n_opt_fallback < n_opt / 2);
 }
 
 static void test_full_size(void **st)
@@ -403,6 +443,7 @@ int main(void)
         cmocka_unit_test(test_equal_bounds_and_duplicates),
         cmocka_unit_test(test_infeasible),
         cmocka_unit_test(test_not_convex_and_invalid),
+        cmocka_unit_test(test_near_parallel_hands_over),
         cmocka_unit_test(test_max_iter),
         cmocka_unit_test(test_random_kkt),
         cmocka_unit_test(test_full_size),
