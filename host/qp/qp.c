@@ -296,8 +296,14 @@ QP_INLINE bool problem_valid(const qp_problem_t *p, int32_t n)
     return !bad;
 }
 
-/* H = L L' (and 1/L_jj in inv_ljj); false if H is not positive definite. */
-QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w)
+/* H = Lu D Lu' (Lu unit lower triangular, D^-1/2 in isd; the Cholesky factor is
+ * L = Lu D^1/2) and, in the same column sweep, ye_r = L^-1 e_r for the ne extra rows e (-f
+ * for the unconstrained optimum, the warm set's normals), by forward substitution. The LDL'
+ * form keeps square roots off the sweep's critical path (a column waits for one division of
+ * the one before, not a square root and a division) and makes every later triangular solve
+ * unit-diagonal. False if H is not positive definite (a pivot D_j <= tol_pd max diag H). */
+QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+                        int32_t ne, double (*e)[QP_N_MAX], double (*ye)[QP_N_MAX])
 {
     double dmax = 0.0;
     for (int32_t i = 0; i < n; ++i) {
@@ -305,20 +311,27 @@ QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s
         dmax = hii > dmax ? hii : dmax;
     }
     if (!(dmax > 0.0)) return false;
+    double wd[QP_N_MAX][QP_N_MAX];              /* Lu_ij D_j (i > j) */
     for (int32_t j = 0; j < n; ++j) {
-        double piv = p->H[j][j];
-        for (int32_t k = 0; k < j; ++k) piv -= w->L[j][k] * w->L[j][k];
-        if (!(piv > s->tol_pd * dmax)) return false;
-        double ljj = sqrt(piv);
-        double inv = 1.0 / ljj;
-        w->L[j][j] = ljj;
-        w->inv_ljj[j] = inv;
+        double dj = p->H[j][j];
+        for (int32_t k = 0; k < j; ++k) dj -= w->Lu[j][k] * wd[j][k];
+        if (!(dj > s->tol_pd * dmax)) return false;
+        const double inv = 1.0 / dj;
+        w->isd[j] = sqrt(inv);
         for (int32_t i = j + 1; i < n; ++i) {
             double v = p->H[i][j];
-            for (int32_t k = 0; k < j; ++k) v -= w->L[i][k] * w->L[j][k];
-            w->L[i][j] = v * inv;
+            for (int32_t k = 0; k < j; ++k) v -= w->Lu[i][k] * wd[j][k];
+            wd[i][j] = v;
+            w->Lu[i][j] = v * inv;
+        }
+        for (int32_t r = 0; r < ne; ++r) {      /* Lu t = e_r, entry j */
+            double t = e[r][j];
+            for (int32_t k = 0; k < j; ++k) t -= w->Lu[j][k] * ye[r][k];
+            ye[r][j] = t;
         }
     }
+    for (int32_t r = 0; r < ne; ++r)            /* L^-1 = D^-1/2 Lu^-1 */
+        for (int32_t j = 0; j < n; ++j) ye[r][j] *= w->isd[j];
     return true;
 }
 
@@ -326,14 +339,16 @@ QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s
  * over to that form). */
 QP_INLINE void make_j(qp_workspace_t *w, int32_t n)
 {
-    /* column c of L^-1 by forward substitution, stored as row c of J */
+    /* column c of L^-1 = D^-1/2 Lu^-1 by forward substitution, stored as row c of J */
     for (int32_t c = 0; c < n; ++c) {
         for (int32_t i = 0; i < n; ++i) w->J[c][i] = 0.0;
-        for (int32_t i = c; i < n; ++i) {
-            double v = (i == c) ? 1.0 : 0.0;
-            for (int32_t k = c; k < i; ++k) v -= w->L[i][k] * w->J[c][k];
-            w->J[c][i] = v * w->inv_ljj[i];
+        w->J[c][c] = 1.0;
+        for (int32_t i = c + 1; i < n; ++i) {
+            double v = 0.0;
+            for (int32_t k = c; k < i; ++k) v -= w->Lu[i][k] * w->J[c][k];
+            w->J[c][i] = v;
         }
+        for (int32_t i = c; i < n; ++i) w->J[c][i] *= w->isd[i];
     }
 }
 
@@ -446,20 +461,21 @@ QP_INLINE void solve_l_slot(const qp_problem_t *p, int32_t n, const qp_workspace
         for (int32_t r = 0; r < n; ++r) y[r] = 0.0;
         y[j0] = k < m + n ? -1.0 : 1.0;
     }
-    for (int32_t r = j0; r < n; ++r) {
+    for (int32_t r = j0 + 1; r < n; ++r) {     /* Lu t = c, then y = D^-1/2 t */
         double t = y[r];
-        for (int32_t q = j0; q < r; ++q) t -= w->L[r][q] * y[q];
-        y[r] = t * w->inv_ljj[r];
+        for (int32_t q = j0; q < r; ++q) t -= w->Lu[r][q] * y[q];
+        y[r] = t;
     }
+    for (int32_t r = j0; r < n; ++r) y[r] *= w->isd[r];
 }
 
-/* v := L^-T v (column by column, so each pass is a contiguous row of L) */
+/* v := L^-T v = Lu^-T D^-1/2 v (column by column, so each pass is a contiguous row of Lu) */
 QP_INLINE void solve_lt(int32_t n, const qp_workspace_t *w, double *v)
 {
-    for (int32_t r = n - 1; r >= 0; --r) {
-        const double vr = v[r] * w->inv_ljj[r];
-        v[r] = vr;
-        for (int32_t q = 0; q < r; ++q) v[q] -= w->L[r][q] * vr;
+    for (int32_t r = 0; r < n; ++r) v[r] *= w->isd[r];
+    for (int32_t r = n - 1; r > 0; --r) {
+        const double vr = v[r];
+        for (int32_t q = 0; q < r; ++q) v[q] -= w->Lu[r][q] * vr;
     }
 }
 
@@ -534,30 +550,22 @@ QP_INLINE void rs_delete(qp_workspace_t *w, int32_t n, int32_t l)
     }
 }
 
-/* The warm set into the range-space factors (the end of qp_setup, as daqp's setup activates
- * its warm working set): rows absent, repeated or too near the span of those before are left
- * out (the set is only a guess). */
-QP_INLINE void rs_factor_warm(const qp_problem_t *p, int32_t n, qp_workspace_t *w)
+/* Warm slot (its y = L^-1 c from the factor sweep) into the range-space factors, as daqp's
+ * setup activates its warm working set; false, and left out, when it lies within RS_TOL of
+ * the span of the rows before it (a repeat, or dependent: the set is only a guess). */
+QP_INLINE bool rs_take_warm(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t slot, const double *y)
 {
-    w->warm_whole = true;
-    for (int32_t i = 0; i < w->n_warm && w->n_active < n; ++i) {
-        const int32_t slot = w->warm[i];
-        if (!slot_valid(p, n, slot) || w->is_active[slot]) {
-            w->warm_whole = false;
-            continue;
-        }
-        double y[QP_N_MAX], g[QP_N_MAX], q[QP_N_MAX];
-        solve_l_slot(p, n, w, slot, y);
-        double yy = 0.0;
-        for (int32_t j = 0; j < n; ++j) yy += y[j] * y[j];
-        const double qq = rs_directions(w, n, y, g, q);
-        if (!(qq > RS_TOL * RS_TOL * yy)) {
-            w->warm_whole = false;
-            continue;
-        }
-        w->e_w[w->n_active] = slot_rhs(p, n, slot) - slot_dot(p, n, slot, w->x_unc);
-        rs_append(w, n, slot, y, g, qq);
-    }
+    double yy = 0.0;
+    for (int32_t j = 0; j < n; ++j) yy += y[j] * y[j];
+    double g[QP_N_MAX], q[QP_N_MAX];
+    const double qq = rs_directions(w, n, y, g, q);
+    if (!(qq > RS_TOL * RS_TOL * yy)) return false;
+    /* e - c'x_unc with c'x_unc = c'H^-1(-f) = y'yf: no wait for x_unc's backward solve */
+    double cx = 0.0;
+    for (int32_t j = 0; j < n; ++j) cx += y[j] * w->yf[j];
+    w->e_w[w->n_active] = slot_rhs(p, n, slot) - cx;
+    rs_append(w, n, slot, y, g, qq);
+    return true;
 }
 
 QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w)
@@ -570,29 +578,34 @@ QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_setting
         w->n_warm = 0;
         return QP_INFEASIBLE;
     }
-    if (!factor_h(p, n, s, w)) return QP_NOT_CONVEX;
+    /* the factor sweep's extra rows: -f, then the normals of the warm set's valid slots */
+    double e[QP_N_MAX + 1][QP_N_MAX], ye[QP_N_MAX + 1][QP_N_MAX];
+    int32_t slots[QP_N_MAX], n_slots = 0;
+    for (int32_t j = 0; j < n; ++j) e[0][j] = -p->f[j];
+    w->warm_whole = s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m;
+    if (w->warm_whole) {
+        for (int32_t i = 0; i < w->n_warm && i < n; ++i) {
+            const int32_t slot = w->warm[i];
+            if (!slot_valid(p, n, slot)) {
+                w->warm_whole = false;
+                continue;
+            }
+            slot_normal(p, n, slot, e[1 + n_slots]);
+            slots[n_slots++] = slot;
+        }
+    }
+    if (!factor_h(p, n, s, w, 1 + n_slots, e, ye)) return QP_NOT_CONVEX;
     for (int32_t k = 0; k < m; ++k) w->inv_norm[k] = 0.0;    /* row norms: on demand */
     for (int32_t j = 0; j < n; ++j) {
         w->valid[m + j] = isfinite(p->ub[j]) != 0;
         w->valid[m + n + j] = isfinite(p->lb[j]) != 0;
     }
-
-    /* unconstrained optimum x_unc = -H^-1 f: L y = -f, then L' x_unc = y */
-    double y[QP_N_MAX];
-    for (int32_t i = 0; i < n; ++i) {
-        double v = -p->f[i];
-        for (int32_t k = 0; k < i; ++k) v -= w->L[i][k] * y[k];
-        y[i] = v * w->inv_ljj[i];
-    }
-    for (int32_t i = n - 1; i >= 0; --i) {
-        double v = y[i];
-        for (int32_t k = i + 1; k < n; ++k) v -= w->L[k][i] * w->x_unc[k];
-        w->x_unc[i] = v * w->inv_ljj[i];
-    }
+    /* yf = L^-1 (-f); the unconstrained optimum is x_unc = L^-T yf, formed where needed */
+    for (int32_t j = 0; j < n; ++j) w->yf[j] = ye[0][j];
     w->n_active = 0;
     memset(w->is_active, 0, (size_t)(m + 2 * n) * sizeof(w->is_active[0]));
-    w->warm_whole = false;
-    if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m) rs_factor_warm(p, n, w);
+    for (int32_t i = 0; i < n_slots; ++i)
+        if (!rs_take_warm(p, n, w, slots[i], ye[1 + i])) w->warm_whole = false;
     w->ready_for = p;
     return QP_OPTIMAL;
 }
@@ -662,16 +675,13 @@ QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *
         rs_delete(w, n, worst);
         dropped = true;
     }
-    {                                       /* x = x_unc + L^-T Y' u */
-        double v[QP_N_MAX];
-        for (int32_t j = 0; j < n; ++j) v[j] = 0.0;
-        for (int32_t i = 0; i < w->n_active; ++i) {
-            const double ui = w->u[i];
-            for (int32_t j = 0; j < n; ++j) v[j] += ui * w->Y[i][j];
-        }
-        solve_lt(n, w, v);
-        for (int32_t j = 0; j < n; ++j) x[j] = w->x_unc[j] + v[j];
+    /* x = x_unc + L^-T Y' u = L^-T (yf + Y' u): one backward solve */
+    for (int32_t j = 0; j < n; ++j) x[j] = w->yf[j];
+    for (int32_t i = 0; i < w->n_active; ++i) {
+        const double ui = w->u[i];
+        for (int32_t j = 0; j < n; ++j) x[j] += ui * w->Y[i][j];
     }
+    solve_lt(n, w, x);
 
     int32_t iter = 0;
     for (;;) {
@@ -731,6 +741,8 @@ QP_INLINE qp_status_t ns_method(const qp_problem_t *p, int32_t n, const qp_setti
     for (int32_t i = 0; i < w->n_active; ++i) w->warm[i] = w->active[i];
     w->n_active = 0;
     memset(w->is_active, 0, (size_t)nc * sizeof(w->is_active[0]));
+    for (int32_t j = 0; j < n; ++j) w->x_unc[j] = w->yf[j];
+    solve_lt(n, w, w->x_unc);
     make_j(w, n);
     warm_start(p, n, s, w, x);
     for (;;) {

@@ -56,10 +56,11 @@ typedef struct {
 } qp_settings_t;
 
 typedef struct {
-    /* H = L L' (both forms of the method) */
-    double L[QP_N_MAX][QP_N_MAX];
-    double inv_ljj[QP_N_MAX];           /* 1 / L_jj */
-    double x_unc[QP_N_MAX];
+    /* H = Lu D Lu' = L L' (both forms of the method; L = Lu D^1/2 is never formed) */
+    double Lu[QP_N_MAX][QP_N_MAX];      /* unit lower triangular (the diagonal is not stored) */
+    double isd[QP_N_MAX];               /* D^-1/2 */
+    double yf[QP_N_MAX];                /* L^-1 (-f): x_unc = -H^-1 f = L^-T yf */
+    double x_unc[QP_N_MAX];             /* formed by the null-space form only */
     /* range-space form (the first form, qp.c): Y = L^-1 C_W, row i for active[i], and G,
      * the lower Cholesky factor of Y Y' (k x k) */
     double Y[QP_N_MAX][QP_N_MAX];
@@ -112,7 +113,7 @@ void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
 qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
                      qp_result_t *res);
 /* The two phases of qp_solve(), separately (to time them, or to do the factoring early):
- * qp_setup() checks p, factors H = L L', finds the unconstrained optimum x_unc and, for a
+ * qp_setup() checks p, factors H = L L' (with L^-1 f in the same sweep) and, for a
  * warm start, factors the remembered active set (Y, G); it returns QP_OPTIMAL when p is
  * ready to solve, else the final status (invalid, not convex, or infeasible bounds).
  * qp_solve_setup() runs the active-set phase on the factors of the same p, once: it uses
