@@ -200,8 +200,10 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     double *t_warm = malloc(n * (size_t)rounds * sizeof(double));
     double *t_setup = malloc(n * (size_t)rounds * sizeof(double));
     double *t_active = malloc(n * (size_t)rounds * sizeof(double));
+    double *t_csetup = malloc(n * (size_t)rounds * sizeof(double));
+    double *t_cactive = malloc(n * (size_t)rounds * sizeof(double));
     qp_result_t *res = malloc(n * sizeof *res);
-    if (!t_cold || !t_warm || !t_setup || !t_active || !res) {
+    if (!t_cold || !t_warm || !t_setup || !t_active || !t_csetup || !t_cactive || !res) {
         fprintf(stderr, "qp-bench: out of memory\n");
         return 2;
     }
@@ -240,18 +242,23 @@ static int time_file(const char *path, long rounds, const char *sol_path)
                 res[i] = r;
             }
         }
-        /* the same warm solves again, the two phases timed apart: qp_setup() (checks,
-         * factoring H) and qp_solve_setup() (the active-set phase) */
-        qp_workspace_init(&w);
-        for (size_t i = 0; i < n; ++i) {
-            hot = probs[i];
-            double t0 = now_us();
-            qp_status_t st = qp_setup(&hot, &warm, &w);
-            double t1 = now_us();
-            if (st == QP_OPTIMAL) qp_solve_setup(&hot, &warm, &w, &r);
-            double t2 = now_us();
-            t_setup[(size_t)rd * n + i] = t1 - t0;
-            t_active[(size_t)rd * n + i] = t2 - t1;
+        /* the same solves again, cold and warm, the two phases timed apart: qp_setup()
+         * (checks, factoring H and, warm, the remembered set) and qp_solve_setup() (the
+         * active-set phase): the split of daqp's setup_time and solve_time */
+        for (int warm_pass = 0; warm_pass < 2; ++warm_pass) {
+            const qp_settings_t *set = warm_pass ? &warm : &cold;
+            double *ts = warm_pass ? t_setup : t_csetup, *ta = warm_pass ? t_active : t_cactive;
+            qp_workspace_init(&w);
+            for (size_t i = 0; i < n; ++i) {
+                hot = probs[i];
+                double t0 = now_us();
+                qp_status_t st = qp_setup(&hot, set, &w);
+                double t1 = now_us();
+                if (st == QP_OPTIMAL) qp_solve_setup(&hot, set, &w, &r);
+                double t2 = now_us();
+                ts[(size_t)rd * n + i] = t1 - t0;
+                ta[(size_t)rd * n + i] = t2 - t1;
+            }
         }
     }
     double cm, c99, wm, w99;
@@ -261,14 +268,20 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     double sm, s99, am, a99;
     stats(t_setup, ns, &sm, &s99);
     stats(t_active, ns, &am, &a99);
+    double csm, cs99, cam, ca99;
+    stats(t_csetup, ns, &csm, &cs99);
+    stats(t_cactive, ns, &cam, &ca99);
     printf("{\"instances\":%zu,\"rounds\":%ld,\"optimal\":%ld,\"rows_mean\":%.3f,"
            "\"active_mean\":%.3f,"
            "\"cold\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f},"
            "\"warm\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f,\"kept\":%.4f},"
            "\"warm_setup\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
-           "\"warm_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f}}\n",
+           "\"warm_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
+           "\"cold_setup\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
+           "\"cold_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f}}\n",
            n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, cm, c99,
-           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n, (double)kept / (double)n, sm, s99, am, a99);
+           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n, (double)kept / (double)n, sm, s99, am, a99, csm, cs99,
+           cam, ca99);
     int rc = 0;
     if (sol_path) {
         FILE *so = fopen(sol_path, "w");
@@ -286,6 +299,8 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     free(t_warm);
     free(t_setup);
     free(t_active);
+    free(t_csetup);
+    free(t_cactive);
     free(res);
     free(probs);
     return rc;

@@ -36,3 +36,7 @@ def test_bench_tool_runs(tmp_path):
     assert fig["ours"]["rows_mean"] > 1.0          # the obstacles really constrain the QPs
     assert fig["ours"]["warm"]["iter_mean"] < fig["ours"]["cold"]["iter_mean"]
     assert set(fig["peers"]) >= {"daqp_cold", "daqp_warm", "osqp_cold", "osqp_warm", "quadprog_cold"}
+    # the peer is really warm-started too (its sense flags from its last answer), or the
+    # warm comparison would set our warm start against its cold one
+    assert fig["daqp_iter_mean"]["warm"] < 0.8 * fig["daqp_iter_mean"]["cold"], fig["daqp_iter_mean"]
+    assert "like for like" in p.stdout and "=> warm faster than each peer:" in p.stdout
