@@ -2,12 +2,13 @@
  *
  * D. Goldfarb, A. Idnani, "A numerically stable dual method for solving strictly convex
  * quadratic programs", Math. Programming 27 (1983). Internally every constraint is written
- * as c'x >= e (A x <= b becomes -a'x >= -b). The method keeps the factors
- *     H = L L',   J = L^-T Q,   J' N = [R; 0]
- * of the active normals N, so the primal step z = J2 J2' c_p (J2 = null-space columns) and
- * the dual step r = R^-1 J1' c_p cost O(n^2) per add/drop; an add updates the factors with one
- * Householder reflection of the null-space columns, a drop with Givens rotations.
- * See docs/qp.md for the derivation of the warm start.
+ * as c'x >= e (A x <= b becomes -a'x >= -b). H = Lu D Lu' = L L' is factored once per solve;
+ * the active normals N are kept in one of two forms of the same method:
+ *   range-space (first):   Y = L^-1 N,  Y Y' = G G'        (as daqp keeps its working set)
+ *   null-space (fallback): J = L^-T Q,  J' N = [R; 0]      (as Powell's / QuadProg++)
+ * The first costs O(k n) per add/drop and forms no n x n factor; the second, with J
+ * orthogonal in the metric of H, takes over when a candidate lies too near the span of the
+ * active rows for Y Y' (RS_TOL). docs/qp.md derives both and the warm start.
  */
 #include "host/qp/qp.h"
 
@@ -397,7 +398,7 @@ QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_re
 
 /* Builds the S-pair of the remembered active set: adds its independent rows, then drops
  * rows with negative multipliers until the equality-constrained optimum is dual feasible.
- * Leaves x = x_unc + J1 R^-T (e_A - N'x_unc). */
+ * Leaves x = x_unc + J1 R^-T (e_A - N'x_unc) (the null-space form's own warm start). */
 QP_INLINE void warm_start(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
                           double *x)
 {
@@ -453,14 +454,8 @@ QP_INLINE void warm_start(const qp_problem_t *p, int32_t n, const qp_settings_t 
 QP_INLINE void solve_l_slot(const qp_problem_t *p, int32_t n, const qp_workspace_t *w, int32_t k, double *y)
 {
     const int32_t m = p->m;
-    int32_t j0 = 0;
-    if (k < m) {
-        for (int32_t r = 0; r < n; ++r) y[r] = -p->A[k][r];
-    } else {
-        j0 = k < m + n ? k - m : k - m - n;
-        for (int32_t r = 0; r < n; ++r) y[r] = 0.0;
-        y[j0] = k < m + n ? -1.0 : 1.0;
-    }
+    const int32_t j0 = k < m ? 0 : (k < m + n ? k - m : k - m - n);
+    slot_normal(p, n, k, y);
     for (int32_t r = j0 + 1; r < n; ++r) {     /* Lu t = c, then y = D^-1/2 t */
         double t = y[r];
         for (int32_t q = j0; q < r; ++q) t -= w->Lu[r][q] * y[q];

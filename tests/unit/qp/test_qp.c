@@ -383,7 +383,7 @@ static void test_warm_start(void **st)
     print_message("warm start: %d steps cold, %d warm; %d of 200 kept the remembered set\n", it_cold, it_warm, kept);
     assert_true(it_cold > 100);
     assert_true(it_warm * 2 < it_cold);
-    assert_true(kept > 50);   /* the direct warm start (qp.c warm_direct) ends most of them */
+    assert_true(kept > 120);  /* the remembered set, factored in qp_setup, ends most of them */
 }
 
 static void test_warm_start_bad_guess(void **st)
