@@ -503,6 +503,7 @@ QP_INLINE double rs_directions(qp_workspace_t *w, int32_t n, const double *y, do
 QP_INLINE void rs_append(qp_workspace_t *w, int32_t n, int32_t slot, const double *y, const double *g, double qq)
 {
     const int32_t k = w->n_active;
+    assert(k < n);
     for (int32_t j = 0; j < n; ++j) w->Y[k][j] = y[j];
     for (int32_t j = 0; j < k; ++j) w->G[k][j] = g[j];
     const double gkk = sqrt(qq);
@@ -701,7 +702,8 @@ QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *
             const int32_t k = w->n_active;
             double g[QP_N_MAX], q[QP_N_MAX];
             const double qq = rs_directions(w, n, y, g, q);
-            if (!(qq > RS_TOL * RS_TOL * yy)) {
+            /* k = n rows span everything: whatever |q| rounding leaves, y is dependent */
+            if (k >= n || !(qq > RS_TOL * RS_TOL * yy)) {
                 *iter_io = iter;
                 return false;
             }
