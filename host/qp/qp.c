@@ -643,6 +643,44 @@ QP_INLINE int32_t most_violated(const qp_problem_t *p, int32_t n, const qp_setti
     return ip;
 }
 
+/* True when x satisfies every active row to RS_RES_TOL relative to the row's terms
+ * (|e| + sum |c_j x_j|), or to tol_feas per unit of the normal (the 1-norm, which bounds the
+ * 2-norm step 1 scales by, without a square root) where those terms are tiny (a bound at 0,
+ * say). Step 1 checks only inactive rows; the range-space form moves x by increments from
+ * the Gram factor G, and near-dependent active rows make those inaccurate, so before it
+ * answers it checks what it assumed (the null-space form then recomputes x from the active
+ * set with its orthogonal factors). */
+#define RS_RES_TOL 1e-10
+QP_INLINE bool rs_active_hold(const qp_problem_t *p, int32_t n, const qp_settings_t *s, const qp_workspace_t *w,
+                              const double *x)
+{
+    const int32_t m = p->m;
+    int bad = 0;
+    for (int32_t i = 0; i < w->n_active; ++i) {
+        const int32_t k = w->active[i];
+        double res, mag, norm1 = 1.0;
+        if (k < m) {
+            double ax = 0.0, axa = 0.0, a1 = 0.0;
+            for (int32_t j = 0; j < n; ++j) {
+                const double t = p->A[k][j] * x[j];
+                ax += t;
+                axa += fabs(t);
+                a1 += fabs(p->A[k][j]);
+            }
+            res = ax - p->b[k];
+            mag = axa + fabs(p->b[k]);
+            norm1 = a1;
+        } else {
+            const int32_t j = k < m + n ? k - m : k - m - n;
+            const double bound = k < m + n ? p->ub[j] : p->lb[j];
+            res = x[j] - bound;
+            mag = fabs(x[j]) + fabs(bound);
+        }
+        bad |= fabs(res) > RS_RES_TOL * mag + s->tol_feas * norm1;
+    }
+    return !bad;
+}
+
 /* The range-space form, from the active set qp_setup() factored (the warm set, or none):
  * first its S-pair (the set's multipliers; the most negative row dropped until none is),
  * then Goldfarb-Idnani steps. Returns true when the solve has ended (res filled), false
@@ -684,6 +722,10 @@ QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *
         /* Step 1: the most violated inactive row. */
         const int32_t ip = most_violated(p, n, s, w, x);
         if (ip < 0) {
+            if (!rs_active_hold(p, n, s, w, x)) {  /* drifted off its active rows: redo them */
+                *iter_io = iter;
+                return false;
+            }
             finish(p, n, w, res, x, QP_OPTIMAL, iter);
             res->warm_kept = iter == 0 && !dropped && w->warm_whole && w->n_active > 0;
             return true;

@@ -434,6 +434,78 @@ static void test_setup_then_solve(void **st)
     assert_int_equal(qp_setup(&P, &S, &w2), QP_INVALID);
 }
 
+static double xorshift_u(uint64_t *g)
+{
+    *g ^= *g << 13;
+    *g ^= *g >> 7;
+    *g ^= *g << 17;
+    return (double)(*g >> 11) * 0x1.0p-53;
+}
+
+static void test_active_rows_hold_when_nearly_dependent(void **st)
+{
+    (void)st;
+    /* Rows that are near copies of one base row (or its negative), perturbed by 1e-1 down to
+     * 1e-9, over small n: the active sets are as ill-conditioned as they get. Every optimum
+     * must still satisfy its active rows to 1e-7 relative to the row's terms (the range-space
+     * form's incremental steps alone, without its check of the active rows before it
+     * answers, leave 1.4e-5 here; the null-space form 7.8e-9). Its own generator, so the
+     * other tests' random sequences stay as they were. */
+    uint64_t g = 88172645463325252ull;
+#define NEXT_U() xorshift_u(&g)
+    static qp_workspace_t w;
+    qp_workspace_init(&w);
+    qp_settings_default(&S);
+    double worst = 0.0;
+    int32_t n_opt = 0;
+    for (int32_t t = 0; t < 100000; ++t) {
+        const int32_t n = 1 + (int32_t)(NEXT_U() * 4.0), m = (int32_t)(NEXT_U() * 20.0);
+        memset(&P, 0, sizeof P);
+        P.n = n;
+        P.m = m;
+        for (int32_t i = 0; i < n; ++i)
+            for (int32_t j = 0; j <= i; ++j) {
+                const double v = (i == j) ? (0.01 + NEXT_U()) : 0.3 * (NEXT_U() - 0.5);
+                P.H[i][j] = P.H[j][i] = v;
+            }
+        for (int32_t i = 0; i < n; ++i) P.H[i][i] += 0.2 * n;
+        for (int32_t i = 0; i < n; ++i) {
+            P.f[i] = 4.0 * (NEXT_U() - 0.5);
+            P.lb[i] = NEXT_U() < 0.3 ? -INFINITY : -0.5 - NEXT_U();
+            P.ub[i] = NEXT_U() < 0.3 ? INFINITY : 0.5 + NEXT_U();
+        }
+        double base[QP_N_MAX];
+        for (int32_t j = 0; j < n; ++j) base[j] = NEXT_U() - 0.5;
+        for (int32_t k = 0; k < m; ++k) {
+            const double e = pow(10.0, -1.0 - 8.0 * NEXT_U());
+            for (int32_t j = 0; j < n; ++j) {
+                const double along = NEXT_U() < 0.7 ? base[j] * ((k % 2) ? -1.0 : 1.0) : 0.0;
+                P.A[k][j] = along + e * (NEXT_U() - 0.5);
+            }
+            P.b[k] = 0.2 * (NEXT_U() - 0.6);
+        }
+        if (t % 3 == 0) qp_workspace_init(&w);      /* cold now and then, warm otherwise */
+        if (qp_solve(&P, &S, &w, &R) != QP_OPTIMAL) continue;
+        ++n_opt;
+        for (int32_t i = 0; i < R.n_active; ++i) {
+            const int32_t k = R.active[i];
+            if (k >= m) continue;
+            double ax = 0.0, mag = fabs(P.b[k]), a1 = 0.0;
+            for (int32_t j = 0; j < n; ++j) {
+                ax += P.A[k][j] * R.x[j];
+                mag += fabs(P.A[k][j] * R.x[j]);
+                a1 += fabs(P.A[k][j]);
+            }
+            worst = fmax(worst, fabs(ax - P.b[k]) / (mag + S.tol_feas * a1));
+        }
+    }
+#undef NEXT_U
+    print_message("nearly dependent rows: %d optima, worst relative residual of an active row %.3g\n",
+                  n_opt, worst);
+    assert_true(n_opt > 10000);
+    assert_true(worst < 1e-7);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -451,6 +523,7 @@ int main(void)
         cmocka_unit_test(test_warm_start),
         cmocka_unit_test(test_warm_start_bad_guess),
         cmocka_unit_test(test_setup_then_solve),
+        cmocka_unit_test(test_active_rows_hold_when_nearly_dependent),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
