@@ -98,7 +98,8 @@ typedef struct {
     bool warm_kept;                     /* the warm-start set was optimal as it stood: no
                                            add/drop step was taken */
     bool fallback;                      /* the solve ended in the null-space form: a candidate
-                                           lay within RS_TOL of the active rows' span (qp.c) */
+                                           lay within RS_TOL of the active rows' span, or an
+                                           active row did not hold at the end (qp.c) */
 } qp_result_t;
 
 void qp_settings_default(qp_settings_t *s);
@@ -117,8 +118,9 @@ qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
  * warm start, factors the remembered active set (Y, G); it returns QP_OPTIMAL when p is
  * ready to solve, else the final status (invalid, not convex, or infeasible bounds).
  * qp_solve_setup() runs the active-set phase on the factors of the same p, once: it uses
- * them up. The split is daqp's: its setup_time too covers factoring H, the rows and the
- * warm working set, its solve_time the iterations from there. */
+ * them up. The split is daqp's: its setup_time too covers factoring H and the warm working
+ * set (and transforming every row, which ours leaves to the phase), its solve_time the
+ * iterations from there. */
 qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w);
 qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
                            qp_result_t *res);
