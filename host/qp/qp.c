@@ -474,21 +474,38 @@ QP_INLINE void solve_lt(int32_t n, const qp_workspace_t *w, double *v)
     }
 }
 
+/* g = G^-1 a over the k active rows (forward substitution) */
+QP_INLINE void g_forward(const qp_workspace_t *w, int32_t k, const double *a, double *g)
+{
+    for (int32_t i = 0; i < k; ++i) {
+        double t = a[i];
+        for (int32_t j = 0; j < i; ++j) t -= w->G[i][j] * g[j];
+        g[i] = t * w->inv_gii[i];
+    }
+}
+
+/* v = G^-T g over the k active rows (back substitution) */
+QP_INLINE void g_backward(const qp_workspace_t *w, int32_t k, const double *g, double *v)
+{
+    for (int32_t i = k - 1; i >= 0; --i) {
+        double t = g[i];
+        for (int32_t j = i + 1; j < k; ++j) t -= w->G[j][i] * v[j];
+        v[i] = t * w->inv_gii[i];
+    }
+}
+
 /* For the candidate y (n): g = G^-1 Y y, r = G^-T g (into w->r), q = y - Y' r. Returns |q|^2. */
 QP_INLINE double rs_directions(qp_workspace_t *w, int32_t n, const double *y, double *g, double *q)
 {
     const int32_t k = w->n_active;
+    double a[QP_N_MAX];
     for (int32_t i = 0; i < k; ++i) {
         double t = 0.0;
         for (int32_t j = 0; j < n; ++j) t += w->Y[i][j] * y[j];
-        for (int32_t j = 0; j < i; ++j) t -= w->G[i][j] * g[j];
-        g[i] = t * w->inv_gii[i];
+        a[i] = t;
     }
-    for (int32_t i = k - 1; i >= 0; --i) {
-        double t = g[i];
-        for (int32_t j = i + 1; j < k; ++j) t -= w->G[j][i] * w->r[j];
-        w->r[i] = t * w->inv_gii[i];
-    }
+    g_forward(w, k, a, g);
+    g_backward(w, k, g, w->r);
     for (int32_t j = 0; j < n; ++j) q[j] = y[j];
     for (int32_t i = 0; i < k; ++i) {
         const double ri = w->r[i];
@@ -547,21 +564,20 @@ QP_INLINE void rs_delete(qp_workspace_t *w, int32_t n, int32_t l)
 }
 
 /* Warm slot (its y = L^-1 c from the factor sweep) into the range-space factors, as daqp's
- * setup activates its warm working set; false, and left out, when it lies within RS_TOL of
- * the span of the rows before it (a repeat, or dependent: the set is only a guess). */
-QP_INLINE bool rs_take_warm(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t slot, const double *y)
+ * setup activates its warm working set; left out when it lies within RS_TOL of the span of
+ * the rows before it (a repeat, or dependent: the set is only a guess). */
+QP_INLINE void rs_take_warm(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t slot, const double *y)
 {
     double yy = 0.0;
     for (int32_t j = 0; j < n; ++j) yy += y[j] * y[j];
     double g[QP_N_MAX], q[QP_N_MAX];
     const double qq = rs_directions(w, n, y, g, q);
-    if (!(qq > RS_TOL * RS_TOL * yy)) return false;
+    if (!(qq > RS_TOL * RS_TOL * yy)) return;
     /* e - c'x_unc with c'x_unc = c'H^-1(-f) = y'yf: no wait for x_unc's backward solve */
     double cx = 0.0;
     for (int32_t j = 0; j < n; ++j) cx += y[j] * w->yf[j];
     w->e_w[w->n_active] = slot_rhs(p, n, slot) - cx;
     rs_append(w, n, slot, y, g, qq);
-    return true;
 }
 
 QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w)
@@ -578,14 +594,10 @@ QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_setting
     double e[QP_N_MAX + 1][QP_N_MAX], ye[QP_N_MAX + 1][QP_N_MAX];
     int32_t slots[QP_N_MAX], n_slots = 0;
     for (int32_t j = 0; j < n; ++j) e[0][j] = -p->f[j];
-    w->warm_whole = s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m;
-    if (w->warm_whole) {
+    if (s->warm_start && w->n_warm > 0 && w->warm_n == n && w->warm_m == m) {
         for (int32_t i = 0; i < w->n_warm && i < n; ++i) {
             const int32_t slot = w->warm[i];
-            if (!slot_valid(p, n, slot)) {
-                w->warm_whole = false;
-                continue;
-            }
+            if (!slot_valid(p, n, slot)) continue;
             slot_normal(p, n, slot, e[1 + n_slots]);
             slots[n_slots++] = slot;
         }
@@ -600,8 +612,7 @@ QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_setting
     for (int32_t j = 0; j < n; ++j) w->yf[j] = ye[0][j];
     w->n_active = 0;
     memset(w->is_active, 0, (size_t)(m + 2 * n) * sizeof(w->is_active[0]));
-    for (int32_t i = 0; i < n_slots; ++i)
-        if (!rs_take_warm(p, n, w, slots[i], ye[1 + i])) w->warm_whole = false;
+    for (int32_t i = 0; i < n_slots; ++i) rs_take_warm(p, n, w, slots[i], ye[1 + i]);
     w->ready_for = p;
     return QP_OPTIMAL;
 }
@@ -689,25 +700,15 @@ QP_INLINE bool rs_active_hold(const qp_problem_t *p, int32_t n, const qp_setting
 QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
                          qp_result_t *res, double *x, int32_t *iter_io)
 {
-    bool dropped = false;
     for (int32_t pass = 0; pass <= n && w->n_active > 0; ++pass) {
         const int32_t k = w->n_active;
         double v[QP_N_MAX];                 /* G G' u = e_W - C_W' x_unc */
-        for (int32_t i = 0; i < k; ++i) {
-            double t = w->e_w[i];
-            for (int32_t j = 0; j < i; ++j) t -= w->G[i][j] * v[j];
-            v[i] = t * w->inv_gii[i];
-        }
-        for (int32_t i = k - 1; i >= 0; --i) {
-            double t = v[i];
-            for (int32_t j = i + 1; j < k; ++j) t -= w->G[j][i] * w->u[j];
-            w->u[i] = t * w->inv_gii[i];
-        }
+        g_forward(w, k, w->e_w, v);
+        g_backward(w, k, v, w->u);
         const int32_t worst = most_negative(w->u, k);
         if (worst < 0) break;
         w->u[k] = 0.0;
         rs_delete(w, n, worst);
-        dropped = true;
     }
     /* x = x_unc + L^-T Y' u = L^-T (yf + Y' u): one backward solve */
     for (int32_t j = 0; j < n; ++j) x[j] = w->yf[j];
@@ -726,8 +727,11 @@ QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *
                 *iter_io = iter;
                 return false;
             }
-            finish(p, n, w, res, x, QP_OPTIMAL, iter);
-            res->warm_kept = iter == 0 && !dropped && w->warm_whole && w->n_active > 0;
+            /* the remembered set as it stood: all of it factored (nothing left out in
+             * qp_setup, nothing dropped since) and no step taken */
+            const bool kept = iter == 0 && w->n_active > 0 && w->n_active == w->n_warm;
+            finish(p, n, w, res, x, QP_OPTIMAL, iter);    /* (overwrites n_warm) */
+            res->warm_kept = kept;
             return true;
         }
         double y[QP_N_MAX];

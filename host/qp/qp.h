@@ -83,7 +83,6 @@ typedef struct {
     int32_t warm[QP_N_MAX];
     int32_t n_warm;
     int32_t warm_n, warm_m;
-    bool warm_whole;                    /* qp_setup() factored every row of the warm set */
     const void *ready_for;              /* the problem qp_setup() factored, NULL if none */
 } qp_workspace_t;
 
