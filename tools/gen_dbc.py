@@ -50,6 +50,7 @@ PROX_STATUS = OrderedDict([
 NODE_STATE = OrderedDict([(0, "BOOT"), (1, "PRE_OPERATIONAL"), (2, "OPERATIONAL"), (3, "FAULT")])
 FAULT = OrderedDict([(0, "NONE"), (1, "SYNC_TIMEOUT"), (2, "ALL_SENSORS_FAILED"),
                      (3, "TX_FAILED")])
+TIME_BASE = OrderedDict([(0, "OWN"), (1, "PLANT")])
 CMD = OrderedDict([(1, "START"), (2, "STOP"), (3, "RESET"), (4, "CLEAR_FAULT")])
 CFG_OP = OrderedDict([(0, "READ"), (1, "WRITE")])
 CFG_RESULT = OrderedDict([(0, "OK"), (1, "BAD_PARAM"), (2, "BAD_INDEX"), (3, "OUT_OF_RANGE"),
@@ -166,7 +167,11 @@ def cuff_bus(cuffs):
              "wraps")]), f"CUFF{n}", f"node {n} sensor faults and flood", DIAG_PERIOD_MS))
         msgs.append(msg(ID_HB_BASE + n, f"HB_N{n}", 8, e2e_header(host) + [
             sig("state", 12, 4, host, choices=NODE_STATE, maximum=3),
-            sig("fault", 16, 8, host, choices=FAULT, maximum=3),
+            sig("fault", 16, 4, host, choices=FAULT, maximum=3),
+            sig("time_base", 20, 1, host, choices=TIME_BASE, maximum=1,
+                comment="what the node's timeouts and periods run on: OWN (its own timer, as "
+                "every real node) or PLANT (the emulated plant's STIM_TIME frames, "
+                "cuff-node --clock plant); robot-host --lockstep needs PLANT"),
             sig("uptime", 24, 32, host, unit="ms", comment="time since boot, wraps"),
             sig("cfg_gen", 56, 8, host, comment="count of accepted configuration writes")],
             f"CUFF{n}", f"node {n} heartbeat", HB_PERIOD_MS))

@@ -62,6 +62,13 @@ void fw_mdiag_process(fw_mdiag *d, uint32_t dt_us)
     age(&d->cap, dt_us);
 }
 
+void fw_mdiag_rearm(fw_mdiag *d)
+{
+    assert(d);
+    d->tof.age_us = 0;
+    d->cap.age_us = 0;
+}
+
 uint8_t fw_mdiag_tof_stuck(const fw_mdiag *d, const fw_mdiag_settings *s)
 {
     return s->stuck_samples != 0u && d->tof.same >= s->stuck_samples;

@@ -34,6 +34,9 @@ void fw_mdiag_init(fw_mdiag *d);
 void fw_mdiag_tof(fw_mdiag *d, uint8_t dev_status, uint16_t raw_mm);
 void fw_mdiag_cap(fw_mdiag *d, uint32_t raw_counts);
 void fw_mdiag_process(fw_mdiag *d, uint32_t dt_us);
+/* Restart the silence watch of both sensors (the node's cycle starts): a sensor is silent
+ * when nothing came for the timeout since then. */
+void fw_mdiag_rearm(fw_mdiag *d);
 
 uint8_t fw_mdiag_tof_stuck(const fw_mdiag *d, const fw_mdiag_settings *s);
 uint8_t fw_mdiag_cap_stuck(const fw_mdiag *d, const fw_mdiag_settings *s);

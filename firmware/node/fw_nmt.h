@@ -5,7 +5,12 @@
  *   OPERATIONAL --fault--> FAULT --CLEAR_FAULT--> PRE_OPERATIONAL
  *   any state --RESET--> BOOT (defaults restored, counters cleared by the node)
  *
- * Only OPERATIONAL answers SYNC with proximity frames; configuration writes are accepted
+ * Only OPERATIONAL answers SYNC with proximity frames. The node's watch of the cycle (SYNC
+ * timeout, every sensor silent or failed) arms at the first SYNC after START, as CANopen
+ * nodes arm their SYNC consumer timeout at the first SYNC received (CiA 301 object 0x1006;
+ * CANopenNode's CO_SYNC does the same): a master bringing several nodes up may take its time
+ * between a node's START and the first SYNC without the node faulting meanwhile.
+ * Configuration writes are accepted
  * only in PRE_OPERATIONAL (a sensor is never reconfigured while the host relies on it).
  * Commands that make no sense in a state (START in FAULT, ...) are refused, not queued.
  */

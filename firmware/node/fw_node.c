@@ -21,6 +21,12 @@ _Static_assert(FW_ID_DIAG_SEQ(1u) == CUFF_FW_DIAG_SEQ_N1_FRAME_ID, "id layout");
 _Static_assert(FW_ID_DIAG_HW(1u) == CUFF_FW_DIAG_HW_N1_FRAME_ID, "id layout");
 _Static_assert(FW_ID_SYNC == CUFF_FW_SYNC_FRAME_ID, "id layout");
 
+void fw_node_set_time_base(fw_node *n, fw_time_base tb)
+{
+    assert(n && (tb == FW_TIME_OWN || tb == FW_TIME_PLANT));
+    n->time_base = (uint8_t)tb;
+}
+
 static void apply_cfg(fw_node *n)
 {
     n->cap_set.on_counts = n->cfg.cap_on_counts;
@@ -108,6 +114,7 @@ static void send_hb(fw_node *n)
     cuff_fw_hb_n1_init(&m);
     m.state = n->nmt.state;
     m.fault = n->nmt.fault;
+    m.time_base = n->time_base;
     m.uptime = n->uptime_ms;
     m.cfg_gen = n->cfg_gen;
     uint8_t b[CUFF_FW_HB_N1_LENGTH];
@@ -247,13 +254,13 @@ static void on_cmd(fw_node *n, uint8_t cmd)
     uint8_t before = n->nmt.state;
     fw_nmt_result r = fw_nmt_command(&n->nmt, cmd);
     if (r == FW_NMT_DO_RESET) {
+        const uint8_t tb = n->time_base;
         fw_node_init(n, n->cuff); /* as after power-up: defaults, counters cleared, BOOT */
+        n->time_base = tb;
         return;
     }
     if (r == FW_NMT_DONE && n->nmt.state != before) {
-        if (n->nmt.state == FW_NMT_OP) {
-            n->sync_age_us = 0;
-        }
+        n->watch_armed = 0;   /* entering OPERATIONAL: armed by the first SYNC (fw_nmt.h) */
         send_hb(n); /* the host sees the new state at once, not a period later */
     }
 }
@@ -340,6 +347,13 @@ void fw_node_rx_frame(fw_node *n, const fw_can_frame *f)
         n->cnt.accepted++;
         n->last_cycle = m.cycle;
         if (n->nmt.state == FW_NMT_OP) {
+            if (!n->watch_armed) {
+                /* The cycle starts: silence of a sensor counts from here, not from boot. */
+                n->watch_armed = 1;
+                for (uint8_t k = 0; k < n->module_count; k++) {
+                    fw_mdiag_rearm(&n->mdiag[k]);
+                }
+            }
             n->sync_age_us = 0;
             send_prox(n);
         }
@@ -417,7 +431,7 @@ void fw_node_process(fw_node *n, uint32_t dt_us)
         n->diag_us = 0;
         return;
     }
-    if (n->nmt.state == FW_NMT_OP) {
+    if (n->nmt.state == FW_NMT_OP && n->watch_armed) {
         n->sync_age_us = sat_add(n->sync_age_us, dt_us);
         if (n->cfg.sync_timeout_ms != 0u &&
             n->sync_age_us > (uint32_t)n->cfg.sync_timeout_ms * 1000u) {

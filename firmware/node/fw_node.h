@@ -71,6 +71,7 @@ typedef struct {
     fw_mdiag_settings diag_set;
     uint8_t cfg_gen;          /* accepted configuration writes, wraps */
     uint8_t rates_changed;    /* the sensor rates were written: the app tells the HAL */
+    uint8_t time_base;        /* fw_time_base the port's dt comes from (HB reports it) */
     /* data */
     fw_tof tof[CUFF_MODULES_MAX];
     fw_cap cap[CUFF_MODULES_MAX];
@@ -81,6 +82,7 @@ typedef struct {
     e2e_p11_protect_state tx_prox[FW_NODE_PAIRS_MAX];
     e2e_p11_protect_state tx_hb, tx_cfg_rsp, tx_diag_rx, tx_diag_seq, tx_diag_hw;
     uint16_t last_cycle;      /* cycle number of the last SYNC */
+    uint8_t watch_armed;      /* OPERATIONAL and a SYNC seen since START: timeouts run */
     uint32_t uptime_ms;
     uint32_t uptime_rem_us;
     uint32_t hb_us, diag_us, sync_age_us, window_us;
@@ -89,8 +91,17 @@ typedef struct {
     uint8_t txq_head, txq_len;
 } fw_node;
 
-/* cuff: 1..CUFF_COUNT (an invariant: the port validates user input first). */
+/* What the elapsed time handed to fw_node_process is measured on (HB's time_base). */
+typedef enum {
+    FW_TIME_OWN = 0,     /* the node's own timer: every real node, cuff-node --clock wall */
+    FW_TIME_PLANT = 1    /* the emulated plant's time (STIM_TIME frames): cuff-node --clock plant */
+} fw_time_base;
+
+/* cuff: 1..CUFF_COUNT (an invariant: the port validates user input first). Time base OWN. */
 void fw_node_init(fw_node *n, uint8_t cuff);
+/* The port says which clock its dt comes from; kept across RESET (it is the port's, not a
+ * setting). */
+void fw_node_set_time_base(fw_node *n, fw_time_base tb);
 void fw_node_rx_frame(fw_node *n, const fw_can_frame *f);
 void fw_node_rx_sample(fw_node *n, const fw_sensor_sample *s);
 /* Frames the driver dropped before the node saw them: counted as flood. */

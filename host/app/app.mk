@@ -2,7 +2,8 @@
 # Its sources span every module, so its rules are evaluated after all fragments (DEFERRED).
 
 HOST_APP_SRCS := host/app/robot_host_main.c host/app/app_config.c host/app/sil_bus.c host/app/hil_bus.c \
-                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c
+                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c \
+                 host/app/nmt_master.c host/app/bringup.c host/app/rx_drain.c
 
 # LCM's generated C and the cantools code are not ours: compiled without -Wshadow and friends.
 $(eval $(call add_variant,gen,-Wno-shadow -Wno-missing-prototypes -Wno-strict-prototypes -Wno-unused-parameter))
@@ -21,6 +22,11 @@ $(call c_unit_test,test_supervisor,tests/unit/app/test_supervisor.c host/app/sup
 $(BUILD)/tests/test_supervisor: $(call objs,gen,$(LCM_C_SRCS))
 endef
 DEFERRED += supervisor_test_rules
+
+define nmt_master_test_rules
+$(call c_unit_test,test_nmt_master,tests/unit/app/test_nmt_master.c host/app/nmt_master.c $(CANRX_SRCS))
+endef
+DEFERRED += nmt_master_test_rules
 
 define telem_test_rules
 $(call c_unit_test,test_telem,tests/unit/app/test_telem.c host/app/telem.c,$(LCM_LIBS))

@@ -26,11 +26,14 @@
 
 #include "cuff_desc.h"
 #include "host/app/app_config.h"
+#include "host/app/bringup.h"
 #include "host/app/cuffbus.h"
 #include "host/app/hil_bus.h"
 #include "host/app/mono_clock.h"
+#include "host/app/nmt_master.h"
 #include "host/canrx/cantx.h"
 #include "host/app/publish.h"
+#include "host/app/rx_drain.h"
 #include "host/app/sil_bus.h"
 #include "host/app/supervisor.h"
 #include "host/app/stats.h"
@@ -43,6 +46,7 @@
 
 #define SYNC_PERIOD_US 10000u            /* proto/cuff.dbc: 100 Hz sensor cycle */
 #define STARTUP_TIMEOUT_US 10000000u     /* HIL: nodes must answer within 10 s of wall time */
+#define SIL_STARTUP_TIMEOUT_US 2000000u  /* SIL: 2 s of SIL time (they need a few ms) */
 
 static volatile sig_atomic_t g_stop;
 static void on_signal(int sig) { (void)sig; g_stop = 1; }
@@ -70,8 +74,13 @@ static void usage(FILE *out)
             "  --lockstep-timeout-ms MS  wall-time bound of one lockstep wait (default 1000)\n"
             "  --quiet           no progress line\n"
             "\n"
-            "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error),\n"
-            "2 on a bad command line or scenario.\n",
+            "HIL: start one cuff-node per cuff (before or after robot-host); robot-host brings them to\n"
+            "OPERATIONAL. --realtime takes nodes on their own clocks (cuff-node's default, as real nodes);\n"
+            "--lockstep needs them on the plant's (cuff-node --clock plant, as tools/hil-run starts them).\n"
+            "\n"
+            "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error, cuff nodes\n"
+            "not operational within 10 s), 2 on a bad command line or scenario, or --lockstep with nodes\n"
+            "on their own clocks.\n",
             ROBOT_HOST_MODEL_DEFAULT);
 }
 
@@ -203,27 +212,6 @@ static void readings_from_canrx(const canrx_state *st, perc_reading rd[PERC_NMOD
     }
 }
 
-/* Hand every pending frame to the receive side. In lockstep runs frames are stamped with the
- * plant time of the cycle that takes them (plant_time_us), so deadlines and heartbeat ages are
- * in plant time, as the nodes' own clocks are (cuff-node --clock plant); in real-time runs
- * (plant_time_us == UINT64_MAX) the bus's receive time counts. */
-static int drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, uint64_t plant_time_us,
-                 uint64_t *newest_prox_us)
-{
-    canrx_frame f;
-    uint64_t rx_us;
-    int n = 0;
-    for (int guard = 0; guard < 4096; guard++) {
-        const cuffbus_status s = bus->recv(bus->ctx, &f, &rx_us);
-        if (s != CUFFBUS_OK) break;
-        if (plant_time_us != UINT64_MAX) rx_us = plant_time_us;
-        const canrx_result r = canrx_process_frame(rxc, rx, &f, rx_us);
-        if ((r == CANRX_OK || r == CANRX_OK_LATE) && f.id >= 0x200u && f.id < 0x300u) *newest_prox_us = rx_us;
-        n++;
-    }
-    return n;
-}
-
 static int all_complete(const canrx_config *rxc, const canrx_state *rx, const supervisor *sv, uint64_t now_us)
 {
     for (uint32_t i = 0; i < rxc->node_count; i++) {
@@ -318,41 +306,19 @@ int main(int argc, char **argv)
     publish_run(tm, &cfg, mode_name, 0, 0);
     telem_event(tm, 0, "run_start", 0, -1.0, mode_name);
 
-    /* Bring the nodes up: heartbeats, then START, until every node reports OPERATIONAL. */
+    /* Bring the nodes up (NMT master: START / CLEAR_FAULT / RESET until all are OPERATIONAL). */
+    static nmt_master nmt;
     {
-        const uint64_t t0 = app_mono_us();
-        canrx_frame f;
-        uint64_t dummy = 0;
-        uint32_t started = 0;
-        for (uint32_t k = 0; !g_stop; k++) {
-            bus.advance(bus.ctx, 1000);
-            drain(&bus, &rxc, &rx, !o.realtime ? 0 : o.sil ? app_mono_us() : UINT64_MAX, &dummy);
-            uint32_t op = 0;
-            /* A node that booted before we listened has sent its boot-up heartbeat already;
-             * RESET makes it boot (and say so) again. */
-            const int poke = !o.sil && k % 500 == 100;
-            for (uint32_t i = 0; i < CUFF_COUNT; i++) {
-                if (!rx.node[i].hb_seen && poke && cantx_cmd(&rxc, &tx, CUFF_DESC[i].node_id, CANTX_CMD_RESET, &f) == CANTX_OK)
-                    bus.send(bus.ctx, &f);
-                if (rx.node[i].hb_seen && rx.node[i].state == 2) op++;
-                else if (rx.node[i].hb_seen && !(started & (1u << i))) {
-                    if (cantx_cmd(&rxc, &tx, CUFF_DESC[i].node_id, CANTX_CMD_START, &f) == CANTX_OK &&
-                        bus.send(bus.ctx, &f) == CUFFBUS_OK)
-                        started |= 1u << i;
-                }
-            }
-            if (op == CUFF_COUNT) break;
-            if (o.sil ? k > 2000 : app_mono_us() - t0 > STARTUP_TIMEOUT_US) {
-                fprintf(stderr, "robot-host: cuff nodes not operational after %s:", o.sil ? "2 s of SIL time" : "10 s");
-                for (uint32_t i = 0; i < CUFF_COUNT; i++)
-                    fprintf(stderr, " cuff %u %s;", CUFF_DESC[i].cuff,
-                            !rx.node[i].hb_seen ? "no heartbeat" : rx.node[i].state == 2 ? "operational" : "not started");
-                fprintf(stderr, "%s\n", o.sil ? "" : " is cuff-node running on that bus (cuff-node --cuff N --bus IF --stim IF)?");
-                rc = 1;
-                goto out;
-            }
-            if (!o.sil) bus.wait(bus.ctx, 1000);
+        const bringup_settings bs = {.sil = o.sil, .lockstep = !o.realtime, .need_plant_clock = !o.sil && !o.realtime,
+                                     .timeout_us = o.sil ? SIL_STARTUP_TIMEOUT_US : STARTUP_TIMEOUT_US};
+        const bringup_status b = bringup_run(&bs, &bus, &rxc, &rx, &tx, &nmt, &g_stop, err, sizeof err);
+        if (b == BRINGUP_STOPPED) goto out;
+        if (b != BRINGUP_OK) {
+            fprintf(stderr, "robot-host: %s\n", err);
+            rc = b == BRINGUP_WRONG_CLOCK ? 2 : 1;
+            goto out;
         }
+        nmt_master_init(&nmt);   /* the run's clock starts: retry periods from here */
     }
 
     const uint64_t n_cycles = (uint64_t)llround(cfg.sc.duration_s * 1e6 / PLANT_DT_US);
@@ -406,8 +372,8 @@ int main(int argc, char **argv)
         }
         bus.advance(bus.ctx, PLANT_DT_US);
         /* SIL real-time: the in-process bus stamps plant time, so take the host clock here. */
-        const uint64_t stamp = !o.realtime ? t_us : o.sil ? app_mono_us() : UINT64_MAX;
-        drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
+        const uint64_t stamp = !o.realtime ? t_us : o.sil ? app_mono_us() : RX_DRAIN_BUS_TIME;
+        rx_drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
         /* No wait when the SYNC did not go out (bus down): no frame will answer it. */
         if (!o.realtime && !o.sil && sync_sent) {
             const uint64_t until = app_mono_us() + 1000u * (uint64_t)o.lockstep_timeout_ms;
@@ -415,7 +381,7 @@ int main(int argc, char **argv)
                 const uint64_t now = app_mono_us();
                 if (now >= until) break;
                 bus.wait(bus.ctx, (uint32_t)(until - now));
-                drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
+                rx_drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
             }
         }
 
@@ -427,9 +393,10 @@ int main(int argc, char **argv)
         sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.realtime ? app_mono_us() : t_us, tm, in.link_forced_near);
         in.speed = sup.speed;
         {
-            /* A node that rebooted or fell to FAULT during the run is brought back. */
-            sup_cmd cmds[CUFF_COUNT];
-            const uint32_t n_cmd = sup_node_commands(&sup, &rxc, &rx, t_us, cmds);
+            /* A node that rebooted or fell to FAULT during the run is brought back; retry
+             * periods on the clock the heartbeats are stamped with. */
+            nmt_cmd cmds[CUFF_COUNT];
+            const uint32_t n_cmd = nmt_master_step(&nmt, &rxc, &rx, o.realtime ? app_mono_us() : t_us, cmds);
             for (uint32_t c = 0; c < n_cmd; c++) {
                 canrx_frame f;
                 if (cantx_cmd(&rxc, &tx, cmds[c].node_id, cmds[c].cmd, &f) != CANTX_OK || bus.send(bus.ctx, &f) != CUFFBUS_OK)

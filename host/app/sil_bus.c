@@ -177,6 +177,7 @@ void sil_bus_open(cuffbus *bus)
         n->hal = (fw_hal){.ctx = n, .can_send = hal_can_send, .can_recv = hal_can_recv,
                           .sensor_recv = hal_sensor_recv, .sensor_set_rates = NULL};
         fw_app_init(&n->app, &n->hal, n->cuff);
+        fw_node_set_time_base(&n->app.node, FW_TIME_PLANT); /* stepped by the plant's dt */
     }
     *bus = (cuffbus){.ctx = &g_sil, .stimulate = bus_stimulate,
                      .send = bus_send, .advance = bus_advance, .recv = bus_recv, .wait = bus_wait,

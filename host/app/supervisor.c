@@ -1,6 +1,5 @@
 #include "host/app/supervisor.h"
 
-#include "host/canrx/cantx.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -182,23 +181,6 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
     sv->speed = stop ? 0.0 : sv->n_untrusted ? sv->set.degraded_speed : 1.0;
 }
 
-uint32_t sup_node_commands(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t t_us,
-                           sup_cmd cmds[CUFF_COUNT])
-{
-    uint32_t n_cmd = 0;
-    for (uint32_t i = 0; i < rxc->node_count && i < CUFF_COUNT; i++) {
-        const canrx_node *cn = &rx->node[i];
-        sup_node *n = &sv->node[i];
-        if (!cn->hb_seen || cn->state == 2u) continue;
-        if (n->cmd_sent && t_us - n->cmd_us < SUP_RESTART_PERIOD_US) continue;
-        cmds[n_cmd].node_id = (uint8_t)CUFF_DESC[i].node_id;
-        cmds[n_cmd].cmd = (uint8_t)(cn->state == 3u ? CANTX_CMD_CLEAR_FAULT : CANTX_CMD_START);
-        n_cmd++;
-        n->cmd_us = t_us;
-        n->cmd_sent = true;
-    }
-    return n_cmd;
-}
 
 bool sup_awaited(const supervisor *sv, const canrx_state *rx, uint32_t i, uint64_t now_us)
 {

@@ -32,7 +32,6 @@
 #include "host/canrx/canrx.h"
 
 #define SUP_HB_PERIOD_US 100000u  /* the nodes' heartbeat period (proto/cuff.dbc) */
-#define SUP_RESTART_PERIOD_US 100000u /* a restart command is repeated at most this often */
 
 typedef enum {
     SUP_HEARTBEAT_TIMEOUT = 0,
@@ -72,16 +71,7 @@ typedef struct {
     uint16_t same_range_mm[CUFF_MODULES_MAX];   /* the last valid range, for the stuck check */
     uint32_t same_cycles[CUFF_MODULES_MAX];     /* SYNC cycles it has been valid and unchanged */
     uint32_t faults;                     /* faults detected since start */
-    uint64_t cmd_us;                     /* plant time of the last restart command (0: none) */
-    bool cmd_sent;
 } sup_node;
-
-/* A command the host should send to bring a node back (cmd: CANTX_CMD_START or
- * CANTX_CMD_CLEAR_FAULT of host/canrx/cantx.h). */
-typedef struct {
-    uint8_t node_id;
-    uint8_t cmd;
-} sup_cmd;
 
 typedef struct {
     sup_settings set;
@@ -104,13 +94,6 @@ void sup_bus_error(supervisor *sv, telem *tm, uint64_t t_us, const char *what);
 void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped, uint64_t t_us,
               uint64_t now_us, telem *tm, bool link_forced_near[7]);
 const char *sup_kind_name(sup_kind k);
-/* After start-up: the commands that bring a node that rebooted (BOOT / PRE_OPERATIONAL, e.g. its
- * process was restarted) or fell to FAULT (e.g. no SYNC while the bus was down) back to
- * OPERATIONAL: CLEAR_FAULT for FAULT, START otherwise, each node at most once per
- * SUP_RESTART_PERIOD_US of t_us. Returns the number of commands written to cmds. The node stays
- * untrusted until it has been healthy for recover_us (sup_step). */
-uint32_t sup_node_commands(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t t_us,
-                           sup_cmd cmds[CUFF_COUNT]);
 /* Lockstep: whether to wait for node i's frames after a SYNC. Not for a node whose heartbeat is
  * overdue (now_us on the receive clock): it is silent, and waiting the full bound every SYNC
  * would only slow the run while the fault is already known. */

@@ -271,7 +271,8 @@ static canrx_result rx_hb(canrx_node *n, const uint8_t *data, uint64_t rx_us)
     int rc = cuff_hb_n1_unpack(&h, data, CUFF_HB_N1_LENGTH);
     assert(rc == 0);
     (void)rc;
-    if (!cuff_hb_n1_state_is_in_range(h.state) || !cuff_hb_n1_fault_is_in_range(h.fault)) {
+    if (!cuff_hb_n1_state_is_in_range(h.state) || !cuff_hb_n1_fault_is_in_range(h.fault) ||
+        !cuff_hb_n1_time_base_is_in_range(h.time_base)) {
         n->cnt.bad_value++;
         return CANRX_BAD_VALUE;
     }
@@ -279,6 +280,7 @@ static canrx_result rx_hb(canrx_node *n, const uint8_t *data, uint64_t rx_us)
     n->hb_rx_us = rx_us;
     n->state = h.state;
     n->fault = h.fault;
+    n->time_base = h.time_base;
     n->uptime_ms = h.uptime;
     n->cfg_gen = h.cfg_gen;
     n->cnt.frames_ok++;

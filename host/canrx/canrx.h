@@ -134,6 +134,7 @@ typedef struct {
     uint64_t hb_rx_us;    /* receive time of the last good heartbeat */
     uint8_t state;        /* HB state: 0 BOOT, 1 PRE_OPERATIONAL, 2 OPERATIONAL, 3 FAULT */
     uint8_t fault;        /* HB fault code */
+    uint8_t time_base;    /* HB time_base: 0 OWN (the node's own timer), 1 PLANT */
     uint32_t uptime_ms;
     uint8_t cfg_gen;
 

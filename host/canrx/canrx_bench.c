@@ -73,7 +73,7 @@ int main(int argc, char **argv)
         for (uint32_t i = 0; i < cfg.node_count; i++) {
             uint32_t nid = cfg.node[i].node_id;
             if (c % 10 == 0) {
-                struct cuff_fw_hb_n1_t h = {0, 0, 2, 0, (uint32_t)c, 0};
+                struct cuff_fw_hb_n1_t h = {.state = 2, .uptime = (uint32_t)c};
                 fr[k] = (canrx_frame){0x700u + nid, 0, 8u, {0}};
                 (void)cuff_fw_hb_n1_pack(fr[k].data, &h, 8);
                 protect(&fr[k++]);

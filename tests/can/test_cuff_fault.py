@@ -247,7 +247,7 @@ def test_replay_candump_log_in_order_and_timing(rx0, tmp_path):
 def protected_hb(node, k):
     """A node's heartbeat with a valid E2E, uptime k: every frame distinct."""
     m = CUFF.get_message_by_name(f"HB_N{node}")
-    data = bytearray(m.encode({"crc": 0, "counter": k % 15, "state": 2, "fault": 0, "uptime": k,
+    data = bytearray(m.encode({"crc": 0, "counter": k % 15, "state": 2, "fault": 0, "time_base": 0, "uptime": k,
                                "cfg_gen": 0}))
     e2e_p11_protect(data, m.frame_id, increment_counter=False, data_id_mode=E2E_P11_DATAID_BOTH)
     return can.Message(arbitration_id=m.frame_id, data=bytes(data), is_extended_id=False)

@@ -62,7 +62,7 @@ SPOOF_KINDS = ("hb", "prox", "diag", "cfg_rsp", "all")
 def _spoof_signals(msg, args):
     name = msg.name
     if name.startswith("HB_"):
-        return {"state": args.state, "fault": 0, "uptime": 0, "cfg_gen": 0}
+        return {"state": args.state, "fault": 0, "time_base": 0, "uptime": 0, "cfg_gen": 0}
     if name.startswith("PROX_"):
         sig = {"cycle": args.cycle % 16}
         for j in (0, 1):

@@ -159,6 +159,7 @@ int main(int argc, char **argv)
     fw_hal hal;
     lx_hal_bind(&lx, &hal);
     fw_app_init(&app, &hal, (uint8_t)cuff);
+    fw_node_set_time_base(&app.node, plant_clock ? FW_TIME_PLANT : FW_TIME_OWN);
 
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);

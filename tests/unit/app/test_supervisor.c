@@ -1,5 +1,5 @@
 /* The supervisor's decisions from the receive side's state: which cuffs are trusted, which links
- * count as touching, how fast the task may go, when a fault clears, and node re-starts. */
+ * count as touching, how fast the task may go, when a fault clears (node re-starts: test_nmt_master.c). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -8,7 +8,6 @@
 #include <cmocka.h>
 
 #include "host/app/supervisor.h"
-#include "host/canrx/cantx.h"
 
 static canrx_config rxc;
 static canrx_state rx;
@@ -119,21 +118,6 @@ static void test_missing_frames_and_bus_errors(void **state)
     assert_true(sv.stop);
 }
 
-static void test_rebooted_node_is_restarted_at_most_once_per_period(void **state)
-{
-    (void)state;
-    sup_cmd cmds[CUFF_COUNT];
-    rx.node[1].state = 1;                      /* PRE_OPERATIONAL after a reboot */
-    rx.node[2].state = 3;                      /* FAULT */
-    assert_int_equal(sup_node_commands(&sv, &rxc, &rx, 0, cmds), 2);
-    assert_int_equal(cmds[0].node_id, CUFF_DESC[1].node_id);
-    assert_int_equal(cmds[0].cmd, CANTX_CMD_START);
-    assert_int_equal(cmds[1].node_id, CUFF_DESC[2].node_id);
-    assert_int_equal(cmds[1].cmd, CANTX_CMD_CLEAR_FAULT);
-    assert_int_equal(sup_node_commands(&sv, &rxc, &rx, 1000, cmds), 0);
-    assert_int_equal(sup_node_commands(&sv, &rxc, &rx, SUP_RESTART_PERIOD_US, cmds), 2);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -142,7 +126,6 @@ int main(void)
         cmocka_unit_test_setup(test_two_cuffs_untrusted_is_a_soft_stop, setup),
         cmocka_unit_test_setup(test_heartbeat_timeout_bound, setup),
         cmocka_unit_test_setup(test_missing_frames_and_bus_errors, setup),
-        cmocka_unit_test_setup(test_rebooted_node_is_restarted_at_most_once_per_period, setup),
     };
     return cmocka_run_group_tests_name("supervisor", tests, NULL, NULL);
 }

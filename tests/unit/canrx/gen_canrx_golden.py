@@ -46,7 +46,7 @@ def frames():
         out.append((cycle, m.frame_id, protect(m.frame_id, data, c), signals))
 
     for n in nodes:
-        emit(f"HB_N{n}", {"state": 2, "fault": 0, "uptime": rng.randrange(2**32), "cfg_gen": n}, -1)
+        emit(f"HB_N{n}", {"state": 2, "fault": 0, "time_base": 0, "uptime": rng.randrange(2**32), "cfg_gen": n}, -1)
     for k in range(N_CYCLES):
         cycle = (FIRST_CYCLE + k) % 65536
         for n in nodes:

@@ -340,6 +340,7 @@ static void test_sync_timeout_fault_and_clear(void **st)
 {
     (void)st;
     booted_op(1);
+    send_sync(0); /* arms the watch (fw_nmt.h) */
     for (int i = 0; i < 9; i++) {
         fw_node_process(&R.n, 100000);
         feed_all(500, 5000000u);
@@ -359,6 +360,63 @@ static void test_sync_timeout_fault_and_clear(void **st)
     assert_int_equal(R.n.nmt.state, FW_NMT_FAULT);
     send_cmd(FW_CMD_CLEAR_FAULT);
     assert_int_equal(R.n.nmt.state, FW_NMT_PRE_OP);
+}
+
+/* START alone arms nothing: a master may bring other nodes up for a long while before its
+ * first SYNC, with no sensor data flowing either (the stimulus of an emulated plant). */
+static void test_watch_arms_at_first_sync(void **st)
+{
+    (void)st;
+    booted_op(1);
+    for (int i = 0; i < 100; i++) {
+        fw_node_process(&R.n, 100000); /* 10 s: no SYNC, no sample */
+    }
+    drain();
+    assert_int_equal(R.n.nmt.state, FW_NMT_OP);
+    assert_int_equal(last_hb().fault, FW_FAULT_NONE);
+    send_sync(0);
+    drain();
+    /* silence counts from the first SYNC: no module is NO_DATA yet */
+    assert_non_null(find(FW_ID_PROX(1, 0)));
+    assert_int_equal(fw_node_invalid_mask(&R.n), 0);
+    fw_node_process(&R.n, 200000);
+    drain();
+    assert_int_equal(R.n.nmt.state, FW_NMT_OP); /* 200 ms: exactly the data timeout */
+    fw_node_process(&R.n, 1);
+    drain();
+    assert_int_equal(R.n.nmt.state, FW_NMT_FAULT);
+    assert_int_equal(last_hb().fault, FW_FAULT_ALL_SENSORS_FAILED);
+    /* CLEAR_FAULT + START disarm again: no fault until the next SYNC */
+    send_cmd(FW_CMD_CLEAR_FAULT);
+    send_cmd(FW_CMD_START);
+    for (int i = 0; i < 30; i++) {
+        fw_node_process(&R.n, 100000);
+    }
+    drain();
+    assert_int_equal(R.n.nmt.state, FW_NMT_OP);
+    send_sync(1);
+    fw_node_process(&R.n, 1000000);
+    fw_node_process(&R.n, 1);
+    drain();
+    assert_int_equal(R.n.nmt.state, FW_NMT_FAULT);
+}
+
+/* HB's time_base says what the node's timeouts run on; the port's, so RESET keeps it. */
+static void test_time_base_in_heartbeat(void **st)
+{
+    (void)st;
+    rig_init(1);
+    fw_node_process(&R.n, 0);
+    drain();
+    assert_int_equal(last_hb().time_base, FW_TIME_OWN);
+    fw_node_set_time_base(&R.n, FW_TIME_PLANT);
+    send_cmd(FW_CMD_RESET);
+    e2e_p11_check_init(&R.host_rx[FW_ID_HB(1)]); /* the node's counters restart at boot */
+    fw_node_process(&R.n, 0);
+    drain();
+    struct cuff_hb_n1_t h = last_hb();
+    assert_int_equal(h.state, FW_NMT_BOOT);
+    assert_int_equal(h.time_base, FW_TIME_PLANT);
 }
 
 static void test_all_sensors_silent_faults(void **st)
@@ -542,6 +600,8 @@ int main(void)
         cmocka_unit_test(test_receive_errors_counted),
         cmocka_unit_test(test_config_round_trip),
         cmocka_unit_test(test_sync_timeout_fault_and_clear),
+        cmocka_unit_test(test_watch_arms_at_first_sync),
+        cmocka_unit_test(test_time_base_in_heartbeat),
         cmocka_unit_test(test_all_sensors_silent_faults),
         cmocka_unit_test(test_stuck_module_reported),
         cmocka_unit_test(test_reset_restores_defaults),
