@@ -311,12 +311,19 @@ int main(int argc, char **argv)
     {
         const bringup_settings bs = {.sil = o.sil, .lockstep = !o.realtime, .need_plant_clock = !o.sil && !o.realtime,
                                      .timeout_us = o.sil ? SIL_STARTUP_TIMEOUT_US : STARTUP_TIMEOUT_US};
+        const uint64_t bringup_t0 = app_mono_us();
         const bringup_status b = bringup_run(&bs, &bus, &rxc, &rx, &tx, &nmt, &g_stop, err, sizeof err);
         if (b == BRINGUP_STOPPED) goto out;
         if (b != BRINGUP_OK) {
             fprintf(stderr, "robot-host: %s\n", err);
             rc = b == BRINGUP_WRONG_CLOCK ? 2 : 1;
             goto out;
+        }
+        if (!o.quiet) {
+            uint32_t n_cmds = 0;
+            for (uint32_t i = 0; i < CUFF_COUNT; i++) n_cmds += nmt.node[i].cmds;
+            fprintf(stderr, "robot-host: cuff nodes operational after %.0f ms (%u node commands)\n",
+                    1e-3 * (double)(app_mono_us() - bringup_t0), (unsigned)n_cmds);
         }
         nmt_master_init(&nmt);   /* the run's clock starts: retry periods from here */
     }
