@@ -77,7 +77,7 @@ def exit_text(rc):
 
 
 def _first_line(text):
-    return (text or "").strip().splitlines()[0] if (text or "").strip() else ""
+    return next(iter((text or "").strip().splitlines()), "")
 
 
 def _int(attr):
@@ -104,11 +104,11 @@ def junit(path, prefix=""):
             skip = case.find("skipped")
             if problem is not None:
                 bad += 1
-                why = problem.get("message") or _first_line(problem.text) or problem.tag
+                why = _first_line(problem.get("message") or problem.text) or problem.tag
                 c.fail(f"{prefix}{name}: {why}", (problem.text or "").strip())
             elif skip is not None:
                 c.skipped += 1
-                why = skip.get("message") or _first_line(skip.text)
+                why = _first_line(skip.get("message") or skip.text)
                 c.skips.append(f"{prefix}{name}" + (f": {why}" if why else ""))
             else:
                 c.passed += 1
@@ -193,7 +193,7 @@ def _fuzz(lines, log):
         c.fail(f"fuzz: no harness ran (no 'fuzz HARNESS: ...' line in {log})")
     for h, failed in verdict.items():
         if failed:
-            c.fail(f"fuzz {h}: {failed}")
+            c.fail(f"fuzz {h}: {failed.removeprefix('FAILED').lstrip(', ')}")
         else:
             c.passed += 1
     return c

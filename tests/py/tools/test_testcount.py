@@ -58,7 +58,7 @@ PYTEST_XML = (
     '<?xml version="1.0" encoding="utf-8"?><testsuites name="pytest tests"><testsuite '
     'name="pytest" errors="1" failures="2" skipped="2" tests="6" time="0.169">'
     '<testcase classname="test_x" name="test_ok" time="0.000" />'
-    '<testcase classname="test_x" name="test_bad" time="0.001"><failure message="assert 1 == 2">'
+    '<testcase classname="test_x" name="test_bad" time="0.001"><failure message="assert 1 == 2&#10;+  where 1 = f()">'
     "E   assert 1 == 2\n\ntest_x.py:3: AssertionError</failure></testcase>"
     '<testcase classname="test_x" name="test_skip" time="0.000"><skipped type="pytest.skip" '
     'message="no vcan here">/tmp/pj/test_x.py:4: no vcan here</skipped></testcase>'
@@ -92,7 +92,7 @@ FUZZ_LOG = """\
   GEN build/fuzz/seeds
 fuzz canrx: 93121 execs in 5 s (18624/s), cov 402, ft 1290, corpus 310 inputs, findings 0
 fuzz e2e: 30455 execs in 5 s (6091/s), cov 96, ft 150, corpus 41 inputs, findings 1
-fuzz e2e: FAILED, finding (exit 1, 1 new inputs); log build/fuzz/e2e.log, inputs in build/fuzz/findings/e2e/:
+fuzz e2e: FAILED, finding (exit 1, findings 1); log build/fuzz/e2e.log, inputs in build/fuzz/findings/e2e/:
 fuzz fw_rx: FAILED, not run: build/fuzz/fuzz_fw_rx is missing (make fuzz-build)
 """
 
@@ -195,9 +195,9 @@ def test_fuzz_counts_one_test_per_harness(tmp_path):
     c = testcount.count_fuzz(tmp_path)
     assert totals(c) == (1, 2, 0)
     assert [w for w, _ in c.failures] == [
-        "fuzz e2e: FAILED, finding (exit 1, 1 new inputs); log build/fuzz/e2e.log, inputs in "
+        "fuzz e2e: finding (exit 1, findings 1); log build/fuzz/e2e.log, inputs in "
         "build/fuzz/findings/e2e/:",
-        "fuzz fw_rx: FAILED, not run: build/fuzz/fuzz_fw_rx is missing (make fuzz-build)"]
+        "fuzz fw_rx: not run: build/fuzz/fuzz_fw_rx is missing (make fuzz-build)"]
 
 
 def test_fuzz_build_failure_is_one_failure(tmp_path):
