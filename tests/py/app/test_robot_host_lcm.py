@@ -3,6 +3,7 @@
 Real-time mode (1 kHz pacing): UDP multicast has no flow control, so a lockstep SIL run, which
 publishes ~30x faster than real time, would overrun lcm-logger's socket buffer; at the
 product's own rate nothing may be lost."""
+import re
 import subprocess
 
 from hostrun import ROBOT_HOST, ROOT, SCENARIOS, report
@@ -14,14 +15,22 @@ def test_default_udpm_telemetry_reaches_lcm_logger(tmp_path):
     log = tmp_path / "udpm.lcmlog"
     env_path = f"{ROOT / '.venv' / 'bin'}:/usr/bin:/bin:/usr/sbin:/sbin"
     r = subprocess.run([str(ROOT / "tools" / "netns-run"), "--", "env", f"PATH={env_path}", str(PAIR), str(log),
-                        str(ROBOT_HOST), "--sil", "--realtime", "--quiet", "--duration", "1", "--scenario", str(SCENARIOS / "approach.ini")],
+                        str(ROBOT_HOST), "--sil", "--realtime", "--duration", "1", "--scenario", str(SCENARIOS / "approach.ini")],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     rep = report(log)
-    # every channel arrived at the control rate. udpm is best-effort (no flow control): on a busy
-    # machine a few datagrams of the 9000 a second are lost (seen: up to 3.5 %), hence >= 95 %.
-    for ch in ("CUFF_ROBOT_STATE", "CUFF_PROXIMITY", "CUFF_IMPEDANCE", "CUFF_QP", "CUFF_MANIP", "CUFF_CYCLE"):
-        assert 950 <= rep["samples"][ch] <= 1000, (ch, rep["samples"][ch])
-    assert 285 <= rep["samples"]["CUFF_NODE_HEALTH"] <= 300 and rep["samples"]["CUFF_RUN"] >= 1
+    # Every message robot-host published reached lcm-logger, and what it did not publish it
+    # counted: a real-time run never waits for its telemetry, so on a busy machine the writer
+    # thread's ring may overflow, and those drops are the summary's "telemetry failures"
+    # (the logger's 8 MiB receive buffer, capped by net.core.rmem_max, holds ~0.5 s of traffic).
+    m = re.search(r"telemetry failures (\d+)", r.stderr)
+    assert m, r.stderr
+    dropped = int(m.group(1))
+    expected = {"CUFF_ROBOT_STATE": 1000, "CUFF_PROXIMITY": 1000, "CUFF_IMPEDANCE": 1000, "CUFF_QP": 1000,
+                "CUFF_MANIP": 1000, "CUFF_CYCLE": 1000, "CUFF_NODE_HEALTH": 300}
+    missing = {ch: n - rep["samples"][ch] for ch, n in expected.items()}
+    assert all(v >= 0 for v in missing.values()), rep["samples"]
+    assert sum(missing.values()) <= dropped, (missing, dropped)
+    assert rep["samples"]["CUFF_RUN"] >= 1
     assert rep["cycle_time_us"]["source"] == "cycle_us"    # real-time run: the period is measured
     assert rep["run"]["scenario"] == "approach" and rep["run"]["finished"]
