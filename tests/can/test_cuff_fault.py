@@ -62,20 +62,36 @@ def crc_ok(frame_id, data):
     return e2e_p11_check(bytearray(data), frame_id, length=len(data), data_id_mode=E2E_P11_DATAID_BOTH)
 
 
-class Collector:
+class Collector(can.Listener):
     """Every frame on a bus from now on, read by a python-can Notifier thread (so the
-    socket's receive buffer never overflows while a test sends)."""
+    socket's receive buffer never overflows while a test sends). A Listener with on_error:
+    the ENETDOWN its socket reports when the interface goes down does not end that thread."""
 
     def __init__(self, channel):
         self.bus = can.Bus(interface="socketcan", channel=channel, receive_own_messages=False)
         self.frames = []
+        self.errors = []
         self._lock = threading.Lock()
-        self.notifier = can.Notifier(self.bus, [self._on], timeout=0.05)
+        self.notifier = can.Notifier(self.bus, [self], timeout=0.05)
 
-    def _on(self, msg):
+    def on_message_received(self, msg):
         if not msg.is_error_frame:
             with self._lock:
                 self.frames.append(msg)
+
+    def on_error(self, exc):
+        self.errors.append(exc)
+        time.sleep(0.01)
+
+    def wait_for(self, pred, limit_s=30.0):
+        """The frames so far, once pred(frames) holds or limit_s passed."""
+        t_end = time.monotonic() + limit_s
+        while True:
+            with self._lock:
+                got = list(self.frames)
+            if pred(got) or time.monotonic() > t_end:
+                return got
+            time.sleep(0.02)
 
     def wait(self, n=None, quiet_s=1.5, limit_s=60.0):
         """Until n frames arrived (then a short grace for extras), or nothing new for quiet_s."""
@@ -453,3 +469,147 @@ def test_follow_answers_each_true_reading(rx1, tmp_path):
     assert [(d["module"], d["tof_mm"]) for d in got] == [(2, 123)] * 3
     sends = [r for r in read_log(log) if r["action"] == "send"]
     assert len(sends) == 4 and sum("follows" in r for r in sends) == 3
+
+
+# ---------------------------------------------------------------- interfaces going down and up
+
+def ip_links(state, *ifnames):
+    """ip link set IF down|up for each interface, in one ip(8) process (one process start
+    costs ~0.6 s in the emulated CAN VM)."""
+    cmds = "".join(f"link set {i} {state}\n" for i in ifnames)
+    subprocess.run(["ip", "-batch", "-"], input=cmds, text=True, check=True, timeout=60)
+
+
+def bounce(*ifnames, down_s=0.3, during=None):
+    """Take the interfaces down for down_s (during() runs meanwhile), then up again; returns
+    the monotonic times (before down, down done, before up, up done)."""
+    t0 = time.monotonic()
+    ip_links("down", *ifnames)
+    try:
+        t1 = time.monotonic()
+        if during is not None:
+            during()
+        time.sleep(max(0.0, t1 + down_s - time.monotonic()))
+        t2 = time.monotonic()
+    finally:
+        ip_links("up", *ifnames)
+    return t0, t1, t2, time.monotonic()
+
+
+def distinct_frames(ids, n, tag):
+    """n frames cycling through ids and through every DLC 0..8, the payload tagged."""
+    out = []
+    for k in range(n):
+        dlc = k % 9
+        data = bytes([tag, k, 0xA5, 0x5A, k ^ tag, 0xFF, 0x00, tag + k])[:dlc]
+        out.append(can.Message(arbitration_id=ids[k % len(ids)], data=data, dlc=dlc, is_extended_id=False))
+    return out
+
+
+def key(msgs):
+    return [(m.arbitration_id, m.dlc, bytes(m.data)) for m in msgs]
+
+
+def send_fresh(channel, msgs):
+    """Send on a socket opened now: one kept across a bounce would first report the old
+    ENETDOWN (the kernel keeps it pending until the socket's next operation)."""
+    with can.Bus(interface="socketcan", channel=channel) as b:
+        send_paced(b, msgs, gap_s=0.001)
+
+
+UP_IDS = [m.frame_id for m in CUFF.messages if m.senders == ["CUFF3"]]       # node 3 -> host
+DOWN_IDS = [m.frame_id for m in CUFF.messages if m.receivers == {"CUFF3"}]    # host -> node 3
+
+
+def assert_forwards_both_ways(rx0, rx2, tag):
+    """Frames both ways through a gateway for node 3: each side gets exactly the other
+    side's (id, dlc, data), in order."""
+    ups, downs = distinct_frames(UP_IDS, 12, tag), distinct_frames(DOWN_IDS, 9, tag + 1)
+    mark = {id(rx0): len(rx0.frames), id(rx2): len(rx2.frames)}
+    send_fresh("vcan2", ups)
+    send_fresh("vcan0", downs)
+    for rx, ids, want in ((rx0, UP_IDS, ups), (rx2, DOWN_IDS, downs)):
+        sel = lambda fs: [m for m in fs[mark[id(rx)]:] if m.arbitration_id in ids]  # noqa: E731
+        got = sel(rx.wait_for(lambda fs: len(sel(fs)) >= len(want)))
+        assert key(got) == key(want), (tag, rx.bus.channel_info)
+    return len(ups) + len(downs)
+
+
+def wait_log(path, pred, limit_s=30.0):
+    """The log's records once pred(records) holds or limit_s passed."""
+    t_end = time.monotonic() + limit_s
+    while True:
+        recs = read_log(path) if pathlib.Path(path).exists() else []
+        if pred(recs) or time.monotonic() > t_end:
+            return recs
+        time.sleep(0.02)
+
+
+def gap_records(recs, bus):
+    return ([r for r in recs if r["action"] == "bus_down" and r["bus"] == bus],
+            [r for r in recs if r["action"] == "bus_up" and r["bus"] == bus])
+
+
+@vcan
+def test_gateway_resumes_after_either_side_goes_down(rx0, rx2, tmp_path):
+    """vcan0 (host side) down 0.3 s and up, then vcan2 (node side): after each bounce both
+    directions forward exact frames again; what was sent into the dead side in the gap is
+    either lost (counted in bus_up) or forwarded after it, in order, never changed; one
+    bus_down and one bus_up per bounce."""
+    gw = Gateway(tmp_path, 2, "--node", "3", "--direction", "both")
+
+    def gap_check(down_bus, other_rx, t, gaps):
+        recs = read_log(gw.log)
+        downs, ups = gap_records(recs, down_bus)
+        assert len(downs) == 1 and len(ups) == 1, (down_bus, downs, ups)
+        assert downs[0]["errno"] == 100 and "Network is down" in downs[0]["error"]
+        assert t[0] <= downs[0]["t_mono"] <= t[3]           # seen while it was down
+        assert ups[0]["t_mono"] >= t[2]                      # through again only once up
+        assert ups[0]["gap_s"] == pytest.approx(ups[0]["t_mono"] - downs[0]["t_mono"], abs=1e-5)
+        through = [m for m in other_rx.frames if m.arbitration_id == gaps[0].arbitration_id]
+        lost = ups[0]["lost"]
+        assert lost >= 1 and key(through) == key(gaps[lost:])   # the first `lost` were lost
+        return lost
+
+    # Frames sent into each gap, with an id of their own.
+    gaps0, gaps2 = distinct_frames([0x5F0], 8, 0x90), distinct_frames([0x5F2], 8, 0xA0)
+    try:
+        n = assert_forwards_both_ways(rx0, rx2, 0x10)
+        t = bounce("vcan0", during=lambda: send_fresh("vcan2", gaps0))   # host side down
+        n += assert_forwards_both_ways(rx0, rx2, 0x20)
+        lost0 = gap_check("vcan0", rx0, t, gaps0)
+        t = bounce("vcan2", during=lambda: send_fresh("vcan0", gaps2))   # node side down
+        n += assert_forwards_both_ways(rx0, rx2, 0x30)
+        lost2 = gap_check("vcan2", rx2, t, gaps2)
+    finally:
+        recs, end = gw.stop()
+    assert end["gaps"] == 2 and end["lost"] == lost0 + lost2
+    assert end["buses"]["vcan0"]["lost"] == lost0 and end["buses"]["vcan2"]["lost"] == lost2
+    assert end["forwarded"] == n + 2 * 8 - lost0 - lost2
+    assert not [r for r in recs if r["action"] == "error"]
+
+
+@vcan
+def test_gateway_reopens_a_deleted_interface(rx0, tmp_path):
+    """vcan2 deleted and created again: the gateway's socket on it is unbound for good
+    (ENODEV), so it opens a new one once vcan2 exists and forwards both ways again."""
+    gw = Gateway(tmp_path, 3, "--node", "3", "--direction", "both")
+    vcan2_gap = lambda action: lambda recs: [  # noqa: E731
+        r for r in recs if r["action"] == action and r.get("bus") == "vcan2"]
+    try:
+        subprocess.run(["ip", "link", "del", "vcan2"], check=True, timeout=60)
+        downs = vcan2_gap("bus_down")(wait_log(gw.log, vcan2_gap("bus_down")))
+    finally:
+        subprocess.run(["ip", "-batch", "-"], text=True, timeout=60, input=(
+            "link add dev vcan2 type vcan\nlink set vcan2 txqueuelen 1000\nlink set vcan2 up\n"))
+    assert [r["errno"] for r in downs] in ([19], [100])    # ENODEV, or ENETDOWN seen first
+    assert vcan2_gap("bus_reopen")(wait_log(gw.log, vcan2_gap("bus_reopen")))
+    rx2 = Collector("vcan2")        # the fixture's socket died with the old vcan2
+    try:
+        n = assert_forwards_both_ways(rx0, rx2, 0x40)
+    finally:
+        rx2.close()
+    recs, end = gw.stop()
+    assert len(vcan2_gap("bus_up")(recs)) == 1 and end["gaps"] == 1 and end["lost"] == 0
+    assert end["forwarded"] == n
+

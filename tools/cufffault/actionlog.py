@@ -12,7 +12,10 @@ between two reads (a loaded 2-core machine, the emulated CAN VM) would otherwise
 milliseconds late, and every latency computed through candump's wall-clock stamps would be off
 by as much.
 The first line (action "start") records the command line and seed, the last ("end") the
-totals. Without --log nothing is written.
+totals. A bus whose interface goes down and comes back (busio.Link) gives one "bus_down"
+record (bus, errno, error) when the tool first sees it and one "bus_up" record (bus, gap_s,
+lost: frames it could not send in the gap) at the first frame through after it; "end" then
+carries gaps, lost and down_s. Without --log nothing is written.
 """
 from __future__ import annotations
 
@@ -34,7 +37,7 @@ def wall_minus_mono(samples: int = 16) -> tuple[float, float]:
 
 
 class ActionLog:
-    FLUSHED = ("start", "ready", "end", "error")
+    FLUSHED = ("start", "ready", "end", "error", "bus_down", "bus_up", "bus_reopen")
     REFRESH_S = 1.0   # re-measure the offset this often (NTP may slew the wall clock)
 
     def __init__(self, path, cmd: str):
@@ -59,7 +62,7 @@ class ActionLog:
         rec.update(fields)
         self._f.write(json.dumps(rec, separators=(",", ":")) + "\n")
         if action in self.FLUSHED:
-            self._f.flush()   # others may wait for these (a gateway's "ready")
+            self._f.flush()   # others may wait for these (a gateway's "ready", a gap's records)
 
     def frame(self, action: str, bus: str, msg, t_mono: float | None = None, **fields):
         self.write(action, t_mono=t_mono, bus=bus, id=msg.arbitration_id, ext=bool(msg.is_extended_id),

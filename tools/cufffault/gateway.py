@@ -13,6 +13,11 @@ Per target frame, independent draws in this order (one seeded random.Random):
 Every fault is logged (actionlog); forwarded clean frames are only counted (in "end").
 The gateway never sees its own frames (python-can opens the sockets without
 receive_own_messages), so nothing loops.
+
+Either interface going down and up (ip link set IF down / up) does not stop it: it keeps its
+sockets (busio.Link), loses what it cannot carry meanwhile, logs the gap once per bus
+("bus_down", then "bus_up" with gap_s and lost) and forwards again, both ways, once frames go
+through. "end" carries lost, gaps and per bus (buses) gaps, lost and down_s.
 """
 from __future__ import annotations
 
@@ -24,7 +29,7 @@ import time
 import can
 
 from . import contract
-from .busio import ToolError, open_bus, send
+from .busio import Link, ToolError
 
 
 def _copy(m, data=None):
@@ -39,15 +44,18 @@ def run(args, log, rng, stop_event=None):
     up_ids = {m.frame_id for m in contract.node_tx_messages(args.node)}
     down_ids = {m.frame_id for m in contract.node_rx_messages(args.node)}
     target = {"up": (up_ids, set()), "down": (set(), down_ids), "both": (up_ids, down_ids)}[args.direction]
-    node_bus = open_bus(args.node_bus)
-    host_bus = open_bus(args.host_bus)
-    buses = {"up": (node_bus, host_bus, args.host_bus), "down": (host_bus, node_bus, args.node_bus)}
+    node = Link(args.node_bus, log)
+    try:
+        host = Link(args.host_bus, log)
+    except ToolError:
+        node.shutdown()
+        raise
+    links = {"up": (node, host), "down": (host, node)}   # direction -> (from, to)
     sel = selectors.DefaultSelector()
-    sel.register(node_bus.fileno(), selectors.EVENT_READ, "up")
-    sel.register(host_bus.fileno(), selectors.EVENT_READ, "down")
+    watched = {}     # direction -> (python-can bus, fd) whose socket sel watches
     totals = {"forwarded": 0, "target": 0, "drop": 0, "corrupt": 0, "dup": 0, "delay": 0,
               "reorder": 0}
-    pending = []     # heap of (due_mono, seq, out_bus_name, msg)
+    pending = []     # heap of (due_mono, seq, direction, msg)
     held = {}        # direction -> (deadline, msg): the frame a reorder holds back
     seq = 0
     stop = []
@@ -55,31 +63,32 @@ def run(args, log, rng, stop_event=None):
         signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
         signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     t_end = time.monotonic() + args.duration if args.duration else None
-    log.write("ready", node_bus=args.node_bus, host_bus=args.host_bus, node=args.node)
+
+    def watch():
+        # Select on each link's socket; a link reopens its socket after its interface was
+        # deleted and created again, and the new one must be watched instead (the old one is
+        # closed by then: unregister it by the fd it had).
+        for d, (src, _) in links.items():
+            src.poll()
+            if d not in watched or watched[d][0] is not src.bus:
+                if d in watched:
+                    sel.unregister(watched[d][1])
+                sel.register(src.fileno(), selectors.EVENT_READ, d)
+                watched[d] = (src.bus, src.fileno())
 
     def out(direction, msg):
-        # A link that is down (ip link set ... down) loses what it cannot carry, like a real
-        # gateway's; the gateway itself keeps running and forwards again once it is up.
-        try:
-            send(buses[direction][1], msg)
-        except (ToolError, can.CanOperationError) as e:
-            bus_down(direction, e)
-            return
-        totals["forwarded"] += 1
-
-    down = set()
-
-    def bus_down(direction, e):
-        totals["bus_errors"] = totals.get("bus_errors", 0) + 1
-        if direction not in down:
-            down.add(direction)
-            log.write("bus_error", direction=direction, error=str(e))
+        # A link that is down loses what it cannot carry, like a real gateway's (counted per
+        # bus, the gap logged once by busio.Link); forwarding goes on once it is up.
+        if links[direction][1].send(msg) is not None:
+            totals["forwarded"] += 1
 
     def release_held(direction):
         if direction in held:
             _, m = held.pop(direction)
             out(direction, m)
 
+    watch()
+    log.write("ready", node_bus=args.node_bus, host_bus=args.host_bus, node=args.node)
     try:
         while not stop and not (stop_event is not None and stop_event.is_set()):
             now = time.monotonic()
@@ -93,24 +102,26 @@ def run(args, log, rng, stop_event=None):
             for d in list(held):
                 if held[d][0] <= now:
                     release_held(d)
+            watch()
             waits = [0.05]
             if pending:
                 waits.append(pending[0][0] - now)
             waits += [h[0] - now for h in held.values()]
             for key, _ in sel.select(timeout=max(0.0, min(waits))):
                 direction = key.data
-                src = buses[direction][0]
-                try:
+                src = links[direction][0]
+                # Readable also when the interface went down: the kernel sets the socket's
+                # pending error (raw_notify, NETDEV_DOWN: sk_err = ENETDOWN), epoll reports
+                # it, and python-can's recv raises it once ("Error receiving: Network is
+                # down"); uncaught before b906c63, the other way the gateway died. Link.recv
+                # takes it, logs the gap and returns None; the socket stays bound and
+                # delivers again once the interface is up.
+                m = src.recv(timeout=0.0)
+                while m is not None:
+                    if not m.is_error_frame:
+                        seq = _handle(direction, m, target, args, rng, log, totals, pending,
+                                      held, out, release_held, links, seq)
                     m = src.recv(timeout=0.0)
-                    while m is not None:
-                        down.discard(direction)
-                        if not m.is_error_frame:
-                            seq = _handle(direction, m, target, args, rng, log, totals, pending,
-                                          held, out, release_held, buses, seq)
-                        m = src.recv(timeout=0.0)
-                except can.CanOperationError as e:   # the interface went down: wait for it
-                    bus_down(direction, e)
-                    time.sleep(0.01)
         # Let what is still in flight out before going.
         for d in list(held):
             release_held(d)
@@ -120,16 +131,19 @@ def run(args, log, rng, stop_event=None):
                 time.sleep(due - time.monotonic())
             out(d, m)
     finally:
+        per_bus = {link.channel: link.totals() for link in (node, host)}
+        totals.update(lost=node.lost + host.lost, gaps=node.gaps + host.gaps, buses=per_bus)
         log.write("end", **totals)
-        node_bus.shutdown()
-        host_bus.shutdown()
+        sel.close()
+        node.shutdown()
+        host.shutdown()
     return totals
 
 
 def _handle(direction, m, target, args, rng, log, totals, pending, held, out, release_held,
-            buses, seq):
+            links, seq):
     ids = target[0] if direction == "up" else target[1]
-    bus_name = buses[direction][2]
+    bus_name = links[direction][1].channel
     if m.is_extended_id or m.arbitration_id not in ids:
         out(direction, _copy(m))
         return seq
