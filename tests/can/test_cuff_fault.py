@@ -613,3 +613,51 @@ def test_gateway_reopens_a_deleted_interface(rx0, tmp_path):
     assert len(vcan2_gap("bus_up")(recs)) == 1 and end["gaps"] == 1 and end["lost"] == 0
     assert end["forwarded"] == n
 
+
+@vcan
+def test_injectors_keep_sending_through_a_bounce(rx0, rx1, tmp_path):
+    """A flood on vcan0 and a stuck ToF (--follow: it sits in a receive) on vcan1 run on
+    while both interfaces go down for 0.3 s and up; both send again after it, the log has
+    one gap each, and the end record counts what was sent and what was lost."""
+    logs = {"vcan0": tmp_path / "flood.jsonl", "vcan1": tmp_path / "tof.jsonl"}
+    cmds = {"vcan0": ("flood", "--bus", "vcan0", "--id", "0x011", "--dlc", "3", "--rate-hz", "200",
+                      "--duration", "5"),
+            "vcan1": ("stuck-tof", "--node", "2", "--module", "4", "--mm", "321", "--follow",
+                      "--rate-hz", "200", "--duration", "5")}
+    ids = {"vcan0": 0x011, "vcan1": STIM.get_message_by_name("STIM_N2").frame_id}
+    rxs = {"vcan0": rx0, "vcan1": rx1}
+    threads = {ch: threading.Thread(target=run_tool, args=cmds[ch], kwargs={"log": logs[ch]},
+                                    daemon=True) for ch in cmds}
+    mine = lambda ch, fs: [m for m in fs if m.arbitration_id == ids[ch]]  # noqa: E731
+    for th in threads.values():
+        th.start()
+    for ch, rx in rxs.items():      # both are sending
+        assert mine(ch, rx.wait_for(lambda fs, ch=ch: len(mine(ch, fs)) >= 5)), ch
+    t = bounce("vcan0", "vcan1")
+    t_up_wall = time.time()
+    for ch, rx in rxs.items():      # and send again after the bounce
+        assert [m for m in mine(ch, rx.wait_for(lambda fs, ch=ch: any(
+            m.timestamp > t_up_wall for m in mine(ch, fs)))) if m.timestamp > t_up_wall], ch
+    for th in threads.values():
+        th.join(timeout=60)
+        assert not th.is_alive()
+    for ch, path in logs.items():
+        recs = read_log(path)
+        end = recs[-1]
+        assert end["action"] == "end", recs[-3:]
+        downs, ups = gap_records(recs, ch)
+        assert len(downs) == 1 and len(ups) == 1, (ch, downs, ups)
+        assert t[0] <= downs[0]["t_mono"] <= t[3] and ups[0]["t_mono"] >= t[2]
+        assert end["gaps"] == 1 and end["lost"] == ups[0]["lost"] >= 1, end
+        sends = [r for r in recs if r["action"] == "send"]
+        assert end["frames"] == len(sends)
+        assert not [r for r in sends if downs[0]["t_mono"] < r["t_mono"] < ups[0]["t_mono"]]
+        # Every frame sent arrived, but for any the kernel took while `ip link set down|up`
+        # ran: a send can pass the interface-up check just before the interface goes down,
+        # or find it up before its queue is back, and be dropped without an error.
+        racing = [r for r in sends if t[0] <= r["t_mono"] <= t[1] or t[2] <= r["t_mono"] <= t[3]]
+        got = mine(ch, rxs[ch].frames)
+        assert len(sends) - len(racing) <= len(got) <= len(sends), (ch, len(sends), len(racing), len(got))
+    tof = [STIM.decode_message(m.arbitration_id, bytes(m.data)) for m in mine("vcan1", rx1.frames)]
+    assert {(d["module"], d["tof_mm"]) for d in tof} == {(4, 321)}
+    assert {(m.dlc, bytes(m.data)) for m in mine("vcan0", rx0.frames)} == {(3, b"\0\0\0")}

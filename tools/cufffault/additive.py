@@ -6,20 +6,50 @@ spoof   frames at a node's ids, encoded with cantools, E2E valid / bad / none, w
 flood   one high-priority id as fast as possible (or at --rate-hz)
 dlc     frames at a node's ids with every DLC but the contract's
 random  random ids (the contract's ranges or any 11-bit id), DLCs and payloads
+
+Every one survives its interface going down and up (busio.Link): a frame due in the gap is
+lost and counted, the run goes on, and the log has the gap. --count counts frames due, so
+frames sent + lost = --count.
 """
 from __future__ import annotations
 
-import random
+import time
 
 import can
 
 from . import contract
-from .busio import Pacer, ToolError, open_bus, send
+from .busio import Link, Pacer, ToolError
+
+DOWN_PAUSE_S = 0.01   # an unpaced run tries a bus that is down this often, not in a spin
 
 
 def _msg(frame_id, data, ext=False, rtr=False, dlc=None):
     return can.Message(arbitration_id=frame_id, data=bytes(data), is_extended_id=ext,
                        is_remote_frame=rtr, dlc=len(data) if dlc is None else dlc)
+
+
+def inject(bus_name, log, frames, pause_s=0.0):
+    """Send each (message, log fields) that `frames` yields on bus_name, logging each sent one.
+    A frame due while the interface is down is lost (counted; busio.Link logs the gap) and the
+    run goes on; pause_s: how long an unpaced run (rate 0) waits after a lost frame instead
+    of spinning on a dead bus. Returns the "end" totals: frames (sent), lost, gaps, down_s."""
+    link = Link(bus_name, log)
+    n = 0
+    try:
+        for msg, fields in frames:
+            t_sent = link.send(msg)
+            if t_sent is None:
+                time.sleep(pause_s)
+                continue
+            log.frame("send", bus_name, msg, t_mono=t_sent, **fields)
+            n += 1
+    finally:
+        link.shutdown()
+    return {"frames": n, **link.totals()}
+
+
+def _unpaced(rate):
+    return DOWN_PAUSE_S if rate <= 0 else 0.0
 
 
 def replay(args, log, rng):
@@ -33,27 +63,24 @@ def replay(args, log, rng):
     if not frames:
         raise ToolError(f"replay: no frames to replay in '{args.file}'"
                         + (f" for node {args.node}" if args.node is not None else ""))
-    bus = open_bus(args.bus)
-    n = 0
-    try:
-        import time
+
+    def due():
+        n = 0
         for loop in range(args.loop):
             t0_log = frames[0].timestamp
             t0 = time.monotonic()
             for f in frames:
                 if args.count is not None and n >= args.count:
-                    return n
+                    return
                 if args.speed > 0:
-                    due = t0 + (f.timestamp - t0_log) / args.speed
-                    if due > time.monotonic():
-                        time.sleep(due - time.monotonic())
-                m = _msg(f.arbitration_id, f.data, f.is_extended_id, f.is_remote_frame, f.dlc)
-                t_sent = send(bus, m)
-                log.frame("send", args.bus, m, t_mono=t_sent, loop=loop)
+                    at = t0 + (f.timestamp - t0_log) / args.speed
+                    if at > time.monotonic():
+                        time.sleep(at - time.monotonic())
                 n += 1
-    finally:
-        bus.shutdown()
-    return n
+                yield _msg(f.arbitration_id, f.data, f.is_extended_id, f.is_remote_frame, f.dlc), \
+                    {"loop": loop}
+
+    return inject(args.bus, log, due(), _unpaced(args.speed))
 
 
 SPOOF_KINDS = ("hb", "prox", "diag", "cfg_rsp", "all")
@@ -78,9 +105,8 @@ def spoof(args, log, rng):
     msgs = [m for m in msgs if m.name.startswith(pick)]
     counters = {m.frame_id: (args.counter_start if args.counter_start is not None
                              else rng.randrange(15)) for m in msgs}
-    bus = open_bus(args.bus)
-    n = 0
-    try:
+
+    def due():
         for i in Pacer(args.rate_hz, args.count, args.duration):
             m = msgs[i % len(msgs)]
             c = counters[m.frame_id]
@@ -89,30 +115,20 @@ def spoof(args, log, rng):
                 counters[m.frame_id] = (c + 1) % 15
             elif args.counter == "random":
                 counters[m.frame_id] = rng.randrange(15)
-            out = _msg(m.frame_id, data)
-            t_sent = send(bus, out)
-            log.frame("send", args.bus, out, t_mono=t_sent, node=args.node, message=m.name, counter=c,
-                      e2e=args.e2e)
-            n += 1
-    finally:
-        bus.shutdown()
-    return n
+            yield _msg(m.frame_id, data), {"node": args.node, "message": m.name, "counter": c,
+                                           "e2e": args.e2e}
+
+    return inject(args.bus, log, due(), _unpaced(args.rate_hz))
 
 
 def flood(args, log, rng):
-    bus = open_bus(args.bus)
-    n = 0
-    try:
+    def due():
         for _ in Pacer(args.rate_hz, args.count, args.duration):
             data = bytes(rng.randrange(256) for _ in range(args.dlc)) if args.random_payload \
                 else bytes(args.dlc)
-            m = _msg(args.id, data)
-            t_sent = send(bus, m)
-            log.frame("send", args.bus, m, t_mono=t_sent)
-            n += 1
-    finally:
-        bus.shutdown()
-    return n
+            yield _msg(args.id, data), {}
+
+    return inject(args.bus, log, due(), _unpaced(args.rate_hz))
 
 
 def dlc(args, log, rng):
@@ -120,38 +136,27 @@ def dlc(args, log, rng):
     if args.msg != "all":
         pick = {"hb": "HB_", "prox": "PROX_", "diag": "DIAG_", "cfg_rsp": "CFG_RSP_"}[args.msg]
         msgs = [m for m in msgs if m.name.startswith(pick)]
-    bus = open_bus(args.bus)
-    n = 0
-    try:
+
+    def due():
         for i in Pacer(args.rate_hz, args.count, args.duration):
             m = msgs[i % len(msgs)]
             wrong = [d for d in range(9) if d != m.length]
             d = wrong[(i // len(msgs)) % len(wrong)] if args.sweep else rng.choice(wrong)
             # A payload that would be valid at the right length: only the DLC is wrong.
             good = contract.encode(m, {}, rng.randrange(15), "valid")
-            data = (good + bytes(8))[:d]
-            out = _msg(m.frame_id, data)
-            t_sent = send(bus, out)
-            log.frame("send", args.bus, out, t_mono=t_sent, node=args.node, message=m.name,
-                      contract_dlc=m.length)
-            n += 1
-    finally:
-        bus.shutdown()
-    return n
+            yield _msg(m.frame_id, (good + bytes(8))[:d]), {"node": args.node, "message": m.name,
+                                                            "contract_dlc": m.length}
+
+    return inject(args.bus, log, due(), _unpaced(args.rate_hz))
 
 
 def random_frames(args, log, rng):
     ids = sorted(m.frame_id for m in contract.cuff_db().messages)
-    bus = open_bus(args.bus)
-    n = 0
-    try:
+
+    def due():
         for _ in Pacer(args.rate_hz, args.count, args.duration):
             fid = rng.choice(ids) if args.ids == "contract" else rng.randrange(0x800)
             d = rng.randrange(9)
-            out = _msg(fid, bytes(rng.randrange(256) for _ in range(d)))
-            t_sent = send(bus, out)
-            log.frame("send", args.bus, out, t_mono=t_sent)
-            n += 1
-    finally:
-        bus.shutdown()
-    return n
+            yield _msg(fid, bytes(rng.randrange(256) for _ in range(d))), {}
+
+    return inject(args.bus, log, due(), _unpaced(args.rate_hz))

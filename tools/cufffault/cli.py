@@ -221,30 +221,29 @@ def parse(argv, prog="cuff-fault", description=None):
     return args
 
 
+def inject(args, log, rng):
+    """Run an injector (any command but gateway, which writes its own "end"); returns the
+    totals its "end" record carries: frames (sent), lost, gaps, down_s (busio.Link)."""
+    run = {"replay": additive.replay, "spoof": additive.spoof, "flood": additive.flood,
+           "dlc": additive.dlc, "random": additive.random_frames}.get(args.cmd)
+    return run(args, log, rng) if run else sensor.run(args.cmd, args, log, rng)
+
+
 def main(argv, prog, description):
     args = parse(argv, prog, description)
     rng = random.Random(args.seed)
     log = ActionLog(args.log, args.cmd)
     log.write("start", argv=list(argv), seed=args.seed)
     try:
-        if args.cmd == "replay":
-            n = additive.replay(args, log, rng)
-        elif args.cmd == "spoof":
-            n = additive.spoof(args, log, rng)
-        elif args.cmd == "flood":
-            n = additive.flood(args, log, rng)
-        elif args.cmd == "dlc":
-            n = additive.dlc(args, log, rng)
-        elif args.cmd == "random":
-            n = additive.random_frames(args, log, rng)
-        elif args.cmd == "gateway":
+        if args.cmd == "gateway":
             t = gateway.run(args, log, rng)
             print(f"{prog} gateway: " + ", ".join(f"{k} {v}" for k, v in t.items()), file=sys.stderr)
             return 0
-        else:
-            n = sensor.run(args.cmd, args, log, rng)
-        log.write("end", frames=n)
-        print(f"{prog} {args.cmd}: {n} frames sent", file=sys.stderr)
+        t = inject(args, log, rng)
+        log.write("end", **t)
+        bus = getattr(args, "bus", None) or args.stim
+        lost = f", {t['lost']} lost while {bus} was down ({t['gaps']} gaps)" if t["gaps"] else ""
+        print(f"{prog} {args.cmd}: {t['frames']} frames sent{lost}", file=sys.stderr)
         return 0
     except ToolError as e:
         log.write("error", message=str(e))

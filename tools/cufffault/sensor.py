@@ -11,6 +11,9 @@ So the injected readings come at --rate-hz (default 500 Hz, 10x the plant's 50 H
 and, with --follow, also right after every true reading of that module (--per-sample
 copies), so the node sees the fault in almost every sample it takes. The frames carry
 their own stimulus sequence numbers (seq), starting at a seeded random value.
+
+The stimulus bus going down and up does not end a run (busio.Link): frames due in the gap
+are lost and counted, the log has the gap, and the fault goes on once the bus is back.
 """
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ import time
 import can
 
 from . import contract
-from .busio import open_bus, send
+from .busio import Link
 
 
 def _stim_msg(node):
@@ -55,18 +58,34 @@ def _reading(kind, args, rng, t_rel):
 
 
 def run(kind, args, log, rng):
+    """Returns the "end" totals: frames (sent), lost (due while the stimulus bus was down:
+    counted against --count like sent ones), gaps, down_s."""
     msg, modules = _modules(args)
-    bus = open_bus(args.stim)
+    link = Link(args.stim, log)
     seq = rng.randrange(256)
     n = 0
     period = 1.0 / args.rate_hz
     start = time.monotonic()
     next_t = start
     i = 0
+
+    def done():
+        return args.count is not None and n + link.lost >= args.count
+
+    def emit(module, rd, **fields):
+        nonlocal seq, n
+        out = _frame(msg, module, seq, *rd)
+        seq += 1
+        t_sent = link.send(out)
+        if t_sent is not None:
+            log.frame("send", args.stim, out, t_mono=t_sent, node=args.node, module=module,
+                      fault=kind, tof=rd[0], cap=rd[1], **fields)
+            n += 1
+
     try:
         while True:
             now = time.monotonic()
-            if args.count is not None and n >= args.count:
+            if done():
                 break
             if args.duration is not None and now - start >= args.duration:
                 break
@@ -74,21 +93,16 @@ def run(kind, args, log, rng):
                 rd = _reading(kind, args, rng, now - start)
                 if rd is not None:
                     for mod in modules:
-                        if args.count is not None and n >= args.count:
+                        if done():
                             break
-                        out = _frame(msg, mod, seq, *rd)
-                        seq += 1
-                        t_sent = send(bus, out)
-                        log.frame("send", args.stim, out, t_mono=t_sent, node=args.node, module=mod, fault=kind,
-                                  tof=rd[0], cap=rd[1])
-                        n += 1
+                        emit(mod, rd)
                 i += 1
                 next_t = start + i * period
             wait = max(0.0, next_t - time.monotonic())
             if not args.follow:
                 time.sleep(wait)
                 continue
-            true = bus.recv(timeout=wait)
+            true = link.recv(timeout=wait)
             if true is None or true.arbitration_id != msg.frame_id or true.is_extended_id:
                 continue
             try:
@@ -101,14 +115,9 @@ def run(kind, args, log, rng):
             if rd is None:
                 continue
             for _ in range(args.per_sample):
-                if args.count is not None and n >= args.count:
+                if done():
                     break
-                out = _frame(msg, int(sig["module"]), seq, *rd)
-                seq += 1
-                t_sent = send(bus, out)
-                log.frame("send", args.stim, out, t_mono=t_sent, node=args.node, module=int(sig["module"]),
-                          fault=kind, tof=rd[0], cap=rd[1], follows=int(true.data[7]))
-                n += 1
+                emit(int(sig["module"]), rd, follows=int(true.data[7]))
     finally:
-        bus.shutdown()
-    return n
+        link.shutdown()
+    return {"frames": n, **link.totals()}

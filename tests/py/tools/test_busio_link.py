@@ -11,7 +11,7 @@ import can
 import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[3] / "tools"))
-from cufffault import busio  # noqa: E402
+from cufffault import busio, cli  # noqa: E402
 from cufffault.actionlog import ActionLog  # noqa: E402
 
 
@@ -163,3 +163,37 @@ def test_other_send_errors_still_end_the_run(iface, tmp_path):
         link.send(frame(0))
     assert not isinstance(e.value, busio.LinkDown)
 
+
+def test_flood_counts_frames_due_and_the_end_record_carries_the_gap(iface, tmp_path, monkeypatch):
+    """flood --count 20: frames 5..9 fall into a gap; 15 sent, 5 lost, one gap, run goes on."""
+    real, fails = FakeBus.send, []
+
+    def send(self, msg):
+        if len(self.sent) == 5 and not fails:
+            self.iface.set("down")
+        if len(fails) == 10:            # 5 frames lost, two tries each (the stale-error retry)
+            self.iface.set("up")
+        try:
+            real(self, msg)
+        except can.CanOperationError:
+            fails.append(msg)
+            raise
+    monkeypatch.setattr(FakeBus, "send", send)
+    path = tmp_path / "flood.jsonl"
+    rc = cli.main(["--log", str(path), "flood", "--bus", "vcan9", "--count", "20"], "cuff-fault", "")
+    assert rc == 0
+    recs = records(path)
+    assert [r["action"] for r in recs if r["action"] != "send"] == ["start", "bus_down", "bus_up", "end"]
+    assert len([r for r in recs if r["action"] == "send"]) == 15
+    end = recs[-1]
+    assert (end["frames"], end["lost"], end["gaps"]) == (15, 5, 1)
+    assert next(r for r in recs if r["action"] == "bus_up")["lost"] == 5
+
+
+def test_missing_interface_at_start_is_an_error(tmp_path, monkeypatch):
+    def missing(channel, receive_own=False):
+        raise busio.ToolError(f"cannot open SocketCAN interface '{channel}': No such device")
+    monkeypatch.setattr(busio, "open_bus", missing)
+    path = tmp_path / "l.jsonl"
+    assert cli.main(["--log", str(path), "flood", "--bus", "vcan9", "--count", "1"], "cuff-fault", "") == 1
+    assert records(path)[-1]["action"] == "error" and "vcan9" in records(path)[-1]["message"]
