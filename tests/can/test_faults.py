@@ -283,6 +283,9 @@ def test_no_process_crashed(campaign, keep_on_failure):
         assert st["alive_at_end"], f"cuff-node {n} was not running at the end (exit {st['exit']})"
         assert st["exit"] == 0, f"cuff-node {n}: exit {st['exit']} on SIGTERM"
     assert rec["nodes"]["1"]["restarted"], "the kill step did not kill cuff-node 1"
+    gw = rec["gateway"]
+    assert gw["alive_at_end"] and gw["exit"] == 0, f"the gateway: {gw}"
+    assert gw["bus_gaps"] >= 1, "the gateway logged no gap while vcan0 was down"
     ends = [e for e in campaign.events if e.kind == "run_end"]
     assert ends and ends[0].utime == int(campaign.sched["end_s"] * 1e6)
 

@@ -19,6 +19,7 @@ import can
 
 from . import contract
 from .busio import Link, Pacer, ToolError
+from .plantclock import PlantClock
 
 DOWN_PAUSE_S = 0.01   # an unpaced run tries a bus that is down this often, not in a spin
 
@@ -122,13 +123,45 @@ def spoof(args, log, rng):
 
 
 def flood(args, log, rng):
+    def frame():
+        data = bytes(rng.randrange(256) for _ in range(args.dlc)) if args.random_payload \
+            else bytes(args.dlc)
+        return _msg(args.id, data), {}
+
     def due():
         for _ in Pacer(args.rate_hz, args.count, args.duration):
-            data = bytes(rng.randrange(256) for _ in range(args.dlc)) if args.random_payload \
-                else bytes(args.dlc)
-            yield _msg(args.id, data), {}
+            yield frame()
 
+    if args.plant_clock:
+        return inject(args.bus, log, _per_plant_ms(args, frame), 0.0)
     return inject(args.bus, log, due(), _unpaced(args.rate_hz))
+
+
+def _per_plant_ms(args, frame):
+    """--per-plant-ms frames for every millisecond of plant time STIM_TIME shows passing (a
+    backlog goes out at once, so the count per plant interval holds however far the tool lags),
+    until --count frames or --duration wall seconds; both are read at every batch, so a caller
+    running this in a thread may end it early by shortening --duration."""
+    clock = PlantClock(args.plant_clock)
+    t0 = time.monotonic()
+    last = None
+    n = 0
+    try:
+        while args.duration is None or time.monotonic() - t0 < args.duration:
+            t = clock.poll(0.05)
+            if t < 0:
+                continue
+            if last is None:
+                last = t - 1000   # the millisecond we are in counts
+            ms = (t - last) // 1000
+            last += ms * 1000
+            for _ in range(ms * args.per_plant_ms):
+                if args.count is not None and n >= args.count:
+                    return
+                n += 1
+                yield frame()
+    finally:
+        clock.close()
 
 
 def dlc(args, log, rng):

@@ -37,9 +37,11 @@ DOWN_ERRNOS = (errno.ENETDOWN, errno.ENODEV, errno.ENXIO)
 GONE_ERRNOS = (errno.ENODEV, errno.ENXIO)
 
 
-def open_bus(channel: str, receive_own: bool = False):
+def open_bus(channel: str, receive_own: bool = False, can_filters=None):
+    """can_filters: python-can's (kernel) receive filters; None passes everything."""
     try:
-        return can.Bus(interface="socketcan", channel=channel, receive_own_messages=receive_own)
+        return can.Bus(interface="socketcan", channel=channel, receive_own_messages=receive_own,
+                       can_filters=can_filters)
     except (OSError, can.CanError, ValueError) as e:
         raise ToolError(f"cannot open SocketCAN interface '{channel}': {e} "
                         "(is it up? tools/vcan-up, or run inside tools/canvm)") from e
@@ -84,10 +86,11 @@ class Link:
 
     REOPEN_S = 0.1   # while the interface is gone, look for it again this often
 
-    def __init__(self, channel: str, log):
+    def __init__(self, channel: str, log, can_filters=None):
         self.channel = channel
         self.log = log
-        self.bus = open_bus(channel)
+        self.can_filters = can_filters
+        self.bus = open_bus(channel, can_filters=can_filters)
         self.down_at = None      # t_mono the current gap was first seen, None while up
         self.gone = False        # the socket was unbound (interface deleted): reopen it
         self._reopen_at = 0.0
@@ -136,7 +139,7 @@ class Link:
             return
         self._reopen_at = time.monotonic() + self.REOPEN_S
         try:
-            bus = open_bus(self.channel)
+            bus = open_bus(self.channel, can_filters=self.can_filters)
         except ToolError:
             return
         self.bus.shutdown()

@@ -61,6 +61,16 @@ def _can_id(s):
     return v
 
 
+def _plant_window(text):
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"want FROM,UNTIL in plant seconds, got '{text}'") from None
+    if not 0 <= a < b:
+        raise argparse.ArgumentTypeError(f"want 0 <= FROM < UNTIL, got '{text}'")
+    return int(a * 1e6), int(b * 1e6)
+
+
 def _amount(p, rate_default):
     p.add_argument("--count", type=_nonneg(int), help="stop after this many frames")
     p.add_argument("--duration", type=_positive(float), help="stop after this many seconds")
@@ -105,6 +115,11 @@ def build_parser(prog, description):
     p.add_argument("--id", type=_can_id, default=0, help="11-bit id (default 0x000)")
     p.add_argument("--dlc", type=int, choices=range(9), default=8)
     p.add_argument("--random-payload", action="store_true")
+    p.add_argument("--plant-clock", metavar="IF",
+                   help="pace on the emulated plant's time (STIM_TIME on IF) instead of the wall "
+                        "clock: --per-plant-ms frames per plant millisecond")
+    p.add_argument("--per-plant-ms", type=_positive(int), default=20,
+                   help="with --plant-clock: frames per plant millisecond (default 20)")
     _amount(p, 0.0)
 
     p = sub.add_parser("dlc", help="frames at a node's ids with wrong DLCs")
@@ -137,6 +152,12 @@ def build_parser(prog, description):
                    help="longest a reordered frame is held back (default 50)")
     p.add_argument("--duration", type=_positive(float), help="seconds (default: until SIGTERM)")
     p.add_argument("--count", type=_nonneg(int), help="stop after this many target frames")
+    p.add_argument("--down-ids", choices=("all", "node"), default="all",
+                   help="host -> node: forward every frame (default) or only SYNC and the node's own")
+    p.add_argument("--plant-clock", metavar="IF",
+                   help="stimulus bus whose STIM_TIME frames give the plant time (with --plant-window)")
+    p.add_argument("--plant-window", type=_plant_window, metavar="FROM,UNTIL",
+                   help="apply the faults only while the plant time is in [FROM, UNTIL) s")
 
     for name, hlp in (("stuck-tof", "ToF of a module stuck at a range"),
                       ("stuck-cap", "capacitive channel of a module stuck on"),
@@ -211,6 +232,8 @@ def _check(ap, args):
             ap.error(f"spoof: --range-mm must be in {lo}..{hi} (PROX mX_range), got {args.range_mm}")
     if args.cmd == "gateway" and args.node_bus == args.host_bus:
         ap.error("gateway: --node-bus and --host-bus must differ")
+    if args.cmd == "gateway" and (args.plant_window is None) != (args.plant_clock is None):
+        ap.error("gateway: --plant-window and --plant-clock go together")
 
 
 def parse(argv, prog="cuff-fault", description=None):

@@ -14,6 +14,14 @@ Every fault is logged (actionlog); forwarded clean frames are only counted (in "
 The gateway never sees its own frames (python-can opens the sockets without
 receive_own_messages), so nothing loops.
 
+--down-ids node forwards, host -> node, only what the host sends that node (SYNC, its CMD and
+CFG_REQ), filtered in the kernel: a node bus that holds one node needs nothing else, and a
+flood or the other nodes' traffic on the host bus then costs the gateway nothing and cannot
+delay the node's SYNC. --plant-clock IF --plant-window FROM,UNTIL applies the faults only
+while the emulated plant's time (STIM_TIME on IF) is in [FROM, UNTIL) seconds; outside it
+every frame goes through clean. A fault campaign in lockstep is then the same in plant time
+however fast the machine runs the plant.
+
 Either interface going down and up (ip link set IF down / up) does not stop it: it keeps its
 sockets (busio.Link), loses what it cannot carry meanwhile, logs the gap once per bus
 ("bus_down", then "bus_up" with gap_s and lost) and forwards again, both ways, once frames go
@@ -30,6 +38,7 @@ import can
 
 from . import contract
 from .busio import Link, ToolError
+from .plantclock import PlantClock
 
 
 def _copy(m, data=None):
@@ -45,11 +54,17 @@ def run(args, log, rng, stop_event=None):
     down_ids = {m.frame_id for m in contract.node_rx_messages(args.node)}
     target = {"up": (up_ids, set()), "down": (set(), down_ids), "both": (up_ids, down_ids)}[args.direction]
     node = Link(args.node_bus, log)
+    down_filter = None
+    if getattr(args, "down_ids", "all") == "node":
+        sync = contract.cuff_db().get_message_by_name("SYNC").frame_id
+        down_filter = [{"can_id": i, "can_mask": 0x7FF, "extended": False} for i in sorted(down_ids | {sync})]
     try:
-        host = Link(args.host_bus, log)
-    except ToolError:
+        host = Link(args.host_bus, log, can_filters=down_filter)
+        clock = PlantClock(args.plant_clock) if getattr(args, "plant_clock", None) else None
+    except (ToolError, OSError, can.CanError) as e:
         node.shutdown()
-        raise
+        raise ToolError(f"gateway: {e}") from e
+    window = getattr(args, "plant_window", None)   # (from_us, until_us) or None
     links = {"up": (node, host), "down": (host, node)}   # direction -> (from, to)
     sel = selectors.DefaultSelector()
     watched = {}     # direction -> (python-can bus, fd) whose socket sel watches
@@ -87,8 +102,15 @@ def run(args, log, rng, stop_event=None):
             _, m = held.pop(direction)
             out(direction, m)
 
+    def faulty():
+        # Outside the plant-time window (if one is set) every frame is clean.
+        return window is None or window[0] <= clock.t_us < window[1]
+
     watch()
-    log.write("ready", node_bus=args.node_bus, host_bus=args.host_bus, node=args.node)
+    if clock is not None:
+        sel.register(clock.bus.fileno(), selectors.EVENT_READ, "clock")
+    log.write("ready", node_bus=args.node_bus, host_bus=args.host_bus, node=args.node,
+              down_ids=getattr(args, "down_ids", "all"), plant_window=window)
     try:
         while not stop and not (stop_event is not None and stop_event.is_set()):
             now = time.monotonic()
@@ -109,6 +131,9 @@ def run(args, log, rng, stop_event=None):
             waits += [h[0] - now for h in held.values()]
             for key, _ in sel.select(timeout=max(0.0, min(waits))):
                 direction = key.data
+                if direction == "clock":
+                    clock.poll(0.0)
+                    continue
                 src = links[direction][0]
                 # Readable also when the interface went down: the kernel sets the socket's
                 # pending error (raw_notify, NETDEV_DOWN: sk_err = ENETDOWN), epoll reports
@@ -119,8 +144,8 @@ def run(args, log, rng, stop_event=None):
                 m = src.recv(timeout=0.0)
                 while m is not None:
                     if not m.is_error_frame:
-                        seq = _handle(direction, m, target, args, rng, log, totals, pending,
-                                      held, out, release_held, links, seq)
+                        seq = _handle(direction, m, target if faulty() else (set(), set()), args, rng, log,
+                                      totals, pending, held, out, release_held, links, seq)
                     m = src.recv(timeout=0.0)
         # Let what is still in flight out before going.
         for d in list(held):
@@ -137,6 +162,8 @@ def run(args, log, rng, stop_event=None):
         sel.close()
         node.shutdown()
         host.shutdown()
+        if clock is not None:
+            clock.close()
     return totals
 
 
