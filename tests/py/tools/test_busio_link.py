@@ -60,7 +60,7 @@ class FakeInterface:
         self.bound = []
         self.rx = []
 
-    def open(self, channel, receive_own=False):
+    def open(self, channel, receive_own=False, can_filters=None):
         if self.state == "gone":
             raise busio.ToolError(f"cannot open SocketCAN interface '{channel}': no such device")
         b = FakeBus(self)
