@@ -191,7 +191,7 @@ def test_flood_counts_frames_due_and_the_end_record_carries_the_gap(iface, tmp_p
 
 
 def test_missing_interface_at_start_is_an_error(tmp_path, monkeypatch):
-    def missing(channel, receive_own=False):
+    def missing(channel, receive_own=False, can_filters=None):
         raise busio.ToolError(f"cannot open SocketCAN interface '{channel}': No such device")
     monkeypatch.setattr(busio, "open_bus", missing)
     path = tmp_path / "l.jsonl"
