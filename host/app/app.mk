@@ -2,7 +2,7 @@
 # Its sources span every module, so its rules are evaluated after all fragments (DEFERRED).
 
 HOST_APP_SRCS := host/app/robot_host_main.c host/app/app_config.c host/app/sil_bus.c host/app/hil_bus.c \
-                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c
+                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c host/app/rt_pace.c
 
 # LCM's generated C and the cantools code are not ours: compiled without -Wshadow and friends.
 $(eval $(call add_variant,gen,-Wno-shadow -Wno-missing-prototypes -Wno-strict-prototypes -Wno-unused-parameter))
@@ -15,6 +15,9 @@ $(BUILD)/bin/robot-host: $(call objs,gen,$(LCM_C_SRCS)) | $(SIM_MODEL)
 $(call objs,native,host/app/robot_host_main.c): CPPFLAGS += -DROBOT_HOST_MODEL_DEFAULT='"$(abspath $(SIM_MODEL))"'
 endef
 DEFERRED += robot_host_rules
+
+# The real-time pacing on a fake clock (no LCM, no plant).
+$(eval $(call c_unit_test,test_rt_pace,tests/unit/app/test_rt_pace.c host/app/rt_pace.c,))
 
 define supervisor_test_rules
 $(call c_unit_test,test_supervisor,tests/unit/app/test_supervisor.c host/app/supervisor.c host/app/telem.c $(CANRX_SRCS),$(LCM_LIBS))

@@ -31,6 +31,7 @@
 #include "host/app/mono_clock.h"
 #include "host/canrx/cantx.h"
 #include "host/app/publish.h"
+#include "host/app/rt_pace.h"
 #include "host/app/sil_bus.h"
 #include "host/app/supervisor.h"
 #include "host/app/stats.h"
@@ -51,7 +52,8 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: robot-host --scenario FILE [--sil | --bus IF --stim IF] [--lockstep | --realtime]\n"
-            "                  [--duration S] [--lcm URL] [--set section.key=value ...]\n"
+            "                  [--rt-priority P] [--spin-us US] [--duration S] [--lcm URL]\n"
+            "                  [--set section.key=value ...]\n"
             "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
             "\n"
             "  --scenario FILE   scenario file (sim/scenarios/*.ini; keys in docs/plant.md)\n"
@@ -62,6 +64,9 @@ static void usage(FILE *out)
             "  --realtime        pace at 1 kHz on an absolute clock_nanosleep schedule; late frames count as late\n"
             "  --rt-priority P   with --realtime: run under SCHED_FIFO priority P (1..99) with memory locked\n"
             "                    (needs root or CAP_SYS_NICE), as a real-time controller would\n"
+            "  --spin-us US      with --realtime: sleep until US microseconds before each cycle's start, then\n"
+            "                    spin on the clock until it (0..999; 0 = sleep only; default 0, %u with\n"
+            "                    --rt-priority): trades up to US/1000 of a CPU for wake-up jitter\n"
             "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
             "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
             "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
@@ -72,7 +77,7 @@ static void usage(FILE *out)
             "\n"
             "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error),\n"
             "2 on a bad command line or scenario.\n",
-            ROBOT_HOST_MODEL_DEFAULT);
+            RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
 }
 
 typedef struct {
@@ -80,7 +85,8 @@ typedef struct {
     const char *model;
     const char *lcm_url;
     const char *bus_if, *stim_if;
-    int sil, realtime, quiet, rt_priority;
+    int sil, realtime, quiet, rt_priority, spin_set;
+    uint32_t spin_us;
     double duration_s;
     uint32_t lockstep_timeout_ms;
     const char *sets[APP_SETS_MAX];
@@ -97,7 +103,7 @@ static int parse_args(int argc, char **argv, options *o)
         {"set", required_argument, NULL, 'k'},      {"model", required_argument, NULL, 'm'},
         {"lockstep-timeout-ms", required_argument, NULL, 'T'},
         {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
-        {"rt-priority", required_argument, NULL, 'P'},
+        {"rt-priority", required_argument, NULL, 'P'}, {"spin-us", required_argument, NULL, 'p'},
         {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->model = ROBOT_HOST_MODEL_DEFAULT;
@@ -145,6 +151,18 @@ static int parse_args(int argc, char **argv, options *o)
             o->rt_priority = (int)v;
             break;
         }
+        case 'p': {
+            errno = 0;
+            const long v = strtol(optarg, &end, 10);
+            if (errno || end == optarg || *end || v < 0 || v >= (long)PLANT_DT_US) {
+                fprintf(stderr, "robot-host: --spin-us wants 0..%u (less than the %u us period), got '%s'\n",
+                        PLANT_DT_US - 1u, PLANT_DT_US, optarg);
+                return 2;
+            }
+            o->spin_us = (uint32_t)v;
+            o->spin_set = 1;
+            break;
+        }
         case 'k':
             if (o->n_sets >= APP_SETS_MAX) {
                 fprintf(stderr, "robot-host: more than %u --set options\n", APP_SETS_MAX);
@@ -181,6 +199,11 @@ static int parse_args(int argc, char **argv, options *o)
         fprintf(stderr, "robot-host: --rt-priority needs --realtime\n");
         return 2;
     }
+    if (o->spin_set && !o->realtime) {
+        fprintf(stderr, "robot-host: --spin-us needs --realtime\n");
+        return 2;
+    }
+    if (!o->spin_set && o->rt_priority) o->spin_us = RT_PACE_SPIN_US_DEFAULT;
     if (!o->sil && !o->bus_if && !o->stim_if) o->sil = 1;
     if (!o->sil && (!o->bus_if || !o->stim_if)) {
         fprintf(stderr, "robot-host: HIL mode needs both --bus IF and --stim IF (e.g. --bus vcan0 --stim vcan1)\n");
@@ -359,8 +382,11 @@ int main(int argc, char **argv)
     const int progress = !o.quiet && isatty(STDERR_FILENO);
     uint32_t sync_cycle = 0;
     uint64_t newest_prox_us = 0;
-    struct timespec next;
-    clock_gettime(CLOCK_MONOTONIC, &next);
+    rt_pace_settings pace_set;
+    rt_pace_settings_default(&pace_set, 1000u * (uint64_t)PLANT_DT_US, 1000u * (uint64_t)o.spin_us);
+    stats.spin_us = o.spin_us;
+    rt_pace pace;
+    rt_pace_init(&pace, rt_clock_monotonic.now_ns(rt_clock_monotonic.ctx));
     const uint64_t wall0 = app_mono_us();
     uint64_t last_start = 0;
     plant_state ps;
@@ -371,22 +397,15 @@ int main(int argc, char **argv)
 
     for (uint64_t k = 0; k < n_cycles && !g_stop; k++) {
         const uint64_t t_us = k * PLANT_DT_US;
-        uint64_t start = app_mono_us();
+        uint64_t start = app_mono_us(), sched_us = 0;
         float jitter_us = 0.0f;
         if (o.realtime) {
-            next.tv_nsec += PLANT_DT_US * 1000L;
-            while (next.tv_nsec >= 1000000000L) { next.tv_nsec -= 1000000000L; next.tv_sec++; }
-            clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
-            start = app_mono_us();
-            const uint64_t sched = (uint64_t)next.tv_sec * 1000000u + (uint64_t)next.tv_nsec / 1000u;
-            jitter_us = (float)((double)start - (double)sched);
-            /* Woke more than a period late: those slots are gone. Count it and re-anchor the
-             * schedule here rather than running the missed cycles back to back. */
-            if (start > sched + PLANT_DT_US) {
-                stats.missed_slots += (start - sched) / PLANT_DT_US;
-                next.tv_sec = (time_t)(start / 1000000u);
-                next.tv_nsec = (long)(start % 1000000u) * 1000L;
-            }
+            /* Sleep (then spin, with a margin) to the slot's start; missed slots re-anchor (rt_pace.h). */
+            const rt_wake w = rt_pace_wait(&pace, &pace_set, &rt_clock_monotonic);
+            start = w.wake_ns / 1000u;
+            sched_us = w.sched_ns / 1000u;
+            jitter_us = (float)w.jitter_us;
+            stats.missed_slots += w.missed_slots;
         }
         const float cycle_us = last_start ? (float)(start - last_start) : 0.0f;
         last_start = start;
@@ -450,7 +469,7 @@ int main(int argc, char **argv)
                                .jitter_us = jitter_us,
                                .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
                                /* overrun: this cycle's work ran past the next cycle's scheduled start */
-                               .overrun = o.realtime && app_mono_us() > start - (uint64_t)jitter_us + PLANT_DT_US};
+                               .overrun = o.realtime && app_mono_us() > sched_us + PLANT_DT_US};
         app_stats_cycle(&stats, &cy, o.realtime);
         cd.qp_solve_us = 0.0f;
         publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);

@@ -23,6 +23,7 @@ typedef struct {
     stats_hist compute_us, cycle_us, jitter_us, s2t_us;
     uint64_t overruns;
     uint64_t missed_slots;           /* real-time: 1 ms slots skipped after waking too late */
+    uint32_t spin_us;                /* real-time: the pacing's spin margin (0: sleep only) */
 } app_stats;
 
 void app_stats_init(app_stats *s);

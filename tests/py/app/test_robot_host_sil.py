@@ -1,8 +1,10 @@
 """robot-host in SIL lockstep: the paper's claims measured, determinism, and bad input."""
 import subprocess
 
+import lcm
 import numpy as np
 import pytest
+from cuffsafe import cycle_t
 
 from hostrun import ROBOT_HOST, SCENARIOS, assert_approach_claims, report, run_sil, series
 
@@ -68,11 +70,27 @@ def test_different_seed_differs(tmp_path):
     (["--scenario", "x.ini", "--lockstep", "--realtime"], "exclude each other"),
     (["--scenario", "x.ini", "--duration", "-3"], "--duration wants seconds"),
     (["--scenario", "x.ini", "stray"], "unexpected argument 'stray'"),
+    (["--scenario", "x.ini", "--realtime", "--spin-us", "1000"], "--spin-us wants 0..999"),
+    (["--scenario", "x.ini", "--realtime", "--spin-us", "20x"], "--spin-us wants 0..999"),
+    (["--scenario", "x.ini", "--spin-us", "100"], "--spin-us needs --realtime"),
 ])
 def test_bad_command_line_exits_2_with_reason(args, needle):
     r = subprocess.run([str(ROBOT_HOST)] + args, capture_output=True, text=True, timeout=30)
     assert r.returncode == 2
     assert needle in r.stderr
+
+
+def test_realtime_spin_pacing_named_and_no_cycle_before_its_slot(tmp_path):
+    """--spin-us: the summary names the pacing, and no cycle starts before its slot (the spin ends
+    at the slot's start; how close to it is the benchmark's business: tools/bench-rt)."""
+    log = tmp_path / "rt.lcmlog"
+    r = subprocess.run([str(ROBOT_HOST), "--sil", "--realtime", "--spin-us", "200", "--duration", "0.3", "--scenario",
+                        str(SCENARIOS / "approach.ini"), "--lcm", f"file://{log}?mode=w"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "clock_nanosleep to 200 us before each slot, then spin" in r.stderr
+    jitter = [cycle_t.decode(ev.data).jitter_us for ev in lcm.EventLog(str(log), "r") if ev.channel == "CUFF_CYCLE"]
+    assert len(jitter) == 300 and min(jitter) >= 0.0
 
 
 def test_missing_scenario_file_named():
