@@ -52,7 +52,7 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: robot-host --scenario FILE [--sil | --bus IF --stim IF] [--lockstep | --realtime]\n"
-            "                  [--rt-priority P] [--spin-us US] [--duration S] [--lcm URL]\n"
+            "                  [--rt-priority P] [--spin-us US] [--rt-cpu C] [--duration S] [--lcm URL]\n"
             "                  [--set section.key=value ...]\n"
             "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
             "\n"
@@ -67,6 +67,9 @@ static void usage(FILE *out)
             "  --spin-us US      with --realtime: sleep until US microseconds before each cycle's start, then\n"
             "                    spin on the clock until it (0..999; 0 = sleep only; default 0, %u with\n"
             "                    --rt-priority): trades up to US/1000 of a CPU for wake-up jitter\n"
+            "  --rt-cpu C        with --realtime: pin the control loop to CPU C and keep telemetry's writer\n"
+            "                    thread off it (default: no pinning; the highest CPU with --rt-priority\n"
+            "                    when there are two or more; -1 = no pinning)\n"
             "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
             "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
             "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
@@ -80,12 +83,16 @@ static void usage(FILE *out)
             RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
 }
 
+#define RT_CPU_NONE (-1)
+#define RT_CPU_AUTO (-2)
+
 typedef struct {
     const char *scenario;
     const char *model;
     const char *lcm_url;
     const char *bus_if, *stim_if;
     int sil, realtime, quiet, rt_priority, spin_set;
+    int rt_cpu, rt_cpu_set;          /* a CPU, RT_CPU_NONE or RT_CPU_AUTO (the highest allowed) */
     uint32_t spin_us;
     double duration_s;
     uint32_t lockstep_timeout_ms;
@@ -104,6 +111,7 @@ static int parse_args(int argc, char **argv, options *o)
         {"lockstep-timeout-ms", required_argument, NULL, 'T'},
         {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
         {"rt-priority", required_argument, NULL, 'P'}, {"spin-us", required_argument, NULL, 'p'},
+        {"rt-cpu", required_argument, NULL, 'C'},
         {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->model = ROBOT_HOST_MODEL_DEFAULT;
@@ -163,6 +171,18 @@ static int parse_args(int argc, char **argv, options *o)
             o->spin_set = 1;
             break;
         }
+        case 'C': {
+            errno = 0;
+            const long v = strtol(optarg, &end, 10);
+            if (errno || end == optarg || *end || (v != RT_CPU_NONE && !rt_cpu_usable((int)v))) {
+                fprintf(stderr, "robot-host: --rt-cpu wants -1 (no pinning) or a CPU this process may run on, "
+                                "with another left for the rest, got '%s'\n", optarg);
+                return 2;
+            }
+            o->rt_cpu = (int)v;
+            o->rt_cpu_set = 1;
+            break;
+        }
         case 'k':
             if (o->n_sets >= APP_SETS_MAX) {
                 fprintf(stderr, "robot-host: more than %u --set options\n", APP_SETS_MAX);
@@ -204,6 +224,11 @@ static int parse_args(int argc, char **argv, options *o)
         return 2;
     }
     if (!o->spin_set && o->rt_priority) o->spin_us = RT_PACE_SPIN_US_DEFAULT;
+    if (o->rt_cpu_set && !o->realtime) {
+        fprintf(stderr, "robot-host: --rt-cpu needs --realtime\n");
+        return 2;
+    }
+    if (!o->rt_cpu_set) o->rt_cpu = o->rt_priority && rt_cpus_allowed() >= 2 ? RT_CPU_AUTO : RT_CPU_NONE;
     if (!o->sil && !o->bus_if && !o->stim_if) o->sil = 1;
     if (!o->sil && (!o->bus_if || !o->stim_if)) {
         fprintf(stderr, "robot-host: HIL mode needs both --bus IF and --stim IF (e.g. --bus vcan0 --stim vcan1)\n");
@@ -385,6 +410,17 @@ int main(int argc, char **argv)
     rt_pace_settings pace_set;
     rt_pace_settings_default(&pace_set, 1000u * (uint64_t)PLANT_DT_US, 1000u * (uint64_t)o.spin_us);
     stats.spin_us = o.spin_us;
+    stats.rt_cpu = -1;
+    if (o.rt_cpu != RT_CPU_NONE) {   /* the control thread alone on its CPU (rt_pace.h) */
+        const int cpu = rt_pin_cpu(o.rt_cpu == RT_CPU_AUTO ? -1 : o.rt_cpu, err, sizeof err);
+        const int e = cpu < 0 ? 0 : telem_writer_avoid_cpu(tm, cpu);
+        if (cpu < 0 || e) {
+            fprintf(stderr, "robot-host: --rt-cpu: %s\n", cpu < 0 ? err : strerror(e));
+            rc = 1;
+            goto out;
+        }
+        stats.rt_cpu = cpu;
+    }
     rt_pace pace;
     rt_pace_init(&pace, rt_clock_monotonic.now_ns(rt_clock_monotonic.ctx));
     const uint64_t wall0 = app_mono_us();

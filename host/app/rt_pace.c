@@ -1,5 +1,11 @@
+/* sched_setaffinity and CPU_SET are GNU extensions. */
+#define _GNU_SOURCE
 #include "host/app/rt_pace.h"
 
+#include <errno.h>
+#include <sched.h>
+#include <stdio.h>
+#include <string.h>
 #include <time.h>
 
 static uint64_t mono_now_ns(void *ctx)
@@ -52,4 +58,46 @@ rt_wake rt_pace_wait(rt_pace *p, const rt_pace_settings *s, const rt_clock *clk)
         p->next_ns = w.wake_ns;
     }
     return w;
+}
+
+int rt_pin_cpu(int cpu, char *err, size_t err_len)
+{
+    cpu_set_t allowed;
+    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) {
+        snprintf(err, err_len, "sched_getaffinity: %s", strerror(errno));
+        return -1;
+    }
+    if (cpu < 0) {
+        for (int c = CPU_SETSIZE - 1; c >= 0; c--) {
+            if (CPU_ISSET(c, &allowed)) {
+                cpu = c;
+                break;
+            }
+        }
+    }
+    if (cpu < 0 || cpu >= CPU_SETSIZE || !CPU_ISSET(cpu, &allowed)) {
+        snprintf(err, err_len, "CPU %d is not one this process may run on", cpu);
+        return -1;
+    }
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    if (sched_setaffinity(0, sizeof one, &one) != 0) {
+        snprintf(err, err_len, "sched_setaffinity(CPU %d): %s", cpu, strerror(errno));
+        return -1;
+    }
+    return cpu;
+}
+
+bool rt_cpu_usable(int cpu)
+{
+    cpu_set_t allowed;
+    return cpu >= 0 && cpu < CPU_SETSIZE && sched_getaffinity(0, sizeof allowed, &allowed) == 0 &&
+           CPU_ISSET(cpu, &allowed) && CPU_COUNT(&allowed) >= 2;
+}
+
+int rt_cpus_allowed(void)
+{
+    cpu_set_t allowed;
+    return sched_getaffinity(0, sizeof allowed, &allowed) == 0 ? CPU_COUNT(&allowed) : 0;
 }

@@ -17,6 +17,7 @@
 #define HOST_APP_RT_PACE_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 typedef struct {
@@ -57,5 +58,20 @@ void rt_pace_settings_default(rt_pace_settings *s, uint64_t period_ns, uint64_t 
 void rt_pace_init(rt_pace *p, uint64_t now_ns);
 /* Wait for the next slot (see the top of this file). */
 rt_wake rt_pace_wait(rt_pace *p, const rt_pace_settings *s, const rt_clock *clk);
+
+/* Where the control thread runs. This machine's kernel is built with preemption "none"
+ * (PREEMPT_DYNAMIC booted as none, like many server kernels): a thread that wakes, even under
+ * SCHED_FIFO, waits until whatever is in a system call on its CPU finishes it. robot-host's own
+ * telemetry writer is in write() calls every 2 ms; on the control thread's CPU that delays wakes
+ * by up to ~150 us whatever the spin margin (docs/benchmarks.md). So under --rt-priority the
+ * control thread gets one CPU (rt_pin_cpu) and the writer stays off it (telem_writer_avoid_cpu).
+ *
+ * Pin the calling thread to cpu (-1: the highest CPU it may run on). Returns the CPU pinned to,
+ * or -1 with the reason in err. */
+int rt_pin_cpu(int cpu, char *err, size_t err_len);
+/* cpu is one the calling thread may run on, and not its only one. */
+bool rt_cpu_usable(int cpu);
+/* How many CPUs the calling thread may run on (0 if that cannot be read). */
+int rt_cpus_allowed(void);
 
 #endif

@@ -54,8 +54,10 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
     line(out, "controller compute", &s->compute_us);
     if (realtime) {
         line(out, "cycle period", &s->cycle_us);
-        if (s->spin_us) fprintf(out, "  pacing                 clock_nanosleep to %u us before each slot, then spin\n", (unsigned)s->spin_us);
-        else fprintf(out, "  pacing                 clock_nanosleep to each slot (no spin)\n");
+        if (s->spin_us) fprintf(out, "  pacing                 clock_nanosleep to %u us before each slot, then spin", (unsigned)s->spin_us);
+        else fprintf(out, "  pacing                 clock_nanosleep to each slot (no spin)");
+        if (s->rt_cpu >= 0) fprintf(out, "; control loop on CPU %d, telemetry writer off it\n", (int)s->rt_cpu);
+        else fprintf(out, "; not pinned\n");
         line(out, "wake-up jitter", &s->jitter_us);
         line(out, "sensor-to-torque", &s->s2t_us);
         fprintf(out, "  overruns               %llu (work past the next slot), missed slots %llu\n",

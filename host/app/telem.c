@@ -8,6 +8,8 @@
  * One producer (the loop), one consumer (the writer); the mutex guards head, tail and used,
  * and neither side holds it while it encodes or publishes: the producer writes only the
  * space it reserved, the consumer reads only what was committed. */
+/* pthread_getaffinity_np and CPU_CLR are GNU extensions. */
+#define _GNU_SOURCE
 #include "host/app/telem.h"
 
 #include "host/app/mono_clock.h"
@@ -15,6 +17,7 @@
 #include <errno.h>
 #include <lcm/lcm.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -175,6 +178,17 @@ void telem_close(telem *t)
     pthread_mutex_destroy(&t->mu);
     free(t->ring);
     free(t);
+}
+
+int telem_writer_avoid_cpu(telem *t, int cpu)
+{
+    cpu_set_t set;
+    int e = pthread_getaffinity_np(t->writer, sizeof set, &set);
+    if (e) return e;
+    if (cpu < 0 || cpu >= CPU_SETSIZE) return EINVAL;
+    CPU_CLR(cpu, &set);
+    if (CPU_COUNT(&set) == 0) return EINVAL;
+    return pthread_setaffinity_np(t->writer, sizeof set, &set);
 }
 
 uint64_t telem_failures(const telem *t) { return atomic_load(&((telem *)t)->failures); }

@@ -8,7 +8,9 @@
  * open (no allocation per message) and returns; a writer thread hands the messages to LCM in
  * order (a sendto per message for udpm, buffered writes for a log), at most 2 ms later. So
  * sockets and file I/O never sit in the 1 kHz cycle, and on a machine with a second core they
- * cost the loop nothing. When the ring is full: a lossless telem (lockstep runs, whose logs
+ * cost the loop nothing, provided the writer runs on another core: on a kernel without
+ * preemption a write() in progress on the loop's core delays the loop's wake-up until it ends
+ * (robot-host --rt-cpu, telem_writer_avoid_cpu). When the ring is full: a lossless telem (lockstep runs, whose logs
  * must be complete) waits for the writer; otherwise (real-time runs, where the cycle must not
  * wait) the message is dropped. Drops and messages LCM refused are counted (telem_failures),
  * never fatal.
@@ -46,6 +48,9 @@ telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len);
 void telem_close(telem *t);
 /* Returns once the writer has handed every message queued so far to LCM. */
 void telem_flush(telem *t);
+/* Keep the writer thread off CPU cpu (robot-host's control thread has it: host/app/rt_pace.h).
+ * 0, or an errno value (EINVAL: no other CPU left to it). */
+int telem_writer_avoid_cpu(telem *t, int cpu);
 /* Messages dropped (ring full, real-time) or refused by LCM since open. */
 uint64_t telem_failures(const telem *t);
 

@@ -20,35 +20,6 @@ uint64_t bc_now_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
-int bc_pin_cpu(int cpu, char *err, size_t err_len)
-{
-    cpu_set_t allowed;
-    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) {
-        snprintf(err, err_len, "sched_getaffinity: %s", strerror(errno));
-        return -1;
-    }
-    if (cpu < 0) {
-        for (int c = CPU_SETSIZE - 1; c >= 0; c--) {
-            if (CPU_ISSET(c, &allowed)) {
-                cpu = c;
-                break;
-            }
-        }
-    }
-    if (cpu < 0 || cpu >= CPU_SETSIZE || !CPU_ISSET(cpu, &allowed)) {
-        snprintf(err, err_len, "CPU %d is not one this process may run on", cpu);
-        return -1;
-    }
-    cpu_set_t one;
-    CPU_ZERO(&one);
-    CPU_SET(cpu, &one);
-    if (sched_setaffinity(0, sizeof one, &one) != 0) {
-        snprintf(err, err_len, "sched_setaffinity(CPU %d): %s", cpu, strerror(errno));
-        return -1;
-    }
-    return cpu;
-}
-
 int bc_set_fifo(int prio, char *err, size_t err_len)
 {
     struct sched_param sp = {.sched_priority = prio};

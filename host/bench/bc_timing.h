@@ -1,5 +1,6 @@
-/* bc_timing: what every timing table of the benchmark needs: a monotonic clock, pinning to one
- * CPU, the machine's name, and median / p99 of a sample. Not part of the control cycle. */
+/* bc_timing: what every timing table of the benchmark needs: a monotonic clock, SCHED_FIFO, the
+ * machine's name, and median / p99 of a sample (pinning to one CPU: rt_pin_cpu, host/app/rt_pace.h).
+ * Not part of the control cycle. */
 #ifndef HOST_BENCH_BC_TIMING_H
 #define HOST_BENCH_BC_TIMING_H
 #include <stddef.h>
@@ -7,10 +8,6 @@
 
 /* CLOCK_MONOTONIC in nanoseconds. */
 uint64_t bc_now_ns(void);
-
-/* Pin the calling thread to cpu (-1: the highest CPU it may run on). Returns the CPU pinned to,
- * or -1 with the reason in err (the benchmark then runs unpinned and says so). */
-int bc_pin_cpu(int cpu, char *err, size_t err_len);
 
 /* prio 1..99: run under SCHED_FIFO at that priority (needs CAP_SYS_NICE); 0: back to
  * SCHED_OTHER. 0, or -1 with the reason in err. */

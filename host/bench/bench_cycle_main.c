@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "host/app/app_config.h"
+#include "host/app/rt_pace.h"
 #include "host/bench/bc_replay.h"
 #include "host/bench/bc_timing.h"
 
@@ -309,7 +310,7 @@ int main(int argc, char **argv)
     }
 
     char pin_err[256] = "";
-    const int cpu = bc_pin_cpu(o.cpu, pin_err, sizeof pin_err);
+    const int cpu = rt_pin_cpu(o.cpu, pin_err, sizeof pin_err);
     if (cpu < 0 && o.cpu >= 0) {
         fprintf(stderr, "bench-cycle: --cpu %d: %s\n", o.cpu, pin_err);
         return 2;

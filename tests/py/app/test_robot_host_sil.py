@@ -73,6 +73,8 @@ def test_different_seed_differs(tmp_path):
     (["--scenario", "x.ini", "--realtime", "--spin-us", "1000"], "--spin-us wants 0..999"),
     (["--scenario", "x.ini", "--realtime", "--spin-us", "20x"], "--spin-us wants 0..999"),
     (["--scenario", "x.ini", "--spin-us", "100"], "--spin-us needs --realtime"),
+    (["--scenario", "x.ini", "--realtime", "--rt-cpu", "4096"], "--rt-cpu wants -1 (no pinning) or a CPU"),
+    (["--scenario", "x.ini", "--rt-cpu", "-1"], "--rt-cpu needs --realtime"),
 ])
 def test_bad_command_line_exits_2_with_reason(args, needle):
     r = subprocess.run([str(ROBOT_HOST)] + args, capture_output=True, text=True, timeout=30)

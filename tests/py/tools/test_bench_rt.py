@@ -2,6 +2,7 @@
 from its LCM log, the counters come from robot-host's summary (a functional check: the timing
 figures are the benchmark's, `make bench-rt`, not asserted here)."""
 import json
+import os
 import subprocess
 
 from conftest import BIN, ROOT
@@ -16,7 +17,10 @@ def test_bench_rt_runs_every_configuration(tmp_path):
     assert p.returncode == 0, p.stderr + p.stdout
     assert "jitter us: median" in p.stdout and "target: wake-up jitter p99 <= 100 us" in p.stdout
     fig = json.loads(out.read_text())
-    assert [(r["scheduling"], r["spin_us"]) for r in fig["rows"]] == [("normal", 0), ("normal", 100)]
+    cpus = sorted(os.sched_getaffinity(0))
+    pins = [None] + ([cpus[-1]] if len(cpus) >= 2 else [])   # unpinned, and pinned where there are two CPUs
+    assert [(r["scheduling"], r["control_cpu"], r["spin_us"]) for r in fig["rows"]] == \
+        [("normal", c, s) for c in pins for s in (0, 100)]
     for r in fig["rows"]:
         assert r["cycles"] == 400 and len(r["run_p99_us"]) == 2     # 2 runs x 200 cycles, all read
         assert r["jitter_us_median"] <= r["jitter_us_p99"] <= r["jitter_us_max"]

@@ -1,11 +1,14 @@
 /* robot-host's real-time pacing (host/app/rt_pace.c) driven by a fake clock: the sleep aims at
  * the slot's start minus the spin margin, the spin ends exactly at the slot's start, a margin of
  * 0 is a pure sleep, a wake more than a period late counts the lost slots and re-anchors the
- * schedule, and a clock that never advances cannot hold the spin forever. */
+ * schedule, and a clock that never advances cannot hold the spin forever. Pinning to a CPU. */
+#define _GNU_SOURCE   /* sched_getcpu, CPU_SET */
+#include <sched.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 #include <cmocka.h>
 
 #include "host/app/rt_pace.h"
@@ -211,6 +214,26 @@ static void test_monotonic_clock_spin_returns_at_or_after_the_slot(void **state)
     }
 }
 
+static void test_pin_to_the_highest_cpu_or_a_named_one(void **state)
+{
+    (void)state;
+    cpu_set_t allowed;
+    assert_int_equal(sched_getaffinity(0, sizeof allowed, &allowed), 0);
+    int hi = CPU_SETSIZE - 1;
+    while (!CPU_ISSET(hi, &allowed)) hi--;
+    assert_int_equal(rt_cpus_allowed(), CPU_COUNT(&allowed));
+    assert_false(rt_cpu_usable(-1));
+    assert_false(rt_cpu_usable(CPU_SETSIZE));
+    assert_true(rt_cpu_usable(hi) == (CPU_COUNT(&allowed) >= 2));
+    char err[128] = "";
+    assert_int_equal(rt_pin_cpu(CPU_SETSIZE, err, sizeof err), -1);
+    assert_non_null(strstr(err, "is not one this process may run on"));
+    assert_int_equal(rt_pin_cpu(-1, err, sizeof err), hi);
+    assert_int_equal(sched_getcpu(), hi);
+    assert_int_equal(rt_cpus_allowed(), 1);
+    assert_false(rt_cpu_usable(hi));   /* its only CPU now */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -223,6 +246,7 @@ int main(void)
         cmocka_unit_test(test_a_clock_that_never_advances_ends_the_spin),
         cmocka_unit_test(test_margin_of_a_period_or_more_is_clamped),
         cmocka_unit_test(test_monotonic_clock_spin_returns_at_or_after_the_slot),
+        cmocka_unit_test(test_pin_to_the_highest_cpu_or_a_named_one),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

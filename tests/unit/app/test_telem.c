@@ -1,6 +1,11 @@
 /* The telemetry ring and its writer thread (host/app/telem.c): a lossless telem delivers every
  * message, in order and unchanged, through many wrap-arounds of the ring, variable sizes
- * mixed; flush returns only once all of it is with LCM; a bad URL is an error, not a crash. */
+ * mixed; flush returns only once all of it is with LCM; a bad URL is an error, not a crash; the
+ * writer thread can be kept off a CPU (robot-host's control thread's). */
+#define _GNU_SOURCE   /* sched_getaffinity of another thread, CPU_SET */
+#include <dirent.h>
+#include <errno.h>
+#include <sched.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -82,11 +87,44 @@ static void test_bad_url_is_an_error(void **state)
     assert_non_null(strstr(err, "nosuchprovider://x"));
 }
 
+static void test_writer_kept_off_a_cpu(void **state)
+{
+    (void)state;
+    cpu_set_t mine;
+    assert_int_equal(sched_getaffinity(0, sizeof mine, &mine), 0);
+    if (CPU_COUNT(&mine) < 2) skip();   /* nowhere else to put it */
+    int cpu = CPU_SETSIZE - 1;
+    while (!CPU_ISSET(cpu, &mine)) cpu--;
+    char err[256] = "";
+    telem *t = telem_open("memq://", 0, err, sizeof err);
+    assert_non_null(t);
+    assert_int_equal(telem_writer_avoid_cpu(t, -1), EINVAL);
+    assert_int_equal(telem_writer_avoid_cpu(t, CPU_SETSIZE), EINVAL);
+    assert_int_equal(telem_writer_avoid_cpu(t, cpu), 0);
+    /* Every thread of this process but the test's own is the writer's: none may run on cpu. */
+    DIR *d = opendir("/proc/self/task");
+    assert_non_null(d);
+    int others = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+        const int tid = atoi(e->d_name);
+        if (tid <= 0 || tid == (int)getpid()) continue;
+        cpu_set_t set;
+        assert_int_equal(sched_getaffinity(tid, sizeof set, &set), 0);
+        assert_false(CPU_ISSET(cpu, &set));
+        others++;
+    }
+    closedir(d);
+    assert_true(others >= 1);
+    assert_true(sched_getaffinity(0, sizeof mine, &mine) == 0 && CPU_ISSET(cpu, &mine));   /* the caller keeps it */
+    telem_close(t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lossless_in_order_through_wraps),
         cmocka_unit_test(test_bad_url_is_an_error),
+        cmocka_unit_test(test_writer_kept_off_a_cpu),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
