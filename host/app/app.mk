@@ -2,7 +2,7 @@
 # Its sources span every module, so its rules are evaluated after all fragments (DEFERRED).
 
 HOST_APP_SRCS := host/app/robot_host_main.c host/app/app_config.c host/app/sil_bus.c host/app/hil_bus.c \
-                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c \
+                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c host/app/rt_pace.c \
                  host/app/nmt_master.c host/app/bringup.c host/app/rx_drain.c
 
 # LCM's generated C and the cantools code are not ours: compiled without -Wshadow and friends.
@@ -16,6 +16,9 @@ $(BUILD)/bin/robot-host: $(call objs,gen,$(LCM_C_SRCS)) | $(SIM_MODEL)
 $(call objs,native,host/app/robot_host_main.c): CPPFLAGS += -DROBOT_HOST_MODEL_DEFAULT='"$(abspath $(SIM_MODEL))"'
 endef
 DEFERRED += robot_host_rules
+
+# The real-time pacing on a fake clock (no LCM, no plant).
+$(eval $(call c_unit_test,test_rt_pace,tests/unit/app/test_rt_pace.c host/app/rt_pace.c,))
 
 define supervisor_test_rules
 $(call c_unit_test,test_supervisor,tests/unit/app/test_supervisor.c host/app/supervisor.c host/app/telem.c $(CANRX_SRCS),$(LCM_LIBS))
@@ -39,3 +42,11 @@ DEFERRED += telem_test_rules
 .PHONY: bench-sil
 bench-sil: $(BUILD)/bin/robot-host $(BUILD)/bin/bench-plant $(GENERATED)
 	@$(PY) tools/bench-sil $(BENCH_SIL_FLAGS)
+
+# Real-time pacing (issue 11 item 7): robot-host --sil --realtime with clock_nanosleep alone and
+# with the spin margin, normal and SCHED_FIFO, round robin; wake-up jitter median / p99, overruns,
+# missed slots (tools/bench-rt; a tool, not a test). BENCH_RT_FLAGS adds options, e.g.
+# BENCH_RT_FLAGS='--runs 9 --spin-us 0,50,100,150,200'.
+.PHONY: bench-rt
+bench-rt: $(BUILD)/bin/robot-host $(GENERATED)
+	@$(PY) tools/bench-rt $(BENCH_RT_FLAGS)

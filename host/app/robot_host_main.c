@@ -33,6 +33,7 @@
 #include "host/app/nmt_master.h"
 #include "host/canrx/cantx.h"
 #include "host/app/publish.h"
+#include "host/app/rt_pace.h"
 #include "host/app/rx_drain.h"
 #include "host/app/sil_bus.h"
 #include "host/app/supervisor.h"
@@ -55,7 +56,8 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: robot-host --scenario FILE [--sil | --bus IF --stim IF] [--lockstep | --realtime]\n"
-            "                  [--duration S] [--lcm URL] [--set section.key=value ...]\n"
+            "                  [--rt-priority P] [--spin-us US] [--rt-cpu C] [--duration S] [--lcm URL]\n"
+            "                  [--set section.key=value ...]\n"
             "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
             "\n"
             "  --scenario FILE   scenario file (sim/scenarios/*.ini; keys in docs/plant.md)\n"
@@ -66,6 +68,12 @@ static void usage(FILE *out)
             "  --realtime        pace at 1 kHz on an absolute clock_nanosleep schedule; late frames count as late\n"
             "  --rt-priority P   with --realtime: run under SCHED_FIFO priority P (1..99) with memory locked\n"
             "                    (needs root or CAP_SYS_NICE), as a real-time controller would\n"
+            "  --spin-us US      with --realtime: sleep until US microseconds before each cycle's start, then\n"
+            "                    spin on the clock until it (0..999; 0 = sleep only; default 0, %u with\n"
+            "                    --rt-priority): trades up to US/1000 of a CPU for wake-up jitter\n"
+            "  --rt-cpu C        with --realtime: pin the control loop to CPU C and keep telemetry's writer\n"
+            "                    thread off it (default: no pinning; the highest CPU with --rt-priority\n"
+            "                    when there are two or more; -1 = no pinning)\n"
             "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
             "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
             "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
@@ -81,15 +89,20 @@ static void usage(FILE *out)
             "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error, cuff nodes\n"
             "not operational within 10 s), 2 on a bad command line or scenario, or --lockstep with nodes\n"
             "on their own clocks.\n",
-            ROBOT_HOST_MODEL_DEFAULT);
+            RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
 }
+
+#define RT_CPU_NONE (-1)
+#define RT_CPU_AUTO (-2)
 
 typedef struct {
     const char *scenario;
     const char *model;
     const char *lcm_url;
     const char *bus_if, *stim_if;
-    int sil, realtime, quiet, rt_priority;
+    int sil, realtime, quiet, rt_priority, spin_set;
+    int rt_cpu, rt_cpu_set;          /* a CPU, RT_CPU_NONE or RT_CPU_AUTO (the highest allowed) */
+    uint32_t spin_us;
     double duration_s;
     uint32_t lockstep_timeout_ms;
     const char *sets[APP_SETS_MAX];
@@ -106,7 +119,8 @@ static int parse_args(int argc, char **argv, options *o)
         {"set", required_argument, NULL, 'k'},      {"model", required_argument, NULL, 'm'},
         {"lockstep-timeout-ms", required_argument, NULL, 'T'},
         {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
-        {"rt-priority", required_argument, NULL, 'P'},
+        {"rt-priority", required_argument, NULL, 'P'}, {"spin-us", required_argument, NULL, 'p'},
+        {"rt-cpu", required_argument, NULL, 'C'},
         {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->model = ROBOT_HOST_MODEL_DEFAULT;
@@ -154,6 +168,30 @@ static int parse_args(int argc, char **argv, options *o)
             o->rt_priority = (int)v;
             break;
         }
+        case 'p': {
+            errno = 0;
+            const long v = strtol(optarg, &end, 10);
+            if (errno || end == optarg || *end || v < 0 || v >= (long)PLANT_DT_US) {
+                fprintf(stderr, "robot-host: --spin-us wants 0..%u (less than the %u us period), got '%s'\n",
+                        PLANT_DT_US - 1u, PLANT_DT_US, optarg);
+                return 2;
+            }
+            o->spin_us = (uint32_t)v;
+            o->spin_set = 1;
+            break;
+        }
+        case 'C': {
+            errno = 0;
+            const long v = strtol(optarg, &end, 10);
+            if (errno || end == optarg || *end || (v != RT_CPU_NONE && !rt_cpu_usable((int)v))) {
+                fprintf(stderr, "robot-host: --rt-cpu wants -1 (no pinning) or a CPU this process may run on, "
+                                "with another left for the rest, got '%s'\n", optarg);
+                return 2;
+            }
+            o->rt_cpu = (int)v;
+            o->rt_cpu_set = 1;
+            break;
+        }
         case 'k':
             if (o->n_sets >= APP_SETS_MAX) {
                 fprintf(stderr, "robot-host: more than %u --set options\n", APP_SETS_MAX);
@@ -190,6 +228,16 @@ static int parse_args(int argc, char **argv, options *o)
         fprintf(stderr, "robot-host: --rt-priority needs --realtime\n");
         return 2;
     }
+    if (o->spin_set && !o->realtime) {
+        fprintf(stderr, "robot-host: --spin-us needs --realtime\n");
+        return 2;
+    }
+    if (!o->spin_set && o->rt_priority) o->spin_us = RT_PACE_SPIN_US_DEFAULT;
+    if (o->rt_cpu_set && !o->realtime) {
+        fprintf(stderr, "robot-host: --rt-cpu needs --realtime\n");
+        return 2;
+    }
+    if (!o->rt_cpu_set) o->rt_cpu = o->rt_priority && rt_cpus_allowed() >= 2 ? RT_CPU_AUTO : RT_CPU_NONE;
     if (!o->sil && !o->bus_if && !o->stim_if) o->sil = 1;
     if (!o->sil && (!o->bus_if || !o->stim_if)) {
         fprintf(stderr, "robot-host: HIL mode needs both --bus IF and --stim IF (e.g. --bus vcan0 --stim vcan1)\n");
@@ -332,8 +380,22 @@ int main(int argc, char **argv)
     const int progress = !o.quiet && isatty(STDERR_FILENO);
     uint32_t sync_cycle = 0;
     uint64_t newest_prox_us = 0;
-    struct timespec next;
-    clock_gettime(CLOCK_MONOTONIC, &next);
+    rt_pace_settings pace_set;
+    rt_pace_settings_default(&pace_set, 1000u * (uint64_t)PLANT_DT_US, 1000u * (uint64_t)o.spin_us);
+    stats.spin_us = o.spin_us;
+    stats.rt_cpu = -1;
+    if (o.rt_cpu != RT_CPU_NONE) {   /* the control thread alone on its CPU (rt_pace.h) */
+        const int cpu = rt_pin_cpu(o.rt_cpu == RT_CPU_AUTO ? -1 : o.rt_cpu, err, sizeof err);
+        const int e = cpu < 0 ? 0 : telem_writer_avoid_cpu(tm, cpu);
+        if (cpu < 0 || e) {
+            fprintf(stderr, "robot-host: --rt-cpu: %s\n", cpu < 0 ? err : strerror(e));
+            rc = 1;
+            goto out;
+        }
+        stats.rt_cpu = cpu;
+    }
+    rt_pace pace;
+    rt_pace_init(&pace, rt_clock_monotonic.now_ns(rt_clock_monotonic.ctx));
     const uint64_t wall0 = app_mono_us();
     uint64_t last_start = 0;
     plant_state ps;
@@ -344,22 +406,15 @@ int main(int argc, char **argv)
 
     for (uint64_t k = 0; k < n_cycles && !g_stop; k++) {
         const uint64_t t_us = k * PLANT_DT_US;
-        uint64_t start = app_mono_us();
+        uint64_t start = app_mono_us(), sched_us = 0;
         float jitter_us = 0.0f;
         if (o.realtime) {
-            next.tv_nsec += PLANT_DT_US * 1000L;
-            while (next.tv_nsec >= 1000000000L) { next.tv_nsec -= 1000000000L; next.tv_sec++; }
-            clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
-            start = app_mono_us();
-            const uint64_t sched = (uint64_t)next.tv_sec * 1000000u + (uint64_t)next.tv_nsec / 1000u;
-            jitter_us = (float)((double)start - (double)sched);
-            /* Woke more than a period late: those slots are gone. Count it and re-anchor the
-             * schedule here rather than running the missed cycles back to back. */
-            if (start > sched + PLANT_DT_US) {
-                stats.missed_slots += (start - sched) / PLANT_DT_US;
-                next.tv_sec = (time_t)(start / 1000000u);
-                next.tv_nsec = (long)(start % 1000000u) * 1000L;
-            }
+            /* Sleep (then spin, with a margin) to the slot's start; missed slots re-anchor (rt_pace.h). */
+            const rt_wake w = rt_pace_wait(&pace, &pace_set, &rt_clock_monotonic);
+            start = w.wake_ns / 1000u;
+            sched_us = w.sched_ns / 1000u;
+            jitter_us = (float)w.jitter_us;
+            stats.missed_slots += w.missed_slots;
         }
         const float cycle_us = last_start ? (float)(start - last_start) : 0.0f;
         last_start = start;
@@ -424,7 +479,7 @@ int main(int argc, char **argv)
                                .jitter_us = jitter_us,
                                .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
                                /* overrun: this cycle's work ran past the next cycle's scheduled start */
-                               .overrun = o.realtime && app_mono_us() > start - (uint64_t)jitter_us + PLANT_DT_US};
+                               .overrun = o.realtime && app_mono_us() > sched_us + PLANT_DT_US};
         app_stats_cycle(&stats, &cy, o.realtime);
         cd.qp_solve_us = 0.0f;
         publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);
