@@ -140,19 +140,24 @@ def flood(args, log, rng):
 def _per_plant_ms(args, frame):
     """--per-plant-ms frames for every millisecond of plant time STIM_TIME shows passing (a
     backlog goes out at once, so the count per plant interval holds however far the tool lags),
-    until --count frames or --duration wall seconds; both are read at every batch, so a caller
-    running this in a thread may end it early by shortening --duration."""
+    within --plant-window if given (it waits for FROM and ends at UNTIL: started early, the
+    flood covers exactly that stretch of plant time, whatever a start-up costs), until --count
+    frames or --duration wall seconds; both are read at every batch, so a caller running this
+    in a thread may end it early by shortening --duration."""
     clock = PlantClock(args.plant_clock)
+    window = args.plant_window
     t0 = time.monotonic()
     last = None
     n = 0
     try:
         while args.duration is None or time.monotonic() - t0 < args.duration:
             t = clock.poll(0.05)
-            if t < 0:
+            if t < 0 or (window is not None and t < window[0]):
                 continue
-            if last is None:
-                last = t - 1000   # the millisecond we are in counts
+            if window is not None and t >= window[1]:
+                t = window[1] - 1   # the window's last millisecond is its end
+            if last is None:        # the millisecond we are in counts (the window's first)
+                last = (window[0] if window is not None else t) - 1000
             ms = (t - last) // 1000
             last += ms * 1000
             for _ in range(ms * args.per_plant_ms):
@@ -160,6 +165,8 @@ def _per_plant_ms(args, frame):
                     return
                 n += 1
                 yield frame()
+            if window is not None and clock.t_us >= window[1]:
+                return
     finally:
         clock.close()
 

@@ -120,6 +120,8 @@ def build_parser(prog, description):
                         "clock: --per-plant-ms frames per plant millisecond")
     p.add_argument("--per-plant-ms", type=_positive(int), default=20,
                    help="with --plant-clock: frames per plant millisecond (default 20)")
+    p.add_argument("--plant-window", type=_plant_window, metavar="FROM,UNTIL",
+                   help="with --plant-clock: flood only while the plant time is in [FROM, UNTIL) s")
     _amount(p, 0.0)
 
     p = sub.add_parser("dlc", help="frames at a node's ids with wrong DLCs")
@@ -234,6 +236,8 @@ def _check(ap, args):
         ap.error("gateway: --node-bus and --host-bus must differ")
     if args.cmd == "gateway" and (args.plant_window is None) != (args.plant_clock is None):
         ap.error("gateway: --plant-window and --plant-clock go together")
+    if args.cmd == "flood" and args.plant_window is not None and args.plant_clock is None:
+        ap.error("flood: --plant-window needs --plant-clock")
 
 
 def parse(argv, prog="cuff-fault", description=None):

@@ -61,7 +61,13 @@ def run(kind, args, log, rng):
     """Returns the "end" totals: frames (sent), lost (due while the stimulus bus was down:
     counted against --count like sent ones), gaps, down_s."""
     msg, modules = _modules(args)
-    link = Link(args.stim, log)
+    # --follow reacts to the module's true readings: a kernel filter passes only this node's
+    # STIM frames, not the whole stimulus bus (STIM_TIME every plant ms, every node's samples),
+    # so the copies follow the true reading before the plant's next one in a slow VM too (the
+    # node's median of 3 must see two of them; seen: an unfiltered follower lagging so far
+    # that cuff 2's stuck ToF was never detected).
+    filters = [{"can_id": msg.frame_id, "can_mask": 0x7FF, "extended": False}] if args.follow else None
+    link = Link(args.stim, log, can_filters=filters)
     seq = rng.randrange(256)
     n = 0
     period = 1.0 / args.rate_hz
