@@ -28,3 +28,19 @@ def pytest_runtest_makereport(item, call):
     outcome = yield
     rep = outcome.get_result()
     setattr(item, "rep_" + rep.when, rep)
+
+
+def keep_logs(src, keep_root, request):
+    """Copy a test's log directory to keep_root/<test name> (build/test-results/...), so a failed
+    test's logs outlive pytest's temporary directories."""
+    import shutil
+    dest = pathlib.Path(keep_root) / request.node.name
+    shutil.rmtree(dest, ignore_errors=True)
+    shutil.copytree(src, dest)
+    print(f"kept the logs of the failed test in {dest}")
+
+
+def failed(request):
+    """The test's call phase failed (for fixtures' teardown; see pytest_runtest_makereport)."""
+    rep = getattr(request.node, "rep_call", None)
+    return rep is not None and rep.failed

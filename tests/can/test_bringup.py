@@ -18,7 +18,6 @@ build/test-results/bringup/<test>/.
 import pathlib
 import re
 import shlex
-import shutil
 import signal
 import subprocess
 import sys
@@ -30,6 +29,7 @@ import cantools
 import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from conftest import failed, keep_logs  # noqa: E402
 from test_cuff_node import Host  # noqa: E402  (E2E-protected host frames)
 
 pytestmark = pytest.mark.vcan
@@ -144,12 +144,8 @@ def rig(request, tmp_path):
     r = Rig(tmp_path)
     yield r
     r.close()
-    rep = getattr(request.node, "rep_call", None)
-    if rep is not None and rep.failed:
-        dest = KEEP / request.node.name
-        shutil.rmtree(dest, ignore_errors=True)
-        shutil.copytree(tmp_path, dest)
-        print(f"kept the logs of the failed test in {dest}")
+    if failed(request):
+        keep_logs(tmp_path, KEEP, request)
 
 
 def hb_state(cuff, state):

@@ -5,13 +5,13 @@ On failure the LCM log, the candump of the cuff bus and the nodes' stderr are ke
 build/test-results/hil/<test>/.
 """
 import pathlib
-import shutil
 import sys
 
 import numpy as np
 import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "py" / "app"))
+from conftest import failed, keep_logs  # noqa: E402
 from hostrun import ROOT, assert_approach_claims, report, run_hil, run_sil, series  # noqa: E402
 
 pytestmark = pytest.mark.vcan
@@ -23,12 +23,8 @@ KEEP = ROOT / "build" / "test-results" / "hil"
 def workdir(request, tmp_path):
     """A scratch directory for logs; copied to build/test-results/hil/<test> if the test fails."""
     yield tmp_path
-    rep = getattr(request.node, "rep_call", None)
-    if rep is not None and rep.failed:
-        dest = KEEP / request.node.name
-        shutil.rmtree(dest, ignore_errors=True)
-        shutil.copytree(tmp_path, dest)
-        print(f"kept the logs of the failed test in {dest}")
+    if failed(request):
+        keep_logs(tmp_path, KEEP, request)
 
 
 @pytest.fixture(scope="module")
@@ -76,6 +72,4 @@ def test_hil_and_sil_give_the_same_trajectory(hil_approach, workdir, request):
 
 
 def _keep(d, request):
-    dest = KEEP / request.node.name
-    shutil.rmtree(dest, ignore_errors=True)
-    shutil.copytree(d, dest)
+    keep_logs(d, KEEP, request)
