@@ -100,24 +100,34 @@ class Link:
         return self.bus.fileno()
 
     def send(self, msg) -> float | None:
-        self.poll()
+        if self.gone:
+            self.poll()
+        try:
+            t = send(self.bus, msg)
+        except LinkDown as e:
+            return self._send_in_gap(msg, e)
+        if self.down_at is not None:
+            self._up(t)
+        return t
+
+    def _send_in_gap(self, msg, e):
+        self._down(e, e.errno)
         # A socket keeps the ENETDOWN of a link that went down until its next operation, so
         # the first send after a bounce can fail on a link that is up again: one retry tells
         # a stale error (the retry goes out, nothing lost) from a link that is still down.
-        for _ in range(2):
-            try:
-                t = send(self.bus, msg)
-            except LinkDown as e:
-                self._down(e, e.errno)
-                continue
-            self._up(t)
-            return t
-        self.lost += 1
-        self.gap_lost += 1
-        return None
+        try:
+            t = send(self.bus, msg)
+        except LinkDown as e:
+            self._down(e, e.errno)
+            self.lost += 1
+            self.gap_lost += 1
+            return None
+        self._up(t)
+        return t
 
     def recv(self, timeout: float):
-        self.poll()
+        if self.gone:
+            self.poll()
         try:
             m = self.bus.recv(timeout)
         except can.CanOperationError as e:
@@ -126,12 +136,13 @@ class Link:
                 raise ToolError(f"receive on {self.bus.channel_info}: {e}") from e
             self._down(e, code)
             return None
-        if m is not None:
+        if m is not None and self.down_at is not None:
             self._up(time.monotonic())
         return m
 
     def poll(self):
-        """Reopen the socket if its interface was deleted and a new one of that name exists."""
+        """Reopen the socket if its interface was deleted and a new one of that name exists
+        (send and recv do this themselves)."""
         if not self.gone or time.monotonic() < self._reopen_at:
             return
         self._reopen_at = time.monotonic() + self.REOPEN_S
@@ -153,8 +164,6 @@ class Link:
         self.log.write("bus_down", t_mono=self.down_at, bus=self.channel, errno=code, error=str(e))
 
     def _up(self, t):
-        if self.down_at is None:
-            return
         gap = t - self.down_at
         self.down_s += gap
         self.log.write("bus_up", t_mono=t, bus=self.channel, gap_s=round(gap, 6), lost=self.gap_lost)
