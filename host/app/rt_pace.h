@@ -30,7 +30,7 @@ typedef struct {
 extern const rt_clock rt_clock_monotonic;
 
 /* robot-host's spin margin with --rt-priority when --spin-us is not given (docs/benchmarks.md). */
-#define RT_PACE_SPIN_US_DEFAULT 150u
+#define RT_PACE_SPIN_US_DEFAULT 200u
 
 #define RT_PACE_SPIN_READS_MAX 100000000u   /* ~1000x the reads a 1 ms spin takes at 10 ns each */
 
