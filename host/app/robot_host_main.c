@@ -411,7 +411,7 @@ int main(int argc, char **argv)
     rt_pace_settings_default(&pace_set, 1000u * (uint64_t)PLANT_DT_US, 1000u * (uint64_t)o.spin_us);
     stats.spin_us = o.spin_us;
     stats.rt_cpu = -1;
-    if (o.rt_cpu != RT_CPU_NONE) {   /* the control thread alone on its CPU (rt_pace.h) */
+    if (o.rt_cpu != RT_CPU_NONE) {   /* the control thread pinned, the writer off its CPU (rt_pace.h) */
         const int cpu = rt_pin_cpu(o.rt_cpu == RT_CPU_AUTO ? -1 : o.rt_cpu, err, sizeof err);
         const int e = cpu < 0 ? 0 : telem_writer_avoid_cpu(tm, cpu);
         if (cpu < 0 || e) {
