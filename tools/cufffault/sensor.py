@@ -25,6 +25,9 @@ from . import contract
 from .busio import Link
 
 
+FOLLOW_BATCH = 256   # readings taken per pass at most (~20 plant ms of one node's stimulus)
+
+
 def _stim_msg(node):
     return contract.stim_db().get_message_by_name(f"STIM_N{node}")
 
@@ -88,6 +91,27 @@ def run(kind, args, log, rng):
                       fault=kind, tof=rd[0], cap=rd[1], **fields)
             n += 1
 
+    # The reading kind a fault concerns: a stuck ToF follows ToF readings, a stuck capacitive
+    # channel capacitive ones, noise both.
+    wanted = {"stuck-tof": ("tof_new",), "stuck-cap": ("cap_new",)}.get(kind, ("tof_new", "cap_new"))
+
+    def follow(true):
+        if true.arbitration_id != msg.frame_id or true.is_extended_id:
+            return
+        try:
+            sig = msg.decode(bytes(true.data))
+        except Exception:
+            return
+        if sig["module"] not in modules or not any(sig[k] for k in wanted):
+            return
+        rd = _reading(kind, args, rng, time.monotonic() - start)
+        if rd is None:
+            return
+        for _ in range(args.per_sample):
+            if done():
+                break
+            emit(int(sig["module"]), rd, follows=int(true.data[7]))
+
     try:
         while True:
             now = time.monotonic()
@@ -108,22 +132,19 @@ def run(kind, args, log, rng):
             if not args.follow:
                 time.sleep(wait)
                 continue
+            # Every reading pending now, not one per pass: the plant sends a dozen modules'
+            # readings per plant ms, and taking one per 2 ms pass let them queue up until the
+            # copies came after the plant's next reading (seen: 94 copies for 1200 true ToF
+            # readings, and cuff 2's stuck ToF undetected by the node's median of 3).
             true = link.recv(timeout=wait)
-            if true is None or true.arbitration_id != msg.frame_id or true.is_extended_id:
-                continue
-            try:
-                sig = msg.decode(bytes(true.data))
-            except Exception:
-                continue
-            if sig["module"] not in modules:
-                continue
-            rd = _reading(kind, args, rng, time.monotonic() - start)
-            if rd is None:
-                continue
-            for _ in range(args.per_sample):
-                if done():
+            for _ in range(FOLLOW_BATCH):   # bounded: --duration and the base rate still rule
+                if true is None:
                     break
-                emit(int(sig["module"]), rd, follows=int(true.data[7]))
+                follow(true)
+                true = link.recv(timeout=0.0)
+            else:
+                if true is not None:
+                    follow(true)
     finally:
         link.shutdown()
     return {"frames": n, **link.totals()}
