@@ -45,7 +45,6 @@ CUFF_LINK = {1: 3, 2: 5, 3: 7}      # proto/cuffs.json: the link each cuff sits 
 K_SOFT = 30.0                        # Nm/rad: "soft"
 K_HIGH = 1000.0                      # Nm/rad: the stiff setting of free motion
 REACT_MS = 10.0                      # detection -> soft: the fall slew (5 ms) plus margin
-TANK_FLOOR_SLACK_J = 1e-3            # "at its floor": a rise of 1 Nm/rad at q~ ~ 0.05 rad costs ~1e-3 J
 
 # Per step: the kinds that must be detected, each with its detection bound in plant ms
 # (docs/supervisor.md), whether no other kind may appear for that cuff ("exclusive"), and the
@@ -261,19 +260,7 @@ def check_step(c, name):
         assert stops, f"{name}: no soft_stop event with every cuff untrusted"
     assert c.imp_t[-1] >= w1 - 1000, f"{name}: the run's telemetry ends at {c.imp_t[-1] / 1e6:.3f} s, before the window"
     k_end = c.k_at(w1 - 1)
-    # Stiffness returns only as the energy tank allows (docs/supervisor.md, Recovery): every
-    # rise is paid from it and refused at its floor, which a campaign of eleven soft/stiff
-    # cycles can reach. So at the window's end every joint is stiff again, or the tank is at
-    # its floor, refusing the rest (passivity first), and then the joints that are not back
-    # must have risen since the fault (the rise was under way, not lost).
-    _, _, tank_j, floor_j = c.imp[bisect.bisect_right(c.imp_t, w1 - 1) - 1]
-    if min(k_end) < K_HIGH - 1e-6:
-        assert tank_j <= floor_j + TANK_FLOOR_SLACK_J, \
-            f"{name}: stiffness {min(k_end):.1f} Nm/rad at the window end, not back to {K_HIGH}, with {tank_j:.3f} J in the tank"
-        k_soft = c.k_at(c.end_us(name))
-        assert all(k_end[j] > k_soft[j] or k_end[j] >= K_HIGH - 1e-6 for j in range(7)), \
-            f"{name}: stiffness {k_end} at the window end did not rise from {k_soft}"
-        RESULTS.setdefault("_tank_limited", []).append(name)
+    assert min(k_end) >= K_HIGH - 1e-6, f"{name}: stiffness {min(k_end):.1f} Nm/rad at the window end, not back to {K_HIGH}"
     stiff_t = next(t for t, k, _, _ in reversed(c.imp[:bisect.bisect_left(c.imp_t, w1)]) if min(k) < K_HIGH - 1e-6)
     for r in rows:
         r["stiff_again_s"] = round(stiff_t / 1e6, 3)
@@ -296,9 +283,6 @@ def test_no_process_crashed(campaign, keep_on_failure):
         assert st["alive_at_end"], f"cuff-node {n} was not running at the end (exit {st['exit']})"
         assert st["exit"] == 0, f"cuff-node {n}: exit {st['exit']} on SIGTERM"
     assert rec["nodes"]["1"]["restarted"], "the kill step did not kill cuff-node 1"
-    gw = rec["gateway"]
-    assert gw["alive_at_end"] and gw["exit"] == 0, f"the gateway: {gw}"
-    assert gw["bus_gaps"] >= 1, "the gateway logged no gap while vcan0 was down"
     ends = [e for e in campaign.events if e.kind == "run_end"]
     assert ends and ends[0].utime == int(campaign.sched["end_s"] * 1e6)
 
@@ -314,7 +298,7 @@ def test_tank_never_below_epsilon(campaign, keep_on_failure):
 def test_fault_table_is_current(campaign, keep_on_failure):
     """docs/fault-table.md has the kinds, nodes, bounds and reactions this suite measured
     against (the measured columns may differ run to run; tools/fault-table regenerates them)."""
-    assert set(STEPS) <= set(RESULTS), f"steps without results: {sorted(set(STEPS) - set(RESULTS))}"
+    assert set(RESULTS) == set(STEPS), f"steps without results: {sorted(set(STEPS) - set(RESULTS))}"
     KEEP.mkdir(parents=True, exist_ok=True)
     table = KEEP / "table.json"
     rows = [r for name in STEPS for r in RESULTS[name]]

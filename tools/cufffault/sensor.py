@@ -25,9 +25,6 @@ from . import contract
 from .busio import Link
 
 
-FOLLOW_BATCH = 256   # readings taken per pass at most (~20 plant ms of one node's stimulus)
-
-
 def _stim_msg(node):
     return contract.stim_db().get_message_by_name(f"STIM_N{node}")
 
@@ -64,13 +61,7 @@ def run(kind, args, log, rng):
     """Returns the "end" totals: frames (sent), lost (due while the stimulus bus was down:
     counted against --count like sent ones), gaps, down_s."""
     msg, modules = _modules(args)
-    # --follow reacts to the module's true readings: a kernel filter passes only this node's
-    # STIM frames, not the whole stimulus bus (STIM_TIME every plant ms, every node's samples),
-    # so the copies follow the true reading before the plant's next one in a slow VM too (the
-    # node's median of 3 must see two of them; seen: an unfiltered follower lagging so far
-    # that cuff 2's stuck ToF was never detected).
-    filters = [{"can_id": msg.frame_id, "can_mask": 0x7FF, "extended": False}] if args.follow else None
-    link = Link(args.stim, log, can_filters=filters)
+    link = Link(args.stim, log)
     seq = rng.randrange(256)
     n = 0
     period = 1.0 / args.rate_hz
@@ -90,27 +81,6 @@ def run(kind, args, log, rng):
             log.frame("send", args.stim, out, t_mono=t_sent, node=args.node, module=module,
                       fault=kind, tof=rd[0], cap=rd[1], **fields)
             n += 1
-
-    # The reading kind a fault concerns: a stuck ToF follows ToF readings, a stuck capacitive
-    # channel capacitive ones, noise both.
-    wanted = {"stuck-tof": ("tof_new",), "stuck-cap": ("cap_new",)}.get(kind, ("tof_new", "cap_new"))
-
-    def follow(true):
-        if true.arbitration_id != msg.frame_id or true.is_extended_id:
-            return
-        try:
-            sig = msg.decode(bytes(true.data))
-        except Exception:
-            return
-        if sig["module"] not in modules or not any(sig[k] for k in wanted):
-            return
-        rd = _reading(kind, args, rng, time.monotonic() - start)
-        if rd is None:
-            return
-        for _ in range(args.per_sample):
-            if done():
-                break
-            emit(int(sig["module"]), rd, follows=int(true.data[7]))
 
     try:
         while True:
@@ -132,19 +102,22 @@ def run(kind, args, log, rng):
             if not args.follow:
                 time.sleep(wait)
                 continue
-            # Every reading pending now, not one per pass: the plant sends a dozen modules'
-            # readings per plant ms, and taking one per 2 ms pass let them queue up until the
-            # copies came after the plant's next reading (seen: 94 copies for 1200 true ToF
-            # readings, and cuff 2's stuck ToF undetected by the node's median of 3).
             true = link.recv(timeout=wait)
-            for _ in range(FOLLOW_BATCH):   # bounded: --duration and the base rate still rule
-                if true is None:
+            if true is None or true.arbitration_id != msg.frame_id or true.is_extended_id:
+                continue
+            try:
+                sig = msg.decode(bytes(true.data))
+            except Exception:
+                continue
+            if sig["module"] not in modules:
+                continue
+            rd = _reading(kind, args, rng, time.monotonic() - start)
+            if rd is None:
+                continue
+            for _ in range(args.per_sample):
+                if done():
                     break
-                follow(true)
-                true = link.recv(timeout=0.0)
-            else:
-                if true is not None:
-                    follow(true)
+                emit(int(sig["module"]), rd, follows=int(true.data[7]))
     finally:
         link.shutdown()
     return {"frames": n, **link.totals()}
