@@ -68,10 +68,26 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
              "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"safecfg\":%s,"
              "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
              "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,\"tank_floor_j\":%g,"
-             "\"payload_mass_kg\":%g}",
+             "\"payload_mass_kg\":%g,\"sensor_faults\":[",
              cfg->path, sc->name, sc->duration_s, (unsigned long long)sc->seed, imp_mode_name(cs->imp.mode),
              cs->rx.collision_avoidance ? "true" : "false", cs->sc.enabled ? "true" : "false",
              cs->imp.kmap.k_high_nm_rad, cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
              cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
              cs->imp.tank.t_min_j, sc->payload_mass_kg);
+    /* [sensor_faultN] in use: plant-side sensor faults of this run */
+    static const char *const KIND[] = {"none", "stuck_tof", "stuck_cap"};
+    const char *sep = "";
+    for (uint32_t i = 0; i < sc->sens.n_faults && i < SENS_FAULTS_MAX; i++) {
+        const sens_fault *f = &sc->sens.fault[i];
+        const size_t used = strlen(buf);
+        if (f->kind == SENS_FAULT_NONE || f->kind > SENS_FAULT_STUCK_CAP || used >= len) continue;
+        snprintf(buf + used, len - used,
+                 "%s{\"section\":\"sensor_fault%u\",\"kind\":\"%s\",\"cuff\":%u,\"module\":%d,\"start_s\":%g,"
+                 "\"end_s\":%g,\"tof_mm\":%u,\"cap_counts\":%lu}",
+                 sep, (unsigned)i, KIND[f->kind], (unsigned)f->cuff, (int)f->module, (double)f->start_us * 1e-6,
+                 (double)f->end_us * 1e-6, (unsigned)f->tof_mm, (unsigned long)f->cap_counts);
+        sep = ",";
+    }
+    const size_t used = strlen(buf);
+    if (used < len) snprintf(buf + used, len - used, "]}");
 }

@@ -7,7 +7,7 @@
 
 void publish_run(telem *tm, const app_config *cfg, const char *mode, int64_t utime, int finished)
 {
-    char json[1024];
+    char json[2048];
     app_config_json(cfg, json, sizeof json);
     cuffsafe_run_t r = {.utime = utime, .scenario = (char *)cfg->sc.name, .mode = (char *)mode,
                         .impedance_mode = (char *)imp_mode_name(cfg->ctrl.imp.mode), .seed = (int64_t)cfg->sc.seed,

@@ -9,7 +9,13 @@
 
 #define DEG2RAD 0.017453292519943295
 
-typedef enum { K_DBL, K_RAD, K_PERIOD, K_U64, K_BOOL, K_ENUM, K_STR } key_kind;
+/* K_ENUM8: an enum into a uint8_t; K_U8/K_U16/K_U32: a decimal integer in [lo, hi]; K_USEC:
+ * seconds in [lo, hi] into a uint64_t of microseconds; K_MODULE: "all" (-1) or an integer
+ * index in [lo, hi] into an int16_t. */
+typedef enum {
+    K_DBL, K_RAD, K_PERIOD, K_U64, K_BOOL, K_ENUM, K_STR,
+    K_ENUM8, K_U8, K_U16, K_U32, K_USEC, K_MODULE
+} key_kind;
 
 typedef struct {
     const char *name;
@@ -74,6 +80,29 @@ static const key_def KEYS_SENSORS[] = {
     {"cap_drift_tau_s", K_DBL, SS(cap_drift_tau_s), 1, 0, 1e-3, 1e6, NULL},
     {NULL, K_DBL, 0, 0, 0, 0, 0, NULL},
 };
+static const char *const FAULT_KIND_NAMES[] = {"", "stuck_tof", "stuck_cap", NULL};
+#define SF(f) offsetof(sens_fault, f)
+/* [sensor_faultN]: the bit of key k in scen_scenario.fault_given is 1u << k (SF_* below). */
+static const key_def KEYS_SENSOR_FAULT[] = {
+    {"kind", K_ENUM8, SF(kind), 1, 0, 0, 0, FAULT_KIND_NAMES},
+    {"cuff", K_U8, SF(cuff), 1, 0, 1.0, CUFF_COUNT, NULL},
+    {"module", K_MODULE, SF(module), 1, 0, 0.0, CUFF_MODULES_MAX - 1u, NULL},
+    {"start_s", K_USEC, SF(start_us), 1, 0, 0.0, 3600.0, NULL},
+    {"end_s", K_USEC, SF(end_us), 1, 0, 0.0, 3600.0, NULL},
+    {"tof_mm", K_U16, SF(tof_mm), 1, 0, 1.0, 65535.0, NULL},
+    {"cap_counts", K_U32, SF(cap_counts), 1, 0, 1.0, 4294967295.0, NULL},
+    {NULL, K_DBL, 0, 0, 0, 0, 0, NULL},
+};
+enum { SF_KIND, SF_CUFF, SF_MODULE, SF_START, SF_END, SF_TOF_MM, SF_CAP_COUNTS, SF_N };
+/* Per key: required, or only for one kind (NONE: any). */
+static const struct {
+    bool required;
+    uint8_t only_kind;
+} SF_RULES[SF_N] = {
+    {true, SENS_FAULT_NONE}, {true, SENS_FAULT_NONE}, {false, SENS_FAULT_NONE}, {true, SENS_FAULT_NONE},
+    {true, SENS_FAULT_NONE}, {false, SENS_FAULT_STUCK_TOF}, {false, SENS_FAULT_STUCK_CAP},
+};
+
 static const char *const SHAPE_NAMES[] = {"none", "", "sphere", "capsule", "", "cylinder", "box", NULL};
 #define SO(f) offsetof(scen_obstacle, f)
 static const key_def KEYS_OBSTACLE[] = {
@@ -167,15 +196,51 @@ static int set_key(void *base, const key_def *k, const char *value, uint32_t *n_
         }
         return 0;
     case K_ENUM:
+    case K_ENUM8: {
+        char names[128] = "";
         for (int32_t i = 0; k->enums[i]; i++) {
-            if (k->enums[i][0] && !strcmp(value, k->enums[i])) {
-                /* "none" is index 0 of the shape names but SCEN_SHAPE_NONE (-1) as a value */
-                *(int32_t *)p = (k->enums == SHAPE_NAMES && i == 0) ? SCEN_SHAPE_NONE : i;
+            if (!k->enums[i][0])
+                continue;
+            if (!strcmp(value, k->enums[i])) {
+                if (k->kind == K_ENUM8)
+                    *(uint8_t *)p = (uint8_t)i;
+                else   /* "none" is index 0 of the shape names but SCEN_SHAPE_NONE (-1) as a value */
+                    *(int32_t *)p = (k->enums == SHAPE_NAMES && i == 0) ? SCEN_SHAPE_NONE : i;
                 return 0;
             }
+            const size_t used = strlen(names);
+            snprintf(names + used, sizeof names - used, "%s%s", used ? ", " : "", k->enums[i]);
         }
-        snprintf(why, wl, "'%s' is not one of the admitted names", value);
+        snprintf(why, wl, "'%s' is not one of the admitted names (%s)", value, names);
         return -1;
+    }
+    case K_U8:
+    case K_U16:
+    case K_U32:
+    case K_MODULE: {
+        if (k->kind == K_MODULE && !strcmp(value, "all")) {
+            *(int16_t *)p = -1;
+            return 0;
+        }
+        char *end;
+        errno = 0;
+        const unsigned long long v = strtoull(value, &end, 10);
+        if (end == value || *end != '\0' || errno != 0 || value[0] < '0' || value[0] > '9' ||
+            (double)v < k->lo || (double)v > k->hi) {
+            snprintf(why, wl, "'%s' is not %san integer in %.0f..%.0f", value,
+                     k->kind == K_MODULE ? "'all' or " : "", k->lo, k->hi);
+            return -1;
+        }
+        if (k->kind == K_U8)
+            *(uint8_t *)p = (uint8_t)v;
+        else if (k->kind == K_U16)
+            *(uint16_t *)p = (uint16_t)v;
+        else if (k->kind == K_U32)
+            *(uint32_t *)p = (uint32_t)v;
+        else
+            *(int16_t *)p = (int16_t)v;
+        return 0;
+    }
     case K_U64: {
         char *end;
         errno = 0;
@@ -189,7 +254,8 @@ static int set_key(void *base, const key_def *k, const char *value, uint32_t *n_
     }
     case K_DBL:
     case K_RAD:
-    case K_PERIOD: {
+    case K_PERIOD:
+    case K_USEC: {
         double v[SCEN_NJ];
         uint32_t n;
         if (parse_numbers(value, v, k->n, &n, why, wl))
@@ -210,6 +276,8 @@ static int set_key(void *base, const key_def *k, const char *value, uint32_t *n_
             }
             if (k->kind == K_PERIOD)
                 *(uint32_t *)p = (uint32_t)lround(1e6 / x);
+            else if (k->kind == K_USEC)
+                *(uint64_t *)p = (uint64_t)llround(x * 1e6);
             else
                 ((double *)p)[i] = x;
         }
@@ -229,24 +297,25 @@ static const key_def *find_key(const key_def *t, const char *name)
     return NULL;
 }
 
+/* "<prefix><N>": N if N < max; -2 if N is out of range; -1 if name is not prefix + digits. */
+static int prefixed_index(const char *name, const char *prefix, uint32_t max)
+{
+    const size_t n = strlen(prefix);
+    if (strncmp(name, prefix, n) || name[n] < '0' || name[n] > '9')
+        return -1;
+    char *end;
+    errno = 0;
+    const unsigned long i = strtoul(name + n, &end, 10);
+    if (*end != '\0')
+        return -1;
+    return (errno == 0 && i < max) ? (int)i : -2;
+}
+
 /* "wp<N>" with N < max: returns N, else -1. */
 static int wp_index(const char *name, uint32_t max)
 {
-    if (strncmp(name, "wp", 2) || name[2] < '0' || name[2] > '9')
-        return -1;
-    char *end;
-    const long i = strtol(name + 2, &end, 10);
-    return (*end == '\0' && i >= 0 && (uint32_t)i < max) ? (int)i : -1;
-}
-
-/* "obstacle<N>" with N < SCEN_OBST_MAX: returns N, else -1. */
-static int obst_index(const char *section)
-{
-    if (strncmp(section, "obstacle", 8) || section[8] < '0' || section[8] > '9')
-        return -1;
-    char *end;
-    const long i = strtol(section + 8, &end, 10);
-    return (*end == '\0' && i >= 0 && i < (long)SCEN_OBST_MAX) ? (int)i : -1;
+    const int i = prefixed_index(name, "wp", max);
+    return i >= 0 ? i : -1;
 }
 
 static int set_value(scen_scenario *sc, const char *section, const char *name, const char *value,
@@ -254,7 +323,8 @@ static int set_value(scen_scenario *sc, const char *section, const char *name, c
 {
     const key_def *table = NULL;
     void *base = sc;
-    const int oi = obst_index(section);
+    const int oi = prefixed_index(section, "obstacle", SCEN_OBST_MAX);
+    const int fi = prefixed_index(section, "sensor_fault", SENS_FAULTS_MAX);
     if (!strcmp(section, "scenario"))
         table = KEYS_SCENARIO;
     else if (!strcmp(section, "impedance"))
@@ -272,6 +342,16 @@ static int set_value(scen_scenario *sc, const char *section, const char *name, c
         base = &sc->obst[oi];
         if ((uint32_t)oi + 1u > sc->n_obst)
             sc->n_obst = (uint32_t)oi + 1u;
+    } else if (fi >= 0) {
+        table = KEYS_SENSOR_FAULT;
+        base = &sc->sens.fault[fi];
+        if ((uint32_t)fi + 1u > sc->sens.n_faults)
+            sc->sens.n_faults = (uint32_t)fi + 1u;
+    } else if (oi == -2 || fi == -2) {
+        const bool o = oi == -2;
+        snprintf(why, wl, "unknown section [%s] (%s0..%s%u)", section, o ? "obstacle" : "sensor_fault",
+                 o ? "obstacle" : "sensor_fault", (unsigned)(o ? SCEN_OBST_MAX : SENS_FAULTS_MAX) - 1u);
+        return -1;
     } else {
         snprintf(why, wl, "unknown section [%s]", section);
         return -1;
@@ -316,11 +396,25 @@ static int set_value(scen_scenario *sc, const char *section, const char *name, c
         return 0;
     }
     const key_def *k = find_key(table, name);
+    if (!k && fi >= 0) {
+        snprintf(why, wl, "unknown key '%s' in [%s] (kind, cuff, module, start_s, end_s, tof_mm, cap_counts)",
+                 name, section);
+        return -1;
+    }
     if (!k) {
         snprintf(why, wl, "unknown key '%s' in [%s]", name, section);
         return -1;
     }
     uint32_t n_given;
+    if (fi >= 0) {   /* these messages name the section and the key */
+        char reason[112];   /* section and key are known (short) names here */
+        if (set_key(base, k, value, &n_given, reason, sizeof reason)) {
+            snprintf(why, wl, "[%.16s] %.16s: %s", section, name, reason);
+            return -1;
+        }
+        sc->fault_given[fi] |= 1u << (uint32_t)(k - KEYS_SENSOR_FAULT);
+        return 0;
+    }
     if (set_key(base, k, value, &n_given, why, wl))
         return -1;
     if (k->off == SO(size_m) && table == KEYS_OBSTACLE)
@@ -425,6 +519,50 @@ static uint32_t shape_sizes(int32_t shape)
     }
 }
 
+/* [sensor_faultN]: required keys, keys of the other kind, the module within its cuff, the window. */
+static int validate_faults(const scen_scenario *sc, char *err, size_t err_len)
+{
+    for (uint32_t i = 0; i < sc->sens.n_faults && i < SENS_FAULTS_MAX; i++) {
+        const sens_fault *f = &sc->sens.fault[i];
+        const uint32_t given = sc->fault_given[i];
+        if (given == 0u)
+            continue;   /* slot unused (a higher one is) */
+        for (uint32_t k = 0; k < SF_N; k++) {
+            const char *key = KEYS_SENSOR_FAULT[k].name;
+            if (SF_RULES[k].required && !(given & (1u << k))) {
+                const key_def *d = &KEYS_SENSOR_FAULT[k];
+                char takes[64];
+                if (d->kind == K_ENUM8)
+                    snprintf(takes, sizeof takes, "%s or %s", d->enums[1], d->enums[2]);
+                else if (d->kind == K_USEC)
+                    snprintf(takes, sizeof takes, "plant time, s, %g..%g", d->lo, d->hi);
+                else
+                    snprintf(takes, sizeof takes, "%.0f..%.0f", d->lo, d->hi);
+                snprintf(err, err_len, "[sensor_fault%u] missing required key '%s' (%s)", (unsigned)i, key, takes);
+                return -1;
+            }
+            const uint8_t only = SF_RULES[k].only_kind;
+            if (only != SENS_FAULT_NONE && (given & (1u << k)) && f->kind != only) {
+                snprintf(err, err_len, "[sensor_fault%u] key '%s' is for kind %s only (this one is %s)",
+                         (unsigned)i, key, FAULT_KIND_NAMES[only], FAULT_KIND_NAMES[f->kind]);
+                return -1;
+            }
+        }
+        const uint32_t n_mod = CUFF_DESC[f->cuff - 1u].module_count;
+        if (f->module >= 0 && (uint32_t)f->module >= n_mod) {
+            snprintf(err, err_len, "[sensor_fault%u] module: cuff %u has modules 0..%u (or all), got %d",
+                     (unsigned)i, (unsigned)f->cuff, (unsigned)n_mod - 1u, (int)f->module);
+            return -1;
+        }
+        if (f->end_us <= f->start_us) {
+            snprintf(err, err_len, "[sensor_fault%u] end_s: %g s must be after start_s (%g s)", (unsigned)i,
+                     (double)f->end_us * 1e-6, (double)f->start_us * 1e-6);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
 {
     const uint32_t nv = sc->space == SCEN_SPACE_JOINT ? SCEN_NJ : 3u;
@@ -457,6 +595,8 @@ int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
         snprintf(err, err_len, "[sensors] tof_blind_m must be below tof_max_m");
         return -1;
     }
+    if (validate_faults(sc, err, err_len))
+        return -1;
     for (uint32_t i = 0; i < sc->n_obst; i++) {
         const scen_obstacle *o = &sc->obst[i];
         if (o->shape == SCEN_SHAPE_NONE) {

@@ -82,8 +82,9 @@ typedef struct {
     double payload_com_m[3];      /* in the flange frame */
     double tau_noise_nm;          /* measured joint torque noise (1 sigma) */
 
-    /* [sensors] */
+    /* [sensors], and [sensor_faultN] in sens.fault[N] (sens.n_faults: 1 + highest N used) */
     sens_settings sens;
+    uint32_t fault_given[SENS_FAULTS_MAX];   /* [sensor_faultN]: bit per key given (scen.c) */
 
     uint32_t n_obst;              /* 1 + highest obstacle slot used */
     scen_obstacle obst[SCEN_OBST_MAX];

@@ -35,7 +35,10 @@ void sens_default_settings(sens_settings *s)
         .cap_sigma_counts = 300.0,
         .cap_drift_sigma = 200.0,    /* stationary spread sigma sqrt(tau/2): about 1100 counts */
         .cap_drift_tau_s = 60.0,
+        .n_faults = 0u,
     };
+    for (uint32_t i = 0; i < SENS_FAULTS_MAX; i++)
+        s->fault[i].module = -1;   /* a fault's default: every module of its cuff */
 }
 
 int sens_model_init(sens_model *sm, const mjModel *m, char *err, uint32_t err_len)
@@ -90,6 +93,74 @@ static uint32_t clamp_u32(double v, double hi)
     return (uint32_t)lround(fmin(fmax(v, 0.0), hi));
 }
 
+/* The first fault of that kind whose window holds t_us and that covers the module, or -1. */
+static int32_t fault_for(const sens_settings *s, uint8_t kind, uint8_t cuff, uint8_t module, uint64_t t_us)
+{
+    for (uint32_t f = 0; f < s->n_faults && f < SENS_FAULTS_MAX; f++) {
+        const sens_fault *fl = &s->fault[f];
+        if (fl->kind == kind && fl->cuff == cuff && (fl->module < 0 || fl->module == (int16_t)module) &&
+            t_us >= fl->start_us && t_us < fl->end_us)
+            return (int32_t)f;
+    }
+    return -1;
+}
+
+/* A module's reading of one kind as one number: ToF (status << 16) | mm, capacitive counts. */
+static uint32_t reading_get(const sens_module_out *o, uint8_t kind)
+{
+    return kind == SENS_FAULT_STUCK_TOF ? ((uint32_t)o->tof_status << 16) | o->tof_mm : o->cap_counts;
+}
+
+static void reading_put(sens_module_out *o, uint8_t kind, uint32_t v)
+{
+    if (kind == SENS_FAULT_STUCK_TOF) {
+        o->tof_mm = (uint16_t)(v & 0xffffu);
+        o->tof_status = (uint8_t)(v >> 16);
+    } else {
+        o->cap_counts = v;
+    }
+}
+
+/* After a sample of one kind: stuck modules report the stuck reading instead (file comment of
+ * sens.h). The truth of this sample is kept for a fault that freezes later. */
+static void apply_faults(sens_data *sd, const sens_model *sm, const sens_settings *s, uint8_t kind)
+{
+    if (s->n_faults == 0u)   /* constant during a run: no state to keep either */
+        return;
+    for (uint32_t i = 0; i < sm->n_modules; i++) {
+        sens_module_out *o = &sd->out[i];
+        sens_fault_state *fs = &sd->fault[i][kind - 1u];
+        const int32_t f = fault_for(s, kind, sm->cuff[i], sm->module[i], sd->t_us);
+        const uint8_t tag = (uint8_t)(f + 1);
+        if (tag != fs->active) {   /* a fault begins (or another takes over): freeze the last reading */
+            fs->active = tag;
+            fs->frozen_set = fs->seen;
+            fs->frozen = fs->last;
+        }
+        const uint32_t truth = reading_get(o, kind);
+        const bool reading = kind != SENS_FAULT_STUCK_TOF || o->tof_status != SENS_TOF_DROPOUT;
+        if (reading) {
+            fs->seen = true;
+            fs->last = truth;
+        }
+        if (f < 0)
+            continue;
+        const sens_fault *fl = &s->fault[f];
+        /* the stuck value; 0: frozen (a set ToF range has status OK = 0 in the upper half) */
+        const uint32_t stuck = kind == SENS_FAULT_STUCK_TOF ? fl->tof_mm : fl->cap_counts;
+        if (stuck > 0u) {
+            reading_put(o, kind, stuck);
+        } else if (fs->frozen_set) {
+            reading_put(o, kind, fs->frozen);
+        } else {   /* nothing read before the window: this reading (if it is one) is frozen */
+            fs->frozen_set = reading;
+            fs->frozen = truth;
+            continue;
+        }
+        sd->n_fault_samples++;
+    }
+}
+
 static void sample_tof(sens_data *sd, const sens_model *sm, const sens_settings *s,
                        const mjModel *m, const mjData *d)
 {
@@ -127,6 +198,7 @@ static void sample_tof(sens_data *sd, const sens_model *sm, const sens_settings 
                         ? (uint16_t)clamp_u32(meas * 1000.0, 65535.0)
                         : 0u;
     }
+    apply_faults(sd, sm, s, SENS_FAULT_STUCK_TOF);
     sd->n_tof_samples++;
 }
 
@@ -160,6 +232,7 @@ static void sample_cap(sens_data *sd, const sens_model *sm, const sens_settings 
                                   4294967295.0);
         o->cap_new = true;
     }
+    apply_faults(sd, sm, s, SENS_FAULT_STUCK_CAP);
     sd->n_cap_samples++;
 }
 

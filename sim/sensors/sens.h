@@ -11,6 +11,25 @@
  *    material factor that obstacle's; plus Gaussian noise and a slow Gauss-Markov drift.
  * Each kind is sampled at its own period, all modules at the same instants.
  *
+ * Sensor faults (sens_settings.fault[], from the scenario's [sensor_faultN] sections): a stuck
+ * part, produced by the physics at exact plant times instead of by a frame injector racing the
+ * plant. A fault concerns one kind (ToF or capacitive) of one module of a cuff, or of every
+ * module of that cuff (module -1), during the plant-time window [start_us, end_us); a sample
+ * belongs to the window when its time sd->t_us does. Inside it, the module's output of that
+ * kind is replaced after sampling:
+ *  - stuck ToF with tof_mm > 0: range tof_mm with status OK, every sample. A stuck part still
+ *    answers, so this replaces a dropout, a blind-zone and a no-target reading too.
+ *  - stuck ToF with tof_mm 0 ("frozen"): the module's last ToF reading before the window, its
+ *    status too (a dropout is no reading and is never frozen; a module that gave no reading
+ *    yet freezes at its first reading in the window, which passes as it is).
+ *  - stuck capacitive with cap_counts > 0: cap_counts; with 0: frozen at the last counts before
+ *    the window (a module sampled for the first time in the window: its first counts).
+ * The first fault of the table that matches a module wins. Sampling itself is unchanged (the
+ * random draws are the same with and without a fault), so a run with a fault is bit-identical
+ * to the run without it outside the window; truth_range_m / truth_dist_m stay the truth.
+ * sd->n_fault_samples counts overridden module samples; sd->fault[i][kind - 1].active says
+ * which fault, if any, set module i's last reading of that kind.
+ *
  * The output is raw values per module, independent of any frame encoding: the stimulus
  * encoder (sim/sensors/stim_enc.h) turns them into frames.
  *
@@ -29,6 +48,18 @@
 
 #define SENS_MODULES CUFF_MODULES_TOTAL
 #define SENS_OBST_MAX 8u
+#define SENS_FAULTS_MAX 4u
+
+typedef enum { SENS_FAULT_NONE = 0, SENS_FAULT_STUCK_TOF = 1, SENS_FAULT_STUCK_CAP = 2 } sens_fault_kind;
+
+typedef struct {
+    uint8_t kind;            /* sens_fault_kind; NONE: slot unused */
+    uint8_t cuff;            /* 1..CUFF_COUNT */
+    int16_t module;          /* index within the cuff, or -1: every module of the cuff */
+    uint64_t start_us, end_us;   /* plant-time window [start_us, end_us) */
+    uint16_t tof_mm;         /* stuck ToF: range reported with status OK; 0: frozen */
+    uint32_t cap_counts;     /* stuck capacitive: counts reported; 0: frozen */
+} sens_fault;
 
 typedef struct {
     uint32_t tof_period_us;      /* ToF sample period (50 Hz -> 20000) */
@@ -45,6 +76,8 @@ typedef struct {
     double cap_sigma_counts;     /* white noise (1 sigma) */
     double cap_drift_sigma;      /* drift diffusion, counts / sqrt(s) */
     double cap_drift_tau_s;      /* drift correlation time */
+    uint32_t n_faults;           /* slots of fault[] in use (unused ones have kind NONE); 0 */
+    sens_fault fault[SENS_FAULTS_MAX];
 } sens_settings;
 
 void sens_default_settings(sens_settings *s);
@@ -76,6 +109,16 @@ typedef struct {
     double truth_dist_m;     /* distance to the nearest obstacle surface, INFINITY none */
 } sens_module_out;
 
+/* Per module and fault kind: what the faults need (see the file comment). A reading as one
+ * number: ToF (status << 16) | mm, capacitive counts. */
+typedef struct {
+    uint8_t active;      /* 1 + index of the fault that set the last reading, 0: none */
+    bool seen;           /* a true reading was taken (a ToF dropout is none) */
+    bool frozen_set;     /* the active frozen fault has its value */
+    uint32_t last;       /* the last true reading */
+    uint32_t frozen;     /* what the active frozen fault reports */
+} sens_fault_state;
+
 typedef struct {
     uint64_t t_us;
     uint64_t next_tof_us, next_cap_us;
@@ -83,6 +126,8 @@ typedef struct {
     double drift_counts[SENS_MODULES];
     sens_module_out out[SENS_MODULES];
     uint64_t n_tof_samples, n_cap_samples, n_dropouts;
+    sens_fault_state fault[SENS_MODULES][2];   /* [module][kind - 1] */
+    uint64_t n_fault_samples;    /* module samples (either kind) a fault replaced */
 } sens_data;
 
 /* Find every module's site (named cuff<C>_m<M>) in m. Returns 0, or -1 with a message naming
