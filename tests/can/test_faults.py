@@ -6,7 +6,8 @@ One campaign (tools/hil-faults) runs all faults at separated plant times, so the
 one HIL run; each test then judges its own window [injection, next injection):
   detection  an event of exactly that kind for the right cuff, within the bound documented in
              docs/supervisor.md (latency = event plant time - injection plant time, the
-             injection's t_mono mapped to plant time through cycle_t.mono_us);
+             injection's t_mono mapped to plant time through cycle_t.mono_us, or for the
+             plant's own sensor faults the start of their window);
   reaction   the stiffness of every joint that moves the untrusted cuff's link <= 30 Nm/rad
              within REACT_MS of the detection (impedance_t.k_nm_rad);
   recovery   a "recovered" event for that cuff after the fault ended, and every joint back at
@@ -45,11 +46,13 @@ CUFF_LINK = {1: 3, 2: 5, 3: 7}      # proto/cuffs.json: the link each cuff sits 
 K_SOFT = 30.0                        # Nm/rad: "soft"
 K_HIGH = 1000.0                      # Nm/rad: the stiff setting of free motion
 REACT_MS = 10.0                      # detection -> soft: the fall slew (5 ms) plus margin
+TANK_FLOOR_SLACK_J = 1e-3            # "at its floor": a rise of 1 Nm/rad at q~ ~ 0.05 rad costs ~1e-3 J
 
 # Per step: the kinds that must be detected, each with its detection bound in plant ms
 # (docs/supervisor.md), whether no other kind may appear for that cuff ("exclusive"), and the
-# reaction. The bound is from the injection: the first injected frame (tools/cuff-fault log),
-# the first dropped PROX frame (gateway), or the launcher's action (signal, ip link).
+# reaction. The bound is from the injection: the first injected frame (tools/cuff-fault log,
+# cangen's flood in candump), the first dropped PROX frame (gateway), the launcher's action
+# (signal, ip link), or the start of the plant's sensor fault (its window, exact).
 STEPS = {
     "crc": {"detect": {"crc": 2.0}, "exclusive": True},
     "counter": {"detect": {"counter": 2.0}, "exclusive": True, "ref": "second"},
@@ -110,31 +113,36 @@ class Campaign:
         return int(steps[i]["t_s"] * 1e6), int(end * 1e6)
 
     def injections(self, name):
-        """t_mono of the injected actions of a step, in order."""
+        """Plant times (us) of the injected actions of a step, in order: the plant's sensor
+        fault starts at its window's start (the scenario's start_s, exactly); the flood's first
+        and last frames are cangen's as candump saw them; everything else from the injectors'
+        and the launcher's logs (t_mono, mapped through cycle_t.mono_us)."""
         st = self.step(name)
-        if isinstance(st["inject"], list):
+        inj = st["inject"]
+        if isinstance(inj, dict):
+            return [int(round(st["t_s"] * 1e6))]
+        if inj == "cangen":
+            return [self.plant_us(t) for t in self.flood_frames(name)]
+        if isinstance(inj, list):
             path, keep = self.dir / f"inject-{name}.jsonl", ("send",)
-        elif st["inject"] == "gateway-drop":
+        elif inj == "gateway-drop":
             path, keep = self.dir / "inject-gateway.jsonl", ("drop",)
         else:
             path = self.dir / "inject-launcher.jsonl"
-            keep = {"sigstop": ("sigstop",), "kill-restart": ("kill",), "link-down": ("link_down",)}[st["inject"]]
+            keep = {"sigstop": ("sigstop",), "kill-restart": ("kill",), "link-down": ("link_down",)}[inj]
         out = []
         for line in path.read_text().splitlines():
             r = json.loads(line)
             if r["action"] not in keep or r.get("step", name) != name:
                 continue
-            if st["inject"] == "gateway-drop" and not 0x200 <= r["id"] < 0x300:
+            if inj == "gateway-drop" and not 0x200 <= r["id"] < 0x300:
                 continue   # frame_timeout is about the PROX frames a SYNC asked for
             out.append(self.on_bus(r) if r.get("bus") == "vcan0" and r["action"] == "send" else r["t_mono"])
         assert out, f"step {name}: no injected action in {path.name}"
-        return out
+        return [self.plant_us(t) for t in out]
 
-    def on_bus(self, r):
-        """When an injected frame really was on vcan0: candump has the kernel's receive time,
-        which is what the host saw (the injector stamps the moment just before its write; in a
-        slow VM the write itself may take a while). The log's own t_wall - t_mono pair converts
-        it to CLOCK_MONOTONIC; the copy nearest the logged time counts."""
+    def candump(self):
+        """candump-vcan0.log as {(id, data): [kernel receive time (CLOCK_REALTIME s)]}."""
         if self.dump is None:
             self.dump = {}
             for line in (self.dir / "candump-vcan0.log").read_text().splitlines():
@@ -142,20 +150,44 @@ class Campaign:
                 if len(parts) == 3 and "#" in parts[2]:
                     cid, data = parts[2].split("#", 1)
                     self.dump.setdefault((int(cid, 16), data.lower()), []).append(float(parts[0].strip("()")))
-        times = self.dump.get((r["id"], r["data"].lower()), [])
+        return self.dump
+
+    def flood_frames(self, name):
+        """CLOCK_MONOTONIC of the first and the last flood frame on vcan0 (cangen's frames, id
+        0x000, which nothing else sends), through the launcher's t_wall - t_mono pair."""
+        recs = [json.loads(line) for line in (self.dir / "inject-launcher.jsonl").read_text().splitlines()]
+        start = next((r for r in recs if r["action"] == "flood_start" and r["step"] == name), None)
+        assert start is not None, f"step {name}: the launcher did not start cangen"
+        end = next((r for r in recs if r["action"] == "flood_end"), None)
+        assert end is not None and end["rc"] == 0, f"step {name}: cangen ended with {end}"
+        times = sorted(t for (cid, _), ts in self.candump().items() if cid == 0x000 for t in ts
+                       if t >= start["t_wall"] - 0.001)
+        assert times, f"step {name}: no flood frame (id 0x000) in candump-vcan0.log"
+        off = start["t_wall"] - start["t_mono"]
+        return [times[0] - off, times[-1] - off]
+
+    def on_bus(self, r):
+        """When an injected frame really was on vcan0: candump has the kernel's receive time,
+        which is what the host saw (the injector stamps the moment just before its write; in a
+        slow VM the write itself may take a while). The log's own t_wall - t_mono pair converts
+        it to CLOCK_MONOTONIC; the copy nearest the logged time counts."""
+        times = self.candump().get((r["id"], r["data"].lower()), [])
         seen = [t for t in times if abs(t - r["t_wall"]) <= 1.0]
         assert seen, f"injected frame {r['id']:#x}#{r['data']} at {r['t_wall']} not in candump-vcan0.log"
         t_bus = min(seen, key=lambda t: abs(t - r["t_wall"]))
         return r["t_mono"] - (r["t_wall"] - t_bus)
 
     def end_us(self, name):
-        """Plant time the fault ended: the undo action (stop, SIGCONT, restart, link up) or the
-        last injected frame."""
+        """Plant time the fault ended: the window's end of a plant sensor fault, the undo action
+        (SIGCONT, restart, link up, the gateway's drop window seen to pass), or the last injected
+        frame (3-frame injections, the flood)."""
         st = self.step(name)
+        if isinstance(st["inject"], dict):
+            return int(round(st["end_s"] * 1e6))
         rec = next(r for r in self.record["steps"] if r["name"] == name)
         if "ended_plant_us_seen" in rec:
             return rec["ended_plant_us_seen"]
-        return self.plant_us(self.injections(name)[-1])
+        return self.injections(name)[-1]
 
     def faults(self, t0, t1):
         return [e for e in self.events if e.kind in FAULT_KINDS and t0 <= e.utime < t1]
@@ -212,7 +244,7 @@ def check_step(c, name):
     node = st["node"]
     nodes = [1, 2, 3] if node == 0 else [node]
     inj = c.injections(name)
-    t_inj = c.plant_us(inj[0])
+    t_inj = inj[0]
     w0, w1 = c.window(name)
     assert w0 <= t_inj < w1, f"{name}: injected at {t_inj / 1e6:.3f} s, outside its window"
     faults = c.faults(t_inj, w1)
@@ -231,7 +263,7 @@ def check_step(c, name):
             assert hit, f"{name}: no {kind} event for cuff {n}; got {sorted(kinds)}"
             det = hit[0].utime
             lat_ms = (det - t_inj) / 1e3
-            ref = c.plant_us(inj[1]) if spec.get("ref") == "second" and len(inj) > 1 else t_inj
+            ref = inj[1] if spec.get("ref") == "second" and len(inj) > 1 else t_inj
             assert 0.0 <= lat_ms, f"{name}: {kind} at {det} before the injection at {t_inj}"
             assert (det - ref) / 1e3 <= bound_ms, \
                 f"{name}: cuff {n} {kind} detected {lat_ms:.1f} ms after the injection (bound {bound_ms} ms)"
@@ -260,7 +292,19 @@ def check_step(c, name):
         assert stops, f"{name}: no soft_stop event with every cuff untrusted"
     assert c.imp_t[-1] >= w1 - 1000, f"{name}: the run's telemetry ends at {c.imp_t[-1] / 1e6:.3f} s, before the window"
     k_end = c.k_at(w1 - 1)
-    assert min(k_end) >= K_HIGH - 1e-6, f"{name}: stiffness {min(k_end):.1f} Nm/rad at the window end, not back to {K_HIGH}"
+    # Stiffness returns only as the energy tank allows (docs/supervisor.md, Recovery): every
+    # rise is paid from it and refused at its floor, which a campaign of eleven soft/stiff
+    # cycles can reach. So at the window's end every joint is stiff again, or the tank is at
+    # its floor, refusing the rest (passivity first), and then the joints that are not back
+    # must have risen since the fault (the rise was under way, not lost).
+    _, _, tank_j, floor_j = c.imp[bisect.bisect_right(c.imp_t, w1 - 1) - 1]
+    if min(k_end) < K_HIGH - 1e-6:
+        assert tank_j <= floor_j + TANK_FLOOR_SLACK_J, \
+            f"{name}: stiffness {min(k_end):.1f} Nm/rad at the window end, not back to {K_HIGH}, with {tank_j:.3f} J in the tank"
+        k_soft = c.k_at(c.end_us(name))
+        assert all(k_end[j] > k_soft[j] or k_end[j] >= K_HIGH - 1e-6 for j in range(7)), \
+            f"{name}: stiffness {k_end} at the window end did not rise from {k_soft}"
+        RESULTS.setdefault("_tank_limited", []).append(name)
     stiff_t = next(t for t, k, _, _ in reversed(c.imp[:bisect.bisect_left(c.imp_t, w1)]) if min(k) < K_HIGH - 1e-6)
     for r in rows:
         r["stiff_again_s"] = round(stiff_t / 1e6, 3)
@@ -283,6 +327,9 @@ def test_no_process_crashed(campaign, keep_on_failure):
         assert st["alive_at_end"], f"cuff-node {n} was not running at the end (exit {st['exit']})"
         assert st["exit"] == 0, f"cuff-node {n}: exit {st['exit']} on SIGTERM"
     assert rec["nodes"]["1"]["restarted"], "the kill step did not kill cuff-node 1"
+    gw = rec["gateway"]
+    assert gw["alive_at_end"] and gw["exit"] == 0, f"the gateway: {gw}"
+    assert gw["bus_gaps"] >= 1, "the gateway logged no gap while vcan0 was down"
     ends = [e for e in campaign.events if e.kind == "run_end"]
     assert ends and ends[0].utime == int(campaign.sched["end_s"] * 1e6)
 
@@ -298,7 +345,7 @@ def test_tank_never_below_epsilon(campaign, keep_on_failure):
 def test_fault_table_is_current(campaign, keep_on_failure):
     """docs/fault-table.md has the kinds, nodes, bounds and reactions this suite measured
     against (the measured columns may differ run to run; tools/fault-table regenerates them)."""
-    assert set(RESULTS) == set(STEPS), f"steps without results: {sorted(set(STEPS) - set(RESULTS))}"
+    assert set(STEPS) <= set(RESULTS), f"steps without results: {sorted(set(STEPS) - set(RESULTS))}"
     KEEP.mkdir(parents=True, exist_ok=True)
     table = KEEP / "table.json"
     rows = [r for name in STEPS for r in RESULTS[name]]
