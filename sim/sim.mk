@@ -10,6 +10,10 @@ GENERATED += $(SIM_MODEL)
 SIM_SRCS := sim/common/xrng.c sim/sensors/sens_dist.c sim/sensors/sens.c sim/sensors/stim_enc.c \
             sim/scenario/scen.c sim/plant/plant_mujoco.c sim/plant/plant_cull.c $(BUILD)/gen/stimulus.c
 SIM_LIBS := $(MUJOCO_LIBS) -linih
+# The simulated rig around the plant (sim/rig): the plant as robot-host's world, the stimulus
+# path to the nodes (SocketCAN, or the nodes' firmware in-process). Linked by robot-host only
+# (sil_nodes needs the firmware's sources, FW_SRCS).
+SIM_RIG_SRCS := sim/rig/rig_world.c sim/rig/sil_nodes.c sim/rig/stim_socketcan.c common/socketcan.c
 
 $(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))

@@ -1,15 +1,15 @@
 # host/app: robot-host, the running system (plant + cuff bus + controller + telemetry).
 # Its sources span every module, so its rules are evaluated after all fragments (DEFERRED).
 
-HOST_APP_SRCS := host/app/robot_host_main.c host/app/app_config.c host/app/sil_bus.c host/app/hil_bus.c \
-                 host/app/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c host/app/rt_pace.c \
-                 host/app/nmt_master.c host/app/bringup.c host/app/rx_drain.c
+HOST_APP_SRCS := host/app/robot_host_main.c host/app/compose.c host/app/app_config.c host/app/hil_bus.c \
+                 host/app/rh_run.c host/supervisor/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c \
+                 host/app/rt_pace.c host/app/nmt_master.c host/app/bringup.c host/app/rx_drain.c
 
 # LCM's generated C and the cantools code are not ours: compiled without -Wshadow and friends.
 $(eval $(call add_variant,gen,-Wno-shadow -Wno-missing-prototypes -Wno-strict-prototypes -Wno-unused-parameter))
 
 # The firmware runs in-process in SIL mode: its default (fixed-point) build, like cuff-node's.
-ROBOT_HOST_SRCS = $(sort $(HOST_APP_SRCS) $(HOST_CORE_SRCS) $(CANRX_SRCS) $(FW_SRCS) $(SIM_SRCS))
+ROBOT_HOST_SRCS = $(sort $(HOST_APP_SRCS) $(HOST_CORE_SRCS) $(CANRX_SRCS) $(FW_SRCS) $(SIM_SRCS) $(SIM_RIG_SRCS))
 define robot_host_rules
 $(call c_program,robot-host,$(ROBOT_HOST_SRCS),$(LCM_LIBS) $(SIM_LIBS))
 $(BUILD)/bin/robot-host: $(call objs,gen,$(LCM_C_SRCS)) | $(SIM_MODEL)
@@ -20,9 +20,9 @@ DEFERRED += robot_host_rules
 # The real-time pacing on a fake clock (no LCM, no plant).
 $(eval $(call c_unit_test,test_rt_pace,tests/unit/app/test_rt_pace.c host/app/rt_pace.c,))
 
+# The supervisor alone: no LCM, no clock (it returns its events).
 define supervisor_test_rules
-$(call c_unit_test,test_supervisor,tests/unit/app/test_supervisor.c host/app/supervisor.c host/app/telem.c $(CANRX_SRCS),$(LCM_LIBS))
-$(BUILD)/tests/test_supervisor: $(call objs,gen,$(LCM_C_SRCS))
+$(call c_unit_test,test_supervisor,tests/unit/supervisor/test_supervisor.c host/supervisor/supervisor.c $(CANRX_SRCS))
 endef
 DEFERRED += supervisor_test_rules
 

@@ -23,8 +23,7 @@ bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const 
         if (*stop) return BRINGUP_STOPPED;
         bus->advance(bus->ctx, BRINGUP_STEP_US);
         const uint64_t now = s->sil ? (sil_us += BRINGUP_STEP_US) : app_mono_us();
-        /* The stamps the run itself gives (robot_host_main.c), so heartbeat ages carry over. */
-        rx_drain(bus, rxc, rx, s->lockstep ? 0 : s->sil ? app_mono_us() : RX_DRAIN_BUS_TIME, NULL);
+        rx_drain(bus, rxc, rx, rx_clock_stamp(s->clock, 0), NULL);
         if (s->need_plant_clock) {
             const int i = nmt_time_base_mismatch(rxc, rx, CUFF_HB_N1_TIME_BASE_PLANT_CHOICE);
             if (i >= 0) {

@@ -17,6 +17,7 @@
 
 #include "host/app/cuffbus.h"
 #include "host/app/nmt_master.h"
+#include "host/app/rx_clock.h"
 #include "host/canrx/cantx.h"
 
 typedef enum {
@@ -28,7 +29,8 @@ typedef enum {
 
 typedef struct {
     int sil;                  /* in-process nodes: time is SIL time, advanced by the bus */
-    int lockstep;             /* frames are stamped with plant time (0 here), as the run does */
+    rx_clock clock;           /* the run's receive clock: frames stamped as the run stamps them
+                                 (plant time 0 here in lockstep), so heartbeat ages carry over */
     int need_plant_clock;     /* lockstep HIL */
     uint64_t timeout_us;      /* wall time (HIL) or SIL time */
 } bringup_settings;

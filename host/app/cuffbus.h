@@ -1,22 +1,21 @@
 /* cuffbus: how robot-host reaches the cuff nodes, the same for every mode.
  *
- *   SIL  (sil_bus.c): the three nodes' firmware (firmware/node, the same code as cuff-node)
- *        runs inside this process on an in-process bus; raw sensor samples go straight to
- *        each node's HAL, frames go through fixed-size queues. Deterministic and fast.
- *   HIL  (hil_bus.c): real SocketCAN. Host frames and node answers on the cuff bus (vcan0),
- *        raw sensor samples encoded per proto/stimulus.dbc on the stimulus bus (vcan1), the
- *        nodes being separate cuff-node processes.
+ *   SIL  (sim/rig/sil_nodes.c): the three nodes' firmware (firmware/node, the same code as
+ *        cuff-node) runs inside this process, part of the simulated rig, on an in-process bus
+ *        with fixed-size queues. Deterministic and fast.
+ *   HIL  (host/app/hil_bus.c): real SocketCAN (vcan0 or a real bus), the nodes being
+ *        separate cuff-node processes or real cuffs.
+ * The nodes' sensor readings are not the host's business: the rig feeds them (sim/rig).
  *
- * Per control cycle robot-host calls: stimulate (new raw readings of this cycle), send (SYNC
- * or commands, when due), advance (SIL: step the node firmware by dt; HIL: nothing), then
- * recv until empty, or wait (bounded) for more in lockstep mode.
+ * Per control cycle robot-host calls: send (SYNC or commands, when due), advance (SIL: step
+ * the node firmware by dt; HIL: nothing), then recv until empty, or wait (bounded) for more
+ * in lockstep mode.
  */
 #ifndef HOST_APP_CUFFBUS_H
 #define HOST_APP_CUFFBUS_H
 #include <stdint.h>
 
 #include "host/canrx/canrx.h"
-#include "sim/sensors/sens.h"
 
 typedef enum {
     CUFFBUS_OK = 0,
@@ -26,8 +25,6 @@ typedef enum {
 
 typedef struct cuffbus {
     void *ctx;
-    /* The raw readings the plant's sensor physics took in its last step (plant time t_us). */
-    cuffbus_status (*stimulate)(void *ctx, const sens_data *sd, const sens_model *sm, uint64_t t_us);
     /* Host -> cuff bus. */
     cuffbus_status (*send)(void *ctx, const canrx_frame *f);
     /* Let dt_us pass for the nodes (SIL: step every node's firmware). */

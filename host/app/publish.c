@@ -5,21 +5,29 @@
 
 #include "cuff_desc.h"
 
-void publish_run(telem *tm, const app_config *cfg, const char *mode, int64_t utime, int finished)
+void publish_run(telem *tm, const publish_run_info *ri, const ctrl_settings *cs, const char *mode, int64_t utime,
+                 int finished)
 {
-    char json[2048];
-    app_config_json(cfg, json, sizeof json);
-    cuffsafe_run_t r = {.utime = utime, .scenario = (char *)cfg->sc.name, .mode = (char *)mode,
-                        .impedance_mode = (char *)imp_mode_name(cfg->ctrl.imp.mode), .seed = (int64_t)cfg->sc.seed,
-                        .finished = finished ? 1 : 0, .settings_json = json};
+    cuffsafe_run_t r = {.utime = utime, .scenario = (char *)ri->scenario, .mode = (char *)mode,
+                        .impedance_mode = (char *)imp_mode_name(cs->imp.mode), .seed = (int64_t)ri->seed,
+                        .finished = finished ? 1 : 0, .settings_json = (char *)ri->settings_json};
     telem_run(tm, &r);
+}
+
+void publish_sup_events(telem *tm, supervisor *sv)
+{
+    for (uint32_t i = 0; i < sv->events.n; i++) {
+        const sup_event *e = &sv->events.ev[i];
+        telem_event(tm, (int64_t)e->t_us, e->kind, e->node, e->latency_ms, e->detail);
+    }
+    sup_events_clear(sv);
 }
 
 /* Distances in telemetry are finite: "nothing seen" is 1000 m. */
 static double finite_dist(double d) { return isfinite(d) ? d : 1e3; }
 
-void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, const plant_state *ps,
-                   const plant_contact *pc, const ctrl_out *out, const canrx_state *rx, const supervisor *sv,
+void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, const world_state *ws,
+                   const world_truth *wt, const ctrl_out *out, const canrx_state *rx, const supervisor *sv,
                    const cuffsafe_cycle_t *cy, uint64_t t_us, uint64_t k)
 {
     const int64_t ut = (int64_t)t_us;
@@ -27,17 +35,17 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
     memset(&rs, 0, sizeof rs);
     rs.utime = ut;
     for (uint32_t j = 0; j < 7; j++) {
-        rs.q_rad[j] = ps->q_rad[j];
-        rs.qd_rad_s[j] = ps->qd_rad_s[j];
+        rs.q_rad[j] = ws->q_rad[j];
+        rs.qd_rad_s[j] = ws->qd_rad_s[j];
         rs.q_des_rad[j] = out->q_des_rad[j];
         rs.qd_des_rad_s[j] = out->qd_des_rad_s[j];
         rs.tau_cmd_nm[j] = out->tau_nm[j];
-        rs.tau_ext_nm[j] = ps->tau_ext_nm[j];
+        rs.tau_ext_nm[j] = ws->tau_ext_nm[j];
     }
     rs.e_sum_rad = out->e_sum_rad;
     memcpy(rs.tcp_pos_m, cd->d.pos_m[KIN_FLANGE], sizeof rs.tcp_pos_m);
-    rs.contact_force_n = pc->force_n;
-    rs.contact_impulse_ns = pc->impulse_ns;
+    rs.contact_force_n = wt->force_n;
+    rs.contact_impulse_ns = wt->impulse_ns;
     telem_robot_state(tm, &rs);
 
     static double pts[PERC_NPTS][3];

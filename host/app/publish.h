@@ -3,18 +3,27 @@
 #define HOST_APP_PUBLISH_H
 #include <stdint.h>
 
-#include "host/app/app_config.h"
-#include "host/app/supervisor.h"
 #include "host/app/telem.h"
 #include "host/canrx/canrx.h"
 #include "host/ctrl/ctrl.h"
-#include "sim/plant/plant.h"
+#include "host/supervisor/supervisor.h"
+#include "host/world/world.h"
 
-void publish_run(telem *tm, const app_config *cfg, const char *mode, int64_t utime, int finished);
+/* What ran (run_t), at the start and at the end. */
+typedef struct {
+    const char *scenario;     /* its name */
+    uint64_t seed;
+    const char *settings_json;
+} publish_run_info;
+
+void publish_run(telem *tm, const publish_run_info *ri, const ctrl_settings *cs, const char *mode, int64_t utime,
+                 int finished);
+/* The supervisor's events since the last call, in order (then cleared). */
+void publish_sup_events(telem *tm, supervisor *sv);
 /* Every cycle: robot state, proximity, impedance, QP, m_c, cycle timing; node health every
  * SYNC period (cycle k % 10 == 0). */
-void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, const plant_state *ps,
-                   const plant_contact *pc, const ctrl_out *out, const canrx_state *rx, const supervisor *sv,
+void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, const world_state *ws,
+                   const world_truth *wt, const ctrl_out *out, const canrx_state *rx, const supervisor *sv,
                    const cuffsafe_cycle_t *cy, uint64_t t_us, uint64_t k);
 
 #endif

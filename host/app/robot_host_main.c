@@ -1,14 +1,8 @@
-/* robot-host: the running system. The MuJoCo plant, the cuff nodes' stimulus, the cuff bus
- * (SIL in-process or HIL on SocketCAN), the 1 kHz controller and LCM telemetry.
- *
- * One control cycle (every PLANT_DT_US of plant time):
- *   1. read the plant (q, qdot); hand the sensor samples the plant took to the nodes;
- *   2. every SYNC period: send SYNC on the cuff bus; (lockstep) wait, bounded, for the frames
- *      it asks for; check and decode whatever arrived (host/canrx);
- *   3. supervisor: a cuff whose data cannot be trusted makes its link count as touching;
- *   4. controller (host/ctrl): perception -> reactive QP -> variable impedance + tank;
- *   5. apply the torques, step the plant; publish telemetry.
- */
+/* robot-host: the running system. main only composes: the options, the scenario, the world
+ * and the cuff bus for the mode (compose.c), telemetry, then the run in its named steps:
+ * bring-up of the cuff nodes (bringup.c), the control cycles (rh_run.c: pacing, SYNC and the
+ * lockstep wait, supervision, the controller, the world step, telemetry), and the shutdown
+ * with its summary. */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <getopt.h>
@@ -27,25 +21,15 @@
 #include "cuff_desc.h"
 #include "host/app/app_config.h"
 #include "host/app/bringup.h"
-#include "host/app/cuffbus.h"
-#include "host/app/hil_bus.h"
+#include "host/app/compose.h"
 #include "host/app/mono_clock.h"
-#include "host/app/nmt_master.h"
-#include "host/canrx/cantx.h"
 #include "host/app/publish.h"
+#include "host/app/rh_run.h"
 #include "host/app/rt_pace.h"
-#include "host/app/rx_drain.h"
-#include "host/app/sil_bus.h"
-#include "host/app/supervisor.h"
 #include "host/app/stats.h"
 #include "host/app/telem.h"
-#include "host/canrx/canrx.h"
-#include "host/ctrl/ctrl.h"
-#include "host/safecfg/sc.h"
-#include "sim/plant/plant.h"
-#include "sim/plant/plant_mujoco.h"
+#include "host/world/world.h"
 
-#define SYNC_PERIOD_US 10000u            /* proto/cuff.dbc: 100 Hz sensor cycle */
 #define STARTUP_TIMEOUT_US 10000000u     /* HIL: nodes must answer within 10 s of wall time */
 #define SIL_STARTUP_TIMEOUT_US 2000000u  /* SIL: 2 s of SIL time (they need a few ms) */
 
@@ -171,9 +155,9 @@ static int parse_args(int argc, char **argv, options *o)
         case 'p': {
             errno = 0;
             const long v = strtol(optarg, &end, 10);
-            if (errno || end == optarg || *end || v < 0 || v >= (long)PLANT_DT_US) {
+            if (errno || end == optarg || *end || v < 0 || v >= (long)WORLD_DT_US) {
                 fprintf(stderr, "robot-host: --spin-us wants 0..%u (less than the %u us period), got '%s'\n",
-                        PLANT_DT_US - 1u, PLANT_DT_US, optarg);
+                        WORLD_DT_US - 1u, WORLD_DT_US, optarg);
                 return 2;
             }
             o->spin_us = (uint32_t)v;
@@ -246,26 +230,72 @@ static int parse_args(int argc, char **argv, options *o)
     return 0;
 }
 
-/* The newest module readings of the cuff bus as perception wants them. */
-static void readings_from_canrx(const canrx_state *st, perc_reading rd[PERC_NMOD])
+/* Real-time set-up: SCHED_FIFO with memory locked, the timer slack, the control thread pinned
+ * with telemetry's writer off its CPU. 0, or 1 with the reason on stderr. */
+static int realtime_setup(const options *o, telem *tm, app_stats *stats)
 {
-    uint32_t k = 0;
-    for (uint32_t c = 0; c < CUFF_COUNT; c++) {
-        for (uint32_t m = 0; m < CUFF_DESC[c].module_count && k < PERC_NMOD; m++, k++) {
-            const canrx_module *cm = &st->node[c].module[m];
-            rd[k].tof_valid = (uint8_t)(cm->seen && cm->tof_status == 0);
-            rd[k].tof_range_m = 1e-3 * (double)cm->range_mm;
-            rd[k].cap_active = (uint8_t)(cm->seen && cm->cap);
+    char err[256];
+    if (o->rt_priority) {
+        const struct sched_param sp = {.sched_priority = o->rt_priority};
+        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0 || mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+            fprintf(stderr, "robot-host: --rt-priority %d: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n",
+                    o->rt_priority, strerror(errno));
+            return 1;
         }
     }
+    /* A normal thread's sleeps may end up to 50 us late by default (timer slack), which a
+     * 1 kHz schedule should not give away; SCHED_FIFO threads have none anyway. */
+    if (o->realtime && prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) != 0)
+        fprintf(stderr, "robot-host: warning: cannot set the timer slack: %s\n", strerror(errno));
+    if (o->rt_cpu != RT_CPU_NONE) {   /* the control thread pinned, the writer off its CPU (rt_pace.h) */
+        const int cpu = rt_pin_cpu(o->rt_cpu == RT_CPU_AUTO ? -1 : o->rt_cpu, err, sizeof err);
+        const int e = cpu < 0 ? 0 : telem_writer_avoid_cpu(tm, cpu);
+        if (cpu < 0 || e) {
+            fprintf(stderr, "robot-host: --rt-cpu: %s\n", cpu < 0 ? err : strerror(e));
+            return 1;
+        }
+        stats->rt_cpu = cpu;
+    }
+    return 0;
 }
 
-static int all_complete(const canrx_config *rxc, const canrx_state *rx, const supervisor *sv, uint64_t now_us)
+/* Bring-up: the NMT master commands every node until all are OPERATIONAL. 0, or the exit
+ * status (1: not in time, 2: lockstep with nodes on their own clock; -1: stopped by a signal). */
+static int bring_up(const options *o, rh_run *r, const cuffbus *bus)
 {
-    for (uint32_t i = 0; i < rxc->node_count; i++) {
-        if (rx->node[i].expected && sup_awaited(sv, rx, i, now_us) && !canrx_cycle_complete(rxc, rx, i)) return 0;
+    char err[1024];
+    const bringup_settings bs = {.sil = o->sil, .clock = r->set.clock, .need_plant_clock = !o->sil && !o->realtime,
+                                 .timeout_us = o->sil ? SIL_STARTUP_TIMEOUT_US : STARTUP_TIMEOUT_US};
+    const uint64_t t0 = app_mono_us();
+    const bringup_status b = bringup_run(&bs, bus, &r->rxc, &r->rx, &r->tx, &r->nmt, &g_stop, err, sizeof err);
+    if (b == BRINGUP_STOPPED) return -1;
+    if (b != BRINGUP_OK) {
+        fprintf(stderr, "robot-host: %s\n", err);
+        return b == BRINGUP_WRONG_CLOCK ? 2 : 1;
     }
-    return 1;
+    if (!o->quiet) {
+        uint32_t n_cmds = 0;
+        for (uint32_t i = 0; i < CUFF_COUNT; i++) n_cmds += r->nmt.node[i].cmds;
+        fprintf(stderr, "robot-host: cuff nodes operational after %.0f ms (%u node commands)\n",
+                1e-3 * (double)(app_mono_us() - t0), (unsigned)n_cmds);
+    }
+    return 0;
+}
+
+/* Shutdown: the run's last records, the telemetry out, the summary. */
+static void finish(const options *o, rh_run *r, const publish_run_info *ri, const char *mode, uint64_t n_cycles,
+                   double duration_s, const char *name)
+{
+    world_stats wst;
+    r->w->get_stats(r->w->ctx, &wst);
+    const int64_t t_end = (int64_t)(n_cycles * WORLD_DT_US);
+    publish_run(r->tm, ri, r->cs, mode, t_end, 1);
+    telem_event(r->tm, t_end, g_stop ? "run_stopped" : "run_end", 0, -1.0, mode);
+    telem_flush(r->tm);   /* the run's wall time includes getting its telemetry out */
+    const double wall_s = 1e-6 * (double)(app_mono_us() - r->wall0_us);
+    if (!o->quiet)
+        app_stats_print(&r->stats, stderr, name, mode, duration_s, wall_s, &wst, telem_failures(r->tm), &r->rx,
+                        o->realtime);
 }
 
 int main(int argc, char **argv)
@@ -274,6 +304,7 @@ int main(int argc, char **argv)
     int rc = parse_args(argc, argv, &o);
     if (rc) return rc;
 
+    /* the scenario: the world's sections and the controller's */
     static app_config cfg;  /* static: large, and one per process */
     char err[512];
     if (app_config_load(&cfg, o.scenario, o.sets, o.n_sets, err, sizeof err) != 0) {
@@ -282,229 +313,65 @@ int main(int argc, char **argv)
     }
     if (o.duration_s > 0.0) cfg.sc.duration_s = o.duration_s;
 
-    plant *p = plant_open(o.model, err, sizeof err);
-    if (!p) {
-        fprintf(stderr, "robot-host: cannot open the plant model %s: %s\n", o.model, err);
-        return 1;
-    }
-    if (plant_reset(p, &cfg.sc, err, sizeof err) != 0) {
-        fprintf(stderr, "robot-host: scenario %s: %s\n", o.scenario, err);
-        plant_close(p);
-        return 2;
-    }
-
-    static ctrl_model cm;
-    static ctrl_data cd;
-    ctrl_model_init(&cm);
-    app_config_plan(&cfg, cm.km, &cd.plan);
-    if (ctrl_init(&cm, &cfg.ctrl, &cd, cfg.sc.q0_rad, err, sizeof err) != 0) {
-        fprintf(stderr, "robot-host: controller settings: %s\n", err);
-        plant_close(p);
-        return 2;
-    }
-
+    /* the world and the cuff bus for this mode */
+    world w;
     cuffbus bus;
-    if (o.sil) {
-        sil_bus_open(&bus);
-    } else if (hil_bus_open(&bus, o.bus_if, o.stim_if, err, sizeof err) != 0) {
+    const compose_settings cs = {.sil = o.sil, .model = o.model, .bus_if = o.bus_if, .stim_if = o.stim_if};
+    const compose_status cst = compose_open(&cs, &cfg, &w, &bus, err, sizeof err);
+    if (cst != COMPOSE_OK) {
         fprintf(stderr, "robot-host: %s\n", err);
-        plant_close(p);
-        return 1;
+        return cst == COMPOSE_SCENARIO ? 2 : 1;
     }
 
+    /* the run: controller, receive side, supervisor */
+    static rh_run run;
+    const rh_run_settings rs = {.realtime = o.realtime, .lockstep_wait = !o.realtime && !o.sil,
+                                .lockstep_timeout_ms = o.lockstep_timeout_ms, .spin_us = o.spin_us,
+                                .clock = rx_clock_for(o.sil, o.realtime), .measure_s2t = !o.sil,
+                                .progress = !o.quiet && isatty(STDERR_FILENO), .name = cfg.sc.name,
+                                .duration_s = cfg.sc.duration_s};
+    ctrl_model_init(&run.cm);
+    app_config_plan(&cfg, run.cm.km, &run.cd.plan);
+    if (ctrl_init(&run.cm, &cfg.ctrl, &run.cd, cfg.sc.q0_rad, err, sizeof err) != 0) {
+        fprintf(stderr, "robot-host: controller settings: %s\n", err);
+        compose_close(&w, &bus);
+        return 2;
+    }
     telem *tm = telem_open(o.lcm_url, !o.realtime, err, sizeof err);
     if (!tm) {
         fprintf(stderr, "robot-host: %s\n", err);
-        bus.close(bus.ctx);
-        plant_close(p);
+        compose_close(&w, &bus);
         return 1;
     }
-
-    if (o.rt_priority) {
-        const struct sched_param sp = {.sched_priority = o.rt_priority};
-        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0 || mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-            fprintf(stderr, "robot-host: --rt-priority %d: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n",
-                    o.rt_priority, strerror(errno));
-            rc = 1;
-            goto out;
-        }
+    rh_run_init(&run, &rs, &cfg.ctrl, &w, &bus, tm, &g_stop);
+    if (realtime_setup(&o, tm, &run.stats) != 0) {
+        rc = 1;
+        goto out;
     }
-    /* A normal thread's sleeps may end up to 50 us late by default (timer slack), which a
-     * 1 kHz schedule should not give away; SCHED_FIFO threads have none anyway. */
-    if (o.realtime && prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) != 0)
-        fprintf(stderr, "robot-host: warning: cannot set the timer slack: %s\n", strerror(errno));
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
 
-    static canrx_config rxc;
-    static canrx_state rx;
-    canrx_config_init(&rxc);
-    canrx_reset(&rxc, &rx);
-    cantx_state tx;
-    cantx_reset(&tx);
-    static supervisor sup;
-    sup_settings sups;
-    sup_settings_default(&sups);
-    sup_init(&sup, &sups);
-    static app_stats stats;
-    app_stats_init(&stats);
+    static char settings_json[2048];
+    app_config_json(&cfg, settings_json, sizeof settings_json);
+    const publish_run_info ri = {.scenario = cfg.sc.name, .seed = cfg.sc.seed, .settings_json = settings_json};
+    const char *mode = o.sil ? (o.realtime ? "sil realtime" : "sil lockstep") : (o.realtime ? "hil realtime" : "hil lockstep");
+    publish_run(tm, &ri, &cfg.ctrl, mode, 0, 0);
+    telem_event(tm, 0, "run_start", 0, -1.0, mode);
 
-    const char *mode_name = o.sil ? (o.realtime ? "sil realtime" : "sil lockstep")
-                                  : (o.realtime ? "hil realtime" : "hil lockstep");
-    publish_run(tm, &cfg, mode_name, 0, 0);
-    telem_event(tm, 0, "run_start", 0, -1.0, mode_name);
-
-    /* Bring the nodes up (NMT master: START / CLEAR_FAULT / RESET until all are OPERATIONAL). */
-    static nmt_master nmt;
-    {
-        const bringup_settings bs = {.sil = o.sil, .lockstep = !o.realtime, .need_plant_clock = !o.sil && !o.realtime,
-                                     .timeout_us = o.sil ? SIL_STARTUP_TIMEOUT_US : STARTUP_TIMEOUT_US};
-        const uint64_t bringup_t0 = app_mono_us();
-        const bringup_status b = bringup_run(&bs, &bus, &rxc, &rx, &tx, &nmt, &g_stop, err, sizeof err);
-        if (b == BRINGUP_STOPPED) goto out;
-        if (b != BRINGUP_OK) {
-            fprintf(stderr, "robot-host: %s\n", err);
-            rc = b == BRINGUP_WRONG_CLOCK ? 2 : 1;
-            goto out;
-        }
-        if (!o.quiet) {
-            uint32_t n_cmds = 0;
-            for (uint32_t i = 0; i < CUFF_COUNT; i++) n_cmds += nmt.node[i].cmds;
-            fprintf(stderr, "robot-host: cuff nodes operational after %.0f ms (%u node commands)\n",
-                    1e-3 * (double)(app_mono_us() - bringup_t0), (unsigned)n_cmds);
-        }
-        nmt_master_init(&nmt);   /* the run's clock starts: retry periods from here */
+    /* bring-up, the cycles, the shutdown */
+    const int b = bring_up(&o, &run, &bus);
+    if (b != 0) {
+        rc = b < 0 ? 0 : b;
+        goto out;
     }
-
-    const uint64_t n_cycles = (uint64_t)llround(cfg.sc.duration_s * 1e6 / PLANT_DT_US);
-    const int progress = !o.quiet && isatty(STDERR_FILENO);
-    uint32_t sync_cycle = 0;
-    uint64_t newest_prox_us = 0;
-    rt_pace_settings pace_set;
-    rt_pace_settings_default(&pace_set, 1000u * (uint64_t)PLANT_DT_US, 1000u * (uint64_t)o.spin_us);
-    stats.spin_us = o.spin_us;
-    stats.rt_cpu = -1;
-    if (o.rt_cpu != RT_CPU_NONE) {   /* the control thread pinned, the writer off its CPU (rt_pace.h) */
-        const int cpu = rt_pin_cpu(o.rt_cpu == RT_CPU_AUTO ? -1 : o.rt_cpu, err, sizeof err);
-        const int e = cpu < 0 ? 0 : telem_writer_avoid_cpu(tm, cpu);
-        if (cpu < 0 || e) {
-            fprintf(stderr, "robot-host: --rt-cpu: %s\n", cpu < 0 ? err : strerror(e));
-            rc = 1;
-            goto out;
-        }
-        stats.rt_cpu = cpu;
-    }
-    rt_pace pace;
-    rt_pace_init(&pace, rt_clock_monotonic.now_ns(rt_clock_monotonic.ctx));
-    const uint64_t wall0 = app_mono_us();
-    uint64_t last_start = 0;
-    plant_state ps;
-    plant_contact pc;
-    ctrl_in in;
-    ctrl_out out;
-    memset(&in, 0, sizeof in);
-
-    for (uint64_t k = 0; k < n_cycles && !g_stop; k++) {
-        const uint64_t t_us = k * PLANT_DT_US;
-        uint64_t start = app_mono_us(), sched_us = 0;
-        float jitter_us = 0.0f;
-        if (o.realtime) {
-            /* Sleep (then spin, with a margin) to the slot's start; missed slots re-anchor (rt_pace.h). */
-            const rt_wake w = rt_pace_wait(&pace, &pace_set, &rt_clock_monotonic);
-            start = w.wake_ns / 1000u;
-            sched_us = w.sched_ns / 1000u;
-            jitter_us = (float)w.jitter_us;
-            stats.missed_slots += w.missed_slots;
-        }
-        const float cycle_us = last_start ? (float)(start - last_start) : 0.0f;
-        last_start = start;
-
-        plant_get_state(p, &ps);
-        if (bus.stimulate(bus.ctx, plant_sensors(p), plant_sensor_model(p), t_us) != CUFFBUS_OK)
-            sup_bus_error(&sup, tm, t_us, "stimulus write failed");
-
-        int sync_sent = 0;
-        if (t_us % SYNC_PERIOD_US == 0) {
-            canrx_frame f;
-            cantx_sync(&rxc, &tx, sync_cycle, &f);
-            canrx_sync(&rxc, &rx, sync_cycle, o.realtime ? app_mono_us() : t_us);
-            if (bus.send(bus.ctx, &f) != CUFFBUS_OK) sup_bus_error(&sup, tm, t_us, "SYNC write failed");
-            else sync_sent = 1;
-            sync_cycle++;
-        }
-        bus.advance(bus.ctx, PLANT_DT_US);
-        /* SIL real-time: the in-process bus stamps plant time, so take the host clock here. */
-        const uint64_t stamp = !o.realtime ? t_us : o.sil ? app_mono_us() : RX_DRAIN_BUS_TIME;
-        rx_drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
-        /* No wait when the SYNC did not go out (bus down): no frame will answer it. */
-        if (!o.realtime && !o.sil && sync_sent) {
-            const uint64_t until = app_mono_us() + 1000u * (uint64_t)o.lockstep_timeout_ms;
-            while (!all_complete(&rxc, &rx, &sup, t_us) && !g_stop) {
-                const uint64_t now = app_mono_us();
-                if (now >= until) break;
-                bus.wait(bus.ctx, (uint32_t)(until - now));
-                rx_drain(&bus, &rxc, &rx, stamp, &newest_prox_us);
-            }
-        }
-
-        in.t_us = t_us;
-        memcpy(in.q_rad, ps.q_rad, sizeof in.q_rad);
-        memcpy(in.qd_rad_s, ps.qd_rad_s, sizeof in.qd_rad_s);
-        readings_from_canrx(&rx, in.rd);
-        memset(in.link_forced_near, 0, sizeof in.link_forced_near);
-        sup_step(&sup, &rxc, &rx, bus.dropped(bus.ctx), t_us, o.realtime ? app_mono_us() : t_us, tm, in.link_forced_near);
-        in.speed = sup.speed;
-        {
-            /* A node that rebooted or fell to FAULT during the run is brought back; retry
-             * periods on the clock the heartbeats are stamped with. */
-            nmt_cmd cmds[CUFF_COUNT];
-            const uint32_t n_cmd = nmt_master_step(&nmt, &rxc, &rx, o.realtime ? app_mono_us() : t_us, cmds);
-            for (uint32_t c = 0; c < n_cmd; c++) {
-                canrx_frame f;
-                if (cantx_cmd(&rxc, &tx, cmds[c].node_id, cmds[c].cmd, &f) != CANTX_OK || bus.send(bus.ctx, &f) != CUFFBUS_OK)
-                    sup_bus_error(&sup, tm, t_us, "node command write failed");
-            }
-        }
-
-        const uint64_t c0 = app_mono_us();
-        ctrl_step(&cm, &cfg.ctrl, &cd, &in, &out, PLANT_DT_US);
-        const uint64_t c1 = app_mono_us();
-
-        plant_apply_torque(p, out.tau_nm);
-        const uint64_t applied = app_mono_us();
-        plant_step(p);
-        plant_get_contact(p, &pc);
-
-        cuffsafe_cycle_t cy = {.utime = (int64_t)t_us, .mono_us = (int64_t)start, .cycle_us = cycle_us, .compute_us = (float)(c1 - c0),
-                               .jitter_us = jitter_us,
-                               .sensor_to_torque_us = newest_prox_us && !o.sil ? (float)(applied - newest_prox_us) : 0.0f,
-                               /* overrun: this cycle's work ran past the next cycle's scheduled start */
-                               .overrun = o.realtime && app_mono_us() > sched_us + PLANT_DT_US};
-        app_stats_cycle(&stats, &cy, o.realtime);
-        cd.qp_solve_us = 0.0f;
-        publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);
-        if (progress && k % 1000 == 0) {
-            const double wall = 1e-6 * (double)(app_mono_us() - wall0);
-            fprintf(stderr, "\rrobot-host: %s %.1f / %.1f s plant time, %.1fx real time ", cfg.sc.name,
-                    1e-6 * (double)t_us, cfg.sc.duration_s, wall > 0 ? 1e-6 * (double)t_us / wall : 0.0);
-        }
-    }
-    if (progress) fprintf(stderr, "\n");
-    {
-        plant_stats pst;
-        plant_get_stats(p, &pst);
-        publish_run(tm, &cfg, mode_name, (int64_t)(n_cycles * PLANT_DT_US), 1);
-        telem_event(tm, (int64_t)(n_cycles * PLANT_DT_US), g_stop ? "run_stopped" : "run_end", 0, -1.0, mode_name);
-        telem_flush(tm);   /* the run's wall time includes getting its telemetry out */
-        const double wall_s = 1e-6 * (double)(app_mono_us() - wall0);
-        if (!o.quiet)
-            app_stats_print(&stats, stderr, cfg.sc.name, mode_name, cfg.sc.duration_s, wall_s, &pst, telem_failures(tm),
-                            &rx, o.realtime);
-    }
+    const uint64_t n_cycles = (uint64_t)llround(cfg.sc.duration_s * 1e6 / WORLD_DT_US);
+    rh_run_start(&run);
+    for (uint64_t k = 0; k < n_cycles && !g_stop; k++) rh_run_cycle(&run, k);
+    if (rs.progress) fprintf(stderr, "\n");
+    finish(&o, &run, &ri, mode, n_cycles, cfg.sc.duration_s, cfg.sc.name);
     rc = 0;
 out:
     telem_close(tm);
-    bus.close(bus.ctx);
-    plant_close(p);
+    compose_close(&w, &bus);
     return rc;
 }

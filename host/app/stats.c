@@ -46,7 +46,7 @@ static void line(FILE *out, const char *name, const stats_hist *h)
 }
 
 void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode, double plant_s,
-                     double wall_s, const plant_stats *ps, uint64_t telem_failures, const canrx_state *rx,
+                     double wall_s, const world_stats *ws, uint64_t telem_failures, const canrx_state *rx,
                      bool realtime)
 {
     fprintf(out, "robot-host: %s (%s): %.3f s plant time in %.3f s wall time, %.1fx real time\n", scenario, mode,
@@ -64,11 +64,11 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
                 (unsigned long long)s->overruns, (unsigned long long)s->missed_slots);
     }
     unsigned long long sat = 0;
-    for (uint32_t j = 0; j < PLANT_NJ; j++) sat += ps->saturations[j];
+    for (uint32_t j = 0; j < WORLD_NJ; j++) sat += ws->saturations[j];
     fprintf(out, "  plant: %llu steps, %llu torque saturations, %llu bad commands, %llu physics warnings, "
                  "%llu collision passes skipped (no contact possible)\n",
-            (unsigned long long)ps->steps, sat, (unsigned long long)ps->bad_commands,
-            (unsigned long long)ps->physics_warnings, (unsigned long long)ps->collision_skips);
+            (unsigned long long)ws->steps, sat, (unsigned long long)ws->bad_commands,
+            (unsigned long long)ws->physics_warnings, (unsigned long long)ws->collision_skips);
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         const canrx_counters *c = &rx->node[i].cnt;
         fprintf(out, "  cuff %u: %u ok, %u late, %u missing, %u lost, %u repeated, %u wrong seq, %u bad crc, "

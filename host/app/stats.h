@@ -8,7 +8,7 @@
 
 #include "cuffsafe_cycle_t.h"
 #include "host/canrx/canrx.h"
-#include "sim/plant/plant.h"
+#include "host/world/world.h"
 
 #define STATS_BIN_US 0.25
 #define STATS_BINS 80000u            /* 0 .. 20 ms */
@@ -33,7 +33,7 @@ void stats_hist_add(stats_hist *h, double v);
 double stats_hist_quantile(const stats_hist *h, double p);
 void app_stats_cycle(app_stats *s, const cuffsafe_cycle_t *c, bool realtime);
 void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode, double plant_s,
-                     double wall_s, const plant_stats *ps, uint64_t telem_failures, const canrx_state *rx,
+                     double wall_s, const world_stats *ws, uint64_t telem_failures, const canrx_state *rx,
                      bool realtime);
 
 #endif

@@ -21,14 +21,17 @@
  * one cuff untrusted the robot makes a controlled, soft stop. A fault clears after the cuff has
  * been healthy for `recover_us`; stiffness then returns only as the energy tank allows (the
  * impedance controller's normal rise path). Every fault and recovery is an event.
+ *
+ * Events are returned, not published: each call that may raise some leaves them in
+ * sv->events, in order, for the application to publish (robot-host's telemetry) and clear
+ * (sup_events_clear). The supervisor sees neither LCM nor a clock.
  */
-#ifndef HOST_APP_SUPERVISOR_H
-#define HOST_APP_SUPERVISOR_H
+#ifndef HOST_SUPERVISOR_SUPERVISOR_H
+#define HOST_SUPERVISOR_SUPERVISOR_H
 #include <stdbool.h>
 #include <stdint.h>
 
 #include "cuff_desc.h"
-#include "host/app/telem.h"
 #include "host/canrx/canrx.h"
 
 #define SUP_HB_PERIOD_US 100000u  /* the nodes' heartbeat period (proto/cuff.dbc) */
@@ -73,6 +76,24 @@ typedef struct {
     uint32_t faults;                     /* faults detected since start */
 } sup_node;
 
+/* One event: a fault raised, a cuff recovered, the soft stop begun or ended. */
+typedef struct {
+    uint64_t t_us;                 /* plant time */
+    const char *kind;              /* a fault kind's name (sup_kind_name), "recovered", "soft_stop", "soft_stop_end" */
+    int8_t node;                   /* cuff 1..3, 0: none in particular */
+    double latency_ms;             /* from the cause, where known; else -1 */
+    char detail[96];
+} sup_event;
+
+/* At most: every kind for every cuff, their recoveries and the stop in one sup_step, plus
+ * sup_bus_error's; the application clears after each call that may add some. */
+#define SUP_EVENTS_MAX (CUFF_COUNT * (SUP_KIND_COUNT + 2u) + 2u)
+
+typedef struct {
+    sup_event ev[SUP_EVENTS_MAX];
+    uint32_t n;
+} sup_events;
+
 typedef struct {
     sup_settings set;
     sup_node node[CUFF_COUNT];
@@ -81,18 +102,21 @@ typedef struct {
     bool stop;                           /* controlled soft stop in force */
     double speed;                        /* task speed factor for the controller */
     uint32_t faults_total, recoveries_total;
+    sup_events events;                   /* raised since the last sup_events_clear */
 } supervisor;
 
 void sup_settings_default(sup_settings *s);
 void sup_init(supervisor *sv, const sup_settings *s);
 /* A bus write failed (SYNC, command). */
-void sup_bus_error(supervisor *sv, telem *tm, uint64_t t_us, const char *what);
+void sup_bus_error(supervisor *sv, uint64_t t_us, const char *what);
+/* The application has published sv->events. */
+void sup_events_clear(supervisor *sv);
 /* One control cycle: look at the receive side's counters and data; mark the links of untrusted
  * cuffs in link_forced_near (links 1..7 at 0..6). t_us: plant time; now_us: the clock the
  * receive times are on (plant time in SIL, the monotonic clock in HIL); bus_dropped: frames the
  * bus layer itself dropped or failed to write. */
 void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped, uint64_t t_us,
-              uint64_t now_us, telem *tm, bool link_forced_near[7]);
+              uint64_t now_us, bool link_forced_near[7]);
 const char *sup_kind_name(sup_kind k);
 /* Lockstep: whether to wait for node i's frames after a SYNC. Not for a node whose heartbeat is
  * overdue (now_us on the receive clock): it is silent, and waiting the full bound every SYNC

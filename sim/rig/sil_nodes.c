@@ -1,7 +1,7 @@
 /* The in-process cuff bus: fixed-size ring queues between the host and three fw_app instances.
  * Like a CAN bus with acceptance filters: every host frame reaches every node (each node
  * ignores what is not for it), node frames reach only the host. */
-#include "host/app/sil_bus.h"
+#include "sim/rig/sil_nodes.h"
 
 #include <string.h>
 
@@ -86,7 +86,7 @@ static fw_hal_status hal_sensor_recv(void *ctx, fw_sensor_sample *sample)
     return FW_HAL_OK;
 }
 
-/* --- the host's side --- */
+/* --- the rig's side: the sensors' readings --- */
 static cuffbus_status push_sample(sil_bus_ctx *b, uint8_t cuff, const fw_sensor_sample *sample)
 {
     if (cuff < 1 || cuff > CUFF_COUNT) return CUFFBUS_ERROR;
@@ -101,7 +101,7 @@ static cuffbus_status push_sample(sil_bus_ctx *b, uint8_t cuff, const fw_sensor_
 
 /* The same readings the stimulus bus would carry (sim/sensors/stim_enc.h's mapping), handed to
  * the nodes' HALs as raw samples without the frame round trip. */
-static cuffbus_status bus_stimulate(void *ctx, const sens_data *sd, const sens_model *sm, uint64_t t_us)
+static cuffbus_status stimulate(void *ctx, const sens_data *sd, const sens_model *sm, uint64_t t_us)
 {
     sil_bus_ctx *b = ctx;
     cuffbus_status st = CUFFBUS_OK;
@@ -126,6 +126,12 @@ static cuffbus_status bus_stimulate(void *ctx, const sens_data *sd, const sens_m
     return st;
 }
 
+static int sink_put(void *ctx, const sens_data *sd, const sens_model *sm, uint64_t t_us)
+{
+    return stimulate(ctx, sd, sm, t_us) == CUFFBUS_OK ? 0 : -1;
+}
+
+/* --- the host's side: its cuff bus --- */
 static cuffbus_status bus_send(void *ctx, const canrx_frame *f)
 {
     sil_bus_ctx *b = ctx;
@@ -168,7 +174,7 @@ static uint64_t bus_dropped(void *ctx) { return ((sil_bus_ctx *)ctx)->dropped; }
 
 static void bus_close(void *ctx) { (void)ctx; }
 
-void sil_bus_open(cuffbus *bus)
+void sil_nodes_open(cuffbus *bus, stim_sink *sink)
 {
     memset(&g_sil, 0, sizeof g_sil);
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
@@ -179,7 +185,7 @@ void sil_bus_open(cuffbus *bus)
         fw_app_init(&n->app, &n->hal, n->cuff);
         fw_node_set_time_base(&n->app.node, FW_TIME_PLANT); /* stepped by the plant's dt */
     }
-    *bus = (cuffbus){.ctx = &g_sil, .stimulate = bus_stimulate,
-                     .send = bus_send, .advance = bus_advance, .recv = bus_recv, .wait = bus_wait,
+    *sink = (stim_sink){.ctx = &g_sil, .put = sink_put, .close = bus_close};
+    *bus = (cuffbus){.ctx = &g_sil, .send = bus_send, .advance = bus_advance, .recv = bus_recv, .wait = bus_wait,
                      .dropped = bus_dropped, .close = bus_close};
 }

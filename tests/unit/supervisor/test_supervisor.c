@@ -7,16 +7,19 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "host/app/supervisor.h"
+#include "host/supervisor/supervisor.h"
 
 static canrx_config rxc;
 static canrx_state rx;
 static supervisor sv;
 static bool near[7];
+static sup_event seen[256];   /* every event the steps returned, in order */
+static uint32_t n_seen;
 
 static int setup(void **state)
 {
     (void)state;
+    n_seen = 0;
     canrx_config_init(&rxc);
     canrx_reset(&rxc, &rx);
     sup_settings s;
@@ -30,13 +33,16 @@ static int setup(void **state)
     return 0;
 }
 
-/* One cycle at plant time t_us with heartbeats fresh (now == last heartbeat + 50 ms). */
+/* One cycle at plant time t_us with heartbeats fresh (now == last heartbeat + 50 ms); its
+ * events are taken as the application takes them. */
 static void step(uint64_t t_us)
 {
+    sup_events_clear(&sv);
     memset(near, 0, sizeof near);
     for (uint32_t i = 0; i < CUFF_COUNT; i++)
         if (rx.node[i].state == 2) rx.node[i].hb_rx_us = t_us > 50000 ? t_us - 50000 : 0;
-    sup_step(&sv, &rxc, &rx, 0, t_us, t_us, NULL, near);
+    sup_step(&sv, &rxc, &rx, 0, t_us, t_us, near);
+    for (uint32_t e = 0; e < sv.events.n && n_seen < 256; e++) seen[n_seen++] = sv.events.ev[e];
 }
 
 static void test_healthy_bus_is_trusted(void **state)
@@ -94,9 +100,9 @@ static void test_heartbeat_timeout_bound(void **state)
     rx.node[0].hb_rx_us = rx.node[2].hb_rx_us = t_late - 50000;
     memset(near, 0, sizeof near);
     /* exactly at the bound: not yet */
-    sup_step(&sv, &rxc, &rx, 0, last_hb + sv.set.hb_timeout_us, last_hb + sv.set.hb_timeout_us, NULL, near);
+    sup_step(&sv, &rxc, &rx, 0, last_hb + sv.set.hb_timeout_us, last_hb + sv.set.hb_timeout_us, near);
     assert_false(sv.node[1].active[SUP_HEARTBEAT_TIMEOUT]);
-    sup_step(&sv, &rxc, &rx, 0, t_late, t_late, NULL, near);
+    sup_step(&sv, &rxc, &rx, 0, t_late, t_late, near);
     assert_true(sv.node[1].active[SUP_HEARTBEAT_TIMEOUT]);
     assert_true(near[CUFF_DESC[1].link - 1]);
     /* lockstep does not wait for a silent node */
@@ -113,9 +119,42 @@ static void test_missing_frames_and_bus_errors(void **state)
     step(1000);
     assert_true(sv.node[2].active[SUP_FRAME_TIMEOUT]);
     memset(near, 0, sizeof near);
-    sup_step(&sv, &rxc, &rx, 5, 2000, 2000, NULL, near);      /* the bus layer dropped 5 frames */
+    sup_step(&sv, &rxc, &rx, 5, 2000, 2000, near);      /* the bus layer dropped 5 frames */
     for (uint32_t i = 0; i < CUFF_COUNT; i++) assert_true(sv.node[i].active[SUP_BUS_ERROR]);
     assert_true(sv.stop);
+}
+
+/* The supervisor returns its events, in order, with plant time, kind, cuff and detail. */
+static void test_events_are_returned_in_order(void **state)
+{
+    (void)state;
+    step(0);
+    assert_int_equal(n_seen, 0);
+    rx.node[0].cnt.bad_crc += 2;                 /* cuff 1 */
+    rx.node[1].cnt.bad_dlc += 1;                 /* cuff 2: two untrusted, a soft stop */
+    step(1000);
+    assert_int_equal(n_seen, 3);
+    assert_string_equal(seen[0].kind, "crc");
+    assert_int_equal(seen[0].node, 1);
+    assert_int_equal(seen[0].t_us, 1000);
+    assert_string_equal(seen[0].detail, "2 frames with a bad E2E CRC");
+    assert_string_equal(seen[1].kind, "dlc");
+    assert_int_equal(seen[1].node, 2);
+    assert_string_equal(seen[2].kind, "soft_stop");
+    assert_int_equal(seen[2].node, 0);
+    for (uint64_t t = 2000; t <= 1000 + sv.set.recover_us; t += 1000) step(t);
+    assert_int_equal(n_seen, 6);
+    assert_string_equal(seen[3].kind, "recovered");
+    assert_int_equal(seen[3].node, 1);
+    assert_int_equal(seen[3].t_us, 1000 + sv.set.recover_us);
+    assert_string_equal(seen[4].kind, "recovered");
+    assert_int_equal(seen[4].node, 2);
+    assert_string_equal(seen[5].kind, "soft_stop_end");
+    sup_events_clear(&sv);
+    sup_bus_error(&sv, 777000, "SYNC write failed");
+    assert_int_equal(sv.events.n, CUFF_COUNT);
+    assert_string_equal(sv.events.ev[2].kind, "bus_error");
+    assert_string_equal(sv.events.ev[2].detail, "SYNC write failed");
 }
 
 int main(void)
@@ -126,6 +165,7 @@ int main(void)
         cmocka_unit_test_setup(test_two_cuffs_untrusted_is_a_soft_stop, setup),
         cmocka_unit_test_setup(test_heartbeat_timeout_bound, setup),
         cmocka_unit_test_setup(test_missing_frames_and_bus_errors, setup),
+        cmocka_unit_test_setup(test_events_are_returned_in_order, setup),
     };
     return cmocka_run_group_tests_name("supervisor", tests, NULL, NULL);
 }

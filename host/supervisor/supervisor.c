@@ -1,6 +1,6 @@
-#include "host/app/supervisor.h"
+#include "host/supervisor/supervisor.h"
 
-
+#include <assert.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -28,8 +28,18 @@ void sup_init(supervisor *sv, const sup_settings *s)
     sv->speed = 1.0;
 }
 
-static void raise_fault(supervisor *sv, uint32_t i, sup_kind k, uint64_t t_us, double latency_ms, telem *tm,
-                        const char *detail)
+static void add_event(supervisor *sv, uint64_t t_us, const char *kind, int8_t node, double latency_ms,
+                      const char *detail)
+{
+    assert(sv->events.n < SUP_EVENTS_MAX && "the application clears the events after every call");
+    sup_event *e = &sv->events.ev[sv->events.n++];
+    *e = (sup_event){.t_us = t_us, .kind = kind, .node = node, .latency_ms = latency_ms};
+    snprintf(e->detail, sizeof e->detail, "%s", detail);
+}
+
+void sup_events_clear(supervisor *sv) { sv->events.n = 0; }
+
+static void raise_fault(supervisor *sv, uint32_t i, sup_kind k, uint64_t t_us, double latency_ms, const char *detail)
 {
     sup_node *n = &sv->node[i];
     n->last_bad_us = t_us;
@@ -38,17 +48,17 @@ static void raise_fault(supervisor *sv, uint32_t i, sup_kind k, uint64_t t_us, d
     n->since_us[k] = t_us;
     n->faults++;
     sv->faults_total++;
-    if (tm) telem_event(tm, (int64_t)t_us, sup_kind_name(k), (int8_t)CUFF_DESC[i].cuff, latency_ms, detail);
+    add_event(sv, t_us, sup_kind_name(k), (int8_t)CUFF_DESC[i].cuff, latency_ms, detail);
 }
 
-void sup_bus_error(supervisor *sv, telem *tm, uint64_t t_us, const char *what)
+void sup_bus_error(supervisor *sv, uint64_t t_us, const char *what)
 {
     sv->bus_errors++;
-    for (uint32_t i = 0; i < CUFF_COUNT; i++) raise_fault(sv, i, SUP_BUS_ERROR, t_us, -1.0, tm, what);
+    for (uint32_t i = 0; i < CUFF_COUNT; i++) raise_fault(sv, i, SUP_BUS_ERROR, t_us, -1.0, what);
 }
 
 /* Counter deltas since the last cycle: each increase is a fault of its kind. */
-static void check_counters(supervisor *sv, uint32_t i, const canrx_node *cn, uint64_t t_us, telem *tm)
+static void check_counters(supervisor *sv, uint32_t i, const canrx_node *cn, uint64_t t_us)
 {
     sup_node *n = &sv->node[i];
     const canrx_counters *c = &cn->cnt, *s = &n->seen;
@@ -56,7 +66,7 @@ static void check_counters(supervisor *sv, uint32_t i, const canrx_node *cn, uin
 #define DELTA(field, kind, label)                                                              \
     if (c->field > s->field) {                                                                 \
         snprintf(d, sizeof d, "%u %s", (unsigned)(c->field - s->field), label);               \
-        raise_fault(sv, i, kind, t_us, -1.0, tm, d);                                           \
+        raise_fault(sv, i, kind, t_us, -1.0, d);                                           \
     }
     DELTA(missing, SUP_FRAME_TIMEOUT, "PROX frames missing at the deadline")
     DELTA(bad_crc, SUP_CRC, "frames with a bad E2E CRC")
@@ -72,8 +82,7 @@ static void check_counters(supervisor *sv, uint32_t i, const canrx_node *cn, uin
 }
 
 /* Plausibility of the module data of the current SYNC cycle. */
-static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint8_t modules, uint64_t t_us,
-                          telem *tm)
+static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint8_t modules, uint64_t t_us)
 {
     sup_node *n = &sv->node[i];
     for (uint32_t m = 0; m < modules; m++) {
@@ -88,7 +97,7 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
             if (n->prev_range_mm[m] != 0 && rate > sv->set.range_rate_max_m_s) {
                 snprintf(d, sizeof d, "module %u range jumped %u -> %u mm", (unsigned)m,
                          (unsigned)n->prev_range_mm[m], (unsigned)md->range_mm);
-                raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, tm, d);
+                raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, d);
             }
         }
         /* Stuck: the ToF's noise (some mm) moves a real module's filtered range within a few
@@ -106,7 +115,7 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
         if (md->tof_status == 4u || n->same_cycles[m] >= sv->set.stuck_cycles) {
             snprintf(d, sizeof d, "module %u ToF %s at %u mm", (unsigned)m,
                      md->tof_status == 4u ? "reported stuck" : "unchanged", (unsigned)n->same_range_mm[m]);
-            raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, tm, d);
+            raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, d);
         }
         /* Capacitive near means something within a few cm; a ToF that sees nothing in its
          * whole range (NO_TARGET) or something beyond cap_tof_far_mm contradicts it. */
@@ -115,7 +124,7 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
         n->contradict_cycles[m] = contradict ? n->contradict_cycles[m] + 1 : 0;
         if (n->contradict_cycles[m] >= sv->set.implausible_cycles) {
             snprintf(d, sizeof d, "module %u capacitive near while ToF reads %u mm", (unsigned)m, (unsigned)md->range_mm);
-            raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, tm, d);
+            raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, d);
         }
         n->prev_range_mm[m] = md->tof_status == 0 ? md->range_mm : 0;
         n->prev_cycle[m] = md->cycle;
@@ -124,11 +133,11 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
 }
 
 void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped, uint64_t t_us,
-              uint64_t now_us, telem *tm, bool link_forced_near[7])
+              uint64_t now_us, bool link_forced_near[7])
 {
     if (bus_dropped > sv->seen_dropped) {
         sv->seen_dropped = bus_dropped;
-        sup_bus_error(sv, tm, t_us, "frames dropped or not written by the bus");
+        sup_bus_error(sv, t_us, "frames dropped or not written by the bus");
     }
     const bool bus_unknown = rx->unknown_id > sv->node[0].seen_bus_unknown;
     const bool bus_flood = rx->flood > sv->node[0].seen_bus_flood;
@@ -136,25 +145,25 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
     for (uint32_t i = 0; i < rxc->node_count && i < CUFF_COUNT; i++) {
         sup_node *n = &sv->node[i];
         const canrx_node *cn = &rx->node[i];
-        check_counters(sv, i, cn, t_us, tm);
-        if (bus_unknown) raise_fault(sv, i, SUP_UNKNOWN_ID, t_us, -1.0, tm, "frames at ids unknown on the cuff bus");
-        if (bus_flood) raise_fault(sv, i, SUP_FLOOD, t_us, -1.0, tm, "cuff bus flooded");
+        check_counters(sv, i, cn, t_us);
+        if (bus_unknown) raise_fault(sv, i, SUP_UNKNOWN_ID, t_us, -1.0, "frames at ids unknown on the cuff bus");
+        if (bus_flood) raise_fault(sv, i, SUP_FLOOD, t_us, -1.0, "cuff bus flooded");
         const uint64_t hb_age = cn->hb_seen && now_us > cn->hb_rx_us ? now_us - cn->hb_rx_us : 0;
         if (cn->hb_seen && hb_age > sv->set.hb_timeout_us) {
             char d[64];
             snprintf(d, sizeof d, "no heartbeat for %.0f ms", 1e-3 * (double)hb_age);
             /* latency from the first heartbeat that did not come (one period after the last) */
-            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, 1e-3 * (double)(hb_age - SUP_HB_PERIOD_US), tm, d);
+            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, 1e-3 * (double)(hb_age - SUP_HB_PERIOD_US), d);
         }
         if (cn->hb_seen && cn->state != 2) {
-            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, -1.0, tm, "node not operational");
+            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, -1.0, "node not operational");
         }
         if (cn->diag_stuck_mask) {
             char d[64];
             snprintf(d, sizeof d, "stuck module mask 0x%03x", (unsigned)cn->diag_stuck_mask);
-            raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, tm, d);
+            raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, d);
         }
-        check_modules(sv, i, cn, rxc->node[i].module_count, t_us, tm);
+        check_modules(sv, i, cn, rxc->node[i].module_count, t_us);
 
         bool any = false;
         for (uint32_t k = 0; k < SUP_KIND_COUNT; k++) any |= n->active[k];
@@ -162,7 +171,7 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
             for (uint32_t k = 0; k < SUP_KIND_COUNT; k++) n->active[k] = false;
             any = false;
             sv->recoveries_total++;
-            if (tm) telem_event(tm, (int64_t)t_us, "recovered", (int8_t)CUFF_DESC[i].cuff, -1.0, "healthy again");
+            add_event(sv, t_us, "recovered", (int8_t)CUFF_DESC[i].cuff, -1.0, "healthy again");
         }
         n->untrusted = any;
         if (any) {
@@ -174,9 +183,9 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
     sv->node[0].seen_bus_unknown = rx->unknown_id;
     sv->node[0].seen_bus_flood = rx->flood;
     const bool stop = sv->n_untrusted > 1;
-    if (stop != sv->stop && tm)
-        telem_event(tm, (int64_t)t_us, stop ? "soft_stop" : "soft_stop_end", 0, -1.0,
-                    stop ? "more than one cuff untrusted: controlled soft stop" : "at most one cuff untrusted");
+    if (stop != sv->stop)
+        add_event(sv, t_us, stop ? "soft_stop" : "soft_stop_end", 0, -1.0,
+                  stop ? "more than one cuff untrusted: controlled soft stop" : "at most one cuff untrusted");
     sv->stop = stop;
     sv->speed = stop ? 0.0 : sv->n_untrusted ? sv->set.degraded_speed : 1.0;
 }

@@ -1,0 +1,90 @@
+#include "sim/rig/rig_world.h"
+
+#include <string.h>
+
+#include "sim/plant/plant_mujoco.h"
+
+_Static_assert(WORLD_NJ == PLANT_NJ, "the world's joints are the plant's");
+_Static_assert(WORLD_DT_US == PLANT_DT_US, "one world step is one plant step");
+_Static_assert(WORLD_CONTACT_NONE == PLANT_WORLD_NONE && WORLD_CONTACT_FLOOR == PLANT_WORLD_FLOOR,
+               "contact codes");
+
+typedef struct {
+    plant *p;
+    stim_sink sink;
+    int has_sink;
+} rig_world_ctx;
+
+static rig_world_ctx g_rig;
+
+static void get_state(void *ctx, world_state *st)
+{
+    const rig_world_ctx *r = ctx;
+    plant_state ps;
+    plant_get_state(r->p, &ps);
+    st->t_s = ps.t_s;
+    memcpy(st->q_rad, ps.q_rad, sizeof st->q_rad);
+    memcpy(st->qd_rad_s, ps.qd_rad_s, sizeof st->qd_rad_s);
+    memcpy(st->tau_msr_nm, ps.tau_msr_nm, sizeof st->tau_msr_nm);
+    memcpy(st->tau_ext_nm, ps.tau_ext_nm, sizeof st->tau_ext_nm);
+}
+
+static void apply_torque(void *ctx, const double tau_nm[WORLD_NJ])
+{
+    const rig_world_ctx *r = ctx;
+    plant_apply_torque(r->p, tau_nm);
+}
+
+/* The plant step, then what its sensors sampled in it to the nodes, stamped with the plant
+ * time the step ended at. */
+static world_status step(void *ctx)
+{
+    rig_world_ctx *r = ctx;
+    plant_step(r->p);
+    if (!r->has_sink) return WORLD_OK;
+    plant_stats pst;
+    plant_get_stats(r->p, &pst);
+    const uint64_t t_us = pst.steps * PLANT_DT_US;
+    return r->sink.put(r->sink.ctx, plant_sensors(r->p), plant_sensor_model(r->p), t_us) == 0 ? WORLD_OK
+                                                                                             : WORLD_ERROR;
+}
+
+static void get_truth(void *ctx, world_truth *t)
+{
+    const rig_world_ctx *r = ctx;
+    plant_contact pc;
+    plant_get_contact(r->p, &pc);
+    t->n_points = pc.n_points;
+    t->force_n = pc.force_n;
+    t->peak_force_n = pc.peak_force_n;
+    t->impulse_ns = pc.impulse_ns;
+    memcpy(t->point_m, pc.point_m, sizeof t->point_m);
+    t->link = pc.link;
+    t->world = pc.world;
+}
+
+static void get_stats(void *ctx, world_stats *s)
+{
+    const rig_world_ctx *r = ctx;
+    plant_stats ps;
+    plant_get_stats(r->p, &ps);
+    s->steps = ps.steps;
+    memcpy(s->saturations, ps.saturations, sizeof s->saturations);
+    s->bad_commands = ps.bad_commands;
+    s->physics_warnings = ps.physics_warnings;
+    s->collision_skips = ps.collision_skips;
+}
+
+static void close_world(void *ctx) { (void)ctx; }
+
+void rig_world_open(world *w, plant *p, const stim_sink *sink)
+{
+    memset(&g_rig, 0, sizeof g_rig);
+    g_rig.p = p;
+    if (sink) {
+        g_rig.sink = *sink;
+        g_rig.has_sink = 1;
+    }
+    *w = (world){.ctx = &g_rig, .get_state = get_state, .apply_torque = apply_torque, .step = step,
+                 .get_truth = get_truth, .get_stats = get_stats, .close = close_world};
+}
