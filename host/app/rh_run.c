@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "cuff.h"
 #include "cuff_desc.h"
 #include "host/app/mono_clock.h"
 #include "host/app/rx_drain.h"
@@ -99,7 +100,7 @@ static void readings_from_canrx(const canrx_state *st, perc_reading rd[PERC_NMOD
     for (uint32_t c = 0; c < CUFF_COUNT; c++) {
         for (uint32_t m = 0; m < CUFF_DESC[c].module_count && k < PERC_NMOD; m++, k++) {
             const canrx_module *cm = &st->node[c].module[m];
-            rd[k].tof_valid = (uint8_t)(cm->seen && cm->tof_status == 0);
+            rd[k].tof_valid = (uint8_t)(cm->seen && cm->tof_status == CUFF_PROX_N1_P0_M0_STATUS_VALID_CHOICE);
             rd[k].tof_range_m = 1e-3 * (double)cm->range_mm;
             rd[k].cap_active = (uint8_t)(cm->seen && cm->cap);
         }

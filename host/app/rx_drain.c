@@ -12,7 +12,7 @@ int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, uint6
         if (bus->recv(bus->ctx, &f, &rx_us) != CUFFBUS_OK) break;
         if (stamp_us != RX_DRAIN_BUS_TIME) rx_us = stamp_us;
         const canrx_result r = canrx_process_frame(rxc, rx, &f, rx_us);
-        if (newest_prox_us && (r == CANRX_OK || r == CANRX_OK_LATE) && f.id >= 0x200u && f.id < 0x300u)
+        if (newest_prox_us && (r == CANRX_OK || r == CANRX_OK_LATE) && canrx_is_prox_id(rxc, f.id))
             *newest_prox_us = rx_us;
         n++;
     }

@@ -117,7 +117,7 @@ void canrx_sync(const canrx_config *cfg, canrx_state *st, uint32_t cycle, uint64
         }
         n->cycle_mask = 0;
         /* Only an OPERATIONAL node answers a SYNC (cuff.dbc, BO_ 128). */
-        n->expected = (uint8_t)(n->hb_seen && n->state == 2u);
+        n->expected = (uint8_t)(n->hb_seen && n->state == CUFF_HB_N1_STATE_OPERATIONAL_CHOICE);
     }
     st->sync_cycle = cycle;
     st->sync_us = sync_us;
@@ -191,6 +191,13 @@ static id_kind classify_id(const canrx_config *cfg, uint32_t id, int *node, uint
         return ID_NODE_UNKNOWN; /* a PROX slot beyond the node's modules */
     }
     return ID_NODE_MSG;
+}
+
+bool canrx_is_prox_id(const canrx_config *cfg, uint32_t id)
+{
+    int node;
+    uint8_t msg;
+    return classify_id(cfg, id, &node, &msg) == ID_NODE_MSG && msg < CANRX_PAIRS_MAX;
 }
 
 static uint8_t msg_length(uint8_t msg)

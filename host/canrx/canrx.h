@@ -200,6 +200,9 @@ canrx_result canrx_process_frame(const canrx_config *cfg, canrx_state *st,
 /* Index 0..node_count-1 of the configured node with this CAN node id, or -1. */
 int canrx_node_index(const canrx_config *cfg, uint32_t node_id);
 
+/* id is one of a configured node's PROX frames. */
+bool canrx_is_prox_id(const canrx_config *cfg, uint32_t id);
+
 /* Bit mask of the PROX pairs node `idx` answers each SYNC with. */
 uint16_t canrx_expected_mask(const canrx_config *cfg, uint32_t idx);
 

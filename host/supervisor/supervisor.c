@@ -4,6 +4,14 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "cuff.h"
+
+/* Wire values from proto/cuff.dbc (cantools' constants; the same for every node and module). */
+#define NODE_OPERATIONAL CUFF_HB_N1_STATE_OPERATIONAL_CHOICE
+#define TOF_VALID CUFF_PROX_N1_P0_M0_STATUS_VALID_CHOICE
+#define TOF_NO_TARGET CUFF_PROX_N1_P0_M0_STATUS_NO_TARGET_CHOICE
+#define TOF_STUCK CUFF_PROX_N1_P0_M0_STATUS_STUCK_CHOICE
+
 static const char *const KIND_NAMES[SUP_KIND_COUNT] = {
     "heartbeat_timeout", "frame_timeout", "crc",   "counter",      "dlc",
     "unknown_id",        "flood",         "stuck_sensor", "implausible", "bus_error"};
@@ -89,7 +97,7 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
         const canrx_module *md = &cn->module[m];
         if (!md->seen || md->cycle == n->prev_cycle[m]) continue;
         char d[96];
-        if (md->tof_status == 0 && n->prev_rx_us[m] != 0 && md->rx_us > n->prev_rx_us[m]) {
+        if (md->tof_status == TOF_VALID && n->prev_rx_us[m] != 0 && md->rx_us > n->prev_rx_us[m]) {
             const double dt_s = 1e-6 * (double)(md->rx_us - n->prev_rx_us[m]);
             const double rate = 1e-3 * (double)(md->range_mm > n->prev_range_mm[m] ? md->range_mm - n->prev_range_mm[m]
                                                                                       : n->prev_range_mm[m] - md->range_mm) /
@@ -112,21 +120,21 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
             n->same_range_mm[m] = md->range_mm;
             n->same_cycles[m] = 1;
         }
-        if (md->tof_status == 4u || n->same_cycles[m] >= sv->set.stuck_cycles) {
+        if (md->tof_status == TOF_STUCK || n->same_cycles[m] >= sv->set.stuck_cycles) {
             snprintf(d, sizeof d, "module %u ToF %s at %u mm", (unsigned)m,
-                     md->tof_status == 4u ? "reported stuck" : "unchanged", (unsigned)n->same_range_mm[m]);
+                     md->tof_status == TOF_STUCK ? "reported stuck" : "unchanged", (unsigned)n->same_range_mm[m]);
             raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, d);
         }
         /* Capacitive near means something within a few cm; a ToF that sees nothing in its
          * whole range (NO_TARGET) or something beyond cap_tof_far_mm contradicts it. */
-        const bool contradict = md->cap && ((md->tof_status == 0 && md->range_mm > sv->set.cap_tof_far_mm) ||
-                                            md->tof_status == 2u);
+        const bool contradict = md->cap && ((md->tof_status == TOF_VALID && md->range_mm > sv->set.cap_tof_far_mm) ||
+                                            md->tof_status == TOF_NO_TARGET);
         n->contradict_cycles[m] = contradict ? n->contradict_cycles[m] + 1 : 0;
         if (n->contradict_cycles[m] >= sv->set.implausible_cycles) {
             snprintf(d, sizeof d, "module %u capacitive near while ToF reads %u mm", (unsigned)m, (unsigned)md->range_mm);
             raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, d);
         }
-        n->prev_range_mm[m] = md->tof_status == 0 ? md->range_mm : 0;
+        n->prev_range_mm[m] = md->tof_status == TOF_VALID ? md->range_mm : 0;
         n->prev_cycle[m] = md->cycle;
         n->prev_rx_us[m] = md->rx_us;
     }
@@ -155,7 +163,7 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
             /* latency from the first heartbeat that did not come (one period after the last) */
             raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, 1e-3 * (double)(hb_age - SUP_HB_PERIOD_US), d);
         }
-        if (cn->hb_seen && cn->state != 2) {
+        if (cn->hb_seen && cn->state != NODE_OPERATIONAL) {
             raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, -1.0, "node not operational");
         }
         if (cn->diag_stuck_mask) {
