@@ -23,7 +23,7 @@ bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const 
         if (*stop) return BRINGUP_STOPPED;
         bus->advance(bus->ctx, BRINGUP_STEP_US);
         const uint64_t now = s->sil ? (sil_us += BRINGUP_STEP_US) : app_mono_us();
-        rx_drain(bus, rxc, rx, rx_clock_stamp(s->clock, 0), NULL);
+        rx_drain(bus, rxc, rx, s->clock, 0, NULL);
         if (s->need_plant_clock) {
             const int i = nmt_time_base_mismatch(rxc, rx, CUFF_HB_N1_TIME_BASE_PLANT_CHOICE);
             if (i >= 0) {

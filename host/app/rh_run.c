@@ -63,14 +63,14 @@ static int all_answered(const rh_run *r, uint64_t now_us)
 
 /* HIL lockstep: after a SYNC, wait (bounded, wall time) until every node that is awaited has
  * answered; frames carry the cycle's plant time whenever they come. */
-static void lockstep_wait(rh_run *r, uint64_t t_us, uint64_t stamp)
+static void lockstep_wait(rh_run *r, uint64_t t_us)
 {
     const uint64_t until = app_mono_us() + 1000u * (uint64_t)r->set.lockstep_timeout_ms;
     while (!all_answered(r, t_us) && !*r->stop) {
         const uint64_t now = app_mono_us();
         if (now >= until) break;
         r->bus->wait(r->bus->ctx, (uint32_t)(until - now));
-        rx_drain(r->bus, &r->rxc, &r->rx, stamp, &r->newest_prox_us);
+        rx_drain(r->bus, &r->rxc, &r->rx, r->set.clock, t_us, &r->newest_prox_us);
     }
 }
 
@@ -87,10 +87,9 @@ static void cuff_bus_cycle(rh_run *r, uint64_t t_us)
         r->sync_cycle++;
     }
     r->bus->advance(r->bus->ctx, WORLD_DT_US);
-    const uint64_t stamp = rx_clock_stamp(r->set.clock, t_us);
-    rx_drain(r->bus, &r->rxc, &r->rx, stamp, &r->newest_prox_us);
+    rx_drain(r->bus, &r->rxc, &r->rx, r->set.clock, t_us, &r->newest_prox_us);
     /* No wait when the SYNC did not go out (bus down): no frame will answer it. */
-    if (r->set.lockstep_wait && sync_sent) lockstep_wait(r, t_us, stamp);
+    if (r->set.lockstep_wait && sync_sent) lockstep_wait(r, t_us);
 }
 
 /* The newest module readings of the cuff bus as perception wants them. */

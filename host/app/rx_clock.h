@@ -14,19 +14,12 @@
 #include <stdint.h>
 
 #include "host/app/mono_clock.h"
-#include "host/app/rx_drain.h"
 
 typedef enum { RX_CLOCK_PLANT = 0, RX_CLOCK_HOST = 1, RX_CLOCK_BUS = 2 } rx_clock;
 
 static inline rx_clock rx_clock_for(int sil, int realtime)
 {
     return !realtime ? RX_CLOCK_PLANT : sil ? RX_CLOCK_HOST : RX_CLOCK_BUS;
-}
-
-/* What rx_drain stamps frames taken off the bus now with, at plant time t_us. */
-static inline uint64_t rx_clock_stamp(rx_clock c, uint64_t t_us)
-{
-    return c == RX_CLOCK_PLANT ? t_us : c == RX_CLOCK_HOST ? app_mono_us() : RX_DRAIN_BUS_TIME;
 }
 
 /* Now, on the clock the stamps are on, at plant time t_us. */

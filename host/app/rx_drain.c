@@ -3,14 +3,16 @@
 
 #define RX_DRAIN_MAX 4096   /* bounded: a flood cannot hold the cycle here */
 
-int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, uint64_t stamp_us, uint64_t *newest_prox_us)
+int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, rx_clock clock, uint64_t t_us,
+             uint64_t *newest_prox_us)
 {
+    const uint64_t stamp_us = clock == RX_CLOCK_PLANT ? t_us : clock == RX_CLOCK_HOST ? app_mono_us() : 0;
     canrx_frame f;
     uint64_t rx_us;
     int n = 0;
     for (int guard = 0; guard < RX_DRAIN_MAX; guard++) {
         if (bus->recv(bus->ctx, &f, &rx_us) != CUFFBUS_OK) break;
-        if (stamp_us != RX_DRAIN_BUS_TIME) rx_us = stamp_us;
+        if (clock != RX_CLOCK_BUS) rx_us = stamp_us;
         const canrx_result r = canrx_process_frame(rxc, rx, &f, rx_us);
         if (newest_prox_us && (r == CANRX_OK || r == CANRX_OK_LATE) && canrx_is_prox_id(rxc, f.id))
             *newest_prox_us = rx_us;
