@@ -7,8 +7,11 @@ $(SIM_MODEL): sim/models/iiwa7.xml proto/cuffs.json sim/models/gen_model.py prot
 GENERATED += $(SIM_MODEL)
 
 # build/gen/stimulus.c: cantools' packers for proto/stimulus.dbc (proto/can.mk makes it).
+# A scenario file's controller sections are host/config's (HOST_CONFIG_SRCS: the key reader
+# alone, not the controller).
 SIM_SRCS := sim/common/xrng.c sim/sensors/sens_dist.c sim/sensors/sens.c sim/sensors/stim_enc.c \
-            sim/scenario/scen.c sim/plant/plant_mujoco.c sim/plant/plant_cull.c $(BUILD)/gen/stimulus.c
+            sim/scenario/scen.c sim/scenario/scen_file.c $(HOST_CONFIG_SRCS) \
+            sim/plant/plant_mujoco.c sim/plant/plant_cull.c $(BUILD)/gen/stimulus.c
 SIM_LIBS := $(MUJOCO_LIBS) -linih
 
 $(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))

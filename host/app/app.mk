@@ -9,7 +9,7 @@ HOST_APP_SRCS := host/app/robot_host_main.c host/app/app_config.c host/app/sil_b
 $(eval $(call add_variant,gen,-Wno-shadow -Wno-missing-prototypes -Wno-strict-prototypes -Wno-unused-parameter))
 
 # The firmware runs in-process in SIL mode: its default (fixed-point) build, like cuff-node's.
-ROBOT_HOST_SRCS = $(sort $(HOST_APP_SRCS) $(HOST_CORE_SRCS) $(CANRX_SRCS) $(FW_SRCS) $(SIM_SRCS))
+ROBOT_HOST_SRCS = $(sort $(HOST_APP_SRCS) $(HOST_CONFIG_CTRL_SRCS) $(HOST_CORE_SRCS) $(CANRX_SRCS) $(FW_SRCS) $(SIM_SRCS))
 define robot_host_rules
 $(call c_program,robot-host,$(ROBOT_HOST_SRCS),$(LCM_LIBS) $(SIM_LIBS))
 $(BUILD)/bin/robot-host: $(call objs,gen,$(LCM_C_SRCS)) | $(SIM_MODEL)

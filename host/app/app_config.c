@@ -1,10 +1,5 @@
 #include "host/app/app_config.h"
 
-#include <math.h>
-
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 #include <stdio.h>
 #include <string.h>
 
@@ -12,31 +7,10 @@ int app_config_load(app_config *cfg, const char *path, const char *const *sets, 
                     size_t err_len)
 {
     memset(cfg, 0, sizeof *cfg);
-    snprintf(cfg->path, sizeof cfg->path, "%s", path);
-    if (scen_load(&cfg->sc, path, err, err_len) != 0) return -1;
-    for (uint32_t i = 0; i < n_sets; i++) {
-        if (scen_set(&cfg->sc, sets[i], err, err_len) != 0) return -1;
-    }
-    if (scen_validate(&cfg->sc, err, err_len) != 0) return -1;
-
-    const scen_scenario *sc = &cfg->sc;
-    ctrl_settings *cs = &cfg->ctrl;
-    ctrl_settings_default(cs);
-    cs->rx.collision_avoidance = sc->collision_avoidance;
-    cs->sc.enabled = sc->safecfg ? 1u : 0u;
-    cs->sc.w2_gain = sc->safecfg_gain;
-    cs->imp.kmap.k_high_nm_rad = sc->k_max_nm_rad;
-    cs->imp.kmap.k_low_nm_rad = sc->k_min_nm_rad;
-    cs->imp.kmap.d_far_m = sc->d_far_m;
-    cs->imp.kmap.d_near_m = sc->d_near_m;
-    switch (sc->impedance_mode) {
-    case SCEN_IMP_CONSTANT_HIGH: cs->imp.mode = IMP_MODE_CONSTANT_HIGH; break;
-    case SCEN_IMP_CONSTANT_LOW: cs->imp.mode = IMP_MODE_CONSTANT_LOW; break;
-    default: cs->imp.mode = IMP_MODE_VARIABLE; break;
-    }
-    char why[256];
-    if (imp_settings_check(&cs->imp, why, sizeof why) != IMP_OK) {
-        snprintf(err, err_len, "%s: controller settings: %s", path, why);
+    if (scen_file_load(&cfg->sf, path, sets, n_sets, err, err_len) != 0) return -1;
+    char why[320];
+    if (host_config_ctrl_settings(&cfg->sf.ctrl, &cfg->ctrl, why, sizeof why) != 0) {
+        snprintf(err, err_len, "%s: %s", path, why);
         return -1;
     }
     return 0;
@@ -44,24 +18,12 @@ int app_config_load(app_config *cfg, const char *path, const char *const *sets, 
 
 void app_config_plan(const app_config *cfg, const kin_model *km, traj_plan *plan)
 {
-    const scen_scenario *sc = &cfg->sc;
-    traj_begin(plan, sc->space == SCEN_SPACE_JOINT ? TRAJ_JOINT : TRAJ_CART, km, sc->q0_rad);
-    for (uint32_t i = 0; i < sc->n_wp; i++) {
-        const scen_waypoint *w = &sc->wp[i];
-        double v[KIN_NJ];
-        if (sc->space == SCEN_SPACE_JOINT) {
-            for (uint32_t j = 0; j < KIN_NJ; j++) v[j] = w->v[j] * (M_PI / 180.0);
-        } else {
-            for (uint32_t j = 0; j < 3; j++) v[j] = w->v[j];
-        }
-        /* scen_validate guarantees increasing times and at most SCEN_WP_MAX points. */
-        (void)traj_add(plan, w->t_s, v);
-    }
+    host_config_plan(&cfg->sf.ctrl, km, cfg->sf.world.q0_rad, plan);
 }
 
 void app_config_json(const app_config *cfg, char *buf, size_t len)
 {
-    const scen_scenario *sc = &cfg->sc;
+    const scen_scenario *sc = &cfg->sf.world;
     const ctrl_settings *cs = &cfg->ctrl;
     snprintf(buf, len,
              "{\"scenario_file\":\"%s\",\"name\":\"%s\",\"duration_s\":%g,\"seed\":%llu,"
@@ -69,7 +31,7 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
              "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
              "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,\"tank_floor_j\":%g,"
              "\"payload_mass_kg\":%g,\"sensor_faults\":[",
-             cfg->path, sc->name, sc->duration_s, (unsigned long long)sc->seed, imp_mode_name(cs->imp.mode),
+             cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed, imp_mode_name(cs->imp.mode),
              cs->rx.collision_avoidance ? "true" : "false", cs->sc.enabled ? "true" : "false",
              cs->imp.kmap.k_high_nm_rad, cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
              cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,

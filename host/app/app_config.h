@@ -1,8 +1,9 @@
 /* app_config: what robot-host runs with, from one scenario file and its --set overrides.
  *
- * The scenario (sim/scenario/scen.h, keys in docs/plant.md) describes the world and the
- * controller's choices; this module turns the controller part into host/ctrl settings and the
- * [trajectory] waypoints into a traj_plan. Anything wrong stops the run with the file, line and
+ * The scenario file (sim/scenario/scen_file.h, keys in docs/plant.md) describes the world
+ * (sim/scenario/scen.h) and the controller's choices (host/config/host_config.h); this module
+ * turns the controller part into host/ctrl settings and the [trajectory] waypoints into a
+ * traj_plan (host_config does both). Anything wrong stops the run with the file, line and
  * reason before the plant or a bus is touched.
  */
 #ifndef HOST_APP_APP_CONFIG_H
@@ -11,14 +12,13 @@
 #include <stdint.h>
 
 #include "host/ctrl/ctrl.h"
-#include "sim/scenario/scen.h"
+#include "sim/scenario/scen_file.h"
 
 #define APP_SETS_MAX 64u
 
 typedef struct {
-    scen_scenario sc;
+    scen_file sf;          /* sf.world: the plant's; sf.ctrl: the controller's sections */
     ctrl_settings ctrl;
-    char path[256];
 } app_config;
 
 /* Load, apply "section.key=value" overrides in order, validate, derive the controller settings.

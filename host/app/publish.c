@@ -9,8 +9,8 @@ void publish_run(telem *tm, const app_config *cfg, const char *mode, int64_t uti
 {
     char json[2048];
     app_config_json(cfg, json, sizeof json);
-    cuffsafe_run_t r = {.utime = utime, .scenario = (char *)cfg->sc.name, .mode = (char *)mode,
-                        .impedance_mode = (char *)imp_mode_name(cfg->ctrl.imp.mode), .seed = (int64_t)cfg->sc.seed,
+    cuffsafe_run_t r = {.utime = utime, .scenario = (char *)cfg->sf.world.name, .mode = (char *)mode,
+                        .impedance_mode = (char *)imp_mode_name(cfg->ctrl.imp.mode), .seed = (int64_t)cfg->sf.world.seed,
                         .finished = finished ? 1 : 0, .settings_json = json};
     telem_run(tm, &r);
 }

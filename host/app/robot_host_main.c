@@ -280,14 +280,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "robot-host: %s\n", err);
         return 2;
     }
-    if (o.duration_s > 0.0) cfg.sc.duration_s = o.duration_s;
+    if (o.duration_s > 0.0) cfg.sf.world.duration_s = o.duration_s;
 
     plant *p = plant_open(o.model, err, sizeof err);
     if (!p) {
         fprintf(stderr, "robot-host: cannot open the plant model %s: %s\n", o.model, err);
         return 1;
     }
-    if (plant_reset(p, &cfg.sc, err, sizeof err) != 0) {
+    if (plant_reset(p, &cfg.sf.world, err, sizeof err) != 0) {
         fprintf(stderr, "robot-host: scenario %s: %s\n", o.scenario, err);
         plant_close(p);
         return 2;
@@ -297,7 +297,7 @@ int main(int argc, char **argv)
     static ctrl_data cd;
     ctrl_model_init(&cm);
     app_config_plan(&cfg, cm.km, &cd.plan);
-    if (ctrl_init(&cm, &cfg.ctrl, &cd, cfg.sc.q0_rad, err, sizeof err) != 0) {
+    if (ctrl_init(&cm, &cfg.ctrl, &cd, cfg.sf.world.q0_rad, err, sizeof err) != 0) {
         fprintf(stderr, "robot-host: controller settings: %s\n", err);
         plant_close(p);
         return 2;
@@ -376,7 +376,7 @@ int main(int argc, char **argv)
         nmt_master_init(&nmt);   /* the run's clock starts: retry periods from here */
     }
 
-    const uint64_t n_cycles = (uint64_t)llround(cfg.sc.duration_s * 1e6 / PLANT_DT_US);
+    const uint64_t n_cycles = (uint64_t)llround(cfg.sf.world.duration_s * 1e6 / PLANT_DT_US);
     const int progress = !o.quiet && isatty(STDERR_FILENO);
     uint32_t sync_cycle = 0;
     uint64_t newest_prox_us = 0;
@@ -485,8 +485,8 @@ int main(int argc, char **argv)
         publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);
         if (progress && k % 1000 == 0) {
             const double wall = 1e-6 * (double)(app_mono_us() - wall0);
-            fprintf(stderr, "\rrobot-host: %s %.1f / %.1f s plant time, %.1fx real time ", cfg.sc.name,
-                    1e-6 * (double)t_us, cfg.sc.duration_s, wall > 0 ? 1e-6 * (double)t_us / wall : 0.0);
+            fprintf(stderr, "\rrobot-host: %s %.1f / %.1f s plant time, %.1fx real time ", cfg.sf.world.name,
+                    1e-6 * (double)t_us, cfg.sf.world.duration_s, wall > 0 ? 1e-6 * (double)t_us / wall : 0.0);
         }
     }
     if (progress) fprintf(stderr, "\n");
@@ -498,7 +498,7 @@ int main(int argc, char **argv)
         telem_flush(tm);   /* the run's wall time includes getting its telemetry out */
         const double wall_s = 1e-6 * (double)(app_mono_us() - wall0);
         if (!o.quiet)
-            app_stats_print(&stats, stderr, cfg.sc.name, mode_name, cfg.sc.duration_s, wall_s, &pst, telem_failures(tm),
+            app_stats_print(&stats, stderr, cfg.sf.world.name, mode_name, cfg.sf.world.duration_s, wall_s, &pst, telem_failures(tm),
                             &rx, o.realtime);
     }
     rc = 0;

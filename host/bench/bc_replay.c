@@ -10,7 +10,7 @@ int bc_ctrl_start(const ctrl_model *cm, const app_config *cfg, ctrl_data *cd, ch
 {
     app_config_plan(cfg, cm->km, &cd->plan);
     char why[256];
-    if (ctrl_init(cm, &cfg->ctrl, cd, cfg->sc.q0_rad, why, sizeof why) != 0) {
+    if (ctrl_init(cm, &cfg->ctrl, cd, cfg->sf.world.q0_rad, why, sizeof why) != 0) {
         snprintf(err, err_len, "controller settings: %s", why);
         return -1;
     }
@@ -25,7 +25,7 @@ int bc_record(const ctrl_model *cm, const app_config *cfg, uint32_t n_cycles, bc
         return -1;
     }
     static bc_scene scene;
-    if (bc_scene_init(&scene, &cfg->sc, err, err_len) != 0) return -1;
+    if (bc_scene_init(&scene, &cfg->sf.world, err, err_len) != 0) return -1;
     static bc_sensors sens;
     bc_sensors_init(&sens, &scene);
     static ctrl_data cd;
@@ -36,7 +36,7 @@ int bc_record(const ctrl_model *cm, const app_config *cfg, uint32_t n_cycles, bc
     rec->min_tof_range_m = INFINITY;
     rec->k_min_nm_rad = INFINITY;
     double q[KIN_NJ], qd[KIN_NJ];
-    memcpy(q, cfg->sc.q0_rad, sizeof q);
+    memcpy(q, cfg->sf.world.q0_rad, sizeof q);
     memset(qd, 0, sizeof qd);
     kin_data d;
     static perc_cloud poses;

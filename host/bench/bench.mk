@@ -3,13 +3,13 @@
 # bench-cycle replays a scenario kinematically (analytic ToF ray casts and capacitive model
 # against the scenario's obstacles) and times ctrl_step and its parts; `make bench-host` runs
 # it after the QP table (host/qp/qp.mk). Its sources span host/ctrl's HOST_CORE_SRCS (lazy, and
-# completed by fragments read after this one), host/app's scenario-to-settings code and the
-# scenario loader, so the rules are evaluated after every fragment (DEFERRED).
+# completed by fragments read after this one), host/app's scenario-to-settings code, host/config
+# and the scenario loader, so the rules are evaluated after every fragment (DEFERRED).
 
 BENCH_CYCLE_SRCS = host/bench/bench_cycle_main.c host/bench/bc_replay.c host/bench/bc_scene.c \
                    host/bench/bc_timing.c host/app/app_config.c host/app/rt_pace.c firmware/node/fw_cfg.c \
-                   sim/scenario/scen.c sim/sensors/sens.c sim/sensors/sens_dist.c sim/common/xrng.c \
-                   $(HOST_CORE_SRCS)
+                   sim/scenario/scen.c sim/scenario/scen_file.c sim/sensors/sens.c sim/sensors/sens_dist.c \
+                   sim/common/xrng.c $(HOST_CONFIG_SRCS) $(HOST_CONFIG_CTRL_SRCS) $(HOST_CORE_SRCS)
 
 # The controller's unit test (host/ctrl: trajectory and ctrl_step).
 TEST_CTRL_SRCS = tests/unit/ctrl/test_ctrl.c $(HOST_CORE_SRCS)

@@ -269,7 +269,7 @@ static void print_header(const options *o, const app_config *cfg, int cpu, const
            load[2]);
     printf("           preempted (involuntary context switches) %llu times in the full-cycle pass, %llu in the parts pass\n",
            (unsigned long long)preempt[0], (unsigned long long)preempt[1]);
-    printf("inputs:    kinematic replay of '%s' (%s", cfg->sc.name, o->scenario);
+    printf("inputs:    kinematic replay of '%s' (%s", cfg->sf.world.name, o->scenario);
     for (uint32_t i = 0; i < o->n_sets; i++) printf(" --set %s", o->sets[i]);
     printf("): %u cycles at 1 kHz, replayed %.1f times per pass\n", r->n, (double)cycles / (double)r->n);
     printf("           collision avoidance %s, safe configuration %s, impedance %s\n",
@@ -296,10 +296,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench-cycle: %s\n", err);
         return 2;
     }
-    const double n_rec_d = floor(cfg.sc.duration_s * 1e6 / BC_CYCLE_US);
+    const double n_rec_d = floor(cfg.sf.world.duration_s * 1e6 / BC_CYCLE_US);
     if (!(n_rec_d >= 1.0) || n_rec_d > BC_REC_MAX) {
         fprintf(stderr, "bench-cycle: %s: duration_s %g gives %.0f cycles; the replay holds 1 .. %u\n", o.scenario,
-                cfg.sc.duration_s, n_rec_d, BC_REC_MAX);
+                cfg.sf.world.duration_s, n_rec_d, BC_REC_MAX);
         return 2;
     }
     static ctrl_model cm;

@@ -1,13 +1,11 @@
-/* scen: scenario files (INI, read with inih) for the plant and the controller.
+/* scen: the world's sections of a scenario file: [scenario], [robot], [sensors],
+ * [obstacleN], [sensor_faultN] (robot start, payload, obstacles and their paths, sensor
+ * physics). Sections and keys: docs/plant.md.
  *
- * One scenario = the world (robot start, payload, obstacles and their paths, sensor physics)
- * plus the controller settings the host reads (impedance mode, collision avoidance, safe
- * configuration, trajectory). Sections and keys: docs/plant.md. Every key can be overridden
- * with scen_set("section.key=value") after loading.
- *
- * Errors: scen_load/scen_set return non-zero and write "FILE:LINE: reason" (or "--set: ...")
- * into err. Unknown sections/keys, malformed numbers, wrong value counts and out-of-range values
- * are all errors: a scenario that does not say what it means must not run. */
+ * The file also holds the controller's sections, which host/config/host_config.h owns;
+ * sim/scenario/scen_file.h reads the file and gives each key to its owner. Unknown keys,
+ * malformed numbers, wrong value counts and out-of-range values are all errors: a scenario that
+ * does not say what it means must not run. */
 #ifndef SIM_SCEN_H
 #define SIM_SCEN_H
 
@@ -18,26 +16,16 @@
 #include "sim/sensors/sens.h"
 
 #define SCEN_NJ 7u
-#define SCEN_WP_MAX 16u      /* trajectory waypoints */
 #define SCEN_OBST_MAX SENS_OBST_MAX
 #define SCEN_PATH_MAX 16u    /* waypoints of one obstacle's path */
 #define SCEN_NAME_MAX 48u
+#define SCEN_NOT_MINE 1      /* scen_set_key: a section the world does not own */
 
-typedef enum { SCEN_SPACE_JOINT = 0, SCEN_SPACE_CART = 1 } scen_space;
-/* [impedance] mode: the paper's variable stiffness, or one of the two constant baselines. */
-typedef enum { SCEN_IMP_VARIABLE = 0, SCEN_IMP_CONSTANT_HIGH = 1, SCEN_IMP_CONSTANT_LOW = 2 } scen_impedance;
 /* Values are MuJoCo's mjtGeom numbers, so the plant can use them directly. */
 typedef enum {
     SCEN_SHAPE_NONE = -1, SCEN_SHAPE_SPHERE = 2, SCEN_SHAPE_CAPSULE = 3,
     SCEN_SHAPE_CYLINDER = 5, SCEN_SHAPE_BOX = 6
 } scen_shape;
-
-typedef struct {
-    double t_s;
-    uint32_t nv;         /* values after t_s: 7 (joint space) or 3 (Cartesian); 0 = not given */
-    double v[SCEN_NJ];   /* as in the file: joint space q1..q7 in deg; Cartesian: flange
-                            position x y z in m, base frame (v[3..6] unused) */
-} scen_waypoint;
 
 typedef struct {
     double t_s;
@@ -63,19 +51,6 @@ typedef struct {
     double duration_s;
     uint64_t seed;
 
-    /* [impedance] and [controller]: read by the host, the plant ignores them */
-    int32_t impedance_mode;       /* scen_impedance */
-    bool collision_avoidance;
-    bool safecfg;
-    double safecfg_gain;                   /* w2 of (12) at the joints next to the contact link */
-    double k_max_nm_rad, k_min_nm_rad;     /* Fig. 4 stiffness range */
-    double d_far_m, d_near_m;              /* Fig. 4 distances: k_max beyond d_far, k_min below d_near */
-
-    /* [trajectory] */
-    int32_t space;                /* scen_space */
-    uint32_t n_wp;
-    scen_waypoint wp[SCEN_WP_MAX];
-
     /* [robot] */
     double q0_rad[SCEN_NJ];
     double payload_mass_kg;
@@ -91,12 +66,16 @@ typedef struct {
 } scen_scenario;
 
 void scen_defaults(scen_scenario *sc);
-/* Defaults, then the file. */
-int scen_load(scen_scenario *sc, const char *path, char *err, size_t err_len);
-/* One override "section.key=value". */
-int scen_set(scen_scenario *sc, const char *assignment, char *err, size_t err_len);
-/* Cross-key checks (waypoint times increasing, obstacles complete); scen_load calls it, call it
- * again after scen_set. */
-int scen_validate(const scen_scenario *sc, char *err, size_t err_len);
+/* One key of one section. 0; -1 with the reason in why (unknown key, malformed or out-of-range
+ * value, a section number beyond the slots); SCEN_NOT_MINE if the section is not one of the
+ * world's (why untouched). */
+int scen_set_key(scen_scenario *sc, const char *section, const char *key, const char *value, char *why,
+                 size_t why_len);
+/* Cross-key checks of the world (ToF range, sensor faults complete, obstacles complete). 0, or
+ * -1 with "[section] reason" in why. */
+int scen_validate(const scen_scenario *sc, char *why, size_t why_len);
+/* The world's sections, for messages that list them: "scenario, robot, sensors,
+ * obstacle0..obstacle7, sensor_fault0..sensor_fault3". */
+void scen_sections(char *buf, size_t len);
 
 #endif

@@ -55,48 +55,48 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u]\n", STEPS_MAX);
         return 2;
     }
-    static scen_scenario sc;
+    static scen_file sf;
     char err[512];
-    if (scen_load(&sc, scen_path, err, sizeof err)) {
+    if (scen_file_load(&sf, scen_path, NULL, 0, err, sizeof err)) {
         fprintf(stderr, "bench-plant: %s\n", err);
         return 1;
     }
     plant *p = plant_open(model, err, sizeof err);
-    if (!p || plant_reset(p, &sc, err, sizeof err)) {
+    if (!p || plant_reset(p, &sf.world, err, sizeof err)) {
         fprintf(stderr, "bench-plant: %s\n", err);
         return 1;
     }
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
-    pd_reset(&pd, p, &sc);
+    pd_reset(&pd, p, &sf);
     static sens_data sd;
-    sens_reset(&sd, sc.seed);
+    sens_reset(&sd, sf.world.seed);
     const sens_model *sm = plant_sensor_model(p);
 
     double cpu_full_us = 0.0;
     for (unsigned long k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, p, &sc, tau);
+        pd_torque(&pd, &pds, p, &sf, tau);
         plant_apply_torque(p, tau);
         const double c0 = cpu_us(), t0 = now_us();
         plant_step(p);
-        sens_sample_all(&sd, sm, &sc.sens, plant_mj_model(p), plant_mj_data(p));
+        sens_sample_all(&sd, sm, &sf.world.sens, plant_mj_model(p), plant_mj_data(p));
         sample_us[k] = now_us() - t0;
         cpu_full_us += cpu_us() - c0;
     }
     qsort(sample_us, steps, sizeof sample_us[0], cmp_dbl);
     const double med = sample_us[steps / 2], p99 = sample_us[(steps * 99) / 100];
 
-    if (plant_reset(p, &sc, err, sizeof err)) {
+    if (plant_reset(p, &sf.world, err, sizeof err)) {
         fprintf(stderr, "bench-plant: %s\n", err);
         return 1;
     }
-    pd_reset(&pd, p, &sc);
+    pd_reset(&pd, p, &sf);
     double plant_us = 0.0, plant_cpu_us = 0.0;
     for (unsigned long k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, p, &sc, tau);
+        pd_torque(&pd, &pds, p, &sf, tau);
         plant_apply_torque(p, tau);
         const double c0 = cpu_us(), t0 = now_us();
         plant_step(p);
@@ -104,7 +104,7 @@ int main(int argc, char **argv)
         plant_cpu_us += cpu_us() - c0;
     }
     printf("bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u modules\n",
-           steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sc.name, (unsigned)sm->n_modules);
+           steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sf.world.name, (unsigned)sm->n_modules);
     printf("step + %u rays + capacitive model: median %.2f us, p99 %.2f us (wall); mean %.2f us CPU\n",
            (unsigned)sm->n_modules, med, p99, cpu_full_us / (double)steps);
     printf("plant alone (sensors at their rates): %.2f us/step wall, real-time factor %.0f "

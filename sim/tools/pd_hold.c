@@ -11,11 +11,11 @@ void pd_default_settings(pd_settings *s)
                        .kx_n_m = 3000.0, .dx_n_s_m = 150.0, .kn_nm_rad = 30.0};
 }
 
-void pd_reset(pd_data *pd, const plant *p, const scen_scenario *sc)
+void pd_reset(pd_data *pd, const plant *p, const scen_file *sf)
 {
     memset(pd, 0, sizeof *pd);
-    if (sc->space == SCEN_SPACE_JOINT) {
-        memcpy(pd->start, sc->q0_rad, sizeof sc->q0_rad);
+    if (sf->ctrl.space == HOST_CONFIG_SPACE_JOINT) {
+        memcpy(pd->start, sf->world.q0_rad, sizeof sf->world.q0_rad);
     } else {
         const mjData *d = plant_mj_data(p);
         memcpy(pd->start, d->site_xpos + 3 * plant_mj_flange_site(p), 3 * sizeof(double));
@@ -23,21 +23,21 @@ void pd_reset(pd_data *pd, const plant *p, const scen_scenario *sc)
 }
 
 /* waypoint k in reference units (rad or m) */
-static void wp_value(const scen_scenario *sc, uint32_t k, double out[PLANT_NJ])
+static void wp_value(const scen_file *sf, uint32_t k, double out[PLANT_NJ])
 {
-    const double scale = sc->space == SCEN_SPACE_JOINT ? DEG2RAD : 1.0;
+    const double scale = sf->ctrl.space == HOST_CONFIG_SPACE_JOINT ? DEG2RAD : 1.0;
     for (uint32_t j = 0; j < PLANT_NJ; j++)
-        out[j] = sc->wp[k].v[j] * scale;
+        out[j] = sf->ctrl.wp[k].v[j] * scale;
 }
 
-void pd_reference(const pd_data *pd, const scen_scenario *sc, double t_s, double ref[PLANT_NJ])
+void pd_reference(const pd_data *pd, const scen_file *sf, double t_s, double ref[PLANT_NJ])
 {
     double a[PLANT_NJ], b[PLANT_NJ];
     double ta = 0.0;
     memcpy(a, pd->start, sizeof a);
-    for (uint32_t k = 0; k < sc->n_wp; k++) {
-        wp_value(sc, k, b);
-        const double tb = sc->wp[k].t_s;
+    for (uint32_t k = 0; k < sf->ctrl.n_wp; k++) {
+        wp_value(sf, k, b);
+        const double tb = sf->ctrl.wp[k].t_s;
         if (t_s < tb) {
             const double s = tb > ta ? (t_s - ta) / (tb - ta) : 1.0;
             for (uint32_t j = 0; j < PLANT_NJ; j++)
@@ -50,7 +50,7 @@ void pd_reference(const pd_data *pd, const scen_scenario *sc, double t_s, double
     memcpy(ref, a, sizeof a);
 }
 
-void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_scenario *sc,
+void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_file *sf,
                double tau_nm[PLANT_NJ])
 {
     const mjModel *m = plant_mj_model(p);
@@ -58,10 +58,10 @@ void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_sce
     plant_state st;
     plant_get_state(p, &st);
     double ref[PLANT_NJ];
-    pd_reference(pd, sc, st.t_s, ref);
+    pd_reference(pd, sf, st.t_s, ref);
     for (uint32_t j = 0; j < PLANT_NJ; j++)
         tau_nm[j] = d->qfrc_bias[j] - s->dq_nm_s_rad * st.qd_rad_s[j];
-    if (sc->space == SCEN_SPACE_JOINT) {
+    if (sf->ctrl.space == HOST_CONFIG_SPACE_JOINT) {
         double e = 0.0;
         for (uint32_t j = 0; j < PLANT_NJ; j++) {
             tau_nm[j] += s->kq_nm_rad * (ref[j] - st.q_rad[j]);
@@ -86,6 +86,6 @@ void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_sce
     for (uint32_t j = 0; j < PLANT_NJ; j++) {
         for (int i = 0; i < 3; i++)
             tau_nm[j] += jp[i * PLANT_NJ + j] * f[i];
-        tau_nm[j] += s->kn_nm_rad * (sc->q0_rad[j] - st.q_rad[j]);
+        tau_nm[j] += s->kn_nm_rad * (sf->world.q0_rad[j] - st.q_rad[j]);
     }
 }

@@ -54,31 +54,23 @@ int main(int argc, char **argv)
     if (!scen_path)
         return usage("--scenario is required");
 
-    static scen_scenario sc;
+    static scen_file sf;
     char err[512];
-    if (scen_load(&sc, scen_path, err, sizeof err)) {
+    if (scen_file_load(&sf, scen_path, sets, (uint32_t)n_sets, err, sizeof err)) {
         fprintf(stderr, "plant-run: %s\n", err);
         return 1;
     }
-    for (int i = 0; i < n_sets; i++) {
-        if (scen_set(&sc, sets[i], err, sizeof err)) {
-            fprintf(stderr, "plant-run: %s\n", err);
-            return 1;
-        }
-    }
-    if (n_sets && scen_validate(&sc, err, sizeof err)) {
-        fprintf(stderr, "plant-run: %s (after --set)\n", err);
-        return 1;
-    }
+    scen_scenario *sc = &sf.world;
+    const host_config *hc = &sf.ctrl;
     if (duration > 0.0)
-        sc.duration_s = duration;
+        sc->duration_s = duration;
 
     plant *p = plant_open(model, err, sizeof err);
     if (!p) {
         fprintf(stderr, "plant-run: %s\n", err);
         return 1;
     }
-    if (plant_reset(p, &sc, err, sizeof err)) {
+    if (plant_reset(p, sc, err, sizeof err)) {
         fprintf(stderr, "plant-run: %s: %s\n", scen_path, err);
         plant_close(p);
         return 1;
@@ -92,10 +84,10 @@ int main(int argc, char **argv)
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
-    pd_reset(&pd, p, &sc);
+    pd_reset(&pd, p, &sf);
     uint64_t stim_frames = 0;
 
-    const uint64_t steps = (uint64_t)llround(sc.duration_s * 1e6 / PLANT_DT_US);
+    const uint64_t steps = (uint64_t)llround(sc->duration_s * 1e6 / PLANT_DT_US);
     double t_first_contact = -1.0, tof_min_m = INFINITY, dist_min_m = INFINITY;
     uint64_t tof_valid = 0, tof_blind = 0;
     uint32_t cap_max = 0;
@@ -103,7 +95,7 @@ int main(int argc, char **argv)
     clock_gettime(CLOCK_MONOTONIC, &t0);
     for (uint64_t k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, p, &sc, tau);
+        pd_torque(&pd, &pds, p, &sf, tau);
         plant_apply_torque(p, tau);
         plant_step(p);
         if (stim_log) {
@@ -151,10 +143,12 @@ int main(int argc, char **argv)
     plant_get_contact(p, &c);
     plant_get_stats(p, &s);
     const sens_data *sd = plant_sensors(p);
-    printf("scenario        %s (%s), seed %llu\n", sc.name, scen_path, (unsigned long long)sc.seed);
+    printf("scenario        %s (%s), seed %llu\n", sc->name, scen_path, (unsigned long long)sc->seed);
     printf("controller      impedance %s, collision_avoidance %s, safecfg %s\n",
-           sc.impedance_mode == SCEN_IMP_VARIABLE ? "variable" : sc.impedance_mode == SCEN_IMP_CONSTANT_HIGH ? "constant_high" : "constant_low",
-           sc.collision_avoidance ? "on" : "off", sc.safecfg ? "on" : "off");
+           hc->impedance_mode == HOST_CONFIG_IMP_VARIABLE        ? "variable"
+           : hc->impedance_mode == HOST_CONFIG_IMP_CONSTANT_HIGH ? "constant_high"
+                                                                 : "constant_low",
+           hc->collision_avoidance ? "on" : "off", hc->safecfg ? "on" : "off");
     printf("simulated       %.3f s in %llu steps, wall %.3f s, real-time factor %.1f\n", st.t_s,
            (unsigned long long)s.steps, wall, wall > 0.0 ? st.t_s / wall : 0.0);
     printf("q_end_deg      ");
@@ -164,7 +158,7 @@ int main(int argc, char **argv)
     for (uint32_t j = 0; j < PLANT_NJ; j++)
         printf(" %8.3f", st.tau_msr_nm[j]);
     printf("\ntracking        max error %.5f %s (PD stand-in)\n", pd.err_max,
-           sc.space == SCEN_SPACE_JOINT ? "rad (sum over joints)" : "m (flange)");
+           hc->space == HOST_CONFIG_SPACE_JOINT ? "rad (sum over joints)" : "m (flange)");
     printf("contact         first at %.3f s, peak %.2f N, impulse %.4f N s, points now %u\n",
            t_first_contact, c.peak_force_n, c.impulse_ns, (unsigned)c.n_points);
     printf("saturations    ");

@@ -1,5 +1,6 @@
-"""docs/plant.md documents every scenario key the loader accepts, and every shipped scenario
-uses only documented sections."""
+"""docs/plant.md documents every scenario key the loaders accept (the world's, sim/scenario/scen.c,
+and the controller's, host/config/host_config.c) and which module owns each section, and every
+shipped scenario uses only documented sections."""
 import pathlib
 import re
 
@@ -7,16 +8,25 @@ ROOT = pathlib.Path(__file__).resolve().parents[3]
 
 
 def test_every_key_documented():
-    src = (ROOT / "sim/scenario/scen.c").read_text()
     doc = (ROOT / "docs/plant.md").read_text()
-    keys = re.findall(r'\{"([a-z_0-9]+)", K_[A-Z0-9]+,', src)
-    assert len(keys) > 30
-    missing = [k for k in keys if f"`{k}`" not in doc]
-    assert not missing, f"keys not in docs/plant.md: {missing}"
-    sections = set(re.findall(r'!strcmp\(section, "([a-z]+)"\)', src))
-    assert {"scenario", "impedance", "controller", "trajectory", "robot", "sensors"} <= sections
-    for s in sections:
-        assert f"`[{s}]`" in doc, s
+    owners = {"sim/scenario/scen.c": {"scenario", "robot", "sensors"},
+              "host/config/host_config.c": {"impedance", "controller", "trajectory"}}
+    n_keys = 0
+    for path, expected in owners.items():
+        src = (ROOT / path).read_text()
+        keys = re.findall(r'\{"([a-z_0-9]+)", IK_[A-Z0-9]+,', src)
+        n_keys += len(keys)
+        missing = [k for k in keys if f"`{k}`" not in doc]
+        assert not missing, f"keys of {path} not in docs/plant.md: {missing}"
+        sections = set(re.findall(r'!strcmp\(section, "([a-z]+)"\)', src))
+        assert sections == expected, path
+        for s in sections:
+            assert f"`[{s}]`" in doc, s
+        # the owner table names the module beside its sections
+        owner = "`" + path.rsplit(".", 1)[0] + ".{h,c}`"
+        rows = [l for l in doc.splitlines() if l.startswith("| ") and owner in l]
+        assert any(all(f"`[{s}]`" in r for s in sections) for r in rows), (path, rows)
+    assert n_keys > 30
 
 
 def test_shipped_scenarios_use_documented_sections():

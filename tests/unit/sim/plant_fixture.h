@@ -6,11 +6,12 @@
 #include <stdio.h>
 
 #include "sim/plant/plant_mujoco.h"
+#include "sim/scenario/scen_file.h"
 
 #define MODEL "build/gen/sim/iiwa7_cuffs.xml"
 
 static plant *p;
-static scen_scenario sc;
+static scen_file sf;   /* sf.world: the plant's; sf.ctrl: [trajectory] for pd_hold */
 static char err[512];
 
 static int setup(void **state)

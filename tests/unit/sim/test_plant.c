@@ -18,7 +18,7 @@
 
 static void load(plant *pl, const char *path)
 {
-    if (scen_load(&sc, path, err, sizeof err) || plant_reset(pl, &sc, err, sizeof err))
+    if (scen_file_load(&sf, path, NULL, 0, err, sizeof err) || plant_reset(pl, &sf.world, err, sizeof err))
         fail_msg("%s", err);
 }
 
@@ -37,8 +37,8 @@ static void test_q0_outside_range_is_refused(void **state)
 {
     (void)state;
     load(p, "sim/scenarios/free_motion.ini");
-    sc.q0_rad[5] = 2.2;   /* A6 range is +-120 deg = 2.094 rad */
-    assert_int_not_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    sf.world.q0_rad[5] = 2.2;   /* A6 range is +-120 deg = 2.094 rad */
+    assert_int_not_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     assert_non_null(strstr(err, "A6"));
 }
 
@@ -67,8 +67,8 @@ static void test_gravity_hold_and_torque_sensors(void **state)
 {
     (void)state;
     load(p, "sim/scenarios/free_motion.ini");
-    sc.tau_noise_nm = 0.0;
-    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    sf.world.tau_noise_nm = 0.0;
+    assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     plant_state st;
     for (int k = 0; k < 500; k++) {
         const mjData *d = plant_mj_data(p);
@@ -81,7 +81,7 @@ static void test_gravity_hold_and_torque_sensors(void **state)
     plant_get_state(p, &st);
     assert_near(st.t_s, 0.5, 1e-12);
     for (uint32_t j = 0; j < PLANT_NJ; j++) {
-        assert_near(st.q_rad[j], sc.q0_rad[j], 1e-4);
+        assert_near(st.q_rad[j], sf.world.q0_rad[j], 1e-4);
         assert_near(st.qd_rad_s[j], 0.0, 1e-3);
         /* at rest the link-side torque is what holds the arm: gravity */
         assert_near(st.tau_msr_nm[j], plant_mj_data(p)->qfrc_bias[j], 0.02);
@@ -95,12 +95,12 @@ static void test_payload_from_scenario(void **state)
 {
     (void)state;
     load(p, "sim/scenarios/free_motion.ini");
-    sc.payload_mass_kg = 0.0;
-    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    sf.world.payload_mass_kg = 0.0;
+    assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     const double g_bare = plant_mj_data(p)->qfrc_bias[1];
-    sc.payload_mass_kg = 1.0;
-    sc.payload_com_m[0] = 0.05, sc.payload_com_m[1] = 0.0, sc.payload_com_m[2] = 0.1;
-    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    sf.world.payload_mass_kg = 1.0;
+    sf.world.payload_com_m[0] = 0.05, sf.world.payload_com_m[1] = 0.0, sf.world.payload_com_m[2] = 0.1;
+    assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     const mjModel *m = plant_mj_model(p);
     const mjData *d = plant_mj_data(p);
     const int pb = plant_mj_link_body(p, 8);
@@ -136,12 +136,12 @@ static void test_impact_contact_and_external_torque(void **state)
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
-    pd_reset(&pd, p, &sc);
+    pd_reset(&pd, p, &sf);
     int touched = 0, compared = 0;
     double t_first = -1.0;
     for (int k = 0; k < 5000; k++) {
         double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, p, &sc, tau);
+        pd_torque(&pd, &pds, p, &sf, tau);
         plant_apply_torque(p, tau);
         plant_step(p);
         plant_contact c;
@@ -181,16 +181,16 @@ static void test_impact_contact_and_external_torque(void **state)
 static double impact_peak_n(double timeconst_s)
 {
     load(p, "sim/scenarios/impact.ini");
-    sc.obst[0].solref[0] = timeconst_s;
-    assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+    sf.world.obst[0].solref[0] = timeconst_s;
+    assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     assert_near(plant_mj_model(p)->geom_solref[mjNREF * plant_mj_obstacle_geom(p, 0)], timeconst_s, 0.0);
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
-    pd_reset(&pd, p, &sc);
+    pd_reset(&pd, p, &sf);
     for (int k = 0; k < 4500; k++) {
         double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, p, &sc, tau);
+        pd_torque(&pd, &pds, p, &sf, tau);
         plant_apply_torque(p, tau);
         plant_step(p);
     }
@@ -211,15 +211,15 @@ static void test_softer_obstacle_lower_peak(void **state)
 static void run_scenario(plant *pl, uint64_t seed, int steps, plant_state *st, sens_data *sd)
 {
     load(pl, "sim/scenarios/moving_obstacle.ini");
-    sc.seed = seed;
-    assert_int_equal(plant_reset(pl, &sc, err, sizeof err), 0);
+    sf.world.seed = seed;
+    assert_int_equal(plant_reset(pl, &sf.world, err, sizeof err), 0);
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
-    pd_reset(&pd, pl, &sc);
+    pd_reset(&pd, pl, &sf);
     for (int k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, pl, &sc, tau);
+        pd_torque(&pd, &pds, pl, &sf, tau);
         plant_apply_torque(pl, tau);
         plant_step(pl);
     }
@@ -267,13 +267,13 @@ static void cull_compare(const char *scenario, int steps, int want_contact)
     pd_settings pds;
     pd_data pa, pb;
     pd_default_settings(&pds);
-    pd_reset(&pa, p, &sc);
-    pd_reset(&pb, off, &sc);
+    pd_reset(&pa, p, &sf);
+    pd_reset(&pb, off, &sf);
     int touched = 0;
     for (int k = 0; k < steps; k++) {
         double ta[PLANT_NJ], tb[PLANT_NJ];
-        pd_torque(&pa, &pds, p, &sc, ta);
-        pd_torque(&pb, &pds, off, &sc, tb);
+        pd_torque(&pa, &pds, p, &sf, ta);
+        pd_torque(&pb, &pds, off, &sf, tb);
         plant_apply_torque(p, ta);
         plant_apply_torque(off, tb);
         plant_step(p);

@@ -1,5 +1,7 @@
 /* Scenario files: the shipped ones load and say what they should; bad files and keys stop with
- * file, line and reason; --set overrides every kind of key; [sensor_faultN] sections. */
+ * file, line and reason; --set overrides every kind of key; [sensor_faultN] sections; each
+ * section reaches its owner (host_config: the controller's, scen: the world's), from the file
+ * and from --set. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -13,9 +15,9 @@
 
 #include "tests/unit/sim/sim_assert.h"
 
-#include "sim/scenario/scen.h"
+#include "sim/scenario/scen_file.h"
 
-static scen_scenario sc;
+static scen_file sf;
 static char err[512];
 
 static void test_shipped_scenarios_load(void **state)
@@ -26,47 +28,47 @@ static void test_shipped_scenarios_load(void **state)
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         char path[128];
         snprintf(path, sizeof path, "sim/scenarios/%s.ini", files[i]);
-        if (scen_load(&sc, path, err, sizeof err))
+        if (scen_file_load(&sf, path, NULL, 0, err, sizeof err))
             fail_msg("%s", err);
-        assert_string_equal(sc.name, files[i]);
-        assert_true(sc.n_wp >= 1);
+        assert_string_equal(sf.world.name, files[i]);
+        assert_true(sf.ctrl.n_wp >= 1);
     }
 }
 
 static void test_approach_is_the_paper_setup(void **state)
 {
     (void)state;
-    assert_int_equal(scen_load(&sc, "sim/scenarios/approach.ini", err, sizeof err), 0);
-    assert_false(sc.collision_avoidance);
-    assert_false(sc.safecfg);
-    assert_int_equal(sc.space, SCEN_SPACE_CART);
-    assert_int_equal(sc.obst[0].shape, SCEN_SHAPE_BOX);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach.ini", NULL, 0, err, sizeof err), 0);
+    assert_false(sf.ctrl.collision_avoidance);
+    assert_false(sf.ctrl.safecfg);
+    assert_int_equal(sf.ctrl.space, HOST_CONFIG_SPACE_CART);
+    assert_int_equal(sf.world.obst[0].shape, SCEN_SHAPE_BOX);
     /* the target (wp1) is 0.1 m from the obstacle's near face */
-    const double face_x = sc.obst[0].pos_m[0] - sc.obst[0].size_m[0];
-    assert_near(face_x - sc.wp[1].v[0], 0.1, 1e-9);
-    assert_near(sc.q0_rad[3], -108.166 * 0.017453292519943295, 1e-12);
+    const double face_x = sf.world.obst[0].pos_m[0] - sf.world.obst[0].size_m[0];
+    assert_near(face_x - sf.ctrl.wp[1].v[0], 0.1, 1e-9);
+    assert_near(sf.world.q0_rad[3], -108.166 * 0.017453292519943295, 1e-12);
     /* the start (wp0, the flange at q0) is 0.4 m from that face: out of the 0.3 m influence zone */
-    assert_near(face_x - sc.wp[0].v[0], 0.4, 1e-9);
-    assert_near(sc.payload_mass_kg, 0.25, 0.0);
+    assert_near(face_x - sf.ctrl.wp[0].v[0], 0.4, 1e-9);
+    assert_near(sf.world.payload_mass_kg, 0.25, 0.0);
 
-    assert_int_equal(scen_load(&sc, "sim/scenarios/approach_safecfg.ini", err, sizeof err), 0);
-    assert_true(sc.safecfg);
-    assert_false(sc.collision_avoidance);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach_safecfg.ini", NULL, 0, err, sizeof err), 0);
+    assert_true(sf.ctrl.safecfg);
+    assert_false(sf.ctrl.collision_avoidance);
 
     /* impact: the target lies behind the near face */
-    assert_int_equal(scen_load(&sc, "sim/scenarios/impact.ini", err, sizeof err), 0);
-    assert_true(sc.wp[1].v[0] > sc.obst[0].pos_m[0] - sc.obst[0].size_m[0]);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/impact.ini", NULL, 0, err, sizeof err), 0);
+    assert_true(sf.ctrl.wp[1].v[0] > sf.world.obst[0].pos_m[0] - sf.world.obst[0].size_m[0]);
 
-    assert_int_equal(scen_load(&sc, "sim/scenarios/free_motion.ini", err, sizeof err), 0);
-    assert_int_equal(sc.n_obst, 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(sf.world.n_obst, 0);
 
-    assert_int_equal(scen_load(&sc, "sim/scenarios/moving_obstacle.ini", err, sizeof err), 0);
-    assert_int_equal(sc.obst[0].shape, SCEN_SHAPE_CAPSULE);
-    assert_int_equal(sc.obst[0].n_path, 4);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/moving_obstacle.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(sf.world.obst[0].shape, SCEN_SHAPE_CAPSULE);
+    assert_int_equal(sf.world.obst[0].n_path, 4);
 }
 
-/* Write text to a temp file (its name into path) and load it. */
-static int load_text(const char *text, char path[static 32])
+/* Write text to a temp file (its name into path) and load it with the overrides sets. */
+static int load_text_sets(const char *text, char path[static 32], const char *const *sets, uint32_t n_sets)
 {
     snprintf(path, 32, "/tmp/test_scen_XXXXXX");
     const int fd = mkstemp(path);
@@ -75,16 +77,20 @@ static int load_text(const char *text, char path[static 32])
     assert_non_null(f);
     fputs(text, f);
     fclose(f);
-    const int rc = scen_load(&sc, path, err, sizeof err);
+    const int rc = scen_file_load(&sf, path, sets, n_sets, err, sizeof err);
     unlink(path);
     return rc;
 }
 
-/* Load text, expect failure with "FILE:LINE: " (line 0: "FILE: ") and the reason. */
-static void expect_error(const char *text, int line, const char *reason)
+static int load_text(const char *text, char path[static 32]) { return load_text_sets(text, path, NULL, 0); }
+
+/* Load text with the overrides sets, expect failure with "FILE:LINE: " (line 0: "FILE: ") and
+ * the reason. */
+static void expect_error_at(const char *text, const char *const *sets, uint32_t n_sets, int line,
+                            const char *reason)
 {
     char path[32];
-    const int rc = load_text(text, path);
+    const int rc = load_text_sets(text, path, sets, n_sets);
     assert_int_not_equal(rc, 0);
     char where[64];
     if (line > 0)
@@ -93,6 +99,17 @@ static void expect_error(const char *text, int line, const char *reason)
         snprintf(where, sizeof where, "%s: ", path);
     if (strncmp(err, where, strlen(where)) || !strstr(err, reason))
         fail_msg("got '%s', want '%s...%s'", err, where, reason);
+}
+
+static void expect_error(const char *text, int line, const char *reason)
+{
+    expect_error_at(text, NULL, 0, line, reason);
+}
+
+/* A cross-key rule broken by the overrides: "FILE: reason". */
+static void expect_error_sets(const char *text, const char *const *sets, uint32_t n_sets, const char *reason)
+{
+    expect_error_at(text, sets, n_sets, 0, reason);
 }
 
 #define GOOD "[scenario]\nname = t\n[trajectory]\nspace = joint\nwp0 = 1 0 0 0 0 0 0 0\n"
@@ -126,24 +143,24 @@ static void test_bad_files_name_file_line_reason(void **state)
                  "[obstacle0] wp0: missing");
     expect_error(GOOD "[obstacle1]\nsize_m = 0.1\n", 0, "[obstacle1] has keys but no shape");
 
-    assert_int_not_equal(scen_load(&sc, "/nonexistent/x.ini", err, sizeof err), 0);
+    assert_int_not_equal(scen_file_load(&sf, "/nonexistent/x.ini", NULL, 0, err, sizeof err), 0);
     assert_non_null(strstr(err, "/nonexistent/x.ini: cannot open"));
 }
 
 static void set_ok(const char *assignment)
 {
-    if (scen_set(&sc, assignment, err, sizeof err))
+    if (scen_file_set(&sf, assignment, err, sizeof err))
         fail_msg("%s", err);
 }
 
-/* scen_set (validate false) or, after it, scen_validate (true) fails with reason in err. */
+/* scen_file_set (validate false) or, after it, scen_file_validate (true) fails with reason in err. */
 static void expect_set_error(const char *assignment, bool validate, const char *reason)
 {
     if (validate) {
         set_ok(assignment);
-        assert_int_not_equal(scen_validate(&sc, err, sizeof err), 0);
+        assert_int_not_equal(scen_file_validate(&sf, err, sizeof err), 0);
     } else {
-        assert_int_not_equal(scen_set(&sc, assignment, err, sizeof err), 0);
+        assert_int_not_equal(scen_file_set(&sf, assignment, err, sizeof err), 0);
     }
     if (!strstr(err, reason))
         fail_msg("got '%s', want '...%s'", err, reason);
@@ -152,26 +169,26 @@ static void expect_set_error(const char *assignment, bool validate, const char *
 static void test_set_overrides(void **state)
 {
     (void)state;
-    assert_int_equal(scen_load(&sc, "sim/scenarios/approach.ini", err, sizeof err), 0);
-    assert_int_equal(scen_set(&sc, "controller.safecfg=on", err, sizeof err), 0);
-    assert_true(sc.safecfg);
-    assert_int_equal(scen_set(&sc, "scenario.seed=77", err, sizeof err), 0);
-    assert_int_equal(sc.seed, 77);
-    assert_int_equal(scen_set(&sc, "sensors.tof_rate_hz=50", err, sizeof err), 0);
-    assert_int_equal(sc.sens.tof_period_us, 20000);
-    assert_int_equal(scen_set(&sc, "obstacle0.pos_m=1 0 0.3", err, sizeof err), 0);
-    assert_near(sc.obst[0].pos_m[0], 1.0, 0.0);
-    assert_int_equal(scen_set(&sc, "obstacle2.shape=sphere", err, sizeof err), 0);
-    assert_int_equal(scen_set(&sc, "obstacle2.size_m=0.05", err, sizeof err), 0);
-    assert_int_equal(sc.n_obst, 3);
-    assert_int_equal(scen_set(&sc, "trajectory.wp1=4 0.7 0 0.36", err, sizeof err), 0);
-    assert_near(sc.wp[1].v[0], 0.7, 0.0);
-    assert_int_equal(scen_validate(&sc, err, sizeof err), 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(scen_file_set(&sf, "controller.safecfg=on", err, sizeof err), 0);
+    assert_true(sf.ctrl.safecfg);
+    assert_int_equal(scen_file_set(&sf, "scenario.seed=77", err, sizeof err), 0);
+    assert_int_equal(sf.world.seed, 77);
+    assert_int_equal(scen_file_set(&sf, "sensors.tof_rate_hz=50", err, sizeof err), 0);
+    assert_int_equal(sf.world.sens.tof_period_us, 20000);
+    assert_int_equal(scen_file_set(&sf, "obstacle0.pos_m=1 0 0.3", err, sizeof err), 0);
+    assert_near(sf.world.obst[0].pos_m[0], 1.0, 0.0);
+    assert_int_equal(scen_file_set(&sf, "obstacle2.shape=sphere", err, sizeof err), 0);
+    assert_int_equal(scen_file_set(&sf, "obstacle2.size_m=0.05", err, sizeof err), 0);
+    assert_int_equal(sf.world.n_obst, 3);
+    assert_int_equal(scen_file_set(&sf, "trajectory.wp1=4 0.7 0 0.36", err, sizeof err), 0);
+    assert_near(sf.ctrl.wp[1].v[0], 0.7, 0.0);
+    assert_int_equal(scen_file_validate(&sf, err, sizeof err), 0);
 
     expect_set_error("robot.q0_deg=1 2", false, "--set 'robot.q0_deg=1 2': expected 7 value(s)");
     expect_set_error("nodot=1", false, "expected section.key=value");
     expect_set_error("robot.nokey=1", false, "unknown key 'nokey' in [robot]");
-    /* an override that breaks a cross-key rule is caught by scen_validate */
+    /* an override that breaks a cross-key rule is caught by scen_file_validate */
     expect_set_error("trajectory.wp1=0.5 0.7 0 0.36", true, "wp1: time 0.5 s not after wp0's");
 }
 
@@ -190,8 +207,8 @@ static void test_sensor_fault_sections(void **state)
                              path);
     if (rc)
         fail_msg("%s", err);
-    assert_int_equal(sc.sens.n_faults, 4);
-    const sens_fault *f = sc.sens.fault;
+    assert_int_equal(sf.world.sens.n_faults, 4);
+    const sens_fault *f = sf.world.sens.fault;
     assert_int_equal(f[0].kind, SENS_FAULT_STUCK_TOF);
     assert_int_equal(f[0].cuff, 2);
     assert_int_equal(f[0].module, 3);
@@ -211,13 +228,13 @@ static void test_sensor_fault_sections(void **state)
     assert_int_equal(f[3].end_us, 3600000000u);
     /* the widest values */
     assert_int_equal(load_text(GOOD SF_TOF "tof_mm = 65535\nmodule = 11\n", path), 0);
-    assert_int_equal(sc.sens.fault[0].tof_mm, 65535);
-    assert_int_equal(sc.sens.fault[0].module, 11);
+    assert_int_equal(sf.world.sens.fault[0].tof_mm, 65535);
+    assert_int_equal(sf.world.sens.fault[0].module, 11);
     assert_int_equal(load_text(GOOD SF_CAP "cap_counts = 4294967295\n", path), 0);
-    assert_int_equal(sc.sens.fault[0].cap_counts, 4294967295u);
+    assert_int_equal(sf.world.sens.fault[0].cap_counts, 4294967295u);
     /* none by default */
-    assert_int_equal(scen_load(&sc, "sim/scenarios/free_motion.ini", err, sizeof err), 0);
-    assert_int_equal(sc.sens.n_faults, 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(sf.world.sens.n_faults, 0);
 }
 
 static void test_sensor_fault_bad_input_named(void **state)
@@ -284,7 +301,7 @@ static void test_sensor_fault_bad_input_named(void **state)
 static void test_sensor_fault_by_set(void **state)
 {
     (void)state;
-    assert_int_equal(scen_load(&sc, "sim/scenarios/free_motion.ini", err, sizeof err), 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
     static const char *const sets[] = {"sensor_fault0.kind=stuck_tof", "sensor_fault0.cuff=2",
                                        "sensor_fault0.start_s=2", "sensor_fault0.end_s=3",
                                        "sensor_fault0.tof_mm=500", "sensor_fault1.kind=stuck_cap",
@@ -293,32 +310,136 @@ static void test_sensor_fault_by_set(void **state)
                                        "sensor_fault1.cap_counts=5000000"};
     for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
         set_ok(sets[i]);
-    if (scen_validate(&sc, err, sizeof err))
+    if (scen_file_validate(&sf, err, sizeof err))
         fail_msg("%s", err);
-    assert_int_equal(sc.sens.n_faults, 2);
-    assert_int_equal(sc.sens.fault[0].kind, SENS_FAULT_STUCK_TOF);
-    assert_int_equal(sc.sens.fault[0].module, -1);
-    assert_int_equal(sc.sens.fault[0].start_us, 2000000u);
-    assert_int_equal(sc.sens.fault[0].tof_mm, 500);
-    assert_int_equal(sc.sens.fault[1].kind, SENS_FAULT_STUCK_CAP);
-    assert_int_equal(sc.sens.fault[1].end_us, 5400000u);
-    assert_int_equal(sc.sens.fault[1].cap_counts, 5000000u);
+    assert_int_equal(sf.world.sens.n_faults, 2);
+    assert_int_equal(sf.world.sens.fault[0].kind, SENS_FAULT_STUCK_TOF);
+    assert_int_equal(sf.world.sens.fault[0].module, -1);
+    assert_int_equal(sf.world.sens.fault[0].start_us, 2000000u);
+    assert_int_equal(sf.world.sens.fault[0].tof_mm, 500);
+    assert_int_equal(sf.world.sens.fault[1].kind, SENS_FAULT_STUCK_CAP);
+    assert_int_equal(sf.world.sens.fault[1].end_us, 5400000u);
+    assert_int_equal(sf.world.sens.fault[1].cap_counts, 5000000u);
     /* a later --set overrides an earlier one */
     set_ok("sensor_fault0.module=4");
-    assert_int_equal(sc.sens.fault[0].module, 4);
+    assert_int_equal(sf.world.sens.fault[0].module, 4);
 
     expect_set_error("sensor_fault0.cuff=9", false,
                      "--set 'sensor_fault0.cuff=9': [sensor_fault0] cuff: '9' is not an integer in 1..3");
     expect_set_error("sensor_fault4.kind=stuck_tof", false,
                      "unknown section [sensor_fault4] (sensor_fault0..sensor_fault3)");
-    /* what only the whole section can tell: after the --set, scen_validate */
+    /* what only the whole section can tell: after the --set, scen_file_validate */
     expect_set_error("sensor_fault2.kind=stuck_tof", true, "[sensor_fault2] missing required key 'cuff'");
     set_ok("sensor_fault2.cuff=3");
     set_ok("sensor_fault2.start_s=1");
     set_ok("sensor_fault2.end_s=1.5");
-    assert_int_equal(scen_validate(&sc, err, sizeof err), 0);
+    assert_int_equal(scen_file_validate(&sf, err, sizeof err), 0);
     expect_set_error("sensor_fault2.cap_counts=7", true,
                      "[sensor_fault2] key 'cap_counts' is for kind stuck_cap only");
+}
+
+/* The sections of both owners, as an unknown section's message lists them. */
+#define ALL_SECTIONS                                                                                    \
+    "(controller: impedance, controller, trajectory; world: scenario, robot, sensors, "                 \
+    "obstacle0..obstacle7, sensor_fault0..sensor_fault3)"
+
+static void test_set_reaches_each_owner(void **state)
+{
+    (void)state;
+    char path[32];
+    /* the file's values, then the overrides in order: a controller key lands in sf.ctrl
+     * (host_config), a world key in sf.world (scen); neither touches the other */
+    static const char *const sets[] = {"controller.safecfg=on", "impedance.mode=constant_low",
+                                       "controller.k_min_nm_rad=40", "trajectory.wp1=3 0 0 0 10 0 0 0",
+                                       "robot.payload_mass_kg=1.5", "scenario.seed=9", "controller.k_min_nm_rad=50"};
+    if (load_text_sets(GOOD "[controller]\nsafecfg = off\n[robot]\npayload_mass_kg = 0.5\n", path, sets,
+                       sizeof sets / sizeof sets[0]))
+        fail_msg("%s", err);
+    assert_true(sf.ctrl.safecfg);
+    assert_int_equal(sf.ctrl.impedance_mode, HOST_CONFIG_IMP_CONSTANT_LOW);
+    assert_near(sf.ctrl.k_min_nm_rad, 50.0, 0.0);   /* the later --set wins */
+    assert_int_equal(sf.ctrl.n_wp, 2);
+    assert_near(sf.ctrl.wp[1].v[3], 10.0, 0.0);
+    assert_near(sf.world.payload_mass_kg, 1.5, 0.0);
+    assert_int_equal(sf.world.seed, 9);
+    assert_string_equal(sf.world.name, "t");
+
+    /* straight to the owners: each says NOT_MINE for the other's sections */
+    host_config hc;
+    host_config_defaults(&hc);
+    char why[160] = "untouched";
+    assert_int_equal(host_config_set_key(&hc, "robot", "payload_mass_kg", "1", why, sizeof why),
+                     HOST_CONFIG_NOT_MINE);
+    assert_string_equal(why, "untouched");
+    static scen_scenario w;
+    scen_defaults(&w);
+    assert_int_equal(scen_set_key(&w, "controller", "safecfg", "on", why, sizeof why), SCEN_NOT_MINE);
+    assert_int_equal(scen_set_key(&w, "trajectory", "wp0", "1 0 0 0", why, sizeof why), SCEN_NOT_MINE);
+    assert_string_equal(why, "untouched");
+    assert_int_equal(scen_set_key(&w, "robot", "payload_mass_kg", "1", why, sizeof why), 0);
+    assert_near(w.payload_mass_kg, 1.0, 0.0);
+    assert_int_equal(scen_set_key(&w, "robot", "payload_mass_kg", "-1", why, sizeof why), -1);
+    assert_non_null(strstr(why, "outside"));
+
+    /* the overrides come before the cross-key checks: a file without waypoints, given one */
+    static const char *const wp0[] = {"trajectory.wp0=1 0 0 0 0 0 0 0"};
+    if (load_text_sets("[scenario]\nname = t\n", path, wp0, 1))
+        fail_msg("%s", err);
+    assert_int_equal(sf.ctrl.n_wp, 1);
+    /* a bad override: "--set 'a.b=c': reason", whichever owner */
+    static const char *const bad_ctrl[] = {"scenario.seed=3", "controller.d_far_m=9"};
+    assert_int_not_equal(load_text_sets(GOOD, path, bad_ctrl, 2), 0);
+    assert_string_equal(err, "--set 'controller.d_far_m=9': value 9 outside [0, 2]");
+    static const char *const bad_world[] = {"controller.safecfg=on", "sensors.tof_max_m=fast"};
+    assert_int_not_equal(load_text_sets(GOOD, path, bad_world, 2), 0);
+    assert_string_equal(err, "--set 'sensors.tof_max_m=fast': 'fast' is not a finite number");
+    /* an override that breaks a cross-key rule: "FILE: reason" */
+    static const char *const cross[] = {"sensors.tof_blind_m=0.4", "sensors.tof_max_m=0.3"};
+    expect_error_sets(GOOD, cross, 2, "[sensors] tof_blind_m must be below tof_max_m");
+    static const char *const cross_ctrl[] = {"controller.d_near_m=0.3"};
+    expect_error_sets(GOOD, cross_ctrl, 1, "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m");
+}
+
+static void test_unknown_section_names_both_owners(void **state)
+{
+    (void)state;
+    expect_error(GOOD "[robto]\nq0_deg = 0 0 0 0 0 0 0\n", 7, "unknown section [robto] " ALL_SECTIONS);
+    expect_error("[Controller]\nsafecfg = on\n", 2, "unknown section [Controller] " ALL_SECTIONS);
+    expect_error(GOOD "[obstacle]\nshape = box\n", 7, "unknown section [obstacle] " ALL_SECTIONS);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
+    expect_set_error("trajectroy.wp0=1 0 0 0", false,
+                     "--set 'trajectroy.wp0=1 0 0 0': unknown section [trajectroy] " ALL_SECTIONS);
+    /* a numbered world section out of range is the world's: it names its own range */
+    expect_set_error("obstacle8.shape=box", false, "unknown section [obstacle8] (obstacle0..obstacle7)");
+}
+
+/* A bad key stops the load at its line, whichever owner's section it is in. */
+static void test_file_line_in_either_owner(void **state)
+{
+    (void)state;
+    /* controller sections (host_config) */
+    expect_error(GOOD "[robot]\npayload_mass_kg = 1\n[controller]\nsafecfg = on\nd_far_m = 3\n", 10,
+                 "value 3 outside [0, 2]");
+    expect_error(GOOD "[impedance]\nmode = variable\nstiffness = 3\n", 8, "unknown key 'stiffness' in [impedance]");
+    expect_error(GOOD "wp1 = 2 0 0 0 0 0 0 0\nwp2 = 3 0 0 x\n", 7, "'x' is not a finite number");
+    expect_error(GOOD "speed = 3\n", 6, "unknown key 'speed' in [trajectory]");
+    expect_error(GOOD "wp16 = 3 0 0 0\n", 6, "unknown key 'wp16' in [trajectory]");
+    /* world sections (scen), after controller ones */
+    expect_error(GOOD "[controller]\nsafecfg = on\n[sensors]\ntof_rate_hz = 50\ntof_max_m = 20\n", 10,
+                 "value 20 outside [0.05, 10]");
+    expect_error(GOOD "[controller]\nsafecfg = on\n[scenario]\nname = u\n", 9, "duplicate key 'name' in [scenario]");
+    /* a duplicate across a reopened section, in either owner's */
+    expect_error(GOOD "[controller]\nsafecfg = on\n[robot]\ntau_noise_nm = 0\n[controller]\nsafecfg = off\n", 11,
+                 "duplicate key 'safecfg' in [controller]");
+    expect_error(GOOD "[robot]\ntau_noise_nm = 0\n[impedance]\nmode = variable\n[robot]\ntau_noise_nm = 1\n", 11,
+                 "duplicate key 'tau_noise_nm' in [robot]");
+    /* cross-key rules: "FILE: reason", the controller's checked first */
+    expect_error("[scenario]\nname = t\n[sensors]\ntof_blind_m = 0.5\ntof_max_m = 0.3\n", 0,
+                 "[trajectory] has no waypoints");
+    expect_error(GOOD "[sensors]\ntof_blind_m = 0.5\ntof_max_m = 0.3\n", 0,
+                 "[sensors] tof_blind_m must be below tof_max_m");
+    expect_error(GOOD "[controller]\nk_min_nm_rad = 2000\n", 0,
+                 "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m");
 }
 
 int main(void)
@@ -331,6 +452,9 @@ int main(void)
         cmocka_unit_test(test_sensor_fault_sections),
         cmocka_unit_test(test_sensor_fault_bad_input_named),
         cmocka_unit_test(test_sensor_fault_by_set),
+        cmocka_unit_test(test_set_reaches_each_owner),
+        cmocka_unit_test(test_unknown_section_names_both_owners),
+        cmocka_unit_test(test_file_line_in_either_owner),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

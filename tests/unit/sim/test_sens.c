@@ -23,31 +23,32 @@ static sens_data sd;
 /* Arm straight up (q = 0), noise, drift and dropouts off, one obstacle. */
 static void world(int32_t shape, const double size[3], const double pos[3], double material)
 {
-    scen_defaults(&sc);
-    sc.n_wp = 1;
-    sc.wp[0].nv = 7;
-    sc.wp[0].t_s = 1.0;
-    sc.sens.tof_sigma_m = 0.0;
-    sc.sens.tof_sigma_rel = 0.0;
-    sc.sens.tof_dropout_p = 0.0;
-    sc.sens.cap_sigma_counts = 0.0;
-    sc.sens.cap_drift_sigma = 0.0;
+    scen_defaults(&sf.world);
+    host_config_defaults(&sf.ctrl);
+    sf.ctrl.n_wp = 1;
+    sf.ctrl.wp[0].nv = 7;
+    sf.ctrl.wp[0].t_s = 1.0;
+    sf.world.sens.tof_sigma_m = 0.0;
+    sf.world.sens.tof_sigma_rel = 0.0;
+    sf.world.sens.tof_dropout_p = 0.0;
+    sf.world.sens.cap_sigma_counts = 0.0;
+    sf.world.sens.cap_drift_sigma = 0.0;
     if (shape != SCEN_SHAPE_NONE) {
-        sc.n_obst = 1;
-        sc.obst[0].shape = shape;
-        sc.obst[0].n_size = 3;
-        memcpy(sc.obst[0].size_m, size, sizeof sc.obst[0].size_m);
-        memcpy(sc.obst[0].pos_m, pos, sizeof sc.obst[0].pos_m);
-        sc.obst[0].material = material;
+        sf.world.n_obst = 1;
+        sf.world.obst[0].shape = shape;
+        sf.world.obst[0].n_size = 3;
+        memcpy(sf.world.obst[0].size_m, size, sizeof sf.world.obst[0].size_m);
+        memcpy(sf.world.obst[0].pos_m, pos, sizeof sf.world.obst[0].pos_m);
+        sf.world.obst[0].material = material;
     }
-    if (plant_reset(p, &sc, err, sizeof err))
+    if (plant_reset(p, &sf.world, err, sizeof err))
         fail_msg("%s", err);
-    sens_reset(&sd, sc.seed);
+    sens_reset(&sd, sf.world.seed);
 }
 
 static void sample(void)
 {
-    sens_sample_all(&sd, plant_sensor_model(p), &sc.sens, plant_mj_model(p), plant_mj_data(p));
+    sens_sample_all(&sd, plant_sensor_model(p), &sf.world.sens, plant_mj_model(p), plant_mj_data(p));
 }
 
 /* World position of module k of cuff 1 (link 3) at q = 0: link frames have base orientation. */
@@ -134,7 +135,7 @@ static void test_dropouts_seeded(void **state)
     module_world_pos(0, pm);
     const double size[3] = {0.05, 0.5, 0.5}, pos[3] = {pm[0] + 0.3 + 0.05, pm[1], pm[2]};
     world(SCEN_SHAPE_BOX, size, pos, 1.0);
-    sc.sens.tof_dropout_p = 0.2;
+    sf.world.sens.tof_dropout_p = 0.2;
     uint8_t first[200];
     for (int run = 0; run < 2; run++) {
         sens_reset(&sd, 99);
@@ -165,7 +166,7 @@ static void test_capacitive_monotone_and_material(void **state)
     module_world_pos(0, pm);
     sample();
     const uint32_t base = sd.out[0].cap_counts;
-    assert_int_equal(base, (uint32_t)lround(sc.sens.cap_base_counts));
+    assert_int_equal(base, (uint32_t)lround(sf.world.sens.cap_base_counts));
     uint32_t prev = UINT32_MAX;
     const double r = 0.03;
     for (int k = 0; k <= 40; k++) {
@@ -195,9 +196,9 @@ static void test_floor_seen_only_when_asked(void **state)
     static const double q_down_deg[7] = {0, 30, 0, -90, 0, 60, 0};   /* links 3, 5 lean over */
     for (int run = 0; run < 2; run++) {
         for (uint32_t j = 0; j < PLANT_NJ; j++)
-            sc.q0_rad[j] = q_down_deg[j] * 0.017453292519943295;
-        sc.sens.tof_see_floor = run == 1;
-        assert_int_equal(plant_reset(p, &sc, err, sizeof err), 0);
+            sf.world.q0_rad[j] = q_down_deg[j] * 0.017453292519943295;
+        sf.world.sens.tof_see_floor = run == 1;
+        assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
         sample();
         const mjData *d = plant_mj_data(p);
         const sens_model *sm = plant_sensor_model(p);
@@ -231,9 +232,9 @@ static void test_sample_rates(void **state)
         plant_step(p);
     }
     const sens_data *s = plant_sensors(p);
-    assert_int_equal(s->n_tof_samples, 1000000 / sc.sens.tof_period_us);   /* 50 Hz */
-    assert_int_equal(sc.sens.tof_period_us, 20000);
-    assert_int_equal(s->n_cap_samples, 1000000 / sc.sens.cap_period_us);   /* 200 S/s */
+    assert_int_equal(s->n_tof_samples, 1000000 / sf.world.sens.tof_period_us);   /* 50 Hz */
+    assert_int_equal(sf.world.sens.tof_period_us, 20000);
+    assert_int_equal(s->n_cap_samples, 1000000 / sf.world.sens.cap_period_us);   /* 200 S/s */
 }
 
 /* ---- sensor faults ---------------------------------------------------------------------- */
@@ -253,8 +254,8 @@ static void fault_world(void)
     world(SCEN_SHAPE_BOX, size, pos, 1.0);
     sens_settings dflt;
     sens_default_settings(&dflt);
-    sc.sens = dflt;
-    sc.sens.tof_dropout_p = 0.2;
+    sf.world.sens = dflt;
+    sf.world.sens.tof_dropout_p = 0.2;
 }
 
 /* FS_STEPS control periods of the sensors alone (the plant held where it is). */
@@ -308,9 +309,9 @@ static void test_fault_stuck_tof_one_module_exact_window(void **state)
 {
     (void)state;
     fault_world();
-    assert_int_equal(record(base_out, &sc.sens), 0);
+    assert_int_equal(record(base_out, &sf.world.sens), 0);
     /* window on ToF sample instants: the sample at start is stuck, the one at end is not */
-    sens_settings s = sc.sens;
+    sens_settings s = sf.world.sens;
     s.n_faults = 1;
     s.fault[0] = make_fault(SENS_FAULT_STUCK_TOF, 2, 3, 100000u, 300000u);
     s.fault[0].tof_mm = 500;
@@ -352,10 +353,10 @@ static void test_fault_frozen_tof_repeats_last_reading(void **state)
 {
     (void)state;
     fault_world();
-    record(base_out, &sc.sens);
+    record(base_out, &sf.world.sens);
     const uint32_t slot = module_slot(1, 0);   /* looks at the wall: noisy valid ranges */
     /* 150 ms: between samples; the first sample inside is at 160 ms */
-    sens_settings s = sc.sens;
+    sens_settings s = sf.world.sens;
     s.n_faults = 1;
     s.fault[0] = make_fault(SENS_FAULT_STUCK_TOF, 1, 0, 150000u, 350000u);
     record(fault_out, &s);
@@ -422,10 +423,10 @@ static void test_fault_stuck_cap_set_and_frozen(void **state)
 {
     (void)state;
     fault_world();
-    record(base_out, &sc.sens);
+    record(base_out, &sf.world.sens);
     const uint32_t slot = module_slot(3, 2);
     for (int frozen = 0; frozen < 2; frozen++) {
-        sens_settings s = sc.sens;
+        sens_settings s = sf.world.sens;
         s.n_faults = 1;
         s.fault[0] = make_fault(SENS_FAULT_STUCK_CAP, 3, 2, 100000u, 200000u);
         s.fault[0].cap_counts = frozen ? 0u : 5000000u;
@@ -456,8 +457,8 @@ static void test_fault_module_all_covers_the_cuff_only(void **state)
 {
     (void)state;
     fault_world();
-    record(base_out, &sc.sens);
-    sens_settings s = sc.sens;
+    record(base_out, &sf.world.sens);
+    sens_settings s = sf.world.sens;
     s.n_faults = 3;
     s.fault[0] = make_fault(SENS_FAULT_STUCK_TOF, 2, -1, 200000u, 400000u);
     s.fault[0].tof_mm = 700;
