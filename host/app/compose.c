@@ -21,8 +21,8 @@ compose_status compose_open(const compose_settings *s, const app_config *cfg, wo
         snprintf(err, err_len, "cannot open the plant model %s: %s", s->model, why);
         return COMPOSE_RUNTIME;
     }
-    if (plant_reset(g_plant, &cfg->sc, why, sizeof why) != 0) {
-        snprintf(err, err_len, "scenario %s: %s", cfg->path, why);
+    if (plant_reset(g_plant, &cfg->sf.world, why, sizeof why) != 0) {
+        snprintf(err, err_len, "scenario %s: %s", cfg->sf.path, why);
         plant_close(g_plant);
         return COMPOSE_SCENARIO;
     }

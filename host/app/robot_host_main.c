@@ -311,7 +311,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "robot-host: %s\n", err);
         return 2;
     }
-    if (o.duration_s > 0.0) cfg.sc.duration_s = o.duration_s;
+    if (o.duration_s > 0.0) cfg.sf.world.duration_s = o.duration_s;
 
     /* the world and the cuff bus for this mode */
     world w;
@@ -328,11 +328,11 @@ int main(int argc, char **argv)
     const rh_run_settings rs = {.realtime = o.realtime, .lockstep_wait = !o.realtime && !o.sil,
                                 .lockstep_timeout_ms = o.lockstep_timeout_ms, .spin_us = o.spin_us,
                                 .clock = rx_clock_for(o.sil, o.realtime), .measure_s2t = !o.sil,
-                                .progress = !o.quiet && isatty(STDERR_FILENO), .name = cfg.sc.name,
-                                .duration_s = cfg.sc.duration_s};
+                                .progress = !o.quiet && isatty(STDERR_FILENO), .name = cfg.sf.world.name,
+                                .duration_s = cfg.sf.world.duration_s};
     ctrl_model_init(&run.cm);
     app_config_plan(&cfg, run.cm.km, &run.cd.plan);
-    if (ctrl_init(&run.cm, &cfg.ctrl, &run.cd, cfg.sc.q0_rad, err, sizeof err) != 0) {
+    if (ctrl_init(&run.cm, &cfg.ctrl, &run.cd, cfg.sf.world.q0_rad, err, sizeof err) != 0) {
         fprintf(stderr, "robot-host: controller settings: %s\n", err);
         compose_close(&w, &bus);
         return 2;
@@ -353,7 +353,7 @@ int main(int argc, char **argv)
 
     static char settings_json[2048];
     app_config_json(&cfg, settings_json, sizeof settings_json);
-    const publish_run_info ri = {.scenario = cfg.sc.name, .seed = cfg.sc.seed, .settings_json = settings_json};
+    const publish_run_info ri = {.scenario = cfg.sf.world.name, .seed = cfg.sf.world.seed, .settings_json = settings_json};
     const char *mode = o.sil ? (o.realtime ? "sil realtime" : "sil lockstep") : (o.realtime ? "hil realtime" : "hil lockstep");
     publish_run(tm, &ri, &cfg.ctrl, mode, 0, 0);
     telem_event(tm, 0, "run_start", 0, -1.0, mode);
@@ -364,11 +364,11 @@ int main(int argc, char **argv)
         rc = b < 0 ? 0 : b;
         goto out;
     }
-    const uint64_t n_cycles = (uint64_t)llround(cfg.sc.duration_s * 1e6 / WORLD_DT_US);
+    const uint64_t n_cycles = (uint64_t)llround(cfg.sf.world.duration_s * 1e6 / WORLD_DT_US);
     rh_run_start(&run);
     for (uint64_t k = 0; k < n_cycles && !g_stop; k++) rh_run_cycle(&run, k);
     if (rs.progress) fprintf(stderr, "\n");
-    finish(&o, &run, &ri, mode, n_cycles, cfg.sc.duration_s, cfg.sc.name);
+    finish(&o, &run, &ri, mode, n_cycles, cfg.sf.world.duration_s, cfg.sf.world.name);
     rc = 0;
 out:
     telem_close(tm);
