@@ -1,7 +1,7 @@
 # host/app: robot-host, the running system (plant + cuff bus + controller + telemetry).
 # Its sources span every module, so its rules are evaluated after all fragments (DEFERRED).
 
-HOST_APP_SRCS := host/app/robot_host_main.c host/app/compose.c host/app/app_config.c host/app/hil_bus.c \
+HOST_APP_SRCS := host/app/robot_host_main.c host/app/compose.c host/app/compose_config.c host/app/hil_bus.c \
                  host/app/rh_run.c host/supervisor/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c \
                  host/app/rt_pace.c host/app/nmt_master.c host/app/bringup.c host/app/rx_drain.c
 

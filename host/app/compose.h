@@ -13,7 +13,7 @@
 
 #include <stddef.h>
 
-#include "host/app/app_config.h"
+#include "host/app/compose_config.h"
 #include "host/app/cuffbus.h"
 #include "host/world/world.h"
 

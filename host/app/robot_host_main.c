@@ -19,7 +19,7 @@
 #include <unistd.h>
 
 #include "cuff_desc.h"
-#include "host/app/app_config.h"
+#include "host/app/compose_config.h"
 #include "host/app/bringup.h"
 #include "host/app/compose.h"
 #include "host/app/mono_clock.h"

@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 #include "host/ctrl/ctrl.h"
-#include "host/app/app_config.h"
+#include "host/app/compose_config.h"
 
 #define BC_CYCLE_US 1000u       /* the controller's period (1 kHz) */
 #define BC_REC_MAX 60000u       /* cycles a recording can hold (60 s of scenario) */

@@ -7,7 +7,7 @@
 # and the scenario loader, so the rules are evaluated after every fragment (DEFERRED).
 
 BENCH_CYCLE_SRCS = host/bench/bench_cycle_main.c host/bench/bc_replay.c host/bench/bc_scene.c \
-                   host/bench/bc_timing.c host/app/app_config.c host/app/rt_pace.c firmware/node/fw_cfg.c \
+                   host/bench/bc_timing.c host/app/compose_config.c host/app/rt_pace.c firmware/node/fw_cfg.c \
                    sim/scenario/scen.c sim/scenario/scen_file.c sim/sensors/sens.c sim/sensors/sens_dist.c \
                    sim/common/xrng.c $(HOST_CONFIG_SRCS) $(HOST_CONFIG_CTRL_SRCS) $(HOST_CORE_SRCS)
 

@@ -26,7 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "host/app/app_config.h"
+#include "host/app/compose_config.h"
 #include "host/app/rt_pace.h"
 #include "host/bench/bc_replay.h"
 #include "host/bench/bc_timing.h"

@@ -20,7 +20,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 CONTROL = ["kin", "perception", "qp", "reactive", "safecfg", "impedance", "ctrl", "canrx", "supervisor"]
 COMPOSITION = {"host/app/robot_host_main.c", "host/app/compose.c", "host/app/compose.h",
-               "host/app/app_config.c", "host/app/app_config.h"}
+               "host/app/compose_config.c", "host/app/compose_config.h"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^">]+)[">]', re.M)
 # What a control module may include besides the C library: its own part of host/, the
 # wire contracts the build generates from proto/ (cuff*.h) and proto/e2e.

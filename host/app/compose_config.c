@@ -1,4 +1,4 @@
-#include "host/app/app_config.h"
+#include "host/app/compose_config.h"
 
 #include <stdio.h>
 #include <string.h>

@@ -1,4 +1,5 @@
-/* app_config: what robot-host runs with, from one scenario file and its --set overrides.
+/* compose_config: part of robot-host's composition root (with compose.c): what it runs
+ * with (app_config), from one scenario file and its --set overrides.
  *
  * The scenario file (sim/scenario/scen_file.h, keys in docs/plant.md) describes the world
  * (sim/scenario/scen.h) and the controller's choices (host/config/host_config.h); this module
@@ -6,8 +7,8 @@
  * traj_plan (host_config does both). Anything wrong stops the run with the file, line and
  * reason before the plant or a bus is touched.
  */
-#ifndef HOST_APP_APP_CONFIG_H
-#define HOST_APP_APP_CONFIG_H
+#ifndef HOST_APP_COMPOSE_CONFIG_H
+#define HOST_APP_COMPOSE_CONFIG_H
 #include <stddef.h>
 #include <stdint.h>
 
