@@ -23,6 +23,7 @@ int app_config_load(app_config *cfg, const char *path, const char *const *sets, 
     ctrl_settings *cs = &cfg->ctrl;
     ctrl_settings_default(cs);
     cs->rx.collision_avoidance = sc->collision_avoidance;
+    cs->rx.qp.max_iter = (int32_t)sc->qp_max_iter;
     cs->sc.enabled = sc->safecfg ? 1u : 0u;
     cs->sc.w2_gain = sc->safecfg_gain;
     cs->imp.kmap.k_high_nm_rad = sc->k_max_nm_rad;
@@ -65,12 +66,12 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
     const ctrl_settings *cs = &cfg->ctrl;
     snprintf(buf, len,
              "{\"scenario_file\":\"%s\",\"name\":\"%s\",\"duration_s\":%g,\"seed\":%llu,"
-             "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"safecfg\":%s,"
+             "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"qp_max_iter\":%d,\"safecfg\":%s,"
              "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
              "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,\"tank_floor_j\":%g,"
              "\"payload_mass_kg\":%g,\"sensor_faults\":[",
              cfg->path, sc->name, sc->duration_s, (unsigned long long)sc->seed, imp_mode_name(cs->imp.mode),
-             cs->rx.collision_avoidance ? "true" : "false", cs->sc.enabled ? "true" : "false",
+             cs->rx.collision_avoidance ? "true" : "false", (int)cs->rx.qp.max_iter, cs->sc.enabled ? "true" : "false",
              cs->imp.kmap.k_high_nm_rad, cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
              cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
              cs->imp.tank.t_min_j, sc->payload_mass_kg);

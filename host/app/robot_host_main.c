@@ -281,6 +281,8 @@ int main(int argc, char **argv)
         return 2;
     }
     if (o.duration_s > 0.0) cfg.sc.duration_s = o.duration_s;
+    /* the QP times its solves on the host clock (qp_t.solve_us) */
+    cfg.ctrl.rx.qp.clock = (qp_clock_t){.now_ns = rt_clock_monotonic.now_ns, .ctx = rt_clock_monotonic.ctx};
 
     plant *p = plant_open(o.model, err, sizeof err);
     if (!p) {
@@ -481,7 +483,6 @@ int main(int argc, char **argv)
                                /* overrun: this cycle's work ran past the next cycle's scheduled start */
                                .overrun = o.realtime && app_mono_us() > sched_us + PLANT_DT_US};
         app_stats_cycle(&stats, &cy, o.realtime);
-        cd.qp_solve_us = 0.0f;
         publish_cycle(tm, &cfg.ctrl, &cd, &ps, &pc, &out, &rx, &sup, &cy, t_us, k);
         if (progress && k % 1000 == 0) {
             const double wall = 1e-6 * (double)(app_mono_us() - wall0);

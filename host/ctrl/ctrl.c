@@ -30,7 +30,6 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
     cd->n_cycles = 0;
     cd->traj_t_s = 0.0;
     cd->n_perc_soft_errors = 0;
-    cd->qp_solve_us = 0.0f;
     return (int)imp_init(&cd->imp, &cs->imp, err, err_len);
 }
 

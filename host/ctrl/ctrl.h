@@ -13,6 +13,10 @@
  *
  * Style: model (const), settings, data (all state and workspaces); ctrl_step(..., dt_us) does
  * no I/O and no allocation, and every loop is bounded by the fixed sizes.
+ *
+ * Timing: the module reads no clock. The app lends the QP solver one in cs->rx.qp.clock
+ * (host/qp qp_clock_t; ctrl_settings_default leaves it NULL: not timed); each cycle's
+ * qp_solve() wall time is then in cd->rxr.solve_ns (exact QP plus the slack QP when it ran).
  */
 #ifndef HOST_CTRL_CTRL_H
 #define HOST_CTRL_CTRL_H
@@ -79,7 +83,6 @@ typedef struct {
     double xd[6];
     uint64_t n_cycles;
     uint64_t n_perc_soft_errors;
-    float qp_solve_us;                /* filled by the caller, who owns the clock */
 } ctrl_data;
 
 void ctrl_model_init(ctrl_model *cm);

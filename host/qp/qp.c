@@ -36,6 +36,8 @@ void qp_settings_default(qp_settings_t *s)
     s->tol_dep = 1e-11;
     s->tol_pd = 1e-13;
     s->warm_start = true;
+    s->clock.now_ns = NULL;
+    s->clock.ctx = NULL;
 }
 
 void qp_workspace_init(qp_workspace_t *w)
@@ -869,13 +871,21 @@ qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
 qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
                      qp_result_t *res)
 {
+    assert(p != NULL && s != NULL && w != NULL && res != NULL);
+    const qp_clock_t *clk = &s->clock;
+    const uint64_t t0 = clk->now_ns ? clk->now_ns(clk->ctx) : 0u;
     qp_status_t st = qp_setup(p, s, w);
     if (st != QP_OPTIMAL) {
         memset(res, 0, sizeof(*res));
         res->status = st;
-        return st;
+    } else {
+        st = qp_solve_setup(p, s, w, res);
     }
-    return qp_solve_setup(p, s, w, res);
+    if (clk->now_ns) {
+        const uint64_t t1 = clk->now_ns(clk->ctx);
+        res->solve_ns = t1 > t0 ? t1 - t0 : 0u;   /* a clock that went back counts 0, not 2^64 */
+    }
+    return st;
 }
 
 qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
@@ -884,6 +894,7 @@ qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_wor
     assert(p != NULL && s != NULL && w != NULL && res != NULL);
     assert(w->ready_for == p);      /* qp_setup(p) must come first, once per solve */
     w->ready_for = NULL;            /* the active-set phase rotates J: the factors are used up */
+    res->solve_ns = 0u;             /* qp_solve() times the whole solve; this phase alone is not */
     switch (p->n) {
     case 7: return active_set_n(p, 7, s, w, res);
     case 8: return active_set_n(p, 8, s, w, res);

@@ -11,6 +11,8 @@
  * Style (OSQP-like): the problem, the settings, the workspace (all scratch memory, sized
  * up front, plus the last active set for warm starts) and the result are separate structs.
  * qp_solve() allocates nothing and its loops are bounded by n, m and settings.max_iter.
+ * It reads no clock of its own: given one in settings.clock (the caller's, as OSQP reports
+ * its solve_time), it reports its wall time in the result; without one it is not timed.
  *
  * Constraint numbering, used for active sets and multipliers (C = m + 2n slots):
  *   0 .. m-1        row i of A x <= b
@@ -46,6 +48,13 @@ typedef struct {
     double ub[QP_N_MAX];                /* (n), +INFINITY = no upper bound */
 } qp_problem_t;
 
+/* A clock the caller lends the solver to time qp_solve(): now_ns(ctx) in nanoseconds of any
+ * monotonic clock (e.g. CLOCK_MONOTONIC; a fake one in tests). now_ns NULL: not timed. */
+typedef struct {
+    uint64_t (*now_ns)(void *ctx);
+    void *ctx;
+} qp_clock_t;
+
 typedef struct {
     int32_t max_iter;     /* bound on add/drop steps per solve */
     double tol_feas;      /* a row counts as violated when (a'x - b)/|a| > tol_feas */
@@ -53,6 +62,7 @@ typedef struct {
                              H^(-1/2) n_p outside their span is below tol_dep of its norm */
     double tol_pd;        /* Cholesky pivot below tol_pd * max diag(H) => not positive definite */
     bool warm_start;      /* start from the workspace's last active set */
+    qp_clock_t clock;     /* times qp_solve() into qp_result_t.solve_ns (default: none) */
 } qp_settings_t;
 
 typedef struct {
@@ -99,6 +109,10 @@ typedef struct {
     bool fallback;                      /* the solve ended in the null-space form: a candidate
                                            lay within RS_TOL of the active rows' span, or an
                                            active row did not hold at the end (qp.c) */
+    uint64_t solve_ns;                  /* wall time of qp_solve() on settings.clock, from its
+                                           entry to its return: checks, factoring H and the warm
+                                           set, the active-set steps and the result; 0 without a
+                                           clock, and from qp_solve_setup() alone */
 } qp_result_t;
 
 void qp_settings_default(qp_settings_t *s);

@@ -121,6 +121,7 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     memset(res, 0, sizeof(*res));
     for (int32_t i = 0; i < RX_OBS_MAX; ++i) res->xd_a_mps[i] = NAN;
     res->qp_status = QP_INVALID;
+    res->slack_status = QP_INVALID;
     if (!input_finite(in)) {
         w->n_bad_input += 1;
         w->n_stops += 1;
@@ -184,7 +185,9 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     warm_from_keys(&w->w, RX_N, rows, w->row_key, w->warm_key, w->n_warm_key);
     qp_status_t st = qp_solve(p, &s->qp, &w->w, &w->res);
     res->qp_status = st;
+    res->n_solved = 1;
     res->iterations = w->res.iterations;
+    res->solve_ns = w->res.solve_ns;
     if (st == QP_OPTIMAL) {
         w->n_warm_key = keys_from_result(&w->res, RX_N, rows, w->row_key, w->warm_key);
         for (int32_t j = 0; j < RX_N; ++j) res->qd_radps[j] = w->res.x[j];
@@ -223,7 +226,10 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     warm_from_keys(&w->w_slack, n, rows, w->row_key_slack, w->warm_key_slack,
                    w->n_warm_key_slack);
     qp_status_t st2 = qp_solve(ps, &s->qp, &w->w_slack, &w->res);
+    res->slack_status = st2;
+    res->n_solved = 2;
     res->iterations += w->res.iterations;
+    res->solve_ns += w->res.solve_ns;
     w->n_conflicts += 1;
     if (st2 == QP_OPTIMAL) {
         w->n_warm_key_slack = keys_from_result(&w->res, n, rows, w->row_key_slack,

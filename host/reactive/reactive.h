@@ -23,6 +23,9 @@
  * cost 1/2 w_s sigma^2 is solved: it is always feasible (qd = 0, sigma = max(0, -min xd_a))
  * and violates the approach limits as little as it can. If that also fails, or the input is
  * not finite, the command is a stop (qd = 0). The robot is never left without a command.
+ *
+ * Timing: with a clock in s->qp.clock, each qp_solve() times itself and the result carries
+ * the sum over this cycle's solves (building the problems is not included).
  */
 #ifndef HOST_REACTIVE_REACTIVE_H
 #define HOST_REACTIVE_REACTIVE_H
@@ -91,10 +94,15 @@ typedef struct {
 typedef struct {
     double qd_radps[RX_N];          /* the joint velocity command (7) */
     rx_mode_t mode;
-    qp_status_t qp_status;          /* status of the exact QP */
+    int32_t n_solved;               /* QPs solved in this cycle: 0 (non-finite input: stop
+                                       without a QP), 1 (the exact QP), 2 (and the slack QP) */
+    qp_status_t qp_status;          /* status of the exact QP (QP_INVALID when n_solved = 0) */
+    qp_status_t slack_status;       /* status of the slack QP (QP_INVALID when n_solved < 2) */
     double slack_mps;               /* sigma of the conflict QP (0 in RX_MODE_QP) */
     int32_t n_rows;                 /* rows of (3) in this cycle */
     int32_t iterations;             /* QP steps in this cycle (both QPs) */
+    uint64_t solve_ns;              /* qp_solve() wall time of this cycle's QPs, summed
+                                       (s->qp.clock; 0 without a clock or without a QP) */
     double xd_a_mps[RX_OBS_MAX];    /* approach limit per obstacle (NAN: no row) */
     bool obs_active[RX_OBS_MAX];    /* obstacle row active at the solution */
 } rx_result_t;

@@ -50,6 +50,7 @@ static const key_def KEYS_CONTROLLER[] = {
     {"k_min_nm_rad", K_DBL, SC(k_min_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"d_far_m", K_DBL, SC(d_far_m), 1, 0, 0.0, 2.0, NULL},
     {"d_near_m", K_DBL, SC(d_near_m), 1, 0, 0.0, 2.0, NULL},
+    {"qp_max_iter", K_U32, SC(qp_max_iter), 1, 0, 0.0, 1000.0, NULL},
     {NULL, K_DBL, 0, 0, 0, 0, 0, NULL},
 };
 static const key_def KEYS_TRAJECTORY[] = {
@@ -127,6 +128,7 @@ void scen_defaults(scen_scenario *sc)
     sc->k_min_nm_rad = 25.0;
     sc->d_far_m = 0.30;
     sc->d_near_m = 0.15;
+    sc->qp_max_iter = 50u;       /* host/reactive's default */
     sc->space = SCEN_SPACE_JOINT;
     sc->payload_mass_kg = 0.25;
     sc->payload_com_m[0] = 0.02;   /* as in sim/models/iiwa7.xml */

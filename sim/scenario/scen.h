@@ -70,6 +70,7 @@ typedef struct {
     double safecfg_gain;                   /* w2 of (12) at the joints next to the contact link */
     double k_max_nm_rad, k_min_nm_rad;     /* Fig. 4 stiffness range */
     double d_far_m, d_near_m;              /* Fig. 4 distances: k_max beyond d_far, k_min below d_near */
+    uint32_t qp_max_iter;                  /* step bound of each reactive QP (host/reactive) */
 
     /* [trajectory] */
     int32_t space;                /* scen_space */

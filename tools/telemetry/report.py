@@ -15,11 +15,17 @@ import sys
 import numpy as np
 
 from . import iso15066, series
+from .channels import CHANNELS
 from .logread import LogError, read_log
 
 FAULT_KINDS = ("heartbeat_timeout", "frame_timeout", "crc", "counter", "dlc", "unknown_id", "flood",
                "stuck_sensor", "implausible", "bus_error")
-QP_INFEASIBLE, QP_MAX_ITER, QP_FALLBACK = 1, 2, 3
+_QP = CHANNELS["CUFF_QP"]
+# qp_t.mode: which command the cycle used; qp_t.exact_status / slack_status: each QP's own outcome.
+QP_MODES = {"exact": _QP.MODE_EXACT, "slack": _QP.MODE_SLACK, "stop": _QP.MODE_STOP}
+QP_STATUSES = {"optimal": _QP.STATUS_OPTIMAL, "infeasible": _QP.STATUS_INFEASIBLE, "max_iter": _QP.STATUS_MAX_ITER,
+               "not_convex": _QP.STATUS_NOT_CONVEX, "invalid": _QP.STATUS_INVALID,
+               "not_solved": _QP.STATUS_NOT_SOLVED}
 
 
 def _f(x):
@@ -66,19 +72,29 @@ def _cycle_time(log, run_mode):
     return out
 
 
+def _counts(values, codes):
+    """How many of values have each code: {name: count} over the names of codes."""
+    return {name: int((values == code).sum()) for name, code in codes.items()}
+
+
 def _qp(log):
     qps = log.of("CUFF_QP")
-    if not qps:
-        return {"solves": 0, "infeasible": 0, "max_iter": 0, "fallback": 0, "iterations_max": None,
-                "solve_us_p99": None}
-    status = series.field(qps, "status", int)
+    mode = series.field(qps, "mode", int) if qps else np.zeros(0, dtype=int)
+    exact = series.field(qps, "exact_status", int) if qps else np.zeros(0, dtype=int)
+    slack = series.field(qps, "slack_status", int) if qps else np.zeros(0, dtype=int)
+    solve_us = series.field(qps, "solve_us") if qps else np.zeros(0)
+    solved = (exact != _QP.STATUS_NOT_SOLVED) | (slack != _QP.STATUS_NOT_SOLVED)  # a QP ran this cycle
+    times = _stats(solve_us[solved])
     return {
-        "solves": len(qps),
-        "infeasible": int((status == QP_INFEASIBLE).sum()),
-        "max_iter": int((status == QP_MAX_ITER).sum()),
-        "fallback": int((status == QP_FALLBACK).sum()),
-        "iterations_max": int(series.field(qps, "iterations", int).max()),
-        "solve_us_p99": _f(np.percentile(series.field(qps, "solve_us"), 99)),
+        "cycles": len(qps),
+        "solves": int((exact != _QP.STATUS_NOT_SOLVED).sum() + (slack != _QP.STATUS_NOT_SOLVED).sum()),
+        "mode": _counts(mode, QP_MODES),
+        "exact_status": _counts(exact, QP_STATUSES),
+        "slack_status": _counts(slack, QP_STATUSES),
+        "slack_max_mps": _f(series.field(qps, "slack").max()) if qps else None,
+        "iterations_max": int(series.field(qps, "iterations", int).max()) if qps else None,
+        "solve_us": times,
+        "solve_us_p99": times["p99"],
     }
 
 

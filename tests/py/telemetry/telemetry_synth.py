@@ -50,10 +50,21 @@ def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False,
     compute_us = rng.lognormal(np.log(80.0), 0.2, n)
     cycle_us = 1000.0 + rng.normal(0.0, 5.0, n) if realtime else np.zeros(n)
     cycle_us[0] = 0.0  # as robot-host: the first cycle has no period
-    qp_status = np.zeros(n, dtype=int)
-    qp_status[rng.choice(n, 5, replace=False)] = 1
+    # the QP of each cycle as robot-host publishes it (qp_t): mostly the exact QP's answer; 5
+    # cycles where it was infeasible and the slack QP answered, 2 where the slack QP hit its step
+    # bound too (a stop), 1 with non-finite input (a stop without any QP, solve_us 0)
+    qp_mode = np.full(n, qp_t.MODE_EXACT)
+    qp_exact = np.full(n, qp_t.STATUS_OPTIMAL)
+    qp_slack_status = np.full(n, qp_t.STATUS_NOT_SOLVED)
+    slack_i, stop_i, bad_i = np.split(rng.choice(n, 8, replace=False), [5, 7])
+    qp_mode[slack_i], qp_exact[slack_i], qp_slack_status[slack_i] = qp_t.MODE_SLACK, qp_t.STATUS_INFEASIBLE, qp_t.STATUS_OPTIMAL
+    qp_mode[stop_i], qp_exact[stop_i], qp_slack_status[stop_i] = qp_t.MODE_STOP, qp_t.STATUS_MAX_ITER, qp_t.STATUS_MAX_ITER
+    qp_mode[bad_i], qp_exact[bad_i] = qp_t.MODE_STOP, qp_t.STATUS_NOT_SOLVED
+    qp_slack = np.zeros(n)
+    qp_slack[slack_i] = rng.uniform(0.01, 0.05, slack_i.size)
     qp_iter = rng.integers(1, 12, n)
     qp_solve_us = rng.lognormal(np.log(20.0), 0.3, n)
+    qp_solve_us[bad_i] = 0.0
     m_c = (0.4 + 0.5 * d) if safecfg_on else (0.1 + 1.2 * d)
 
     log = lcm.EventLog(str(path), "w", overwrite=True)
@@ -108,8 +119,9 @@ def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False,
         im.refused_increases = i // 400
         pub("CUFF_IMPEDANCE", im, u)
         q = qp_t()
-        q.utime, q.status, q.iterations, q.solve_us = u, int(qp_status[i]), int(qp_iter[i]), float(qp_solve_us[i])
-        q.n_constraints, q.n_active, q.active_set, q.slack = 14, 2, [3, 9], 0.0
+        q.utime, q.mode, q.exact_status, q.slack_status = u, int(qp_mode[i]), int(qp_exact[i]), int(qp_slack_status[i])
+        q.iterations, q.solve_us = int(qp_iter[i]), float(qp_solve_us[i])
+        q.n_constraints, q.n_active, q.active_set, q.slack = 14, 2, [3, 9], float(qp_slack[i])
         pub("CUFF_QP", q, u)
         c = cycle_t()
         c.utime, c.cycle_us, c.compute_us = u, float(cycle_us[i]), float(compute_us[i])
@@ -139,7 +151,8 @@ def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False,
     return {
         "n": n, "t_s": t, "distance_m": d, "e_sum_rad": e, "force_n": force, "impulse_ns": impulse,
         "k_nm_rad": k, "tank_j": tank, "tank_floor_j": tank_floor, "compute_us": compute_us,
-        "cycle_us": cycle_us, "qp_status": qp_status, "qp_iter": qp_iter, "qp_solve_us": qp_solve_us,
+        "cycle_us": cycle_us, "qp_mode": qp_mode, "qp_exact_status": qp_exact, "qp_slack_status": qp_slack_status,
+        "qp_slack": qp_slack, "qp_iter": qp_iter, "qp_solve_us": qp_solve_us,
         "m_c": m_c, "prox_utimes": np.array(prox_utimes), "prox_link_m": np.array(prox_link),
         "state_utimes": T0_US + np.arange(n) * 1000, "events": seq[0],
     }

@@ -116,10 +116,21 @@ def test_cycle_time_from_cycle_us_in_realtime(tmp_path):
 def test_qp_summary(variable_run):
     _, truth, rep = variable_run
     q = rep["qp"]
-    assert q["solves"] == truth["n"]
-    assert q["infeasible"] == int((truth["qp_status"] == 1).sum()) == 5
+    n = truth["n"]
+    assert q["cycles"] == n
+    # the slack QP ran in the 5 slack and the 2 max_iter cycles; no QP at all in the bad-input one
+    assert q["solves"] == (n - 1) + 7
+    assert q["mode"] == {"exact": n - 8, "slack": 5, "stop": 3}
+    assert q["exact_status"] == {"optimal": n - 8, "infeasible": 5, "max_iter": 2, "not_convex": 0, "invalid": 0,
+                                 "not_solved": 1}
+    assert q["slack_status"] == {"optimal": 5, "infeasible": 0, "max_iter": 2, "not_convex": 0, "invalid": 0,
+                                 "not_solved": n - 7}
+    assert q["slack_max_mps"] == pytest.approx(truth["qp_slack"].max()) and q["slack_max_mps"] > 0
     assert q["iterations_max"] == int(truth["qp_iter"].max())
-    assert q["solve_us_p99"] == pytest.approx(np.percentile(f32(truth["qp_solve_us"]), 99))
+    ran = f32(truth["qp_solve_us"])[truth["qp_exact_status"] != -1]  # the bad-input cycle's 0 is left out
+    assert q["solve_us"] == {"median": pytest.approx(np.median(ran)), "p99": pytest.approx(np.percentile(ran, 99)),
+                             "max": pytest.approx(ran.max()), "n": n - 1}
+    assert q["solve_us_p99"] == q["solve_us"]["p99"]
 
 
 def test_iso_ts_15066_hand_pass(variable_run):

@@ -6,7 +6,8 @@
  * with nothing near, K stays k_high and the torque is exactly the controller's gravity torque;
  * with one ToF point 0.1 m from link 7, K of every joint link 7 drives falls to k_low (slew
  * limited, not at once), while an obstacle at link 3 leaves the distal joints alone; with speed 0
- * the reference freezes and q_des comes to rest (after closing its small lag: see the test). */
+ * the reference freezes and q_des comes to rest (after closing its small lag: see the test); the
+ * QP's solve time comes through the clock the settings lend it, and without one nothing changes. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -17,6 +18,7 @@
 #include <cmocka.h>
 
 #include "host/ctrl/ctrl.h"
+#include "tests/unit/qp/qp_fake_clock.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -516,6 +518,34 @@ static void test_ctrl_speed_zero_freezes_reference(void **state)
     assert_near(r->cd.traj_t_s, t_stop + 0.1, 1e-9);
 }
 
+static void test_ctrl_qp_timed_through_the_settings_clock(void **state)
+{
+    (void)state;
+    rig *r = rig_start();
+    assert_null(r->cs.rx.qp.clock.now_ns);   /* the default: not timed */
+    const double w1[3] = {r->cd.plan.p_m[0][0] + 0.2, r->cd.plan.p_m[0][1], r->cd.plan.p_m[0][2]};
+    assert_int_equal(traj_add(&r->cd.plan, 1.0, w1), 0);
+    static rig untimed;
+    untimed = *r;
+    qp_fake_clock f = {.t_ns = 0u, .step_ns = 125u};
+    r->cs.rx.qp.clock = qp_fake_clock_of(&f);
+    for (uint32_t c = 0; c < 300; c++) {
+        step_tracking(r, 1, 1.0);
+        step_tracking(&untimed, 1, 1.0);
+        /* one exact QP a cycle, timed on the lent clock: two reads, one step apart */
+        assert_int_equal(r->cd.rxr.n_solved, 1);
+        assert_true(r->cd.rxr.solve_ns == 125u);
+        assert_true(untimed.cd.rxr.solve_ns == 0u);
+        /* timing changes nothing the controller does */
+        assert_memory_equal(r->out.tau_nm, untimed.out.tau_nm, sizeof r->out.tau_nm);
+        assert_memory_equal(r->out.q_des_rad, untimed.out.q_des_rad, sizeof r->out.q_des_rad);
+    }
+    assert_int_equal(f.reads, 600);
+    double q0[KIN_NJ];
+    q_start(q0);
+    assert_true(flange_dist(untimed.out.q_des_rad, q0) > 0.02);   /* it did move (0.033 m by 0.3 s) */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -530,6 +560,7 @@ int main(void)
         cmocka_unit_test(test_ctrl_obstacle_near_link3_spares_distal_joints),
         cmocka_unit_test(test_ctrl_forced_near_link),
         cmocka_unit_test(test_ctrl_speed_zero_freezes_reference),
+        cmocka_unit_test(test_ctrl_qp_timed_through_the_settings_clock),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "host/qp/qp.h"
+#include "tests/unit/qp/qp_fake_clock.h"
 
 static qp_problem_t P;
 static qp_settings_t S;
@@ -434,6 +435,56 @@ static void test_setup_then_solve(void **st)
     assert_int_equal(qp_setup(&P, &S, &w2), QP_INVALID);
 }
 
+/* min 1/2 |x - (1,1)|^2 s.t. x1 + x2 <= 1 (test_one_row's), for the clock test: no random
+ * numbers, so the other tests' random sequences stay as they were. */
+static void one_row_problem(void)
+{
+    reset(2, 1);
+    P.H[0][0] = P.H[1][1] = 1.0;
+    P.f[0] = P.f[1] = -1.0;
+    P.A[0][0] = P.A[0][1] = 1.0;
+    P.b[0] = 1.0;
+}
+
+static void test_solve_timed_by_the_callers_clock(void **st)
+{
+    (void)st;
+    /* No clock (the default): not timed, solve_ns 0. */
+    one_row_problem();
+    R.solve_ns = 12345u;
+    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
+    assert_true(R.solve_ns == 0u);
+    const qp_result_t untimed = R;
+    /* A clock: read once on entry and once before returning, the difference reported; the
+     * answer is the same to the bit. */
+    qp_fake_clock f = {.t_ns = 1000u, .step_ns = 250u};
+    S.clock = qp_fake_clock_of(&f);
+    qp_workspace_init(&W);
+    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
+    assert_int_equal(f.reads, 2);
+    assert_true(R.solve_ns == 250u);
+    assert_memory_equal(R.x, untimed.x, sizeof R.x);
+    assert_int_equal(R.iterations, untimed.iterations);
+    assert_int_equal(R.iterations, 1);
+    /* Timed on every way out: a problem refused in the setup phase too. */
+    P.n = 0;
+    f.step_ns = 40u;
+    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+    assert_int_equal(f.reads, 4);
+    assert_true(R.solve_ns == 40u);
+    /* The phases alone read no clock and report 0. */
+    one_row_problem();
+    S.clock = qp_fake_clock_of(&f);
+    assert_int_equal(qp_setup(&P, &S, &W), QP_OPTIMAL);
+    assert_int_equal(qp_solve_setup(&P, &S, &W, &R), QP_OPTIMAL);
+    assert_int_equal(f.reads, 4);
+    assert_true(R.solve_ns == 0u);
+    /* A clock that steps back gives 0, not a wrapped 2^64 - 5. */
+    f.step_ns = (uint64_t)0 - 5u;
+    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
+    assert_true(R.solve_ns == 0u);
+}
+
 static double xorshift_u(uint64_t *g)
 {
     *g ^= *g << 13;
@@ -524,6 +575,7 @@ int main(void)
         cmocka_unit_test(test_warm_start_bad_guess),
         cmocka_unit_test(test_setup_then_solve),
         cmocka_unit_test(test_active_rows_hold_when_nearly_dependent),
+        cmocka_unit_test(test_solve_timed_by_the_callers_clock),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

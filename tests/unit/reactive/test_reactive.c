@@ -1,5 +1,6 @@
 /* Unit tests of the reactive-motion QP builder: the damper, each constraint kind of (3)-(4),
- * the switch, the extra linear term, conflicts (slack) and the stop fallback, warm starts. */
+ * the switch, the extra linear term, conflicts (slack) and the stop fallback, warm starts, and
+ * what a cycle reports of its QPs (each one's outcome, how many ran, their time on a clock). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -10,6 +11,7 @@
 #include <cmocka.h>
 
 #include "host/reactive/reactive.h"
+#include "tests/unit/qp/qp_fake_clock.h"
 
 static rx_model_t M;
 static rx_settings_t S;
@@ -105,6 +107,17 @@ static void one_obstacle(double d_m)
     IN.xd[0] = 0.5;     /* 0.5 m/s towards the obstacle */
 }
 
+/* Two obstacles on opposite sides of the same robot point, both inside d_s: it must retreat
+ * from both, which no qd can do (the exact QP is infeasible). */
+static void pinch(void)
+{
+    one_obstacle(0.02);
+    IN.n_obs = 2;
+    IN.dist_m[1] = 0.02;
+    IN.s_hat[1][0] = -1.0;
+    memcpy(IN.Jc[1], IN.Jc[0], sizeof IN.Jc[0]);
+}
+
 static void test_obstacle_row(void **st)
 {
     (void)st;
@@ -194,11 +207,7 @@ static void test_conflict_slack(void **st)
     (void)st;
     /* the same robot point inside d_s between two obstacles on opposite sides: it must
      * retreat from both, which no qd can do */
-    one_obstacle(0.02);
-    IN.n_obs = 2;
-    IN.dist_m[1] = 0.02;
-    IN.s_hat[1][0] = -1.0;
-    memcpy(IN.Jc[1], IN.Jc[0], sizeof IN.Jc[0]);
+    pinch();
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_SLACK);
     assert_int_equal(R.qp_status, QP_INFEASIBLE);
     double c = -rx_approach_limit(&S, 0.02);   /* both rows want retreat at c m/s */
@@ -228,15 +237,49 @@ static void test_stop_fallback(void **st)
     assert_int_equal(W.n_bad_input, 1);
     for (int32_t j = 0; j < RX_N; ++j) assert_true(R.qd_radps[j] == 0.0);
     /* neither QP finishes within its step bound: stop */
-    one_obstacle(0.02);
-    IN.n_obs = 2;
-    IN.dist_m[1] = 0.02;
-    IN.s_hat[1][0] = -1.0;
-    memcpy(IN.Jc[1], IN.Jc[0], sizeof IN.Jc[0]);
+    pinch();
     S.qp.max_iter = 1;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_STOP);
     assert_int_equal(W.n_stops, 2);
     for (int32_t j = 0; j < RX_N; ++j) assert_true(R.qd_radps[j] == 0.0);
+}
+
+/* One cycle and what it must report of its QPs; reads: the clock's count of reads after it. */
+static void expect_cycle(const qp_fake_clock *f, rx_mode_t mode, int32_t n_solved, qp_status_t exact,
+                         qp_status_t slack, uint32_t reads, uint64_t solve_ns)
+{
+    assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), mode);
+    assert_int_equal(R.n_solved, n_solved);
+    assert_int_equal(R.qp_status, exact);
+    assert_int_equal(R.slack_status, slack);
+    assert_int_equal(f->reads, reads);
+    assert_true(R.solve_ns == solve_ns);
+}
+
+static void test_cycle_reports_each_qp_and_its_time(void **st)
+{
+    (void)st;
+    /* No clock (the default): nothing timed; the exact QP alone ran. */
+    qp_fake_clock f = {.t_ns = 7u, .step_ns = 300u};
+    one_obstacle(0.2);
+    expect_cycle(&f, RX_MODE_QP, 1, QP_OPTIMAL, QP_INVALID, 0, 0);
+    const rx_result_t untimed = R;
+    /* With a clock: one qp_solve, two reads; the same command to the bit. */
+    S.qp.clock = qp_fake_clock_of(&f);
+    rx_workspace_init(&W);
+    expect_cycle(&f, RX_MODE_QP, 1, QP_OPTIMAL, QP_INVALID, 2, 300);
+    assert_memory_equal(R.qd_radps, untimed.qd_radps, sizeof R.qd_radps);
+    /* A conflict: the exact QP infeasible, the slack QP optimal; both timed, summed. */
+    pinch();
+    expect_cycle(&f, RX_MODE_SLACK, 2, QP_INFEASIBLE, QP_OPTIMAL, 6, 600);
+    /* Both hit the step bound (cold: a warm start would keep the slack QP's answer): a stop,
+     * after two solves. */
+    rx_workspace_init(&W);
+    S.qp.max_iter = 1;
+    expect_cycle(&f, RX_MODE_STOP, 2, QP_MAX_ITER, QP_MAX_ITER, 10, 600);
+    /* Non-finite input: a stop without any QP, nothing timed. */
+    IN.dist_m[0] = NAN;
+    expect_cycle(&f, RX_MODE_STOP, 0, QP_INVALID, QP_INVALID, 10, 0);
 }
 
 static void test_random_cycles_warm(void **st)
@@ -324,6 +367,7 @@ int main(void)
         cmocka_unit_test_setup(test_f_extra, setup),
         cmocka_unit_test_setup(test_conflict_slack, setup),
         cmocka_unit_test_setup(test_stop_fallback, setup),
+        cmocka_unit_test_setup(test_cycle_reports_each_qp_and_its_time, setup),
         cmocka_unit_test_setup(test_random_cycles_warm, setup),
         cmocka_unit_test_setup(test_random_scenes_always_commanded, setup),
     };

@@ -155,6 +155,9 @@ static void test_set_overrides(void **state)
     assert_int_equal(scen_load(&sc, "sim/scenarios/approach.ini", err, sizeof err), 0);
     assert_int_equal(scen_set(&sc, "controller.safecfg=on", err, sizeof err), 0);
     assert_true(sc.safecfg);
+    assert_int_equal(sc.qp_max_iter, 50);   /* host/reactive's default */
+    assert_int_equal(scen_set(&sc, "controller.qp_max_iter=0", err, sizeof err), 0);
+    assert_int_equal(sc.qp_max_iter, 0);
     assert_int_equal(scen_set(&sc, "scenario.seed=77", err, sizeof err), 0);
     assert_int_equal(sc.seed, 77);
     assert_int_equal(scen_set(&sc, "sensors.tof_rate_hz=50", err, sizeof err), 0);
@@ -171,6 +174,7 @@ static void test_set_overrides(void **state)
     expect_set_error("robot.q0_deg=1 2", false, "--set 'robot.q0_deg=1 2': expected 7 value(s)");
     expect_set_error("nodot=1", false, "expected section.key=value");
     expect_set_error("robot.nokey=1", false, "unknown key 'nokey' in [robot]");
+    expect_set_error("controller.qp_max_iter=1001", false, "qp_max_iter");
     /* an override that breaks a cross-key rule is caught by scen_validate */
     expect_set_error("trajectory.wp1=0.5 0.7 0 0.36", true, "wp1: time 0.5 s not after wp0's");
 }
