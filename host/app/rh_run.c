@@ -170,7 +170,6 @@ void rh_run_cycle(rh_run *r, uint64_t k)
         /* overrun: this cycle's work ran past the next cycle's scheduled start */
         .overrun = r->set.realtime && app_mono_us() > sched_us + WORLD_DT_US};
     app_stats_cycle(&r->stats, &cy, r->set.realtime);
-    r->cd.qp_solve_us = 0.0f;
     publish_cycle(r->tm, r->cs, &r->cd, &r->ws, &r->wt, &r->out, &r->rx, &r->sup, &cy, t_us, k);
     if (r->set.progress && k % 1000 == 0) {
         const double wall = 1e-6 * (double)(app_mono_us() - r->wall0_us);

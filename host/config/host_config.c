@@ -21,6 +21,7 @@ static const ini_keys_def KEYS_CONTROLLER[] = {
     {"k_min_nm_rad", IK_DBL, HC(k_min_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"d_far_m", IK_DBL, HC(d_far_m), 1, 0, 0.0, 2.0, NULL},
     {"d_near_m", IK_DBL, HC(d_near_m), 1, 0, 0.0, 2.0, NULL},
+    {"qp_max_iter", IK_U32, HC(qp_max_iter), 1, 0, 0.0, 1000.0, NULL},
     {NULL, IK_DBL, 0, 0, 0, 0, 0, NULL},
 };
 static const ini_keys_def KEYS_TRAJECTORY[] = {
@@ -37,6 +38,7 @@ void host_config_defaults(host_config *c)
     c->k_min_nm_rad = 25.0;
     c->d_far_m = 0.30;
     c->d_near_m = 0.15;
+    c->qp_max_iter = 50u;       /* host/reactive's default */
     c->space = HOST_CONFIG_SPACE_JOINT;
 }
 

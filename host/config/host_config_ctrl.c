@@ -11,6 +11,7 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
 {
     ctrl_settings_default(cs);
     cs->rx.collision_avoidance = c->collision_avoidance;
+    cs->rx.qp.max_iter = (int32_t)c->qp_max_iter;
     cs->sc.enabled = c->safecfg ? 1u : 0u;
     cs->sc.w2_gain = c->safecfg_gain;
     cs->imp.kmap.k_high_nm_rad = c->k_max_nm_rad;

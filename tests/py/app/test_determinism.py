@@ -3,6 +3,13 @@ the code did when tests/golden/logdigest/ was recorded (main at 3b24839, before 
 the boundary between controller and world): a reorganisation must not change behaviour.
 Each scenario runs in full, SIL lockstep; logdigest.py says what is compared.
 
+Re-recorded once since, for two channels that issue 12 item 4 changes on purpose: CUFF_QP
+(its status split into mode / exact_status / slack_status) and CUFF_RUN (settings_json gains
+controller.qp_max_iter). Before re-recording, every other channel of every scenario still
+matched the 3b24839 digests, and CUFF_QP's unchanged fields (utime, n_constraints, n_active,
+active_set, iterations, slack) were equal message for message, old status 0 being mode
+exact / exact_status optimal throughout.
+
 To re-record after an intended change of behaviour (and say so in the commit):
   build/bin/robot-host --sil --scenario sim/scenarios/S.ini --quiet --lcm file://L?mode=w
   .venv/bin/python tests/py/app/logdigest.py L tests/golden/logdigest/S.json"""

@@ -63,8 +63,23 @@ static void test_defaults(void **state)
     assert_true(hc.safecfg_gain == 0.05);
     assert_true(hc.k_max_nm_rad == 1000.0 && hc.k_min_nm_rad == 25.0);   /* Fig. 4 */
     assert_true(hc.d_far_m == 0.30 && hc.d_near_m == 0.15);
+    assert_int_equal(hc.qp_max_iter, 50);   /* host/reactive's default */
     assert_int_equal(hc.space, HOST_CONFIG_SPACE_JOINT);
     assert_int_equal(hc.n_wp, 0);
+}
+
+/* [controller] qp_max_iter: 0..1000, reaches the reactive QP's settings. */
+static void test_qp_max_iter(void **state)
+{
+    (void)state;
+    host_config_defaults(&hc);
+    set_ok("controller", "qp_max_iter", "0");
+    assert_int_equal(hc.qp_max_iter, 0);
+    set_bad("controller", "qp_max_iter", "1001", "0..1000");
+    set_ok("controller", "qp_max_iter", "7");
+    ctrl_settings cs;
+    assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
+    assert_int_equal(cs.rx.qp.max_iter, 7);
 }
 
 static void test_other_sections_are_not_mine(void **state)
@@ -267,6 +282,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_defaults),
+        cmocka_unit_test(test_qp_max_iter),
         cmocka_unit_test(test_other_sections_are_not_mine),
         cmocka_unit_test(test_keys_reach_their_fields),
         cmocka_unit_test(test_bad_keys_and_values),
