@@ -21,6 +21,7 @@ import re
 import shutil
 import statistics
 import subprocess
+import threading
 import time
 
 import can
@@ -49,10 +50,51 @@ def pred():
     return json.loads(buf.getvalue())
 
 
+class Canbusload:
+    """canbusload on CHANNEL, its interval lines read as they come (a thread), so the test can
+    wait for what it needs instead of sleeping a fixed time: in the emulated VM on a loaded
+    machine, starting canbusload took more than the 1.5 s once slept for it (its first frames
+    went uncounted)."""
+
+    def __init__(self):
+        # canbusload prints one block per second; line-buffer it through the pipe.
+        self.proc = subprocess.Popen(["stdbuf", "-oL", "canbusload", f"{CHANNEL}@{BITRATE}"],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.lines = []
+        self.cond = threading.Condition()
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            with self.cond:
+                self.lines.append(line)
+                self.cond.notify_all()
+
+    def samples(self):
+        with self.cond:
+            return parse("".join(self.lines))
+
+    def wait(self, pred, timeout):
+        """Until pred(samples) holds or timeout seconds pass; returns whether it held."""
+        end = time.monotonic() + timeout
+        with self.cond:
+            while not pred(parse("".join(self.lines))):
+                left = end - time.monotonic()
+                if left <= 0 or self.proc.poll() is not None:
+                    return False
+                self.cond.wait(left)
+            return True
+
+    def stop(self):
+        self.proc.terminate()
+        _, err = self.proc.communicate(timeout=10)
+        self.reader.join(timeout=10)
+        return "".join(self.lines), err
+
+
 def run_canbusload():
-    # canbusload prints one block per second; line-buffer it through the pipe.
-    return subprocess.Popen(["stdbuf", "-oL", "canbusload", f"{CHANNEL}@{BITRATE}"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return Canbusload()
 
 
 def parse(out):
@@ -79,7 +121,8 @@ def test_canbusload_counts_one_design_second_exactly(pred):
     sent_frames = 0
     with can.Bus(interface="socketcan", channel=CHANNEL) as bus:
         mon = run_canbusload()
-        time.sleep(1.5)  # bound and counting before the first frame
+        # bound and counting: its first interval line is out (bounded wait, not a fixed sleep)
+        assert mon.wait(lambda smp: len(smp) >= 1, 60), f"canbusload printed no interval: {mon.stop()}"
         for k in range(cycles):
             for m in pred["messages"]:
                 if (k * cycle_ms) % int(m["period_ms"]) == 0:
@@ -87,9 +130,10 @@ def test_canbusload_counts_one_design_second_exactly(pred):
                                                    is_extended_id=m["extended"]))
                     sent_frames += 1
             time.sleep(cycle_ms / 1000.0)
-        time.sleep(2.5)  # let the interval holding the last frames be printed
-        mon.terminate()
-        out, err = mon.communicate(timeout=10)
+        # until the intervals holding the last frames are printed (bounded: a miscount fails below)
+        mon.wait(lambda smp: sum(x[0] for x in smp) >= sent_frames, 60)
+        mon.wait(lambda smp, n=len(mon.samples()): len(smp) > n, 5)   # and one interval more
+        out, err = mon.stop()
     samples = parse(out)
     assert samples, f"canbusload printed nothing:\n{out}\n{err}"
     frames = sum(s[0] for s in samples)
@@ -113,9 +157,9 @@ def test_canbusload_live_schedule_matches_busload(pred):
         try:
             time.sleep(0.5)  # every BCM timer running before the measurement starts
             mon = run_canbusload()
-            time.sleep(SECONDS + 0.5)
-            mon.terminate()
-            out, err = mon.communicate(timeout=10)
+            # SECONDS whole intervals after the first (which may start mid-second), bounded
+            mon.wait(lambda smp: len(smp) >= SECONDS + 2, 4 * SECONDS + 60)
+            out, err = mon.stop()
         finally:
             for t in tasks:
                 t.stop()
