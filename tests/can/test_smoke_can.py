@@ -6,6 +6,7 @@ import json
 import pathlib
 import subprocess
 import sys
+import threading
 import time
 
 import can
@@ -38,13 +39,29 @@ def test_cansend_extended_id_reaches_python_can(bus):
 
 
 def test_python_can_frame_reaches_candump(bus):
-    dump = subprocess.Popen(["candump", "-L", "-n", "2", CHANNEL], stdout=subprocess.PIPE, text=True)
-    time.sleep(0.5)  # candump must have bound its socket before we send
+    # candump is bound once it prints a marker frame we keep sending (a fixed 0.5 s sleep for
+    # its start is not enough in the emulated VM on a loaded machine); then exactly our two
+    # frames must follow the markers.
+    dump = subprocess.Popen(["stdbuf", "-oL", "candump", "-L", CHANNEL], stdout=subprocess.PIPE, text=True)
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(line.split()[-1] for line in dump.stdout), daemon=True)
+    reader.start()
+    marker = can.Message(arbitration_id=0x555, data=b"\x55", is_extended_id=False)
+    end = time.monotonic() + 60
+    while "555#55" not in lines and time.monotonic() < end:
+        bus.send(marker)
+        time.sleep(0.05)
+    assert "555#55" in lines, "candump printed nothing within 60 s"
     bus.send(can.Message(arbitration_id=0x7FF, data=bytes(range(8)), is_extended_id=False))
     bus.send(can.Message(arbitration_id=0x010, data=b"", is_extended_id=False))
-    out, _ = dump.communicate(timeout=10)
-    lines = [line.split()[-1] for line in out.splitlines()]
-    assert lines == ["7FF#0001020304050607", "010#"]
+    end = time.monotonic() + 30
+    while lines[-1:] != ["010#"] and time.monotonic() < end:
+        time.sleep(0.05)
+    dump.terminate()
+    dump.wait(timeout=10)
+    reader.join(timeout=10)
+    after = lines[max(i for i, x in enumerate(lines) if x == "555#55") + 1:]
+    assert after == ["7FF#0001020304050607", "010#"]
 
 
 def test_both_buses_are_up():
