@@ -8,8 +8,7 @@ usage: gen_cuff_desc.py CUFFS_JSON OUT_DIR
 import pathlib
 import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-import cuffdesc  # noqa: E402
+import cuffdesc  # beside this script (and installed with the tools, pyproject.toml)
 
 
 def main(argv):

@@ -1,24 +1,35 @@
-"""Shared pytest set-up: paths of the project, its generated Python code and its programs."""
-import os
+"""Shared pytest set-up: paths of the project and its programs, and helpers for fixtures.
+
+What the tests import comes from the project venv: the tools' packages (cufffault, cufftools,
+telemetry, cuffdesc) are installed there editable by `make deps` (pyproject.toml), and the
+generated LCM types (cuffsafe) are found through the .pth file it writes; child processes run
+with the venv's Python find the same. A test's helper modules beside it (hostrun, qp_gen, ...)
+import by name: pytest's default (prepend) import mode puts each test file's directory, and this
+file's, on the import path. A helper in another directory: load_helper.
+"""
+import importlib.util
 import pathlib
 import sys
+
+import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BUILD = ROOT / "build"
 BIN = BUILD / "bin"
-GEN_PY = BUILD / "gen" / "lcm" / "python"
-
-for p in (GEN_PY, ROOT / "proto", ROOT / "tools"):
-    if str(p) not in sys.path:
-        sys.path.insert(0, str(p))
-
-# Child processes (tools, subscribers) find the same modules.
-os.environ["PYTHONPATH"] = os.pathsep.join(
-    [str(GEN_PY), str(ROOT / "proto"), str(ROOT / "tools")] + [os.environ.get("PYTHONPATH", "")]
-).rstrip(os.pathsep)
 
 
-import pytest  # noqa: E402
+def load_helper(path):
+    """The test helper module tests/PATH, for a test in another directory than the helper's
+    (tests/can/test_hil_system.py uses tests/py/app/hostrun.py). Registered under its own name
+    unless that is taken, so a later `import hostrun` of the tests beside it gets the same module."""
+    path = ROOT / "tests" / path
+    mod = sys.modules.get(path.stem)
+    if mod is not None and pathlib.Path(getattr(mod, "__file__", "")).resolve() == path.resolve():
+        return mod
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return sys.modules.setdefault(path.stem, mod)
 
 
 @pytest.hookimpl(tryfirst=True, hookwrapper=True)

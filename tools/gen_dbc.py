@@ -16,12 +16,15 @@ import pathlib
 import sys
 from collections import OrderedDict
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "proto"))
-import cuffdesc  # noqa: E402
+try:
+    import cuffdesc  # proto/cuffdesc.py, installed with the tools (pyproject.toml)
+    from cantools.database.can import Database, Message, Node, Signal
+    from cantools.database.conversion import BaseConversion
+except ImportError as exc:
+    sys.exit(f"gen_dbc: {exc}: run it with the project venv's Python (.venv/bin/python tools/gen_dbc.py) "
+             f"after 'make deps'")
 
-from cantools.database.can import Database, Message, Node, Signal  # noqa: E402
-from cantools.database.conversion import BaseConversion  # noqa: E402
+ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 # ---- the id layout (11-bit standard ids; lower id wins arbitration) ----------------------
 ID_SYNC = 0x080                 # host -> all nodes, one per sensor cycle

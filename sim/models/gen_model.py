@@ -11,8 +11,7 @@ import pathlib
 import sys
 import xml.etree.ElementTree as ET
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "proto"))
-import cuffdesc  # noqa: E402
+import cuffdesc  # proto/cuffdesc.py, installed into the venv with the tools (pyproject.toml)
 
 # The cuff shell reaches this far beyond its outermost rings along the link axis (m).
 CUFF_RIM_M = 0.025

@@ -20,7 +20,6 @@ import re
 import shlex
 import signal
 import subprocess
-import sys
 import threading
 import time
 
@@ -28,9 +27,8 @@ import can
 import cantools
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from conftest import failed, keep_logs  # noqa: E402
-from test_cuff_node import Host  # noqa: E402  (E2E-protected host frames)
+from conftest import failed, keep_logs
+from test_cuff_node import Host  # E2E-protected host frames
 
 pytestmark = pytest.mark.vcan
 

@@ -12,8 +12,6 @@ Two checks, both with canbusload's worst-case stuffing estimate:
 Needs SocketCAN: runs natively or in tools/canvm.
 """
 import contextlib
-import importlib.machinery
-import importlib.util
 import io
 import json
 import pathlib
@@ -25,6 +23,7 @@ import time
 
 import can
 import pytest
+from cufftools import busload
 
 pytestmark = pytest.mark.vcan
 
@@ -38,10 +37,6 @@ LINE = re.compile(rf"^\s*{CHANNEL}@{BITRATE}\s+(\d+)\s+(\d+)\s+(\d+)\s+(\d+)%")
 @pytest.fixture(scope="module")
 def pred():
     # In-process and once: under software emulation a Python start plus a DBC parse is slow.
-    loader = importlib.machinery.SourceFileLoader("busload", str(ROOT / "tools" / "busload"))
-    spec = importlib.util.spec_from_loader("busload", loader)
-    busload = importlib.util.module_from_spec(spec)
-    loader.exec_module(busload)
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         rc = busload.main(["--json", "--bitrate", str(BITRATE)])

@@ -14,7 +14,6 @@ import json
 import math
 import pathlib
 import subprocess
-import sys
 import threading
 import time
 
@@ -31,16 +30,15 @@ STIM = cantools.database.load_file(str(ROOT / "proto" / "stimulus.dbc"))
 vcan = pytest.mark.vcan
 
 
-sys.path.insert(0, str(ROOT / "tools"))
-from cufffault import cli, gateway  # noqa: E402
-from cufffault.actionlog import ActionLog  # noqa: E402
+from cufffault import cli, gateway
+from cufffault.actionlog import ActionLog
 
 
 def run_tool(*args, log=None, timeout=300, check=True, process=False):
     """tools/cuff-fault ARGS as a process (process=True), or its main() in this process."""
     argv = (["--log", str(log)] if log else []) + [str(a) for a in args]
     if process:
-        cmd = [sys.executable, str(TOOL)] + argv
+        cmd = [str(TOOL)] + argv
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
         rc, err = r.returncode, r.stderr
     else:
@@ -163,7 +161,7 @@ def test_usage_errors_exit_2(argv):
 
 
 def test_help_lists_every_subcommand():
-    r = subprocess.run([sys.executable, str(TOOL), "--help"], capture_output=True, text=True,
+    r = subprocess.run([str(TOOL), "--help"], capture_output=True, text=True,
                        timeout=60)
     assert r.returncode == 0
     for sub in ("replay", "spoof", "flood", "dlc", "random", "gateway", "stuck-tof", "stuck-cap",
@@ -283,7 +281,7 @@ class Gateway:
         argv = ["--seed", str(seed), "--log", str(self.log), "gateway", *[str(a) for a in args]]
         self.proc = self.thread = None
         if process:
-            self.proc = subprocess.Popen([sys.executable, str(TOOL), *argv],
+            self.proc = subprocess.Popen([str(TOOL), *argv],
                                          stderr=subprocess.PIPE, text=True)
         else:
             ns = cli.parse(argv)

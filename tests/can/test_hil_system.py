@@ -4,19 +4,17 @@ Runs natively where the kernel has vcan, else inside tools/canvm (make test does
 On failure the LCM log, the candump of the cuff bus and the nodes' stderr are kept under
 build/test-results/hil/<test>/.
 """
-import pathlib
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "py" / "app"))
-from conftest import failed, keep_logs  # noqa: E402
-from hostrun import ROOT, assert_approach_claims, report, run_hil, run_sil, series  # noqa: E402
+from conftest import failed, keep_logs, load_helper
+
+hostrun = load_helper("py/app/hostrun.py")   # running robot-host, shared with tests/py/app
 
 pytestmark = pytest.mark.vcan
 
-KEEP = ROOT / "build" / "test-results" / "hil"
+KEEP = hostrun.ROOT / "build" / "test-results" / "hil"
 
 
 @pytest.fixture
@@ -31,7 +29,7 @@ def workdir(request, tmp_path):
 def hil_approach(tmp_path_factory):
     d = tmp_path_factory.mktemp("hil-approach")
     log = d / "approach.lcmlog"
-    r = run_hil(log, "approach", logdir=d)
+    r = hostrun.run_hil(log, "approach", logdir=d)
     return r, log, d
 
 
@@ -41,9 +39,9 @@ def test_hil_approach_meets_the_papers_claims(hil_approach, request):
     if r.returncode != 0:
         _keep(d, request)
     assert r.returncode == 0, r.stderr
-    rep = report(log)
+    rep = hostrun.report(log)
     try:
-        assert_approach_claims(rep, series(log))
+        hostrun.assert_approach_claims(rep, hostrun.series(log))
         assert rep["faults"] == [], rep["faults"]
     except AssertionError:
         _keep(d, request)
@@ -60,9 +58,9 @@ def test_hil_and_sil_give_the_same_trajectory(hil_approach, workdir, request):
     r, log, d = hil_approach
     assert r.returncode == 0, r.stderr
     sil_log = workdir / "sil.lcmlog"
-    rs = run_sil(sil_log, "approach", duration=4)
+    rs = hostrun.run_sil(sil_log, "approach", duration=4)
     assert rs.returncode == 0, rs.stderr
-    h, s = series(log), series(sil_log)
+    h, s = hostrun.series(log), hostrun.series(sil_log)
     n = len(s["t_s"])
     assert n == 4000 and np.array_equal(h["t_s"][:n], s["t_s"])
     dq = np.abs(h["q"][:n] - s["q"])

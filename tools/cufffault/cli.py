@@ -1,5 +1,37 @@
-"""Command line of tools/cuff-fault (the usage text is the module docstring of
-tools/cuff-fault)."""
+"""Fault injection on the cuff bus and the stimulus bus (python-can, cantools, autosar-e2e).
+
+usage: tools/cuff-fault [--seed N] [--log FILE] SUBCOMMAND [options]   (SUBCOMMAND -h for more)
+
+additive faults on a bus (default options in brackets):
+  replay     --bus B --file CANDUMP_LOG [--node N] [--speed 1] [--loop 1] [--count N]
+  spoof      --bus B --node N [--msg hb|prox|diag|cfg_rsp|all] [--e2e valid|bad|none]
+             [--counter next|fixed|random] (--count N | --duration S) [--rate-hz 100]
+  flood      --bus B [--id 0x000] [--dlc 8] (--count N | --duration S) [--rate-hz 0 = max]
+  dlc        --bus B --node N [--msg all] [--sweep] (--count N | --duration S)
+  random     --bus B [--ids contract|any] (--count N | --duration S)
+faulty link (node side vcan2 <-> host side vcan0, both directions forwarded):
+  gateway    --node N [--node-bus vcan2] [--host-bus vcan0] [--direction up|down|both]
+             [--drop P] [--corrupt P] [--dup P] [--delay P --delay-ms 20] [--reorder P]
+             [--duration S | --count N | until SIGTERM]
+sensor faults through the stimulus bus (vcan1):
+  stuck-tof  --node N [--module M|all] [--mm 500] [--follow] (--count N | --duration S)
+  stuck-cap  --node N [--module M|all] [--counts 5000000] [--follow] (...)
+  noise      --node N [--module M|all] [--burst-ms 100 --every-ms 500] (...)
+
+Every injected action is appended to --log as a JSON line with t_mono (CLOCK_MONOTONIC)
+and t_wall (Unix time), between a "start" and an "end" record, so detection latency can be
+computed afterwards. --seed fixes every random choice.
+
+An interface going down and up (ip link set IF down; ... up) does not end any of them: the
+socket is kept (or reopened, if the interface was deleted and created again), what is due
+meanwhile is lost and counted, and the log gets one "bus_down" record (bus, errno, error)
+when the tool first sees the gap and one "bus_up" record (bus, gap_s, lost) at the first frame
+through after it; "end" carries gaps, lost and down_s (the gateway's per bus, in "buses").
+--count counts frames due: sent + lost.
+
+Exit status: 0 done, 1 run-time error (bus missing at the start, send failed for another
+reason than the interface being down), 2 usage error.
+"""
 from __future__ import annotations
 
 import argparse
@@ -256,7 +288,9 @@ def inject(args, log, rng):
     return run(args, log, rng) if run else sensor.run(args.cmd, args, log, rng)
 
 
-def main(argv, prog, description):
+def main(argv=None, prog="cuff-fault", description=__doc__):
+    """The command line (console script cuff-fault, tools/cuff-fault); returns the exit status."""
+    argv = sys.argv[1:] if argv is None else argv
     args = parse(argv, prog, description)
     rng = random.Random(args.seed)
     log = ActionLog(args.log, args.cmd)

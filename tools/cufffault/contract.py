@@ -34,9 +34,7 @@ def stim_db():
 
 def node_ids() -> list[int]:
     """Node ids of the configured cuffs (proto/cuffs.json through proto/cuffdesc.py)."""
-    import sys
-    sys.path.insert(0, str(ROOT / "proto"))
-    import cuffdesc  # noqa: E402  (proto/ is not a package)
+    import cuffdesc  # proto/cuffdesc.py, installed with the tools (pyproject.toml)
     return sorted(c.node_id for c in cuffdesc.load())
 
 

@@ -1,17 +1,14 @@
-"""The telemetry channels and their LCM types (proto/telemetry.lcm, listed at its top)."""
-import pathlib
-import sys
+"""The telemetry channels and their LCM types (proto/telemetry.lcm, listed at its top).
 
-_GEN_PY = pathlib.Path(__file__).resolve().parents[2] / "build" / "gen" / "lcm" / "python"
-if _GEN_PY.is_dir() and str(_GEN_PY) not in sys.path:
-    sys.path.append(str(_GEN_PY))
-
+The types are the package cuffsafe that lcm-gen writes to build/gen/lcm/python/ (proto/lcm.mk);
+the venv finds it there through the .pth file `make deps` writes (tools/deps/install)."""
 try:
     from cuffsafe import (cycle_t, event_t, impedance_t, manip_t, node_health_t, proximity_t,
                           qp_t, robot_state_t, run_t)
 except ImportError as exc:  # the generated code is a build product, not part of the tree
     raise SystemExit(f"error: the generated LCM Python types (package cuffsafe) are missing: {exc}; "
-                     f"run 'make build/gen/lcm/python.stamp' first") from exc
+                     f"run 'make build/gen/lcm/python.stamp' first (and 'make deps' for the venv "
+                     f"to find them)") from exc
 
 # One channel per type; robot-host publishes exactly these names.
 CHANNELS = {

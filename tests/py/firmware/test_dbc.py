@@ -10,11 +10,10 @@ import subprocess
 import sys
 
 import cantools
+import cuffdesc
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
-sys.path.insert(0, str(ROOT / "proto"))
-import cuffdesc  # noqa: E402
 
 CUFFS = cuffdesc.load()
 CUFF_DBC = cantools.database.load_file(ROOT / "proto" / "cuff.dbc")

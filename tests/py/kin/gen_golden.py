@@ -10,8 +10,7 @@ import sys
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import iiwa_oracle as o  # noqa: E402
+import iiwa_oracle as o  # beside this script
 
 N_RANDOM = 24
 

@@ -11,14 +11,10 @@ from __future__ import annotations
 import pathlib
 import sys
 
+import cuffdesc  # proto/cuffdesc.py, installed with the tools (pyproject.toml)
 import numpy as np
 
-HERE = pathlib.Path(__file__).resolve().parent
-ROOT = HERE.parents[2]
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(ROOT / "proto"))
-import cuffdesc  # noqa: E402
-import iiwa_oracle as o  # noqa: E402
+import iiwa_oracle as o  # beside this script
 
 # docs/kinematics.md, link 1..7: a, b (link frame), radius
 CAPSULES = [

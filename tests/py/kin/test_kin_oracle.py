@@ -2,14 +2,11 @@
 
 These pin the oracle that generates the C tests' golden data (gen_golden.py), so a wrong oracle
 cannot silently bless wrong C code."""
-import pathlib
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import iiwa_oracle as o  # noqa: E402
+import iiwa_oracle as o
 
 
 def test_flange_at_q0():

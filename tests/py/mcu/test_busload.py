@@ -1,23 +1,20 @@
 """tools/busload: stuffed frame lengths, the load of the cuff bus at the design rates, exits."""
-import importlib.machinery
-import importlib.util
 import json
 import math
 import pathlib
 import subprocess
-import sys
 
 import cantools
+import cuffdesc
 import pytest
+from cufftools import busload
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 TOOL = ROOT / "tools" / "busload"
-sys.path.insert(0, str(ROOT / "proto"))
-import cuffdesc  # noqa: E402
 
 
 def run(*args):
-    return subprocess.run([sys.executable, str(TOOL), *map(str, args)], cwd=ROOT,
+    return subprocess.run([str(TOOL), *map(str, args)], cwd=ROOT,
                           capture_output=True, text=True, timeout=60)
 
 
@@ -33,10 +30,6 @@ def canbusload_worst_case_bits(dlc, extended):
 
 
 def test_frame_bits_match_reference_and_canbusload():
-    loader = importlib.machinery.SourceFileLoader("busload", str(TOOL))
-    spec = importlib.util.spec_from_loader("busload", loader)
-    busload = importlib.util.module_from_spec(spec)
-    loader.exec_module(busload)
     assert busload.worst_case_bits(8, False) == 135      # the issue's figure
     assert busload.worst_case_bits(0, False) == 55
     assert busload.worst_case_bits(8, True) == 160

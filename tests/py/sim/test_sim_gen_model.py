@@ -6,9 +6,9 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
+import cuffdesc
+
 ROOT = pathlib.Path(__file__).resolve().parents[3]
-sys.path.insert(0, str(ROOT / "proto"))
-import cuffdesc  # noqa: E402
 
 GEN = ROOT / "sim/models/gen_model.py"
 ROBOT = ROOT / "sim/models/iiwa7.xml"

@@ -1,12 +1,9 @@
 """tools/cufffault/actionlog.py: the injection log's t_wall is t_mono on the wall clock, so
 candump's wall-clock stamps can be mapped onto CLOCK_MONOTONIC (tests/can/test_faults.py)."""
 import json
-import pathlib
-import sys
 import time
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[3] / "tools"))
-from cufffault import actionlog  # noqa: E402
+from cufffault import actionlog
 
 
 def test_offset_bracket_is_tight_and_consistent():

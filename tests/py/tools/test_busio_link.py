@@ -5,14 +5,12 @@ The real thing is tested on vcan in tests/can/test_cuff_fault.py."""
 import errno
 import json
 import pathlib
-import sys
 
 import can
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[3] / "tools"))
-from cufffault import busio, cli  # noqa: E402
-from cufffault.actionlog import ActionLog  # noqa: E402
+from cufffault import busio, cli
+from cufffault.actionlog import ActionLog
 
 
 class FakeBus:

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-import testcount
+from cufftools import testcount
 
 TOOL = pathlib.Path(__file__).resolve().parents[3] / "tools" / "testcount.py"
 

@@ -1,0 +1,224 @@
+"""tools/experiments: the paper's experiments, measured, into one directory.
+
+usage: tools/experiments --out DIR [--hil native|canvm|skip] [--sil-only-sweep] [--duration S]
+
+  1. HIL: approach, approach_safecfg and impact (variable impedance) as real processes on
+     SocketCAN: three cuff-node processes and robot-host in lockstep (tools/hil-run), natively
+     where this kernel has vcan, else all in one tools/canvm boot (--hil canvm, the default where
+     AF_CAN is missing). Logs: DIR/hil/*.lcmlog.
+  2. SIL lockstep sweep: every scenario x impedance mode (variable, constant_high, constant_low),
+     robot-host --sil; the comparison table is made from these. Logs: DIR/sil/*.lcmlog.
+  3. tools/report on every log -> DIR/report.json; tools/plot -> DIR/figures/*.png;
+     DIR/summary.md with the table and the paper's claims checked one by one.
+Prints the table and where the files are. Exit status 0 when every run and tool succeeded
+(a claim that does not hold is reported in the table and summary, not as a failure), 1 otherwise.
+"""
+import argparse
+import json
+import pathlib
+import shutil
+import socket
+import subprocess
+import sys
+
+from . import ROOT
+
+BIN = ROOT / "build" / "bin"
+SCEN = ROOT / "sim" / "scenarios"
+MODES = ("variable", "constant_high", "constant_low")
+SWEEP = ("approach", "approach_safecfg", "free_motion", "impact", "moving_obstacle")
+HIL_RUNS = ("approach", "approach_safecfg", "impact")
+
+
+def has_socketcan():
+    try:
+        socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW).close()
+        return True
+    except (OSError, AttributeError):
+        return False
+
+
+def run(cmd, **kw):
+    print("+", " ".join(str(c) for c in cmd), flush=True)
+    return subprocess.run([str(c) for c in cmd], cwd=ROOT, **kw)
+
+
+def hil_script(out, duration):
+    """One shell script for all HIL runs, so the CAN VM boots once."""
+    lines = ["set -e", "tools/vcan-up --check >/dev/null || { echo 'no SocketCAN' >&2; exit 1; }"]
+    for i, s in enumerate(HIL_RUNS):
+        log = out / "hil" / f"{s}.lcmlog"
+        dur = f" --duration {duration}" if duration else ""
+        lines.append(f"echo 'experiments: HIL run {i + 1}/{len(HIL_RUNS)}: {s} (3 cuff-node processes + robot-host, lockstep)'")
+        lines.append(f"tools/hil-run --logdir {out / 'hil' / s} -- --scenario {SCEN / (s + '.ini')}"
+                     f" --lcm 'file://{log}?mode=w'{dur}")
+    return "\n".join(lines) + "\n"
+
+
+def report(log):
+    r = subprocess.run([str(ROOT / "tools" / "report"), str(log)], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(r.stderr.strip())
+    return json.loads(r.stdout)
+
+
+def near_m_c(log, d_max=0.1):
+    """Mean m_c (manip_t) over the approach (until the closest point) where |s| < d_max."""
+    if log is None:
+        return None
+    import lcm
+    from telemetry.channels import manip_t
+    rows = [manip_t.decode(ev.data) for ev in lcm.EventLog(str(log), "r") if ev.channel == "CUFF_MANIP"]
+    if not rows:
+        return None
+    i_min = min(range(len(rows)), key=lambda i: rows[i].distance_m)
+    vals = [r.m_c for r in rows[: i_min + 1] if r.distance_m < d_max]
+    return sum(vals) / len(vals) if vals else None
+
+
+def fmt(v, nd=3):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.{nd}g}"
+    return str(v)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="tools/experiments", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("--out", required=True, type=pathlib.Path)
+    ap.add_argument("--hil", choices=("native", "canvm", "skip"), default=None,
+                    help="where the HIL runs go (default: native if this kernel has SocketCAN, else canvm)")
+    ap.add_argument("--duration", type=float, default=None, help="override every scenario's duration (s)")
+    a = ap.parse_args(argv)
+    for b in ("robot-host", "cuff-node", "cuff-node-float"):
+        if not (BIN / b).exists():
+            ap.error(f"{BIN / b} is missing; run 'make' first")
+    out = a.out.resolve()
+    hil = a.hil or ("native" if has_socketcan() else "canvm")
+    for d in ("hil", "sil", "figures"):
+        shutil.rmtree(out / d, ignore_errors=True)
+        (out / d).mkdir(parents=True, exist_ok=True)
+    ok = True
+
+    # 1. HIL
+    hil_logs = {}
+    if hil != "skip":
+        script = out / "hil" / "run-hil.sh"
+        script.write_text(hil_script(out, a.duration))
+        cmd = ["bash", script] if hil == "native" else [ROOT / "tools" / "canvm", "--timeout", "3000", "--", "bash", script]
+        r = run(cmd)
+        if r.returncode != 0:
+            print(f"experiments: the HIL runs failed (exit {r.returncode}); node logs under {out / 'hil'}", file=sys.stderr)
+            ok = False
+        hil_logs = {s: out / "hil" / f"{s}.lcmlog" for s in HIL_RUNS if (out / "hil" / f"{s}.lcmlog").exists()}
+
+    # 2. SIL sweep
+    sil_logs = {}
+    for s in SWEEP:
+        for m in MODES:
+            log = out / "sil" / f"{s}-{m}.lcmlog"
+            cmd = [BIN / "robot-host", "--sil", "--scenario", SCEN / f"{s}.ini", "--quiet", "--set",
+                   f"impedance.mode={m}", "--lcm", f"file://{log}?mode=w"]
+            if a.duration:
+                cmd += ["--duration", a.duration]
+            r = run(cmd, capture_output=True, text=True)
+            if r.returncode != 0:
+                print(f"experiments: {s} {m}: {r.stderr.strip()}", file=sys.stderr)
+                ok = False
+                continue
+            sil_logs[s, m] = log
+
+    # 3. reports, figures, table
+    reports = {"hil": {}, "sil": {}}
+    for s, log in hil_logs.items():
+        reports["hil"][s] = report(log)
+    for (s, m), log in sil_logs.items():
+        reports["sil"][f"{s}/{m}"] = report(log)
+    (out / "report.json").write_text(json.dumps(reports, indent=1) + "\n")
+
+    fig_logs = [sil_logs[k] for k in (("approach", "variable"), ("approach_safecfg", "variable"),
+                                      ("free_motion", "variable"), ("free_motion", "constant_high"),
+                                      ("free_motion", "constant_low"), ("impact", "variable")) if k in sil_logs]
+    fig_logs += [hil_logs[s] for s in ("approach",) if s in hil_logs]
+    r = run([ROOT / "tools" / "plot", "--out", out / "figures"] + fig_logs, capture_output=True, text=True)
+    if r.returncode != 0:
+        print(f"experiments: tools/plot: {r.stderr.strip()}", file=sys.stderr)
+        ok = False
+
+    rows = []
+    for (s, m) in sorted(sil_logs, key=lambda k: (SWEEP.index(k[0]), MODES.index(k[1]))):
+        rp = reports["sil"][f"{s}/{m}"]
+        rows.append((s, m, rp["e_sum_rms_free_rad"], rp["e_sum_max_free_rad"], rp["min_distance_m"],
+                     rp["stiffness_min_nm_per_rad"], rp["tank_energy_min_j"], rp["peak_contact_force_n"],
+                     rp.get("iso_ts_15066", {}).get("pass")))
+    head = ("scenario", "impedance", "e_rms_free_rad", "e_max_free_rad", "min_dist_m", "K_min_Nm/rad",
+            "tank_min_J", "peak_force_N", "ISO/TS 15066 hand")
+    table = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    table += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in rows]
+
+    def sil(s, m, k):
+        return reports["sil"].get(f"{s}/{m}", {}).get(k)
+
+    claims = []
+    ap_v = reports["hil"].get("approach") or reports["sil"].get("approach/variable", {})
+    src = "HIL" if "approach" in reports["hil"] else "SIL"
+    if ap_v:
+        claims.append((f"approach ({src}): stiffness falls to about 25 Nm/rad before the obstacle is reached",
+                       ap_v["stiffness_min_nm_per_rad"] <= 30 and ap_v["peak_contact_force_n"] == 0,
+                       f"K_min {fmt(ap_v['stiffness_min_nm_per_rad'])} Nm/rad, no contact (peak {fmt(ap_v['peak_contact_force_n'])} N)"))
+        claims.append((f"approach ({src}): recovery paced by the tank (increases refused)",
+                       ap_v.get("refused_increases", 0) > 0, f"{ap_v.get('refused_increases')} refused increases"))
+    ev, eh, el = (sil("free_motion", m, "e_sum_rms_free_rad") for m in MODES)
+    if None not in (ev, eh, el):
+        claims.append(("free_motion: variable within 10 % of constant_high", ev <= 1.1 * eh,
+                       f"e_rms {fmt(ev)} vs {fmt(eh)} rad ({ev / eh:.3f}x)"))
+        claims.append(("free_motion: variable at least 2x as accurate as constant_low", 2 * ev <= el,
+                       f"e_rms {fmt(ev)} vs {fmt(el)} rad ({el / ev:.1f}x)"))
+    fv, fh = sil("impact", "variable", "peak_contact_force_n"), sil("impact", "constant_high", "peak_contact_force_n")
+    if fv is not None and fh:
+        claims.append(("impact: variable's peak contact force at most 0.7 of constant_high's", fv <= 0.7 * fh,
+                       f"{fmt(fv)} N vs {fmt(fh)} N (ratio {fv / fh:.2f})"))
+    allr = list(reports["sil"].values()) + list(reports["hil"].values())
+    if allr:
+        worst = min(r["tank_energy_min_j"] - r["tank_energy_floor_j"] for r in allr)
+        claims.append(("the tank never falls below epsilon (every run)", worst >= -1e-12,
+                       f"smallest margin above epsilon {worst:.2e} J"))
+    m_off, m_on = near_m_c(sil_logs.get(("approach", "variable"))), near_m_c(sil_logs.get(("approach_safecfg", "variable")))
+    if m_off is not None and m_on is not None:
+        claims.append(("with safe configuration on, m_c is higher as the obstacle nears (Fig. 7)", m_on > m_off,
+                       f"mean m_c while approaching at |s| < 0.1 m: {m_on:.4f} on vs {m_off:.4f} off "
+                       f"({100 * (m_on / m_off - 1):+.1f} %)"))
+    claim_lines = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in claims]
+
+    md = ["# Experiments: Ding & Thomas (ICRA 2021), measured", "",
+          f"HIL runs ({', '.join(reports['hil']) or 'none'}): real cuff-node processes and robot-host on "
+          f"SocketCAN, lockstep, {'natively' if hil == 'native' else 'inside the CAN VM (tools/canvm)' if hil == 'canvm' else 'skipped'}.",
+          "The comparison table is the SIL lockstep sweep (robot-host --sil: the same firmware code in-process).", "",
+          "## Comparison (SIL lockstep)", ""] + table + ["", "## The paper's claims", ""] + claim_lines + [
+          "", "## Files", "", "- `report.json`: tools/report of every log (keys: docs/telemetry.md)",
+          "- `figures/`: Fig. 7 (m_c vs distance, safe configuration off/on), Fig. 8 (distance, e, stiffness, tank), "
+          "free-motion accuracy", "- `hil/`, `sil/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
+    if reports["hil"]:
+        md += ["", "## HIL runs", ""]
+        for s, rp in reports["hil"].items():
+            md.append(f"- {s}: K_min {fmt(rp['stiffness_min_nm_per_rad'])} Nm/rad, min distance {fmt(rp['min_distance_m'])} m, "
+                      f"peak force {fmt(rp['peak_contact_force_n'])} N, tank min {fmt(rp['tank_energy_min_j'])} J, "
+                      f"faults {len(rp['faults'])}, cycle compute p99 {fmt(rp['cycle_time_us']['p99'])} us (emulated CPU in the VM)")
+    (out / "summary.md").write_text("\n".join(md) + "\n")
+
+    print()
+    print("\n".join(table))
+    print()
+    print("\n".join(claim_lines))
+    print()
+    print(f"experiments: summary {out / 'summary.md'}, reports {out / 'report.json'}, figures {out / 'figures'}/, "
+          f"logs {out / 'hil'}/ and {out / 'sil'}/")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
