@@ -35,6 +35,7 @@ reason than the interface being down), 2 usage error.
 from __future__ import annotations
 
 import argparse
+import functools
 import random
 import sys
 
@@ -126,6 +127,7 @@ def build_parser(prog, description):
                    help="time scale of the recorded spacing; 0 = back to back (default 1)")
     p.add_argument("--loop", type=_positive(int), default=1, help="times through the log")
     p.add_argument("--count", type=_nonneg(int), help="stop after this many frames")
+    p.set_defaults(func=_run_injector, inject=additive.replay)
 
     p = sub.add_parser("spoof", help="frames at a node's ids (cantools-encoded)")
     p.add_argument("--bus", required=True)
@@ -141,6 +143,7 @@ def build_parser(prog, description):
                    help="PROX range of every module (default 1000: nothing near)")
     p.add_argument("--cycle", type=_nonneg(int), default=0, help="PROX cycle number")
     _amount(p, 100.0)
+    p.set_defaults(func=_run_injector, inject=additive.spoof, check=_check_spoof)
 
     p = sub.add_parser("flood", help="high-priority frames as fast as possible")
     p.add_argument("--bus", required=True)
@@ -155,6 +158,7 @@ def build_parser(prog, description):
     p.add_argument("--plant-window", type=_plant_window, metavar="FROM,UNTIL",
                    help="with --plant-clock: flood only while the plant time is in [FROM, UNTIL) s")
     _amount(p, 0.0)
+    p.set_defaults(func=_run_injector, inject=additive.flood, check=_check_flood)
 
     p = sub.add_parser("dlc", help="frames at a node's ids with wrong DLCs")
     p.add_argument("--bus", required=True)
@@ -163,12 +167,14 @@ def build_parser(prog, description):
     p.add_argument("--sweep", action="store_true",
                    help="every wrong DLC in turn instead of random ones")
     _amount(p, 100.0)
+    p.set_defaults(func=_run_injector, inject=additive.dlc, check=_need_amount)
 
     p = sub.add_parser("random", help="random ids, DLCs and payloads")
     p.add_argument("--bus", required=True)
     p.add_argument("--ids", choices=("contract", "any"), default="contract",
                    help="ids of cuff.dbc only, or any 11-bit id")
     _amount(p, 100.0)
+    p.set_defaults(func=_run_injector, inject=additive.random_frames, check=_need_amount)
 
     p = sub.add_parser("gateway", help="faulty link node-side bus <-> host-side bus")
     p.add_argument("--node-bus", default="vcan2")
@@ -192,31 +198,43 @@ def build_parser(prog, description):
                    help="stimulus bus whose STIM_TIME frames give the plant time (with --plant-window)")
     p.add_argument("--plant-window", type=_plant_window, metavar="FROM,UNTIL",
                    help="apply the faults only while the plant time is in [FROM, UNTIL) s")
+    p.set_defaults(func=_run_gateway, check=_check_gateway)
 
-    for name, hlp in (("stuck-tof", "ToF of a module stuck at a range"),
-                      ("stuck-cap", "capacitive channel of a module stuck on"),
-                      ("noise", "bursts of random readings")):
-        p = sub.add_parser(name, help=hlp)
-        p.add_argument("--stim", default="vcan1", help="stimulus bus (default vcan1)")
-        p.add_argument("--node", type=_node, required=True)
-        p.add_argument("--module", default="0", type=_module, help="module index or 'all'")
-        p.add_argument("--follow", action="store_true",
-                       help="also answer every true reading of the module at once")
-        p.add_argument("--per-sample", type=_positive(int), default=2,
-                       help="frames sent per true reading with --follow (default 2)")
-        if name == "stuck-tof":
-            p.add_argument("--mm", type=int, default=500, help="the stuck range (default 500)")
-            p.add_argument("--status", type=int, default=0, help="VL53L1X status (default 0)")
-        elif name == "stuck-cap":
-            p.add_argument("--counts", type=int, default=5_000_000,
-                           help="the stuck raw count (default 5e6 aF: far above any baseline)")
-        else:
-            p.add_argument("--burst-ms", type=_positive(float), default=100.0)
-            p.add_argument("--every-ms", type=_positive(float), default=500.0)
-            p.add_argument("--max-mm", type=int, default=1300)
-            p.add_argument("--max-counts", type=int, default=2_000_000)
-        _amount(p, 500.0)
+    p = _sensor_parser(sub, "stuck-tof", "ToF of a module stuck at a range",
+                       [("mm", "tof_mm"), ("status", "tof_status")])
+    p.add_argument("--mm", type=int, default=500, help="the stuck range (default 500)")
+    p.add_argument("--status", type=int, default=0, help="VL53L1X status (default 0)")
+
+    p = _sensor_parser(sub, "stuck-cap", "capacitive channel of a module stuck on",
+                       [("counts", "cap_counts")])
+    p.add_argument("--counts", type=int, default=5_000_000,
+                   help="the stuck raw count (default 5e6 aF: far above any baseline)")
+
+    p = _sensor_parser(sub, "noise", "bursts of random readings",
+                       [("max_mm", "tof_mm"), ("max_counts", "cap_counts")], check=_check_noise)
+    p.add_argument("--burst-ms", type=_positive(float), default=100.0)
+    p.add_argument("--every-ms", type=_positive(float), default=500.0)
+    p.add_argument("--max-mm", type=int, default=1300)
+    p.add_argument("--max-counts", type=int, default=2_000_000)
     return ap
+
+
+def _sensor_parser(sub, name, hlp, limits, check=None):
+    """A sensor-fault subcommand (sensor.run with its name) with the options all three share;
+    limits: (option, stimulus.dbc signal) pairs whose values check (_check_sensor by default)
+    range-checks."""
+    p = sub.add_parser(name, help=hlp)
+    p.add_argument("--stim", default="vcan1", help="stimulus bus (default vcan1)")
+    p.add_argument("--node", type=_node, required=True)
+    p.add_argument("--module", default="0", type=_module, help="module index or 'all'")
+    p.add_argument("--follow", action="store_true",
+                   help="also answer every true reading of the module at once")
+    p.add_argument("--per-sample", type=_positive(int), default=2,
+                   help="frames sent per true reading with --follow (default 2)")
+    _amount(p, 500.0)
+    p.set_defaults(func=_run_injector, inject=functools.partial(sensor.run, name),
+                   check=functools.partial(check or _check_sensor, limits))
+    return p
 
 
 def _prob_counter(s):
@@ -233,59 +251,85 @@ def _module(s):
     return str(v)
 
 
-def _check(ap, args):
-    """Cross-field checks argparse cannot express; parser.error exits 2."""
-    if args.cmd in ("spoof", "flood", "dlc", "random") and args.count is None and args.duration is None:
+# Cross-field checks argparse cannot express, one per subcommand (set_defaults(check=...));
+# parser.error exits 2.
+
+def _need_amount(ap, args):
+    if args.count is None and args.duration is None:
         ap.error(f"{args.cmd}: give --count or --duration")
-    if args.cmd in ("stuck-tof", "stuck-cap", "noise"):
-        if args.count is None and args.duration is None:
-            ap.error(f"{args.cmd}: give --count or --duration")
-        if args.rate_hz <= 0:
-            ap.error(f"{args.cmd}: --rate-hz must be > 0")
-        msg = contract.stim_db().get_message_by_name(f"STIM_N{args.node}")
-        top = int(msg.get_signal_by_name("module").maximum)
-        if args.module != "all" and int(args.module) > top:
-            ap.error(f"{args.cmd}: node {args.node} has modules 0..{top}, got --module {args.module}")
-        def sig_range(name):
-            s = msg.get_signal_by_name(name)
-            return int(s.minimum), int(s.maximum)
-        checks = {"stuck-tof": [("mm", "tof_mm"), ("status", "tof_status")],
-                  "stuck-cap": [("counts", "cap_counts")],
-                  "noise": [("max_mm", "tof_mm"), ("max_counts", "cap_counts")]}[args.cmd]
-        for opt, sig in checks:
-            lo, hi = sig_range(sig)
-            v = getattr(args, opt)
-            if not lo <= v <= hi:
-                ap.error(f"{args.cmd}: --{opt.replace('_', '-')} must be in {lo}..{hi} "
-                         f"({sig} of stimulus.dbc), got {v}")
-        if args.cmd == "noise" and args.burst_ms > args.every_ms:
-            ap.error("noise: --burst-ms must not exceed --every-ms")
-    if args.cmd == "spoof":
-        lo, hi = 0, 1023
-        if not lo <= args.range_mm <= hi:
-            ap.error(f"spoof: --range-mm must be in {lo}..{hi} (PROX mX_range), got {args.range_mm}")
-    if args.cmd == "gateway" and args.node_bus == args.host_bus:
-        ap.error("gateway: --node-bus and --host-bus must differ")
-    if args.cmd == "gateway" and (args.plant_window is None) != (args.plant_clock is None):
-        ap.error("gateway: --plant-window and --plant-clock go together")
-    if args.cmd == "flood" and args.plant_window is not None and args.plant_clock is None:
+
+
+def _check_spoof(ap, args):
+    _need_amount(ap, args)
+    lo, hi = 0, 1023
+    if not lo <= args.range_mm <= hi:
+        ap.error(f"spoof: --range-mm must be in {lo}..{hi} (PROX mX_range), got {args.range_mm}")
+
+
+def _check_flood(ap, args):
+    _need_amount(ap, args)
+    if args.plant_window is not None and args.plant_clock is None:
         ap.error("flood: --plant-window needs --plant-clock")
+
+
+def _check_gateway(ap, args):
+    if args.node_bus == args.host_bus:
+        ap.error("gateway: --node-bus and --host-bus must differ")
+    if (args.plant_window is None) != (args.plant_clock is None):
+        ap.error("gateway: --plant-window and --plant-clock go together")
+
+
+def _check_sensor(limits, ap, args):
+    _need_amount(ap, args)
+    if args.rate_hz <= 0:
+        ap.error(f"{args.cmd}: --rate-hz must be > 0")
+    msg = contract.stim_db().get_message_by_name(f"STIM_N{args.node}")
+    top = int(msg.get_signal_by_name("module").maximum)
+    if args.module != "all" and int(args.module) > top:
+        ap.error(f"{args.cmd}: node {args.node} has modules 0..{top}, got --module {args.module}")
+    for opt, name in limits:
+        sig = msg.get_signal_by_name(name)
+        lo, hi = int(sig.minimum), int(sig.maximum)
+        v = getattr(args, opt)
+        if not lo <= v <= hi:
+            ap.error(f"{args.cmd}: --{opt.replace('_', '-')} must be in {lo}..{hi} "
+                     f"({name} of stimulus.dbc), got {v}")
+
+
+def _check_noise(limits, ap, args):
+    _check_sensor(limits, ap, args)
+    if args.burst_ms > args.every_ms:
+        ap.error("noise: --burst-ms must not exceed --every-ms")
+    if getattr(args, "burst_ms", 0) > getattr(args, "every_ms", 0):
+        ap.error("noise: --burst-ms must not exceed --every-ms")
 
 
 def parse(argv, prog="cuff-fault", description=None):
     """Parsed and cross-checked arguments (usage errors exit 2)."""
     ap = build_parser(prog, description)
     args = ap.parse_args(argv)
-    _check(ap, args)
+    if hasattr(args, "check"):
+        args.check(ap, args)
     return args
 
 
 def inject(args, log, rng):
-    """Run an injector (any command but gateway, which writes its own "end"); returns the
-    totals its "end" record carries: frames (sent), lost, gaps, down_s (busio.Link)."""
-    run = {"replay": additive.replay, "spoof": additive.spoof, "flood": additive.flood,
-           "dlc": additive.dlc, "random": additive.random_frames}.get(args.cmd)
-    return run(args, log, rng) if run else sensor.run(args.cmd, args, log, rng)
+    """Run the injector of a subcommand (any but gateway, which writes its own "end"); returns
+    the totals its "end" record carries: frames (sent), lost, gaps, down_s (busio.Link)."""
+    return args.inject(args, log, rng)
+
+
+def _run_injector(args, log, rng, prog):
+    t = inject(args, log, rng)
+    log.write("end", **t)
+    bus = getattr(args, "bus", None) or args.stim
+    lost = f", {t['lost']} lost while {bus} was down ({t['gaps']} gaps)" if t["gaps"] else ""
+    print(f"{prog} {args.cmd}: {t['frames']} frames sent{lost}", file=sys.stderr)
+
+
+def _run_gateway(args, log, rng, prog):
+    t = gateway.run(args, log, rng)
+    print(f"{prog} gateway: " + ", ".join(f"{k} {v}" for k, v in t.items()), file=sys.stderr)
 
 
 def main(argv=None, prog="cuff-fault", description=__doc__):
@@ -296,15 +340,7 @@ def main(argv=None, prog="cuff-fault", description=__doc__):
     log = ActionLog(args.log, args.cmd)
     log.write("start", argv=list(argv), seed=args.seed)
     try:
-        if args.cmd == "gateway":
-            t = gateway.run(args, log, rng)
-            print(f"{prog} gateway: " + ", ".join(f"{k} {v}" for k, v in t.items()), file=sys.stderr)
-            return 0
-        t = inject(args, log, rng)
-        log.write("end", **t)
-        bus = getattr(args, "bus", None) or args.stim
-        lost = f", {t['lost']} lost while {bus} was down ({t['gaps']} gaps)" if t["gaps"] else ""
-        print(f"{prog} {args.cmd}: {t['frames']} frames sent{lost}", file=sys.stderr)
+        args.func(args, log, rng, prog)
         return 0
     except ToolError as e:
         log.write("error", message=str(e))

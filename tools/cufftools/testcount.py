@@ -249,6 +249,32 @@ def summary(results, codes):
     return lines, ok
 
 
+def _c_program(a):
+    cdir = a.results / "c"
+    cdir.mkdir(parents=True, exist_ok=True)
+    with open(cdir / "programs.jsonl", "a") as f:
+        f.write(json.dumps({"name": a.name, "kind": a.kind, "rc": a.rc}) + "\n")
+    c = c_program(cdir, a.name, a.kind, a.rc)
+    print(f"{a.name}: {c.text()}")
+    for what, detail in c.failures:
+        print(f"  FAILED  {what}")
+        print("".join(f"    {x}\n" for x in detail.splitlines()), end="")
+    return 0
+
+
+def _summary(a):
+    lines, ok = summary(a.results, a.codes)
+    print("\n".join(lines))
+    return 0 if ok else 1
+
+
+def _suite_rc(x):
+    suite, _, rc = x.partition("=")
+    if suite not in SUITES or not rc.lstrip("-").isdigit():
+        raise argparse.ArgumentTypeError(f"want SUITE=RC with SUITE one of {', '.join(SUITES)}, got '{x}'")
+    return suite, int(rc)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", type=pathlib.Path, default=pathlib.Path("build/test-results"))
@@ -257,31 +283,12 @@ def main(argv=None):
     p.add_argument("name")
     p.add_argument("kind", choices=("cmocka", "plain"))
     p.add_argument("rc", type=int)
+    p.set_defaults(func=_c_program)
     s = sub.add_parser("summary")
-    s.add_argument("codes", nargs="+", metavar="SUITE=RC")
+    s.add_argument("codes", nargs="+", type=_suite_rc, metavar="SUITE=RC")
+    s.set_defaults(func=_summary)
     a = ap.parse_args(argv)
-
-    if a.cmd == "c-program":
-        cdir = a.results / "c"
-        cdir.mkdir(parents=True, exist_ok=True)
-        with open(cdir / "programs.jsonl", "a") as f:
-            f.write(json.dumps({"name": a.name, "kind": a.kind, "rc": a.rc}) + "\n")
-        c = c_program(cdir, a.name, a.kind, a.rc)
-        print(f"{a.name}: {c.text()}")
-        for what, detail in c.failures:
-            print(f"  FAILED  {what}")
-            print("".join(f"    {x}\n" for x in detail.splitlines()), end="")
-        return 0
-
-    codes = []
-    for x in a.codes:
-        suite, _, rc = x.partition("=")
-        if suite not in SUITES or not rc.lstrip("-").isdigit():
-            ap.error(f"want SUITE=RC with SUITE one of {', '.join(SUITES)}, got '{x}'")
-        codes.append((suite, int(rc)))
-    lines, ok = summary(a.results, codes)
-    print("\n".join(lines))
-    return 0 if ok else 1
+    return a.func(a)
 
 
 def cli(argv=None):
