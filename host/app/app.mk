@@ -41,7 +41,7 @@ DEFERRED += telem_test_rules
 # with the MuJoCo plant alone beside it (tools/bench-sil; a tool, not a test).
 .PHONY: bench-sil
 bench-sil: $(BUILD)/bin/robot-host $(BUILD)/bin/bench-plant $(GENERATED)
-	@tools/bench-sil $(BENCH_SIL_FLAGS)
+	@$(PY) tools/bench-sil $(BENCH_SIL_FLAGS)
 
 # Real-time pacing (issue 11 item 7): robot-host --sil --realtime with clock_nanosleep alone and
 # with the spin margin, normal and SCHED_FIFO, round robin; wake-up jitter median / p99, overruns,
@@ -49,4 +49,4 @@ bench-sil: $(BUILD)/bin/robot-host $(BUILD)/bin/bench-plant $(GENERATED)
 # BENCH_RT_FLAGS='--runs 9 --spin-us 0,50,100,150,200'.
 .PHONY: bench-rt
 bench-rt: $(BUILD)/bin/robot-host $(GENERATED)
-	@tools/bench-rt $(BENCH_RT_FLAGS)
+	@$(PY) tools/bench-rt $(BENCH_RT_FLAGS)

@@ -15,6 +15,6 @@ $(eval $(call c_program,qp-bench,host/qp/qp_bench.c $(QP_SRCS) $(QP_JSON_SRCS) h
 
 .PHONY: bench-qp bench-host
 bench-qp: $(BUILD)/bin/qp-bench
-	@tools/bench-qp
+	@$(PY) tools/bench-qp
 
 bench-host: bench-qp

@@ -14,6 +14,7 @@ import json
 import math
 import pathlib
 import subprocess
+import sys
 import threading
 import time
 
@@ -38,7 +39,7 @@ def run_tool(*args, log=None, timeout=300, check=True, process=False):
     """tools/cuff-fault ARGS as a process (process=True), or its main() in this process."""
     argv = (["--log", str(log)] if log else []) + [str(a) for a in args]
     if process:
-        cmd = [str(TOOL)] + argv
+        cmd = [sys.executable, str(TOOL)] + argv
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
         rc, err = r.returncode, r.stderr
     else:
@@ -161,7 +162,7 @@ def test_usage_errors_exit_2(argv):
 
 
 def test_help_lists_every_subcommand():
-    r = subprocess.run([str(TOOL), "--help"], capture_output=True, text=True,
+    r = subprocess.run([sys.executable, str(TOOL), "--help"], capture_output=True, text=True,
                        timeout=60)
     assert r.returncode == 0
     for sub in ("replay", "spoof", "flood", "dlc", "random", "gateway", "stuck-tof", "stuck-cap",
@@ -281,7 +282,7 @@ class Gateway:
         argv = ["--seed", str(seed), "--log", str(self.log), "gateway", *[str(a) for a in args]]
         self.proc = self.thread = None
         if process:
-            self.proc = subprocess.Popen([str(TOOL), *argv],
+            self.proc = subprocess.Popen([sys.executable, str(TOOL), *argv],
                                          stderr=subprocess.PIPE, text=True)
         else:
             ns = cli.parse(argv)

@@ -144,7 +144,7 @@ class Gateway:
 
     def __init__(self, logpath, seed, window_s):
         self.log = pathlib.Path(logpath)
-        self.argv = [str(ROOT / "tools" / "cuff-fault"), "--seed", str(seed), "--log", str(logpath),
+        self.argv = [sys.executable, str(ROOT / "tools" / "cuff-fault"), "--seed", str(seed), "--log", str(logpath),
                      "gateway", "--node", "3", "--node-bus", "vcan2", "--host-bus", "vcan0", "--direction", "up",
                      "--down-ids", "node"]
         if window_s:

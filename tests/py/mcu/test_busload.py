@@ -3,6 +3,7 @@ import json
 import math
 import pathlib
 import subprocess
+import sys
 
 import cantools
 import cuffdesc
@@ -14,7 +15,7 @@ TOOL = ROOT / "tools" / "busload"
 
 
 def run(*args):
-    return subprocess.run([str(TOOL), *map(str, args)], cwd=ROOT,
+    return subprocess.run([sys.executable, str(TOOL), *map(str, args)], cwd=ROOT,
                           capture_output=True, text=True, timeout=60)
 
 

@@ -26,7 +26,7 @@ def test_bench_tool_runs(tmp_path):
     bench = BUILD / "bin" / "qp-bench"
     assert bench.exists(), "build/bin/qp-bench missing: run make"
     out = tmp_path / "figures.json"
-    p = subprocess.run([str(ROOT / "tools/bench-qp"), "--cycles", "1500",
+    p = subprocess.run([str(ROOT / ".venv/bin/python"), str(ROOT / "tools/bench-qp"), "--cycles", "1500",
                         "--rounds", "1", "--out", str(tmp_path), "--json", str(out)], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr + p.stdout
     for name in ("ours (Goldfarb-Idnani, C)", "daqp", "osqp", "quadprog", "median us", "p99 us"):

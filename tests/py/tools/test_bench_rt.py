@@ -11,7 +11,7 @@ from conftest import BIN, ROOT
 def test_bench_rt_runs_every_configuration(tmp_path):
     assert (BIN / "robot-host").exists(), "build/bin/robot-host missing: run make"
     out = tmp_path / "rt.json"
-    p = subprocess.run([str(ROOT / "tools/bench-rt"), "--runs", "2", "--duration", "0.2",
+    p = subprocess.run([str(ROOT / ".venv/bin/python"), str(ROOT / "tools/bench-rt"), "--runs", "2", "--duration", "0.2",
                         "--spin-us", "0,100", "--rt-priority", "0", "--json", str(out)],
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr + p.stdout
@@ -28,6 +28,6 @@ def test_bench_rt_runs_every_configuration(tmp_path):
 
 
 def test_bench_rt_bad_margin_is_refused():
-    p = subprocess.run([str(ROOT / "tools/bench-rt"), "--spin-us", "0,1000"],
+    p = subprocess.run([str(ROOT / ".venv/bin/python"), str(ROOT / "tools/bench-rt"), "--spin-us", "0,1000"],
                        capture_output=True, text=True, timeout=60)
     assert p.returncode == 2 and "0..999" in p.stderr
