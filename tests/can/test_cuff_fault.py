@@ -31,9 +31,8 @@ STIM = cantools.database.load_file(str(ROOT / "proto" / "stimulus.dbc"))
 vcan = pytest.mark.vcan
 
 
-sys.path.insert(0, str(ROOT / "tools"))
-from cufffault import cli, gateway  # noqa: E402
-from cufffault.actionlog import ActionLog  # noqa: E402
+from cufffault import cli, gateway
+from cufffault.actionlog import ActionLog
 
 
 def run_tool(*args, log=None, timeout=300, check=True, process=False):
