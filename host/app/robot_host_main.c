@@ -365,8 +365,6 @@ int main(int argc, char **argv)
     if (b != 0) {
         rc = b < 0 ? 0 : b;
         goto out;
-    /* the QP times its solves on the host clock (qp_t.solve_us) */
-    cfg.ctrl.rx.qp.clock = (qp_clock_t){.now_ns = rt_clock_monotonic.now_ns, .ctx = rt_clock_monotonic.ctx};
     }
     const uint64_t n_cycles = (uint64_t)llround(cfg.sf.world.duration_s * 1e6 / WORLD_DT_US);
     rh_run_start(&run);
