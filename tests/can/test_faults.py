@@ -51,8 +51,12 @@ TANK_FLOOR_SLACK_J = 1e-3            # "at its floor": a rise of 1 Nm/rad at q~ 
 # Per step: the kinds that must be detected, each with its detection bound in plant ms
 # (docs/supervisor.md), whether no other kind may appear for that cuff ("exclusive"), and the
 # reaction. The bound is from the injection: the first injected frame (tools/cuff-fault log,
-# cangen's flood in candump), the first dropped PROX frame (gateway), the launcher's action
-# (signal, ip link), or the start of the plant's sensor fault (its window, exact).
+# cangen's flood in candump), the first dropped PROX frame (gateway), or the start of the
+# plant's sensor fault (its window, exact). For a stopped or killed node and the bus taken down
+# ("silence") it is from the moment the bus fell silent: the node's (the bus's) last frame in
+# candump before the detection. The launcher's record of its signal or ioctl only places the
+# step in its window: under load the launcher can be descheduled between writing it and acting
+# (seen: 11 ms of plant time, so a heartbeat_timeout "311 ms after" a SIGSTOP that came later).
 STEPS = {
     "crc": {"detect": {"crc": 2.0}, "exclusive": True},
     "counter": {"detect": {"counter": 2.0}, "exclusive": True, "ref": "second"},
@@ -62,9 +66,12 @@ STEPS = {
     "frame_timeout": {"detect": {"frame_timeout": 11.0}, "exclusive": False},
     "stuck_sensor": {"detect": {"stuck_sensor": 600.0}, "exclusive": False},
     "implausible": {"detect": {"implausible": 80.0}, "exclusive": False},
-    "heartbeat_timeout": {"detect": {"heartbeat_timeout": 301.0}, "exclusive": False},
-    "node_killed": {"detect": {"frame_timeout": 21.0, "heartbeat_timeout": 301.0}, "exclusive": False},
-    "bus_down": {"detect": {"bus_error": 11.0}, "exclusive": False},
+    # 302 ms from the node's last frame on the bus: 300 ms of age, one cycle for the supervisor's
+    # 1 ms steps and one for the host's receipt (a frame is taken by the next cycle's drain).
+    "heartbeat_timeout": {"detect": {"heartbeat_timeout": 302.0}, "exclusive": False, "ref": "silence"},
+    "node_killed": {"detect": {"frame_timeout": 21.0, "heartbeat_timeout": 302.0}, "exclusive": False,
+                    "ref": "silence"},
+    "bus_down": {"detect": {"bus_error": 11.0}, "exclusive": False, "ref": "silence"},
 }
 RESULTS = {}
 
@@ -166,6 +173,31 @@ class Campaign:
         off = start["t_wall"] - start["t_mono"]
         return [times[0] - off, times[-1] - off]
 
+    def silence_us(self, node, before_us):
+        """Plant time of the last frame on vcan0 from cuff `node` (0: from anyone) that the
+        host's cycles place at or before before_us: when the node (or the bus) fell silent."""
+        if not hasattr(self, "_frames"):
+            self.candump()
+            self._frames = sorted((t, cid) for (cid, _), ts in self.dump.items() for t in ts)
+            r = json.loads((self.dir / "inject-launcher.jsonl").read_text().splitlines()[0])
+            self._wall_minus_mono = r["t_wall"] - r["t_mono"]
+        mine = {0x380 + node, 0x480 + node, 0x490 + node, 0x4A0 + node, 0x700 + node}   # CFG_RSP, DIAG, HB
+        last = None
+        for t_wall, cid in self._frames:
+            if node and not (cid in mine or (0x200 <= cid < 0x300 and (cid >> 4) & 0xF == node)):
+                continue   # proto/cuff.dbc: PROX 0x2n0 + pair, and the node's other frames
+            if cid == 0x000:
+                continue   # the flood's id
+            try:
+                t = self.plant_us(t_wall - self._wall_minus_mono)
+            except AssertionError:
+                continue   # before the first control cycle
+            if t > before_us:
+                break
+            last = t
+        assert last is not None, f"no frame of cuff {node} on vcan0 before {before_us / 1e6:.3f} s"
+        return last
+
     def on_bus(self, r):
         """When an injected frame really was on vcan0: candump has the kernel's receive time,
         which is what the host saw (the injector stamps the moment just before its write; in a
@@ -263,7 +295,8 @@ def check_step(c, name):
             assert hit, f"{name}: no {kind} event for cuff {n}; got {sorted(kinds)}"
             det = hit[0].utime
             lat_ms = (det - t_inj) / 1e3
-            ref = inj[1] if spec.get("ref") == "second" and len(inj) > 1 else t_inj
+            ref = (inj[1] if spec.get("ref") == "second" and len(inj) > 1
+                   else c.silence_us(node, det) if spec.get("ref") == "silence" else t_inj)
             assert 0.0 <= lat_ms, f"{name}: {kind} at {det} before the injection at {t_inj}"
             assert (det - ref) / 1e3 <= bound_ms, \
                 f"{name}: cuff {n} {kind} detected {lat_ms:.1f} ms after the injection (bound {bound_ms} ms)"
