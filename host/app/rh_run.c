@@ -145,8 +145,8 @@ void rh_run_cycle(rh_run *r, uint64_t k)
     }
     const float cycle_us = r->last_start_us ? (float)(start - r->last_start_us) : 0.0f;
     r->last_start_us = start;
-    r->w->get_state(r->w->ctx, &r->ws);
-    if (r->world_failed) bus_error(r, t_us, "stimulus write failed");   /* the last step's (sim rig) */
+    if (r->w->get_state(r->w->ctx, &r->ws) != WORLD_OK || r->world_failed)
+        bus_error(r, t_us, "stimulus write failed");   /* the sim rig's, for the nodes */
 
     /* 2., 3. */
     cuff_bus_cycle(r, t_us);

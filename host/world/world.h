@@ -25,7 +25,7 @@
 
 typedef enum {
     WORLD_OK = 0,
-    WORLD_ERROR = 1                   /* the step happened, but something around it failed
+    WORLD_ERROR = 1                   /* the call did its work, but something around it failed
                                          (e.g. the rig's stimulus write); counted by the caller */
 } world_status;
 
@@ -59,7 +59,9 @@ typedef struct {
 
 typedef struct world {
     void *ctx;
-    void (*get_state)(void *ctx, world_state *st);
+    /* The state now. WORLD_ERROR: read, but something around it failed (e.g. the rig's
+     * stimulus write for the nodes); counted by the caller. */
+    world_status (*get_state)(void *ctx, world_state *st);
     /* Torques for the next step; clipped at the torque limits (counted in world_stats). */
     void (*apply_torque)(void *ctx, const double tau_nm[WORLD_NJ]);
     /* Let one control period (WORLD_DT_US) pass. */

@@ -13,13 +13,18 @@ typedef struct {
     plant *p;
     stim_sink sink;
     int has_sink;
+    int pending;     /* a step's readings not yet handed to the sink */
 } rig_world_ctx;
 
 static rig_world_ctx g_rig;
 
-static void get_state(void *ctx, world_state *st)
+/* The plant's state, and, first thing in the cycle as before the world boundary existed, what
+ * the sensors sampled in the step that ended to the nodes, stamped with that plant time: the
+ * stimulus bus then carries plant time t while the host's cycle t runs (tools/hil-faults
+ * places its steps by it). */
+static world_status get_state(void *ctx, world_state *st)
 {
-    const rig_world_ctx *r = ctx;
+    rig_world_ctx *r = ctx;
     plant_state ps;
     plant_get_state(r->p, &ps);
     st->t_s = ps.t_s;
@@ -27,6 +32,13 @@ static void get_state(void *ctx, world_state *st)
     memcpy(st->qd_rad_s, ps.qd_rad_s, sizeof st->qd_rad_s);
     memcpy(st->tau_msr_nm, ps.tau_msr_nm, sizeof st->tau_msr_nm);
     memcpy(st->tau_ext_nm, ps.tau_ext_nm, sizeof st->tau_ext_nm);
+    if (!r->has_sink || !r->pending) return WORLD_OK;
+    r->pending = 0;
+    plant_stats pst;
+    plant_get_stats(r->p, &pst);
+    const uint64_t t_us = pst.steps * PLANT_DT_US;
+    return r->sink.put(r->sink.ctx, plant_sensors(r->p), plant_sensor_model(r->p), t_us) == 0 ? WORLD_OK
+                                                                                             : WORLD_ERROR;
 }
 
 static void apply_torque(void *ctx, const double tau_nm[WORLD_NJ])
@@ -35,18 +47,12 @@ static void apply_torque(void *ctx, const double tau_nm[WORLD_NJ])
     plant_apply_torque(r->p, tau_nm);
 }
 
-/* The plant step, then what its sensors sampled in it to the nodes, stamped with the plant
- * time the step ended at. */
 static world_status step(void *ctx)
 {
     rig_world_ctx *r = ctx;
     plant_step(r->p);
-    if (!r->has_sink) return WORLD_OK;
-    plant_stats pst;
-    plant_get_stats(r->p, &pst);
-    const uint64_t t_us = pst.steps * PLANT_DT_US;
-    return r->sink.put(r->sink.ctx, plant_sensors(r->p), plant_sensor_model(r->p), t_us) == 0 ? WORLD_OK
-                                                                                             : WORLD_ERROR;
+    r->pending = 1;   /* its readings go out with the next get_state */
+    return WORLD_OK;
 }
 
 static void get_truth(void *ctx, world_truth *t)

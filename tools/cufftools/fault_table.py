@@ -31,9 +31,9 @@ The suite checks this file (`tools/fault-table --check`): the columns step, kind
 and reaction must be what the suite tests; every measured latency must be within its bound.
 The measured columns come from the run that generated the file. Latency: from the injection
 (first injected frame (for `counter`, the second: a spoofed frame whose counter happens to
-be the next one passes, docs/supervisor.md), first flood frame, first dropped PROX frame, or the launcher's
-signal / ip link action, mapped to plant time through `cycle_t.mono_us`; for the plant's sensor faults the
-start of their plant-time window) to the event. Bounds and their derivation:
+be the next one passes, docs/supervisor.md), first flood frame, first dropped PROX frame, or, for a
+stopped or killed node and vcan0 down, the node's (the bus's) last frame in candump, mapped to plant time
+through `cycle_t.mono_us`; for the plant's sensor faults the start of their plant-time window) to the event. Bounds and their derivation:
 docs/supervisor.md. "soft after": detection to every joint that moves the cuff's link at
 <= 30 Nm/rad. "recovered after fault end": from the end of the injection to the `recovered`
 event (at least the 500 ms recover time).
