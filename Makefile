@@ -15,10 +15,11 @@ include mk/config.mk
 include mk/rules.mk
 
 # Parts: proto/ first (it generates code the others include), then every fragment of the
-# other parts, one per module folder (common/common.mk, firmware/firmware.mk, host/qp/qp.mk, ...).
+# other parts, one per module folder (common/common.mk, firmware/firmware.mk, host/qp/qp.mk, ...),
+# and docs/docs.mk (the figures of docs/).
 include proto/proto.mk
 include $(sort $(filter-out proto/proto.mk,$(wildcard proto/*.mk)) $(wildcard common/*.mk firmware/*.mk firmware/*/*.mk host/*.mk host/*/*.mk \
-                         sim/*.mk sim/*/*.mk tests/*.mk tests/*/*.mk tests/*/*/*.mk tools/*.mk))
+                         sim/*.mk sim/*/*.mk tests/*.mk tests/*/*.mk tests/*/*/*.mk tools/*.mk docs/*.mk))
 
 # Rules whose sources span several parts (e.g. robot-host) are evaluated once every fragment
 # has defined its source lists: a fragment appends the name of a `define` block to DEFERRED.
