@@ -9,7 +9,7 @@ GENERATED += $(SIM_MODEL)
 # build/gen/stimulus.c: cantools' packers for proto/stimulus.dbc (proto/can.mk makes it).
 # A scenario file's controller sections are host/config's (HOST_CONFIG_SRCS: the key reader
 # alone, not the controller).
-SIM_SRCS := sim/common/xrng.c sim/sensors/sens_dist.c sim/sensors/sens.c sim/sensors/stim_enc.c \
+SIM_SRCS := $(XRNG_SRCS) sim/sensors/sens_dist.c sim/sensors/sens.c sim/sensors/stim_enc.c \
             sim/scenario/scen.c sim/scenario/scen_file.c $(HOST_CONFIG_SRCS) \
             sim/plant/plant_mujoco.c sim/plant/plant_cull.c $(BUILD)/gen/stimulus.c
 SIM_LIBS := $(MUJOCO_LIBS) -linih
@@ -29,7 +29,7 @@ $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/p
 
 # The host's kinematics (host/kin, KIN_SRCS) against MuJoCo: FK to 1e-6 m, gravity.
 ifneq ($(KIN_SRCS),)
-$(eval $(call c_unit_test,test_sim_kin,tests/unit/sim/test_kin_vs_mujoco.c sim/common/xrng.c $(KIN_SRCS),$(MUJOCO_LIBS)))
+$(eval $(call c_unit_test,test_sim_kin,tests/unit/sim/test_kin_vs_mujoco.c $(XRNG_SRCS) $(KIN_SRCS),$(MUJOCO_LIBS)))
 SIM_KIN_TEST := $(BUILD)/tests/test_sim_kin
 endif
 

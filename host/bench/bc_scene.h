@@ -20,8 +20,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/xrng.h"
 #include "host/perception/perc.h"
-#include "sim/common/xrng.h"
 #include "sim/scenario/scen.h"
 
 typedef struct {

@@ -9,7 +9,7 @@
 BENCH_CYCLE_SRCS = host/bench/bench_cycle_main.c host/bench/bc_replay.c host/bench/bc_scene.c \
                    host/bench/bc_timing.c host/app/compose_config.c host/app/rt_pace.c firmware/node/fw_cfg.c \
                    sim/scenario/scen.c sim/scenario/scen_file.c sim/sensors/sens.c sim/sensors/sens_dist.c \
-                   sim/common/xrng.c $(HOST_CONFIG_SRCS) $(HOST_CONFIG_CTRL_SRCS) $(HOST_CORE_SRCS)
+                   $(XRNG_SRCS) $(HOST_CONFIG_SRCS) $(HOST_CONFIG_CTRL_SRCS) $(HOST_CORE_SRCS)
 
 # The controller's unit test (host/ctrl: trajectory and ctrl_step).
 TEST_CTRL_SRCS = tests/unit/ctrl/test_ctrl.c $(HOST_CORE_SRCS)

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim/common/xrng.h"
+#include "common/xrng.h"
 #include "sim/plant/plant_cull.h"
 
 #define PLANT_LINKS 9u        /* link0..link7 and the payload */

@@ -44,7 +44,7 @@
 #include <mujoco/mujoco.h>
 
 #include "cuff_desc.h"
-#include "sim/common/xrng.h"
+#include "common/xrng.h"
 
 #define SENS_MODULES CUFF_MODULES_TOTAL
 #define SENS_OBST_MAX 8u

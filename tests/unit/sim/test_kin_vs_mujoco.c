@@ -13,8 +13,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include "common/xrng.h"
 #include "host/kin/kin.h"
-#include "sim/common/xrng.h"
 
 #define MODEL "build/gen/sim/iiwa7_cuffs.xml"
 

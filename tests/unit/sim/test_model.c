@@ -14,7 +14,7 @@
 #include <mujoco/mujoco.h>
 
 #include "cuff_geom.h"
-#include "sim/common/xrng.h"
+#include "common/xrng.h"
 
 #define MODEL "build/gen/sim/iiwa7_cuffs.xml"
 #define D2R 0.017453292519943295

@@ -1,10 +1,11 @@
-/* xrng: the plant's own seeded PRNG (xoshiro256** seeded by splitmix64).
+/* xrng: the project's one seeded PRNG (xoshiro256** seeded by splitmix64): the plant's noise
+ * sources (sim/), the benchmark's sensor model (host/bench), the unit tests' random inputs.
  *
  * Why our own: rand()/random() differ between libcs and share hidden state, which would make
  * "same seed, same run, bit for bit" depend on the platform and on who else draws numbers.
  * Every noise source owns one xrng stream, so adding a draw in one model does not shift another. */
-#ifndef SIM_XRNG_H
-#define SIM_XRNG_H
+#ifndef COMMON_XRNG_H
+#define COMMON_XRNG_H
 
 #include <stdint.h>
 

@@ -1,4 +1,4 @@
-#include "sim/common/xrng.h"
+#include "common/xrng.h"
 
 #include <math.h>
 
