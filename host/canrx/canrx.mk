@@ -14,6 +14,3 @@ $(BUILD)/gen/canrx_golden.h: tests/unit/canrx/gen_canrx_golden.py proto/cuff.dbc
 	@echo "  GEN $@"
 	@$(PY) tests/unit/canrx/gen_canrx_golden.py $@
 $(call objs,san,tests/unit/canrx/test_canrx.c): $(BUILD)/gen/canrx_golden.h
-
-# Benchmark (native build): median and p99 per frame and per SYNC cycle.
-$(eval $(call c_program,canrx-bench,host/canrx/canrx_bench.c $(CANRX_SRCS) $(BUILD)/gen/cuff_fw.c,))

@@ -13,6 +13,3 @@ $(foreach t,$(IMP_TESTS),$(eval $(call c_unit_test,$(t),tests/unit/impedance/$(t
 
 # imp-step: the controller on scripted JSON-line inputs (oracle tests in tests/py/impedance/, plots).
 $(eval $(call c_program,imp-step,host/impedance/imp_step_main.c $(IMP_SRCS),-lcjson))
-
-# imp-bench: median and p99 of one imp_process() cycle, native (a tool, not a timed test).
-$(eval $(call c_program,imp-bench,host/impedance/imp_bench.c $(IMP_SRCS),))

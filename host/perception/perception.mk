@@ -12,6 +12,3 @@ $(PERC_GOLDEN): tests/py/kin/gen_perc_golden.py tests/py/kin/iiwa_oracle.py prot
 	@echo "  GEN $@"
 	@$(PY) tests/py/kin/gen_perc_golden.py $@
 $(call objs,san,tests/unit/perception/test_perc_golden.c): $(PERC_GOLDEN)
-
-# Geometry part of the control cycle, timed (a tool, not a test): median and p99 per function.
-$(eval $(call c_program,perc-bench,host/perception/perc_bench.c host/safecfg/sc.c $(PERC_SRCS) $(KIN_SRCS),))

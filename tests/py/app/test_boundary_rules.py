@@ -4,7 +4,9 @@ compiled objects (as tests/py/firmware/test_firmware_rules.py does for the firmw
 1. The control modules (host/kin, perception, qp, reactive, safecfg, impedance, ctrl, canrx,
    supervisor) include nothing of the simulator, of LCM or of the application, and their
    objects call no MuJoCo, LCM or telemetry function. (The programs beside a module, its
-   *_main.c command line tool, *_bench.c benchmark and *_json.c file I/O, are not the module.)
+   *_main.c command line tool and *_json.c file I/O, are not the module.) A module folder
+   includes no module above its own (USES), not even for a tool: the benchmarks, which
+   compose several modules, are host/bench's, and no module folder holds one.
 2. In host/, only the composition root sees sim/: robot-host's main, compose.c and the
    scenario configuration it loads (app_config), and the benchmark programs under host/bench
    (each its own composition: a scene to time the controller on).
@@ -28,7 +30,20 @@ CONTROL_OK = re.compile(r'^(host/(%s)/|cuff(_desc|_geom)?\.h$|proto/e2e/|[a-z0-9
 FORBIDDEN = re.compile(r'^(sim/|lcm/|mujoco/|cuffsafe_|host/app/|host/world/|host/bench/|firmware/)')
 
 
-TOOLS = re.compile(r"_(main|bench|json)\.[ch]$")   # programs beside a module: its CLI, bench, JSON I/O
+TOOLS = re.compile(r"_(main|json)\.[ch]$")   # programs beside a module: its CLI, JSON I/O
+# The modules each control module builds on (its folder's direct includes of host/, besides
+# its own): every edge points down, so no module pulls in a higher one.
+USES = {
+    "kin": set(),
+    "perception": {"kin"},
+    "safecfg": {"kin", "perception"},
+    "qp": set(),
+    "reactive": {"qp"},
+    "impedance": set(),
+    "canrx": set(),
+    "supervisor": {"canrx"},
+    "ctrl": {"kin", "perception", "safecfg", "qp", "reactive", "impedance"},
+}
 
 
 def sources(folder, tools=True):
@@ -48,6 +63,22 @@ def test_control_modules_include_no_world_and_no_lcm(module):
         for inc in includes(f):
             assert not FORBIDDEN.match(inc), f"{f.relative_to(ROOT)} includes {inc}"
             assert CONTROL_OK.match(inc), f"{f.relative_to(ROOT)} includes {inc}"
+
+
+@pytest.mark.parametrize("module", CONTROL)
+def test_control_modules_include_only_the_modules_below(module):
+    assert set(USES) == set(CONTROL)
+    for f in sources(f"host/{module}"):   # the tools beside the module too
+        for inc in includes(f):
+            m = re.match(r"host/([a-z_]+)/", inc)
+            if m:
+                assert m.group(1) in USES[module] | {module}, f"{f.relative_to(ROOT)} includes {inc}"
+
+
+@pytest.mark.parametrize("module", CONTROL)
+def test_no_benchmark_in_a_control_module(module):
+    benches = [str(f.relative_to(ROOT)) for f in sources(f"host/{module}") if "bench" in f.name]
+    assert not benches, f"benchmarks belong in host/bench: {benches}"
 
 
 @pytest.mark.parametrize("module", CONTROL)
