@@ -1,10 +1,14 @@
 # common/: code the host and the simulation share that belongs to neither (no dependency on
-# host/ or sim/). Read before every other part's fragment.
+# host/, sim/ or firmware/; the firmware's Linux-side bench uses it too). Read before every
+# other part's fragment.
 
 # Table-driven INI keys: the host's configuration and the simulated world each own sections
 # of one scenario file (host/config, sim/scenario).
 INI_KEYS_SRCS := common/ini_keys.c
 
 # The one seeded PRNG (xoshiro256** seeded by splitmix64): the plant's noise streams, the
-# benchmark's sensor model, the unit tests' random inputs.
-XRNG_SRCS := common/xrng.c
+# benchmarks' inputs and sensor model, the unit tests' random inputs. XRNG_CORE_SRCS is the
+# generator and its integer draws alone, free of floating point, for the fixed-point
+# firmware's bench (compiled with -mgeneral-regs-only).
+XRNG_CORE_SRCS := common/xrng.c
+XRNG_SRCS      := $(XRNG_CORE_SRCS) common/xrng_real.c

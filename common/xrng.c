@@ -1,6 +1,6 @@
+/* The generator (integer only: also linked by the fixed-point firmware's bench, built with
+ * -mgeneral-regs-only, where a double is a compile error); the real-valued draws are xrng_real.c. */
 #include "common/xrng.h"
-
-#include <math.h>
 
 static uint64_t splitmix64(uint64_t *x)
 {
@@ -36,15 +36,7 @@ uint64_t xrng_next(xrng *r)
     return result;
 }
 
-double xrng_uniform(xrng *r)
+uint32_t xrng_below(xrng *r, uint32_t n)
 {
-    return (double)(xrng_next(r) >> 11) * 0x1.0p-53;
-}
-
-double xrng_gauss(xrng *r)
-{
-    /* 1 - u is in (0, 1], so the log is finite. */
-    const double u1 = 1.0 - xrng_uniform(r);
-    const double u2 = xrng_uniform(r);
-    return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
+    return (uint32_t)(((xrng_next(r) >> 32) * (uint64_t)n) >> 32);
 }

@@ -25,9 +25,9 @@ TEST_CTRL_SRCS = tests/unit/ctrl/test_ctrl.c $(HOST_CORE_SRCS)
 #   imp-bench    median and p99 of one imp_process() cycle, per damping method
 #   perc-bench   the geometry part of the control cycle: median and p99 per function
 #   canrx-bench  median and p99 per received frame and per SYNC cycle
-QP_BENCH_SRCS    = host/bench/qp_bench.c $(RX_SRCS) $(QP_JSON_SRCS) $(KIN_SRCS) $(PERC_SRCS)
-IMP_BENCH_SRCS   = host/bench/imp_bench.c $(IMP_SRCS)
-PERC_BENCH_SRCS  = host/bench/perc_bench.c $(SAFECFG_SRCS) $(PERC_SRCS) $(KIN_SRCS)
+QP_BENCH_SRCS    = host/bench/qp_bench.c $(RX_SRCS) $(QP_JSON_SRCS) $(KIN_SRCS) $(PERC_SRCS) $(XRNG_SRCS)
+IMP_BENCH_SRCS   = host/bench/imp_bench.c $(IMP_SRCS) $(XRNG_SRCS)
+PERC_BENCH_SRCS  = host/bench/perc_bench.c $(SAFECFG_SRCS) $(PERC_SRCS) $(KIN_SRCS) $(XRNG_SRCS)
 CANRX_BENCH_SRCS = host/bench/canrx_bench.c $(CANRX_SRCS) $(BUILD)/gen/cuff_fw.c
 
 define bench_rules

@@ -9,19 +9,14 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/xrng.h"
 #include "host/impedance/imp.h"
 
 #define N IMP_NJ
 #define MAX_CYCLES 1000000
 
-static uint64_t rng_s = 0x1234567u;
-static double urand(double lo, double hi) /* xorshift64*: deterministic, no libc state */
-{
-    rng_s ^= rng_s >> 12;
-    rng_s ^= rng_s << 25;
-    rng_s ^= rng_s >> 27;
-    return lo + (hi - lo) * ((double)((rng_s * 2685821657736338717ull) >> 11) * 0x1.0p-53);
-}
+static xrng rng; /* the inputs' stream, seeded in main() */
+static double urand(double lo, double hi) { return xrng_range(&rng, lo, hi); }
 
 static int cmp(const void *a, const void *b)
 {
@@ -62,6 +57,7 @@ int main(int argc, char **argv)
         }
     }
     static double t_ns[MAX_CYCLES];
+    xrng_seed(&rng, 1, 0);
     printf("imp_process, one 1 kHz cycle, %ld timed cycles per method (native build)\n", cycles);
     for (int method = 0; method < 2; ++method) {
         imp_settings_t s;

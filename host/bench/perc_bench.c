@@ -13,6 +13,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/xrng.h"
 #include "host/perception/perc.h"
 #include "host/safecfg/sc.h"
 
@@ -32,15 +33,6 @@ static int cmp_double(const void *a, const void *b)
 {
     const double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
-}
-
-static uint64_t rng = 0x243F6A8885A308D3ULL;
-static double urand(void)
-{
-    rng ^= rng >> 12;
-    rng ^= rng << 25;
-    rng ^= rng >> 27;
-    return (double)((rng * 2685821657736338717ULL) >> 11) / 9007199254740992.0;
 }
 
 static void report(const char *name, uint32_t n)
@@ -72,14 +64,14 @@ int main(int argc, char **argv)
 
     static double qs[BENCH_NQ][KIN_NJ];
     static perc_reading rd[BENCH_NQ][PERC_NMOD];
+    xrng rng;
+    xrng_seed(&rng, 1, 0);
     for (uint32_t c = 0; c < BENCH_NQ; ++c) {
-        for (uint32_t j = 0; j < KIN_NJ; ++j) {
-            qs[c][j] = kin_iiwa7.q_min_rad[j] + urand() * (kin_iiwa7.q_max_rad[j] - kin_iiwa7.q_min_rad[j]);
-        }
+        for (uint32_t j = 0; j < KIN_NJ; ++j) qs[c][j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
         for (uint32_t k = 0; k < PERC_NMOD; ++k) {
             rd[c][k].tof_valid = 1;
-            rd[c][k].tof_range_m = 0.05 + 0.9 * urand();
-            rd[c][k].cap_active = urand() < 0.25;
+            rd[c][k].tof_range_m = xrng_range(&rng, 0.05, 0.95);
+            rd[c][k].cap_active = xrng_uniform(&rng) < 0.25;
         }
     }
 

@@ -25,6 +25,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/xrng.h"
 #include "host/kin/kin.h"
 #include "host/perception/perc.h"
 #include "host/qp/qp.h"
@@ -32,15 +33,6 @@
 #include "host/reactive/reactive.h"
 
 #define LINE_MAX_CHARS 65536
-
-static uint64_t rng_state = 0x853C49E6748FEA9Bull;
-static double urand_pm1(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return 2.0 * (double)((rng_state * 2685821657736338717ull) >> 11) * 0x1.0p-53 - 1.0;
-}
 
 static int record(const char *path, long cycles)
 {
@@ -65,6 +57,8 @@ static int record(const char *path, long cycles)
     rx_model_iiwa7(&rm);
     rx_settings_default(&rs);
     rx_workspace_init(&rw);
+    xrng noise;
+    xrng_seed(&noise, 1, 0);
 
     const double dt = 1e-3, two_pi = 6.283185307179586;
     double q[KIN_NJ] = {0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0};
@@ -97,12 +91,12 @@ static int record(const char *path, long cycles)
         double off = 0.26 + 0.16 * cos(two_pi * ts / 2.5);
         for (int i = 0; i < 16; ++i) {
             double p[3] = {elbow0[0] - 0.15 + 0.02 * i, elbow0[1] + off, elbow0[2] + 0.05};
-            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * urand_pm1();
+            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * xrng_range(&noise, -1.0, 1.0);
             (void)perc_cloud_add_point(&pc, p);
         }
         for (int i = 0; i < 16; ++i) {
             double p[3] = {c0[0] - 0.15 + 0.1 * (i % 4), c0[1] - 0.15 + 0.1 * (i / 4), c0[2] - 0.2};
-            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * urand_pm1();
+            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * xrng_range(&noise, -1.0, 1.0);
             (void)perc_cloud_add_point(&pc, p);
         }
         perc_closest(&ps, &pm, &kd, &pc, &pr);

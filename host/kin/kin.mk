@@ -3,7 +3,7 @@
 
 KIN_SRCS := host/kin/kin_model.c host/kin/kin_fk.c host/kin/kin_dyn.c
 
-$(eval $(call c_unit_test,test_kin,tests/unit/kin/test_kin.c $(KIN_SRCS),))
+$(eval $(call c_unit_test,test_kin,tests/unit/kin/test_kin.c $(KIN_SRCS) $(XRNG_SRCS),))
 $(eval $(call c_unit_test,test_kin_golden,tests/unit/kin/test_kin_golden.c $(KIN_SRCS),))
 
 # Golden data from the numpy oracle (tests/py/kin), only the golden test waits for it.

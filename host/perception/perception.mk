@@ -3,7 +3,7 @@
 
 PERC_SRCS := host/perception/perc_model.c host/perception/perc_cloud.c host/perception/perc_closest.c
 
-$(eval $(call c_unit_test,test_perc,tests/unit/perception/test_perc.c $(PERC_SRCS) $(KIN_SRCS),))
+$(eval $(call c_unit_test,test_perc,tests/unit/perception/test_perc.c $(PERC_SRCS) $(KIN_SRCS) $(XRNG_SRCS),))
 $(eval $(call c_unit_test,test_perc_golden,tests/unit/perception/test_perc_golden.c $(PERC_SRCS) $(KIN_SRCS),))
 
 # Golden data from numpy and proto/cuffdesc.py; only the golden test waits for it.

@@ -5,4 +5,4 @@
 SAFECFG_SRCS := host/safecfg/sc.c
 SC_SRCS := $(SAFECFG_SRCS)
 
-$(eval $(call c_unit_test,test_safecfg,tests/unit/safecfg/test_safecfg.c $(SAFECFG_SRCS) $(PERC_SRCS) $(KIN_SRCS),))
+$(eval $(call c_unit_test,test_safecfg,tests/unit/safecfg/test_safecfg.c $(SAFECFG_SRCS) $(PERC_SRCS) $(KIN_SRCS) $(XRNG_SRCS),))

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/xrng.h"
 #include "firmware/core/fw_num.h"
 #include "firmware/node/fw_node.h"
 #include "proto/e2e/e2e_p11.h"
@@ -69,20 +70,19 @@ int main(int argc, char **argv)
     n.diag_set.timeout_us = 10000000u;
     n.nmt.state = FW_NMT_OP;
     printf("cuff node firmware, %s build\n", FW_FIXED ? "fixed-point" : "float");
-    uint32_t seed = 12345;
+    xrng rng; /* the samples' values (integer draws only: the fixed build has no float) */
+    xrng_seed(&rng, 1, 0);
     for (uint32_t i = 0; i < reps; i++) {
-        seed = seed * 1103515245u + 12345u;
         fw_sensor_sample s = {(uint8_t)(i % n.module_count), FW_SENSOR_TOF, 0, 0,
-                              (uint16_t)(200u + (seed >> 24)), 0};
+                              (uint16_t)(200u + xrng_below(&rng, 256u)), 0};
         uint64_t t0 = now_ns();
         fw_node_rx_sample(&n, &s);
         g_ns[i] = (uint32_t)(now_ns() - t0);
     }
     report("ToF sample (filter + diagnostics)", reps);
     for (uint32_t i = 0; i < reps; i++) {
-        seed = seed * 1103515245u + 12345u;
         fw_sensor_sample s = {(uint8_t)(i % n.module_count), FW_SENSOR_CAP, 0, 0, 0,
-                              5000000u + (seed >> 20)};
+                              5000000u + xrng_below(&rng, 4096u)};
         uint64_t t0 = now_ns();
         fw_node_rx_sample(&n, &s);
         g_ns[i] = (uint32_t)(now_ns() - t0);

@@ -1,34 +1,16 @@
-/* Test plant and PRNG (see imp_testsim.h). */
+/* Test plant (see imp_testsim.h). */
 #include "imp_testsim.h"
 
 #include <math.h>
 #include <string.h>
 
-static uint64_t next(ts_rng_t *r) /* splitmix64 */
-{
-    uint64_t z = (r->s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-double ts_uniform(ts_rng_t *r, double lo, double hi)
-{
-    return lo + (hi - lo) * ((double)(next(r) >> 11) * 0x1.0p-53);
-}
-
-uint32_t ts_below(ts_rng_t *r, uint32_t n)
-{
-    return (uint32_t)(next(r) % n);
-}
-
-void ts_random_mass(ts_rng_t *r, double diag_lo, double diag_hi, double coupling,
+void ts_random_mass(xrng *r, double diag_lo, double diag_hi, double coupling,
                     double m[TS_N * TS_N])
 {
     /* M = S C S with C a correlation-like matrix (unit diagonal, off-diagonal from a random
      * Gram matrix scaled by `coupling`) and S = diag(sqrt(m_ii)). */
     double b[TS_N * TS_N];
-    for (int i = 0; i < TS_N * TS_N; ++i) b[i] = ts_uniform(r, -1.0, 1.0);
+    for (int i = 0; i < TS_N * TS_N; ++i) b[i] = xrng_range(r, -1.0, 1.0);
     double g[TS_N * TS_N];
     for (int i = 0; i < TS_N; ++i)
         for (int j = 0; j < TS_N; ++j) {
@@ -37,7 +19,7 @@ void ts_random_mass(ts_rng_t *r, double diag_lo, double diag_hi, double coupling
             g[i * TS_N + j] = t;
         }
     double sd[TS_N];
-    for (int i = 0; i < TS_N; ++i) sd[i] = sqrt(ts_uniform(r, diag_lo, diag_hi));
+    for (int i = 0; i < TS_N; ++i) sd[i] = sqrt(xrng_range(r, diag_lo, diag_hi));
     for (int i = 0; i < TS_N; ++i)
         for (int j = 0; j < TS_N; ++j) {
             double c = (i == j) ? 1.0

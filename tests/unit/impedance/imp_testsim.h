@@ -3,20 +3,17 @@
  * EXACTLY over each zero-order-hold interval (constant acceleration), so that
  *   KE(n+1) - KE(n) = (tau_ctrl + tau_ext)^T (q(n+1) - q(n))
  * holds to rounding and every term of the energy balance can be computed independently.
- * Also a small deterministic PRNG, so failures reproduce.
+ * Random inputs come from common/xrng (seeded, so failures reproduce).
  */
 #ifndef IMP_TESTSIM_H
 #define IMP_TESTSIM_H
 
 #include <stdint.h>
 
+#include "common/xrng.h"
 #include "host/impedance/imp_defs.h"
 
 #define TS_N IMP_NJ
-
-typedef struct { uint64_t s; } ts_rng_t;
-double ts_uniform(ts_rng_t *r, double lo, double hi);
-uint32_t ts_below(ts_rng_t *r, uint32_t n);
 
 typedef struct {
     double m[TS_N * TS_N];  /* mass matrix (7 x 7) */
@@ -27,7 +24,7 @@ typedef struct {
 
 /* Random SPD mass matrix: diagonal entries within [diag_lo, diag_hi] times a coupling of up to
  * `coupling` (0: diagonal; < 1 keeps it well conditioned). */
-void ts_random_mass(ts_rng_t *r, double diag_lo, double diag_hi, double coupling,
+void ts_random_mass(xrng *r, double diag_lo, double diag_hi, double coupling,
                     double m[TS_N * TS_N]);
 
 /* Returns 0 if M is not positive definite. */

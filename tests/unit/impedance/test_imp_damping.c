@@ -50,10 +50,11 @@ static void mul(const double a[N * N], const double b[N * N], double c[N * N])
 static void test_diag_formula(void **st)
 {
     (void)st;
-    ts_rng_t r = {1};
+    xrng r;
+    xrng_seed(&r, 1, 0);
     double m[N * N], d[N * N], k[N];
     ts_random_mass(&r, 0.01, 3.0, 0.5, m);
-    for (int i = 0; i < N; ++i) k[i] = ts_uniform(&r, 25.0, 1000.0);
+    for (int i = 0; i < N; ++i) k[i] = xrng_range(&r, 25.0, 1000.0);
     imp_damp_ws_t ws;
     imp_damp_ws_init(&ws);
     assert_int_equal(imp_damping(IMP_DAMP_DIAG, 0.7, k, m, d, &ws), IMP_DAMP_OK);
@@ -82,16 +83,17 @@ static void test_modal_equals_diag_for_diagonal_mass(void **st)
 static void test_modal_property_random(void **st)
 {
     (void)st;
-    ts_rng_t r = {42};
+    xrng r;
+    xrng_seed(&r, 42, 0);
     imp_damp_ws_t ws;
     imp_damp_ws_init(&ws);
     uint32_t max_sweeps = 0;
     for (int trial = 0; trial < 2000; ++trial) {
         double m[N * N], d[N * N], k[N], kk[N * N] = {0}, mi[N * N], t1[N * N], t2[N * N];
-        ts_random_mass(&r, 0.005, 4.0, ts_uniform(&r, 0.0, 0.95), m);
-        double zeta = ts_uniform(&r, 0.05, 1.5);
+        ts_random_mass(&r, 0.005, 4.0, xrng_range(&r, 0.0, 0.95), m);
+        double zeta = xrng_range(&r, 0.05, 1.5);
         for (int i = 0; i < N; ++i) {
-            k[i] = (trial % 7 == 0 && i == 3) ? 0.0 : ts_uniform(&r, 25.0, 1000.0);
+            k[i] = (trial % 7 == 0 && i == 3) ? 0.0 : xrng_range(&r, 25.0, 1000.0);
             kk[i * N + i] = k[i];
         }
         assert_int_equal(imp_damping(IMP_DAMP_MODAL, zeta, k, m, d, &ws), IMP_DAMP_OK);
@@ -114,7 +116,7 @@ static void test_modal_property_random(void **st)
         for (int i = 0; i < N * N; ++i) assert_float_equal(t2[i], t4[i], 1e-8 * scale);
         for (int s = 0; s < 5; ++s) { /* PSD */
             double x[N], q = 0.0;
-            for (int i = 0; i < N; ++i) x[i] = ts_uniform(&r, -1, 1);
+            for (int i = 0; i < N; ++i) x[i] = xrng_range(&r, -1, 1);
             for (int i = 0; i < N; ++i)
                 for (int j = 0; j < N; ++j) q += x[i] * d[i * N + j] * x[j];
             assert_true(q >= -1e-9);
@@ -158,7 +160,8 @@ static void test_not_positive_definite_falls_back(void **st)
 static void test_warm_start_same_result_fewer_sweeps(void **st)
 {
     (void)st;
-    ts_rng_t r = {7};
+    xrng r;
+    xrng_seed(&r, 7, 0);
     double m0[N * N], m1[N * N];
     ts_random_mass(&r, 0.01, 3.0, 0.6, m0);
     ts_random_mass(&r, 0.01, 3.0, 0.6, m1);

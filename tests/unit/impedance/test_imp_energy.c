@@ -169,40 +169,42 @@ typedef struct {
     int steps;
 } trial_cfg_t;
 
-static void random_settings(ts_rng_t *r, imp_settings_t *s, bool tank_on)
+static void random_settings(xrng *r, imp_settings_t *s, bool tank_on)
 {
     imp_settings_default(s);
     s->tank_on = tank_on;
-    s->zeta = ts_uniform(r, 0.02, 1.2);
-    s->damping = ts_below(r, 2) ? IMP_DAMP_MODAL : IMP_DAMP_DIAG;
-    s->k_rise_nm_rad_s = exp(ts_uniform(r, log(100.0), log(1e6)));
-    s->k_fall_nm_rad_s = exp(ts_uniform(r, log(1000.0), log(1e7)));
-    s->tank.t_max_j = exp(ts_uniform(r, log(0.002), log(2.0)));
-    s->tank.t_min_j = s->tank.t_max_j * ts_uniform(r, 1e-3, 0.3);
-    s->tank.t_init_j = ts_uniform(r, s->tank.t_min_j, s->tank.t_max_j);
-    s->tank.refund = ts_below(r, 2);
+    s->zeta = xrng_range(r, 0.02, 1.2);
+    s->damping = xrng_below(r, 2) ? IMP_DAMP_MODAL : IMP_DAMP_DIAG;
+    s->k_rise_nm_rad_s = exp(xrng_range(r, log(100.0), log(1e6)));
+    s->k_fall_nm_rad_s = exp(xrng_range(r, log(1000.0), log(1e7)));
+    s->tank.t_max_j = exp(xrng_range(r, log(0.002), log(2.0)));
+    s->tank.t_min_j = s->tank.t_max_j * xrng_range(r, 1e-3, 0.3);
+    s->tank.t_init_j = xrng_range(r, s->tank.t_min_j, s->tank.t_max_j);
+    s->tank.refund = xrng_below(r, 2);
 }
 
 /* Runs one random trial with the given seed, with or without the tank (same schedule: the
  * schedule's own PRNG stream is separate from the settings' one). */
 static run_result_t random_trial(uint64_t seed, const trial_cfg_t *cfg, bool tank_on)
 {
-    ts_rng_t rs = {seed * 2 + 1}, rsched = {seed * 2 + 2};
+    xrng rs, rsched;
+    xrng_seed(&rs, seed, 0);
+    xrng_seed(&rsched, seed, 1);
     imp_settings_t s;
     random_settings(&rs, &s, tank_on);
     double m[N * N] = {0}, q0[N] = {0}, v0[N] = {0}, qd[N] = {0};
     if (cfg->n_active == 1) {
         for (int i = 0; i < N; ++i) m[i * N + i] = 1.0;
-        m[0] = ts_uniform(&rs, 0.01, 3.0);
+        m[0] = xrng_range(&rs, 0.01, 3.0);
     } else {
-        ts_random_mass(&rs, 0.01, 3.0, ts_uniform(&rs, 0.0, 0.9), m);
+        ts_random_mass(&rs, 0.01, 3.0, xrng_range(&rs, 0.0, 0.9), m);
     }
     for (int i = 0; i < cfg->n_active; ++i) {
-        qd[i] = ts_uniform(&rs, -1.0, 1.0);
-        q0[i] = qd[i] + ts_uniform(&rs, -0.3, 0.3);
-        v0[i] = ts_uniform(&rs, -1.0, 1.0);
+        qd[i] = xrng_range(&rs, -1.0, 1.0);
+        q0[i] = qd[i] + xrng_range(&rs, -0.3, 0.3);
+        v0[i] = xrng_range(&rs, -1.0, 1.0);
     }
-    for (int i = cfg->n_active; i < N; ++i) q0[i] = qd[i] = ts_uniform(&rs, -1.0, 1.0);
+    for (int i = cfg->n_active; i < N; ++i) q0[i] = qd[i] = xrng_range(&rs, -1.0, 1.0);
 
     static loop_t L; /* large: keep it off the (ASan-instrumented) stack */
     loop_init(&L, &s, m, q0, v0, qd);
@@ -212,16 +214,16 @@ static run_result_t random_trial(uint64_t seed, const trial_cfg_t *cfg, bool tan
     double dist[N];
     /* 1-DoF: only link 1 sees obstacles (joint 1 follows the minimum over all links) */
     const int n_obst = cfg->n_active == 1 ? 1 : N;
-    for (int i = 0; i < N; ++i) dist[i] = i < n_obst ? ts_uniform(&rsched, 0.0, 0.5) : INFINITY;
-    const double tau_max = ts_uniform(&rsched, 0.0, 20.0);
+    for (int i = 0; i < N; ++i) dist[i] = i < n_obst ? xrng_range(&rsched, 0.0, 0.5) : INFINITY;
+    const double tau_max = xrng_range(&rsched, 0.0, 20.0);
     for (int n = 0; n < cfg->steps; ++n) {
         for (int i = 0; i < N; ++i) {
-            uint32_t ev = i < n_obst ? ts_below(&rsched, 200) : 200;
-            if (ev == 0) dist[i] = ts_uniform(&rsched, 0.0, 0.5); /* jump: obstacle appears/goes */
-            else if (ev < 100) dist[i] += ts_uniform(&rsched, -0.004, 0.004); /* drift */
-            if (ts_below(&rsched, 100) == 0)
-                env.tau_nm[i] = (i < cfg->n_active && ts_below(&rsched, 3))
-                                    ? ts_uniform(&rsched, -tau_max, tau_max) : 0.0;
+            uint32_t ev = i < n_obst ? xrng_below(&rsched, 200) : 200;
+            if (ev == 0) dist[i] = xrng_range(&rsched, 0.0, 0.5); /* jump: obstacle appears/goes */
+            else if (ev < 100) dist[i] += xrng_range(&rsched, -0.004, 0.004); /* drift */
+            if (xrng_below(&rsched, 100) == 0)
+                env.tau_nm[i] = (i < cfg->n_active && xrng_below(&rsched, 3))
+                                    ? xrng_range(&rsched, -tau_max, tau_max) : 0.0;
         }
         loop_step(&L, &env, dist);
     }

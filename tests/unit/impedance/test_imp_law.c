@@ -92,13 +92,14 @@ static void test_law_constant_high(void **st)
     imp_ws_t ws;
     init_or_fail(&ws, &s);
     imp_in_t in = rest_input();
-    ts_rng_t r = {3};
+    xrng r;
+    xrng_seed(&r, 3, 0);
     for (int i = 0; i < N; ++i) {
-        in.q_rad[i] = ts_uniform(&r, -1, 1);
-        in.q_des_rad[i] = in.q_rad[i] + ts_uniform(&r, -0.01, 0.01);
-        in.qd_rad_s[i] = ts_uniform(&r, -1, 1);
-        in.qd_des_rad_s[i] = ts_uniform(&r, -1, 1);
-        in.g_nm[i] = ts_uniform(&r, -30, 30);
+        in.q_rad[i] = xrng_range(&r, -1, 1);
+        in.q_des_rad[i] = in.q_rad[i] + xrng_range(&r, -0.01, 0.01);
+        in.qd_rad_s[i] = xrng_range(&r, -1, 1);
+        in.qd_des_rad_s[i] = xrng_range(&r, -1, 1);
+        in.g_nm[i] = xrng_range(&r, -30, 30);
         in.dist_link_m[i] = 0.05; /* ignored in constant modes */
     }
     imp_out_t out;

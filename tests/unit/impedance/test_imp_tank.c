@@ -65,18 +65,19 @@ static void test_release_refund_or_heat(void **st)
 static void test_random_ledger_and_bounds(void **st)
 {
     (void)st;
-    ts_rng_t r = {7};
+    xrng r;
+    xrng_seed(&r, 7, 0);
     for (int trial = 0; trial < 2000; ++trial) {
-        imp_tank_settings_t s = {.t_min_j = ts_uniform(&r, 1e-4, 0.01)};
-        s.t_max_j = s.t_min_j + ts_uniform(&r, 1e-3, 2.0);
-        s.t_init_j = ts_uniform(&r, s.t_min_j, s.t_max_j);
-        s.refund = ts_below(&r, 2);
+        imp_tank_settings_t s = {.t_min_j = xrng_range(&r, 1e-4, 0.01)};
+        s.t_max_j = s.t_min_j + xrng_range(&r, 1e-3, 2.0);
+        s.t_init_j = xrng_range(&r, s.t_min_j, s.t_max_j);
+        s.refund = xrng_below(&r, 2);
         imp_tank_t t;
         imp_tank_init(&t, &s);
         double in_total = 0.0; /* everything offered to the tank */
         for (int k = 0; k < 500; ++k) {
-            double e = ts_uniform(&r, 0.0, 0.3 * (s.t_max_j - s.t_min_j));
-            switch (ts_below(&r, 3)) {
+            double e = xrng_range(&r, 0.0, 0.3 * (s.t_max_j - s.t_min_j));
+            switch (xrng_below(&r, 3)) {
             case 0: imp_tank_fill(&t, &s, e); in_total += e; break;
             case 1: imp_tank_release(&t, &s, e); in_total += e; break;
             default: {

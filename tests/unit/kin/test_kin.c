@@ -9,25 +9,18 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "common/xrng.h"
 #include "host/kin/kin.h"
 #include "tests/unit/kin/assert_near.h"
 
 #define PI 3.14159265358979323846
 
-static uint64_t rng_state = 0x2545F4914F6CDD1DULL;
-static double urand(void) /* xorshift64*: deterministic, no libc rand state */
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 2685821657736338717ULL) >> 11) / 9007199254740992.0;
-}
+static xrng rng; /* the tests' one stream, seeded in main() */
+static double urand(void) { return xrng_uniform(&rng); }
 
 static void random_q(double q[KIN_NJ])
 {
-    for (uint32_t j = 0; j < KIN_NJ; ++j) {
-        q[j] = kin_iiwa7.q_min_rad[j] + urand() * (kin_iiwa7.q_max_rad[j] - kin_iiwa7.q_min_rad[j]);
-    }
+    for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
 }
 
 static void test_q0_pose(void **state)
@@ -103,7 +96,7 @@ static void test_jacobians_vs_finite_differences(void **state)
         kin_data d;
         kin_forward(&kin_iiwa7, q, &d);
         /* a point fixed on link `link`, given in its frame */
-        const uint32_t link = 1u + (uint32_t)(urand() * 7.0) % 7u;
+        const uint32_t link = 1u + xrng_below(&rng, 7u);
         const double p_loc[3] = {urand() - 0.5, urand() - 0.5, urand() - 0.5};
         double p_w[3], J[6][KIN_NJ], Jp[3][KIN_NJ], Jf[6][KIN_NJ];
         kin_frame_point(&d, link, p_loc, p_w);
@@ -210,7 +203,7 @@ static void test_mass_matrix_spd_and_energy(void **state)
         double q[KIN_NJ], M[KIN_NJ][KIN_NJ], qd[KIN_NJ];
         random_q(q);
         for (uint32_t j = 0; j < KIN_NJ; ++j) {
-            qd[j] = 2.0 * urand() - 1.0;
+            qd[j] = xrng_range(&rng, -1.0, 1.0);
         }
         kin_data d;
         kin_forward(&kin_iiwa7, q, &d);
@@ -278,6 +271,7 @@ static void test_limits_are_those_of_the_data_sheet(void **state)
 
 int main(void)
 {
+    xrng_seed(&rng, 1, 0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_q0_pose),
         cmocka_unit_test(test_known_bent_poses),

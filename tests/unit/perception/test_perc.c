@@ -9,24 +9,17 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "common/xrng.h"
 #include "cuff_geom.h"
 #include "host/perception/perc.h"
 #include "tests/unit/kin/assert_near.h"
 
-static uint64_t rng_state = 0x9E3779B97F4A7C15ULL;
-static double urand(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 2685821657736338717ULL) >> 11) / 9007199254740992.0;
-}
+static xrng rng; /* the tests' one stream, seeded in main() */
+static double urand(void) { return xrng_uniform(&rng); }
 
 static void random_q(double q[KIN_NJ])
 {
-    for (uint32_t j = 0; j < KIN_NJ; ++j) {
-        q[j] = kin_iiwa7.q_min_rad[j] + urand() * (kin_iiwa7.q_max_rad[j] - kin_iiwa7.q_min_rad[j]);
-    }
+    for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
 }
 
 static perc_model pm;
@@ -326,7 +319,7 @@ static void test_jc_and_distance_gradient(void **state)
         random_q(q);
         kin_data d;
         kin_forward(&kin_iiwa7, q, &d);
-        const uint32_t link = 1u + (uint32_t)(urand() * 7.0) % 7u;
+        const uint32_t link = 1u + xrng_below(&rng, 7u);
         /* a point 0.05 .. 0.35 m from the link's axis middle, in a random direction */
         double mid_l[3], mid[3], dir[3] = {urand() - 0.5, urand() - 0.5, urand() - 0.5};
         for (uint32_t r = 0; r < 3; ++r) {
@@ -444,6 +437,7 @@ static void test_ja_vs_finite_differences(void **state)
 
 int main(void)
 {
+    xrng_seed(&rng, 1, 0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_module_poses),
         cmocka_unit_test(test_readings_to_points),

@@ -10,6 +10,7 @@
 
 #include <cmocka.h>
 
+#include "common/xrng.h"
 #include "host/qp/qp.h"
 #include "tests/unit/qp/qp_fake_clock.h"
 
@@ -31,16 +32,10 @@ static void reset(int32_t n, int32_t m)
     qp_workspace_init(&W);
 }
 
-/* xorshift64*: reproducible random data without libc rand(). */
-static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
-static double urand(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 2685821657736338717ull) >> 11) * 0x1.0p-53;
-}
-static double nrand(void) { return 2.0 * urand() - 1.0; }
+/* Reproducible random data: the tests' one stream (stream 0, seeded in main()). */
+static xrng rng;
+static double urand(void) { return xrng_uniform(&rng); }
+static double nrand(void) { return xrng_range(&rng, -1.0, 1.0); }
 
 static void random_problem(int32_t n, int32_t m)
 {
@@ -485,14 +480,6 @@ static void test_solve_timed_by_the_callers_clock(void **st)
     assert_true(R.solve_ns == 0u);
 }
 
-static double xorshift_u(uint64_t *g)
-{
-    *g ^= *g << 13;
-    *g ^= *g >> 7;
-    *g ^= *g << 17;
-    return (double)(*g >> 11) * 0x1.0p-53;
-}
-
 static void test_active_rows_hold_when_nearly_dependent(void **st)
 {
     (void)st;
@@ -500,10 +487,12 @@ static void test_active_rows_hold_when_nearly_dependent(void **st)
      * 1e-9, over small n: the active sets are as ill-conditioned as they get. Every optimum
      * must still satisfy its active rows to 1e-7 relative to the row's terms (the range-space
      * form's incremental steps alone, without its check of the active rows before it
-     * answers, leave 1.4e-5 here; the null-space form 7.8e-9). Its own generator, so the
-     * other tests' random sequences stay as they were. */
-    uint64_t g = 88172645463325252ull;
-#define NEXT_U() xorshift_u(&g)
+     * answers, left 1.4e-5 here, the null-space form 7.8e-9, both on an earlier generator's
+     * draws; xrng's leave 1.2e-8). Its own stream, so the other tests' random sequences do
+     * not depend on this one. */
+    xrng g;
+    xrng_seed(&g, 1, 1);
+#define NEXT_U() xrng_uniform(&g)
     static qp_workspace_t w;
     qp_workspace_init(&w);
     qp_settings_default(&S);
@@ -559,6 +548,7 @@ static void test_active_rows_hold_when_nearly_dependent(void **st)
 
 int main(void)
 {
+    xrng_seed(&rng, 1, 0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_unconstrained),
         cmocka_unit_test(test_one_row),

@@ -9,6 +9,7 @@
 
 #include <cmocka.h>
 
+#include "common/xrng.h"
 #include "host/qp/qp_json.h"
 
 static qp_problem_t P;
@@ -121,7 +122,8 @@ static void test_mutated_lines(void **st)
     static const char good[] = "{\"H\":[[2,1],[1,3]],\"f\":[1,-1],\"A\":[[1,1],[0.5,-2]],"
                                "\"b\":[1,2],\"lb\":[-1,null],\"ub\":[null,4]}";
     static const char alphabet[] = "[]{},:\"0123456789.-eEnul ";
-    uint64_t x = 88172645463325252ull;
+    xrng g;
+    xrng_seed(&g, 1, 0);
     int32_t n_ok = 0, n_err = 0;
     for (int32_t t = 0; t < 20000; ++t) {
         char line[256];
@@ -129,7 +131,7 @@ static void test_mutated_lines(void **st)
         memcpy(line, good, len + 1);
         int32_t edits = 1 + (int32_t)(t % 4);
         for (int32_t e = 0; e < edits; ++e) {
-            x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+            const uint64_t x = xrng_next(&g);
             size_t k = (size_t)(x % len);
             char c = alphabet[(x >> 20) % (sizeof alphabet - 1)];
             switch ((x >> 40) % 3) {

@@ -10,6 +10,7 @@
 
 #include <cmocka.h>
 
+#include "common/xrng.h"
 #include "host/reactive/reactive.h"
 #include "tests/unit/qp/qp_fake_clock.h"
 
@@ -19,14 +20,8 @@ static rx_input_t IN;
 static rx_workspace_t W;
 static rx_result_t R;
 
-static uint64_t rng_state = 0x2545F4914F6CDD1Dull;
-static double nrand(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return 2.0 * (double)((rng_state * 2685821657736338717ull) >> 11) * 0x1.0p-53 - 1.0;
-}
+static xrng rng; /* the tests' one stream, seeded in main() */
+static double nrand(void) { return xrng_range(&rng, -1.0, 1.0); }
 
 /* A random, well-conditioned 6 x 7 Jacobian and a mid-range posture. */
 static void setup_input(void)
@@ -358,6 +353,7 @@ static void test_random_scenes_always_commanded(void **st)
 
 int main(void)
 {
+    xrng_seed(&rng, 1, 0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_damper, setup),
         cmocka_unit_test_setup(test_free_motion, setup),

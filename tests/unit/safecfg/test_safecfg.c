@@ -10,32 +10,23 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "common/xrng.h"
 #include "host/safecfg/sc.h"
 #include "tests/unit/kin/assert_near.h"
 
-static uint64_t rng_state = 0xD1B54A32D192ED03ULL;
-static double urand(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 2685821657736338717ULL) >> 11) / 9007199254740992.0;
-}
+static xrng rng; /* the tests' one stream, seeded in main() */
+static double urand(void) { return xrng_uniform(&rng); }
 
 static void random_q(double q[KIN_NJ])
 {
-    for (uint32_t j = 0; j < KIN_NJ; ++j) {
-        q[j] = kin_iiwa7.q_min_rad[j] + urand() * (kin_iiwa7.q_max_rad[j] - kin_iiwa7.q_min_rad[j]);
-    }
+    for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
 }
 
 static void random_unit(double u[3])
 {
     double n;
     do {
-        u[0] = 2 * urand() - 1;
-        u[1] = 2 * urand() - 1;
-        u[2] = 2 * urand() - 1;
+        for (int k = 0; k < 3; ++k) u[k] = xrng_range(&rng, -1.0, 1.0);
         n = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     } while (n < 0.1 || n > 1.0);
     u[0] /= n;
@@ -293,6 +284,7 @@ static void test_from_perception(void **state)
 
 int main(void)
 {
+    xrng_seed(&rng, 1, 0);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mc_matches_definition),
         cmocka_unit_test(test_jmc_vs_numerical),
