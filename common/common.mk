@@ -12,3 +12,10 @@ INI_KEYS_SRCS := common/ini_keys.c
 # firmware's bench (compiled with -mgeneral-regs-only).
 XRNG_CORE_SRCS := common/xrng.c
 XRNG_SRCS      := $(XRNG_CORE_SRCS) common/xrng_real.c
+
+# The one percentile of the benchmarks (nearest rank; integer arithmetic but for the sort of
+# doubles, so the fixed-point firmware's bench links it too).
+PCTL_SRCS := common/pctl.c
+
+$(eval $(call c_unit_test,test_xrng,tests/unit/common/test_xrng.c $(XRNG_SRCS),))
+$(eval $(call c_unit_test,test_pctl,tests/unit/common/test_pctl.c $(PCTL_SRCS) $(XRNG_SRCS),))

@@ -49,6 +49,6 @@ $(eval $(call c_program,fw-replay-fixed,$(FW_REPLAY_SRCS),-Wl$(comma)--gc-sectio
 $(eval $(call c_program,fw-replay-float,$(FW_REPLAY_SRCS),,fw-float))
 
 # Native timing of the firmware's work per event: median and p99 (docs/can-bus.md).
-FW_BENCH_SRCS := firmware/port/bench/fw_bench.c $(FW_SRCS) $(XRNG_CORE_SRCS)
+FW_BENCH_SRCS := firmware/port/bench/fw_bench.c $(FW_SRCS) $(XRNG_CORE_SRCS) $(PCTL_SRCS)
 $(eval $(call c_program,fw-bench-fixed,$(FW_BENCH_SRCS),-Wl$(comma)--gc-sections,fw-fixed))
 $(eval $(call c_program,fw-bench-float,$(FW_BENCH_SRCS),,fw-float))

@@ -19,7 +19,7 @@ SIM_LIBS := $(MUJOCO_LIBS) -linih
 SIM_RIG_SRCS := sim/rig/rig_world.c sim/rig/sil_nodes.c sim/rig/stim_socketcan.c common/socketcan.c
 
 $(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
-$(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
+$(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c $(PCTL_SRCS) $(SIM_SRCS),$(SIM_LIBS)))
 
 $(eval $(call c_unit_test,test_sim_model,tests/unit/sim/test_model.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_scen,tests/unit/sim/test_scen.c $(SIM_SRCS),$(SIM_LIBS)))

@@ -29,7 +29,11 @@ typedef struct {
 
 void app_stats_init(app_stats *s);
 void stats_hist_add(stats_hist *h, double v);
-/* Value below which a fraction p (0..1) of the samples lie. */
+/* Value below which a fraction p (0..1) of the samples lie: the centre of the STATS_BIN_US bin
+ * that holds the sample of 1-based rank floor(p n) + 1 (h->max for p = 1; 0 without samples).
+ * Not common/pctl's sort of the samples: this summary keeps no samples, so that the control
+ * loop never allocates. The rank is pctl's nearest rank ceil(p n) except where p n is a whole
+ * number (one rank higher), and the value is good to half a bin. */
 double stats_hist_quantile(const stats_hist *h, double p);
 void app_stats_cycle(app_stats *s, const cuffsafe_cycle_t *c, bool realtime);
 void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode, double plant_s,

@@ -13,11 +13,18 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include "common/pctl.h"
+
 uint64_t bc_now_ns(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+double bc_elapsed_us(uint64_t t0_ns, uint64_t t1_ns)
+{
+    return 1e-3 * (double)(t1_ns - t0_ns);
 }
 
 int bc_set_fifo(int prio, char *err, size_t err_len)
@@ -66,23 +73,15 @@ void bc_machine(char *buf, size_t len)
              u.sysname, u.release);
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 bc_stats bc_summarise(double *x, uint32_t n)
 {
     assert(n >= 1u);
-    qsort(x, n, sizeof *x, cmp_double);
+    pctl_sort_f64(x, n);
     double sum = 0.0;
     for (uint32_t i = 0; i < n; i++) sum += x[i];
-    /* nearest rank: ceil(0.99 n), 1-based */
-    const uint64_t rank = ((uint64_t)n * 99u + 99u) / 100u;
     bc_stats s = {
-        .median = (n % 2u) ? x[n / 2u] : 0.5 * (x[n / 2u - 1u] + x[n / 2u]),
-        .p99 = x[rank - 1u],
+        .median = x[pctl_index(n, PCTL_MEDIAN)],
+        .p99 = x[pctl_index(n, PCTL_P99)],
         .max = x[n - 1u],
         .mean = sum / (double)n,
     };

@@ -8,6 +8,8 @@
 
 /* CLOCK_MONOTONIC in nanoseconds. */
 uint64_t bc_now_ns(void);
+/* t1_ns - t0_ns (two bc_now_ns readings) in microseconds. */
+double bc_elapsed_us(uint64_t t0_ns, uint64_t t1_ns);
 
 /* prio 1..99: run under SCHED_FIFO at that priority (needs CAP_SYS_NICE); 0: back to
  * SCHED_OTHER. 0, or -1 with the reason in err. */
@@ -24,8 +26,9 @@ typedef struct {
     double median, p99, max, mean;
 } bc_stats;
 
-/* Statistics of x[0..n-1] (n >= 1); sorts x in place. p99 is the nearest-rank percentile: the
- * smallest sample with at least 99 % of the samples at or below it. */
+/* Statistics of x[0..n-1] (n >= 1); sorts x in place. median and p99 are nearest-rank
+ * percentiles (common/pctl.h): the smallest sample with at least 50 % (99 %) of the samples at
+ * or below it. */
 bc_stats bc_summarise(double *x, uint32_t n);
 
 #endif

@@ -11,8 +11,12 @@
 # host/canrx, host/impedance, host/kin, ...), whose source lists the programs need, so every
 # program rule here is evaluated after every fragment (DEFERRED).
 
+# What every benchmark program links: bc_timing (clock, SCHED_FIFO, median / p99 / max of a
+# sample) and common/pctl, the one percentile.
+BENCH_TIMING_SRCS = host/bench/bc_timing.c $(PCTL_SRCS)
+
 BENCH_CYCLE_SRCS = host/bench/bench_cycle_main.c host/bench/bc_replay.c host/bench/bc_scene.c \
-                   host/bench/bc_timing.c host/app/compose_config.c host/app/rt_pace.c firmware/node/fw_cfg.c \
+                   $(BENCH_TIMING_SRCS) host/app/compose_config.c host/app/rt_pace.c firmware/node/fw_cfg.c \
                    sim/scenario/scen.c sim/scenario/scen_file.c sim/sensors/sens.c sim/sensors/sens_dist.c \
                    $(XRNG_SRCS) $(HOST_CONFIG_SRCS) $(HOST_CONFIG_CTRL_SRCS) $(HOST_CORE_SRCS)
 
@@ -25,10 +29,11 @@ TEST_CTRL_SRCS = tests/unit/ctrl/test_ctrl.c $(HOST_CORE_SRCS)
 #   imp-bench    median and p99 of one imp_process() cycle, per damping method
 #   perc-bench   the geometry part of the control cycle: median and p99 per function
 #   canrx-bench  median and p99 per received frame and per SYNC cycle
-QP_BENCH_SRCS    = host/bench/qp_bench.c $(RX_SRCS) $(QP_JSON_SRCS) $(KIN_SRCS) $(PERC_SRCS) $(XRNG_SRCS)
-IMP_BENCH_SRCS   = host/bench/imp_bench.c $(IMP_SRCS) $(XRNG_SRCS)
-PERC_BENCH_SRCS  = host/bench/perc_bench.c $(SAFECFG_SRCS) $(PERC_SRCS) $(KIN_SRCS) $(XRNG_SRCS)
-CANRX_BENCH_SRCS = host/bench/canrx_bench.c $(CANRX_SRCS) $(BUILD)/gen/cuff_fw.c
+QP_BENCH_SRCS     = host/bench/qp_bench.c $(BENCH_TIMING_SRCS) $(RX_SRCS) $(QP_JSON_SRCS) $(KIN_SRCS) $(PERC_SRCS) \
+                    $(XRNG_SRCS)
+IMP_BENCH_SRCS    = host/bench/imp_bench.c $(BENCH_TIMING_SRCS) $(IMP_SRCS) $(XRNG_SRCS)
+PERC_BENCH_SRCS   = host/bench/perc_bench.c $(BENCH_TIMING_SRCS) $(SAFECFG_SRCS) $(PERC_SRCS) $(KIN_SRCS) $(XRNG_SRCS)
+CANRX_BENCH_SRCS  = host/bench/canrx_bench.c $(BENCH_TIMING_SRCS) $(CANRX_SRCS) $(BUILD)/gen/cuff_fw.c
 
 define bench_rules
 $(call c_program,bench-cycle,$(sort $(BENCH_CYCLE_SRCS)),$(MUJOCO_LIBS) -linih)

@@ -164,11 +164,6 @@ static int restart(const ctrl_model *cm, const app_config *cfg, bench_state *b)
     return 0;
 }
 
-static double elapsed_us(uint64_t t0, uint64_t t1)
-{
-    return 1e-3 * (double)(t1 - t0);
-}
-
 /* Pass 1: ctrl_step alone. Returns the number of cycles whose command differed from the
  * recording's, or -1 on a restart failure. */
 static int64_t pass_full(const ctrl_model *cm, const app_config *cfg, bench_state *b, uint32_t warmup,
@@ -183,7 +178,7 @@ static int64_t pass_full(const ctrl_model *cm, const app_config *cfg, bench_stat
         const uint64_t t0 = bc_now_ns();
         ctrl_step(cm, &cfg->ctrl, &b->cd, in, &out, BC_CYCLE_US);
         const uint64_t t1 = bc_now_ns();
-        if (i >= warmup) g_samples_us[P_FULL][i - warmup] = elapsed_us(t0, t1);
+        if (i >= warmup) g_samples_us[P_FULL][i - warmup] = bc_elapsed_us(t0, t1);
         n_diff += memcmp(out.tau_nm, g_rec.tau_nm[k], sizeof out.tau_nm) != 0 ||
                   memcmp(out.q_des_rad, g_rec.q_des_rad[k], sizeof out.q_des_rad) != 0;
     }
@@ -208,7 +203,7 @@ static int64_t pass_parts(const ctrl_model *cm, const app_config *cfg, bench_sta
         uint64_t t0 = bc_now_ns();
         (void)perc_cycle(&cs->perc, cm->km, &cm->pm, in->q_rad, in->rd, &b->d, &b->cloud, &b->closest);
         uint64_t t1 = bc_now_ns();
-        t[P_PERC] = elapsed_us(t0, t1);
+        t[P_PERC] = bc_elapsed_us(t0, t1);
 
         ctrl_step(cm, cs, &b->cd, in, &out, BC_CYCLE_US);
         ctrl_data *cd = &b->cd;
@@ -216,23 +211,23 @@ static int64_t pass_parts(const ctrl_model *cm, const app_config *cfg, bench_sta
         t0 = bc_now_ns();
         sc_from_perception(&sc_on, &cd->d, &cd->closest, &b->sc);
         t1 = bc_now_ns();
-        t[P_SC] = elapsed_us(t0, t1);
+        t[P_SC] = bc_elapsed_us(t0, t1);
 
         t0 = bc_now_ns();
         kin_gravity(cm->km, &cd->d, b->g_nm);
         kin_mass_matrix(cm->km, &cd->d, b->mass);
         t1 = bc_now_ns();
-        t[P_DYN] = elapsed_us(t0, t1);
+        t[P_DYN] = bc_elapsed_us(t0, t1);
 
         t0 = bc_now_ns();
         rx_process(&cm->rxm, &cs->rx, &cd->rxin, &b->rxw, &b->rxr, BC_CYCLE_US);
         t1 = bc_now_ns();
-        t[P_RX] = elapsed_us(t0, t1);
+        t[P_RX] = bc_elapsed_us(t0, t1);
 
         t0 = bc_now_ns();
         (void)imp_process(&b->imp, &cd->impin, &b->impout, BC_CYCLE_US);
         t1 = bc_now_ns();
-        t[P_IMP] = elapsed_us(t0, t1);
+        t[P_IMP] = bc_elapsed_us(t0, t1);
 
         if (i >= warmup) {
             for (int p = P_PERC; p < P_COUNT; p++) g_samples_us[p][i - warmup] = t[p];
@@ -336,7 +331,7 @@ int main(int argc, char **argv)
     for (uint32_t i = 0; i < 1000u; i++) {
         const uint64_t t0 = bc_now_ns();
         const uint64_t t1 = bc_now_ns();
-        timer_us[i] = elapsed_us(t0, t1);
+        timer_us[i] = bc_elapsed_us(t0, t1);
     }
     const bc_stats timer = bc_summarise(timer_us, 1000u);
 

@@ -10,31 +10,18 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "common/pctl.h"
 #include "cuff_fw.h"
+#include "host/bench/bc_timing.h"
 #include "host/canrx/canrx.h"
 
 #define FRAMES_MAX 32u
 
-static uint64_t now_ns(void)
+/* The p-th percentile (p in hundredths of a percent) of v[0..n-1]; v must be sorted. */
+static unsigned long long pct(const uint64_t *v, size_t n, uint32_t p_x100)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
-}
-
-static int cmp_u64(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return (x > y) - (x < y);
-}
-
-static uint64_t pct(uint64_t *v, size_t n, double p)
-{
-    qsort(v, n, sizeof v[0], cmp_u64);
-    size_t i = (size_t)(p * (double)(n - 1));
-    return v[i];
+    return (unsigned long long)v[pctl_index(n, p_x100)];
 }
 
 static uint8_t ctr[0x800];
@@ -92,24 +79,24 @@ int main(int argc, char **argv)
         if (c % 50 == 0) {
             fr[k - 1].data[3] ^= 1u; /* bad CRC */
         }
-        uint64_t t0 = now_ns();
+        uint64_t t0 = bc_now_ns();
         canrx_sync(&cfg, &st, (uint32_t)c, t_us);
         for (uint32_t j = 0; j < k; j++) {
-            uint64_t a = now_ns();
+            uint64_t a = bc_now_ns();
             canrx_result r = canrx_process_frame(&cfg, &st, &fr[j], t_us + 100u * (j + 1u));
-            per_frame[nf++] = now_ns() - a;
+            per_frame[nf++] = bc_now_ns() - a;
             rejected += (r != CANRX_OK);
         }
-        per_cycle[c] = now_ns() - t0;
+        per_cycle[c] = bc_now_ns() - t0;
         t_us += 10000u;
     }
     printf("canrx-bench: %ld cycles, %zu frames (%u not ok, by design: bad CRCs and the frames "
            "after them)\n", cycles, nf, rejected);
-    printf("per frame: median %llu ns, p99 %llu ns\n", (unsigned long long)pct(per_frame, nf, 0.5),
-           (unsigned long long)pct(per_frame, nf, 0.99));
-    printf("per cycle: median %llu ns, p99 %llu ns (sync + %u..%u frames)\n",
-           (unsigned long long)pct(per_cycle, (size_t)cycles, 0.5),
-           (unsigned long long)pct(per_cycle, (size_t)cycles, 0.99), 16u, 19u);
+    pctl_sort_u64(per_frame, nf);
+    pctl_sort_u64(per_cycle, (size_t)cycles);
+    printf("per frame: median %llu ns, p99 %llu ns\n", pct(per_frame, nf, PCTL_MEDIAN), pct(per_frame, nf, PCTL_P99));
+    printf("per cycle: median %llu ns, p99 %llu ns (sync + %u..%u frames)\n", pct(per_cycle, (size_t)cycles, PCTL_MEDIAN),
+           pct(per_cycle, (size_t)cycles, PCTL_P99), 16u, 19u);
     free(per_frame);
     free(per_cycle);
     return 0;

@@ -7,9 +7,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "common/xrng.h"
+#include "host/bench/bc_timing.h"
 #include "host/impedance/imp.h"
 
 #define N IMP_NJ
@@ -17,19 +17,6 @@
 
 static xrng rng; /* the inputs' stream, seeded in main() */
 static double urand(double lo, double hi) { return xrng_range(&rng, lo, hi); }
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double now_ns(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
-}
 
 /* A mass matrix of the iiwa's magnitudes (kg m^2) with coupling, SPD by construction. */
 static void mass(double m[N * N])
@@ -56,7 +43,7 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    static double t_ns[MAX_CYCLES];
+    static double t_us[MAX_CYCLES];
     xrng_seed(&rng, 1, 0);
     printf("imp_process, one 1 kHz cycle, %ld timed cycles per method (native build)\n", cycles);
     for (int method = 0; method < 2; ++method) {
@@ -79,17 +66,15 @@ int main(int argc, char **argv)
                 in.g_nm[i] = urand(-30, 30);
                 in.dist_link_m[i] = urand(0.05, 0.6);
             }
-            double t0 = now_ns();
+            const uint64_t t0 = bc_now_ns();
             imp_process(&ws, &in, &out, 1000u);
-            double t1 = now_ns();
+            const uint64_t t1 = bc_now_ns();
             sink += out.tau_nm[0];
-            if (c >= 0) t_ns[c] = t1 - t0;
+            if (c >= 0) t_us[c] = bc_elapsed_us(t0, t1);
         }
-        qsort(t_ns, (size_t)cycles, sizeof t_ns[0], cmp);
+        const bc_stats st = bc_summarise(t_us, (uint32_t)cycles);
         printf("  damping %-5s  median %6.2f us   p99 %6.2f us   max %6.2f us   (refused %llu, sink %.3g)\n",
-               method ? "modal" : "diag", t_ns[cycles / 2] * 1e-3,
-               t_ns[(size_t)((double)cycles * 0.99)] * 1e-3, t_ns[cycles - 1] * 1e-3,
-               (unsigned long long)ws.tank.n_refused, sink);
+               method ? "modal" : "diag", st.median, st.p99, st.max, (unsigned long long)ws.tank.n_refused, sink);
     }
     /* p99 and max include preemption by whatever else runs on the machine: say how busy it was. */
     FILE *la = fopen("/proc/loadavg", "r");

@@ -11,9 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "common/xrng.h"
+#include "host/bench/bc_timing.h"
 #include "host/perception/perc.h"
 #include "host/safecfg/sc.h"
 
@@ -22,25 +22,10 @@
 
 static double samples_us[BENCH_MAX];
 
-static double now_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 static void report(const char *name, uint32_t n)
 {
-    qsort(samples_us, n, sizeof samples_us[0], cmp_double);
-    const uint32_t i99 = (uint32_t)((double)(n - 1u) * 0.99);
-    printf("%-26s median %8.3f us   p99 %8.3f us   (n = %u)\n", name, samples_us[(n - 1u) / 2u],
-           samples_us[i99], n);
+    const bc_stats s = bc_summarise(samples_us, n);
+    printf("%-26s median %8.3f us   p99 %8.3f us   (n = %u)\n", name, s.median, s.p99, n);
 }
 
 int main(int argc, char **argv)
@@ -89,36 +74,36 @@ int main(int argc, char **argv)
     volatile double sink = 0.0; /* keeps the optimiser from dropping the work */
 
     for (uint32_t i = 0; i < n; ++i) {
-        const double t0 = now_us();
+        const uint64_t t0 = bc_now_ns();
         kin_forward(&kin_iiwa7, qs[i % BENCH_NQ], &d);
-        samples_us[i] = now_us() - t0;
+        samples_us[i] = bc_elapsed_us(t0, bc_now_ns());
         sink += d.pos_m[KIN_FLANGE][2];
     }
     report("kin_forward", n);
 
     for (uint32_t i = 0; i < n; ++i) {
         kin_forward(&kin_iiwa7, qs[i % BENCH_NQ], &d);
-        const double t0 = now_us();
+        const uint64_t t0 = bc_now_ns();
         kin_gravity(&kin_iiwa7, &d, g);
-        samples_us[i] = now_us() - t0;
+        samples_us[i] = bc_elapsed_us(t0, bc_now_ns());
         sink += g[1];
     }
     report("kin_gravity", n);
 
     for (uint32_t i = 0; i < n; ++i) {
         kin_forward(&kin_iiwa7, qs[i % BENCH_NQ], &d);
-        const double t0 = now_us();
+        const uint64_t t0 = bc_now_ns();
         kin_mass_matrix(&kin_iiwa7, &d, M);
-        samples_us[i] = now_us() - t0;
+        samples_us[i] = bc_elapsed_us(t0, bc_now_ns());
         sink += M[1][1];
     }
     report("kin_mass_matrix", n);
 
     uint32_t pts = 0;
     for (uint32_t i = 0; i < n; ++i) {
-        const double t0 = now_us();
+        const uint64_t t0 = bc_now_ns();
         perc_cycle(&ps, &kin_iiwa7, &pm, qs[i % BENCH_NQ], rd[i % BENCH_NQ], &d, &pc, &pr);
-        samples_us[i] = now_us() - t0;
+        samples_us[i] = bc_elapsed_us(t0, bc_now_ns());
         sink += pr.min_dist_m;
         pts += pc.n_pts;
     }
@@ -126,9 +111,9 @@ int main(int argc, char **argv)
 
     for (uint32_t i = 0; i < n; ++i) {
         perc_cycle(&ps, &kin_iiwa7, &pm, qs[i % BENCH_NQ], rd[i % BENCH_NQ], &d, &pc, &pr);
-        const double t0 = now_us();
+        const uint64_t t0 = bc_now_ns();
         sc_from_perception(&ss, &d, &pr, &sr);
-        samples_us[i] = now_us() - t0;
+        samples_us[i] = bc_elapsed_us(t0, bc_now_ns());
         sink += sr.f_lin[0];
     }
     report("sc_from_perception", n);

@@ -23,9 +23,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "common/xrng.h"
+#include "host/bench/bc_timing.h"
 #include "host/kin/kin.h"
 #include "host/perception/perc.h"
 #include "host/qp/qp.h"
@@ -133,28 +133,6 @@ static int record(const char *path, long cycles)
     return 0;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* median and p99 of v (sorts v) */
-static void stats(double *v, size_t n, double *med, double *p99)
-{
-    qsort(v, n, sizeof *v, cmp_double);
-    *med = v[n / 2];
-    size_t k = (size_t)ceil(0.99 * (double)n) - 1;
-    *p99 = v[k < n ? k : n - 1];
-}
-
-static double now_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
-}
-
 static int time_file(const char *path, long rounds, const char *sol_path)
 {
     FILE *in = fopen(path, "r");
@@ -216,17 +194,17 @@ static int time_file(const char *path, long rounds, const char *sol_path)
         qp_workspace_init(&w);
         for (size_t i = 0; i < n; ++i) {
             hot = probs[i];
-            double t0 = now_us();
+            const uint64_t t0 = bc_now_ns();
             qp_solve(&hot, &cold, &w, &r);
-            t_cold[(size_t)rd * n + i] = now_us() - t0;
+            t_cold[(size_t)rd * n + i] = bc_elapsed_us(t0, bc_now_ns());
             if (rd == 0) it_cold += r.iterations;
         }
         qp_workspace_init(&w);
         for (size_t i = 0; i < n; ++i) {
             hot = probs[i];
-            double t0 = now_us();
+            const uint64_t t0 = bc_now_ns();
             qp_solve(&hot, &warm, &w, &r);
-            t_warm[(size_t)rd * n + i] = now_us() - t0;
+            t_warm[(size_t)rd * n + i] = bc_elapsed_us(t0, bc_now_ns());
             if (rd == 0) {
                 it_warm += r.iterations;
                 kept += r.warm_kept;
@@ -245,26 +223,20 @@ static int time_file(const char *path, long rounds, const char *sol_path)
             qp_workspace_init(&w);
             for (size_t i = 0; i < n; ++i) {
                 hot = probs[i];
-                double t0 = now_us();
+                const uint64_t t0 = bc_now_ns();
                 qp_status_t st = qp_setup(&hot, set, &w);
-                double t1 = now_us();
+                const uint64_t t1 = bc_now_ns();
                 if (st == QP_OPTIMAL) qp_solve_setup(&hot, set, &w, &r);
-                double t2 = now_us();
-                ts[(size_t)rd * n + i] = t1 - t0;
-                ta[(size_t)rd * n + i] = t2 - t1;
+                const uint64_t t2 = bc_now_ns();
+                ts[(size_t)rd * n + i] = bc_elapsed_us(t0, t1);
+                ta[(size_t)rd * n + i] = bc_elapsed_us(t1, t2);
             }
         }
     }
-    double cm, c99, wm, w99;
-    size_t ns = n * (size_t)rounds;
-    stats(t_cold, ns, &cm, &c99);
-    stats(t_warm, ns, &wm, &w99);
-    double sm, s99, am, a99;
-    stats(t_setup, ns, &sm, &s99);
-    stats(t_active, ns, &am, &a99);
-    double csm, cs99, cam, ca99;
-    stats(t_csetup, ns, &csm, &cs99);
-    stats(t_cactive, ns, &cam, &ca99);
+    const uint32_t ns = (uint32_t)(n * (size_t)rounds);
+    const bc_stats c = bc_summarise(t_cold, ns), wa = bc_summarise(t_warm, ns);
+    const bc_stats ws = bc_summarise(t_setup, ns), wp = bc_summarise(t_active, ns);
+    const bc_stats cs = bc_summarise(t_csetup, ns), cp = bc_summarise(t_cactive, ns);
     printf("{\"instances\":%zu,\"rounds\":%ld,\"optimal\":%ld,\"rows_mean\":%.3f,"
            "\"active_mean\":%.3f,"
            "\"cold\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f},"
@@ -273,9 +245,9 @@ static int time_file(const char *path, long rounds, const char *sol_path)
            "\"warm_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
            "\"cold_setup\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
            "\"cold_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f}}\n",
-           n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, cm, c99,
-           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n, (double)kept / (double)n, sm, s99, am, a99, csm, cs99,
-           cam, ca99);
+           n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, c.median, c.p99,
+           (double)it_cold / (double)n, wa.median, wa.p99, (double)it_warm / (double)n, (double)kept / (double)n,
+           ws.median, ws.p99, wp.median, wp.p99, cs.median, cs.p99, cp.median, cp.p99);
     int rc = 0;
     if (sol_path) {
         FILE *so = fopen(sol_path, "w");

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/pctl.h"
 #include "sim/tools/pd_hold.h"
 
 #define STEPS_MAX 200000u
@@ -26,12 +27,6 @@ static double now_us(void) { return clock_us(CLOCK_MONOTONIC); }
 /* CPU time of this thread: what the step costs, without the time other processes on a
  * shared machine take the core away (which the wall-clock p99 does include). */
 static double cpu_us(void) { return clock_us(CLOCK_THREAD_CPUTIME_ID); }
-
-static int cmp_dbl(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 static double sample_us[STEPS_MAX];
 
@@ -85,8 +80,8 @@ int main(int argc, char **argv)
         sample_us[k] = now_us() - t0;
         cpu_full_us += cpu_us() - c0;
     }
-    qsort(sample_us, steps, sizeof sample_us[0], cmp_dbl);
-    const double med = sample_us[steps / 2], p99 = sample_us[(steps * 99) / 100];
+    pctl_sort_f64(sample_us, steps);
+    const double med = sample_us[pctl_index(steps, PCTL_MEDIAN)], p99 = sample_us[pctl_index(steps, PCTL_P99)];
 
     if (plant_reset(p, &sf.world, err, sizeof err)) {
         fprintf(stderr, "bench-plant: %s\n", err);

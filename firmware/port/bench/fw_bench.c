@@ -10,6 +10,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/pctl.h"
 #include "common/xrng.h"
 #include "firmware/core/fw_num.h"
 #include "firmware/node/fw_node.h"
@@ -26,17 +27,11 @@ static uint64_t now_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
-static int cmp_u32(const void *a, const void *b)
-{
-    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
-}
-
 static void report(const char *what, uint32_t n)
 {
-    qsort(g_ns, n, sizeof g_ns[0], cmp_u32);
-    printf("%-34s median %6u ns   p99 %6u ns   (n=%u)\n", what, (unsigned)g_ns[n / 2],
-           (unsigned)g_ns[(uint32_t)((uint64_t)n * 99u / 100u)], (unsigned)n);
+    pctl_sort_u32(g_ns, n);
+    printf("%-34s median %6u ns   p99 %6u ns   (n=%u)\n", what, (unsigned)g_ns[pctl_index(n, PCTL_MEDIAN)],
+           (unsigned)g_ns[pctl_index(n, PCTL_P99)], (unsigned)n);
 }
 
 static fw_can_frame sync_frame(e2e_p11_protect_state *st, uint16_t cycle)
