@@ -1,5 +1,6 @@
 /* pctl: the one percentile of the project's benchmarks (host/bench, sim/tools/bench_plant.c,
- * firmware/port/bench/fw_bench.c); tools/cufftools/benchstat.py is its Python twin.
+ * firmware/port/bench/fw_bench.c); tools/telemetry/pctl.py is its Python twin, which every
+ * Python tool uses (tools/report, tools/bench-qp, bench-sil, bench-rt).
  * (robot-host's end-of-run summary is the one other percentile: it keeps a fixed histogram,
  * not its samples, so that its loop never allocates, and reads percentiles off the bins:
  * host/app/stats.h.)

@@ -32,8 +32,8 @@ import sys
 import tempfile
 
 import lcm
-import numpy as np
 from telemetry.channels import cycle_t
+from telemetry.pctl import percentile
 
 from . import ROOT
 from .benchstat import machine, pct
@@ -116,7 +116,7 @@ def main():
         sc = ROOT / "sim" / "scenarios" / f"{n}.ini"
         cm, c99 = pct(cyc[n])
         for sink, xs in (("file log", x_file[n]), ("memq", x_mem[n])):
-            med, worst = float(np.median(xs)), float(min(xs))
+            med, worst = float(percentile(xs, 50)), float(min(xs))
             row = {"scenario": n, "telemetry": sink, "rt_factor_median": med, "rt_factor_worst": worst}
             if sink == "file log":
                 row.update(cycle_us_median=cm, cycle_us_p99=c99)

@@ -1,9 +1,11 @@
-"""What the benchmark tools (tools/bench-qp, tools/bench-sil) share: the machine line they
-print and their median / p99 (nearest rank)."""
+"""What the benchmark tools (tools/bench-qp, tools/bench-sil, tools/bench-rt) share: the
+machine line they print and their median / p99 (nearest rank: telemetry.pctl, the definition
+of the C benchmarks' common/pctl.h, so that bench-qp's peers and our solver's own figures
+from build/bin/qp-bench are alike)."""
 import os
 import platform
 
-import numpy as np
+from telemetry.pctl import percentile
 
 
 def machine():
@@ -21,5 +23,5 @@ def machine():
 
 def pct(v):
     """(median, p99) of v, nearest rank."""
-    v = np.sort(np.asarray(v, dtype=float))
-    return float(v[len(v) // 2]), float(v[int(np.ceil(0.99 * len(v))) - 1])
+    median, p99 = percentile(v, (50, 99))
+    return float(median), float(p99)

@@ -15,6 +15,7 @@ import sys
 import numpy as np
 
 from . import iso15066, series
+from .pctl import percentile
 from .channels import CHANNELS
 from .logread import LogError, read_log
 
@@ -40,7 +41,8 @@ def _stats(values):
     v = np.asarray(values, dtype=float)
     if v.size == 0:
         return {"median": None, "p99": None, "max": None, "n": 0}
-    return {"median": _f(np.median(v)), "p99": _f(np.percentile(v, 99)), "max": _f(v.max()), "n": int(v.size)}
+    median, p99 = percentile(v, (50, 99))
+    return {"median": _f(median), "p99": _f(p99), "max": _f(v.max()), "n": int(v.size)}
 
 
 def _run_info(log):

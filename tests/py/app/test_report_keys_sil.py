@@ -144,6 +144,11 @@ def cnt(v):
     return type(v) is int and v >= 0
 
 
+def nearest_rank(v, p):
+    """numpy's nearest-rank percentile (method="inverted_cdf"): tools/report's definition."""
+    return np.percentile(v, p, method="inverted_cdf")
+
+
 def eq(a, b):
     """Equal to the log: the report computes in float64 what the log holds."""
     return flt(a) and a == pytest.approx(b, rel=1e-12, abs=1e-12)
@@ -208,8 +213,8 @@ def zero(r):
 def stat_checks(prefix, values_of, lo, hi, n_of):
     """median / p99 / max / n of one _stats object: the log's figures, ordered, within [lo, hi]."""
     return {
-        f"{prefix}.median": lambda v, r: flt(v) and lo <= v <= hi and eq(v, np.median(values_of(r))),
-        f"{prefix}.p99": lambda v, r: flt(v) and v >= r.rep_at(prefix)["median"] and eq(v, np.percentile(values_of(r), 99)),
+        f"{prefix}.median": lambda v, r: flt(v) and lo <= v <= hi and eq(v, nearest_rank(values_of(r), 50)),
+        f"{prefix}.p99": lambda v, r: flt(v) and v >= r.rep_at(prefix)["median"] and eq(v, nearest_rank(values_of(r), 99)),
         f"{prefix}.max": lambda v, r: flt(v) and v >= r.rep_at(prefix)["p99"] and eq(v, values_of(r).max()),
         f"{prefix}.n": lambda v, r: cnt(v) and v == n_of(r),
     }
@@ -282,9 +287,9 @@ CHECKS = {
     and ((1 <= v <= 50) if r.rows and not r.stop else v == 0),
     # measured (0 on real logs before issue 12): a solve takes ~0.2-1 us here; a median outside
     # 0.01-100 us would be a unit or clock error, a p99 over a whole 1 ms cycle a real problem
-    "qp.solve_us.median": lambda v, r: flt(v) and 0.01 < v < 100.0 and eq(v, np.median(r.solve_us)),
+    "qp.solve_us.median": lambda v, r: flt(v) and 0.01 < v < 100.0 and eq(v, nearest_rank(r.solve_us, 50)),
     "qp.solve_us.p99": lambda v, r: flt(v) and r.rep["qp"]["solve_us"]["median"] <= v < 1000.0
-    and eq(v, np.percentile(r.solve_us, 99)),
+    and eq(v, nearest_rank(r.solve_us, 99)),
     "qp.solve_us.max": solve_us_max_ok,
     "qp.solve_us.n": lambda v, r: v == r.n and bool((r.solve_us > 0.0).all()),  # every cycle solved and timed
     "qp.solve_us_p99": lambda v, r: v == r.rep["qp"]["solve_us"]["p99"],

@@ -15,6 +15,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[3]
 REPORT = ROOT / "tools" / "report"
 
 
+def nearest_rank(v, p):
+    """numpy's nearest-rank percentile (method="inverted_cdf"): tools/report's definition."""
+    return np.percentile(v, p, method="inverted_cdf")
+
+
 def run_report(*args):
     return subprocess.run([str(REPORT), *map(str, args)], capture_output=True, text=True, timeout=120)
 
@@ -96,8 +101,8 @@ def test_cycle_time_from_compute_us_in_lockstep(variable_run):
     c = rep["cycle_time_us"]
     v = f32(truth["compute_us"])
     assert c["source"] == "compute_us"
-    assert c["median"] == pytest.approx(np.median(v))
-    assert c["p99"] == pytest.approx(np.percentile(v, 99))
+    assert c["median"] == pytest.approx(nearest_rank(v, 50))
+    assert c["p99"] == pytest.approx(nearest_rank(v, 99))
     assert c["max"] == pytest.approx(v.max())
 
 
@@ -108,8 +113,8 @@ def test_cycle_time_from_cycle_us_in_realtime(tmp_path):
     v = f32(truth["cycle_us"])[1:]  # the first cycle's 0 (no period yet) is left out
     assert c["n"] == truth["n"] - 1
     assert c["source"] == "cycle_us"
-    assert c["median"] == pytest.approx(np.median(v)) and 990 < c["median"] < 1010
-    assert c["p99"] == pytest.approx(np.percentile(v, 99))
+    assert c["median"] == pytest.approx(nearest_rank(v, 50)) and 990 < c["median"] < 1010
+    assert c["p99"] == pytest.approx(nearest_rank(v, 99))
     assert c["max"] == pytest.approx(v.max())
 
 
@@ -128,7 +133,7 @@ def test_qp_summary(variable_run):
     assert q["slack_max_mps"] == pytest.approx(truth["qp_slack"].max()) and q["slack_max_mps"] > 0
     assert q["iterations_max"] == int(truth["qp_iter"].max())
     ran = f32(truth["qp_solve_us"])[truth["qp_exact_status"] != -1]  # the bad-input cycle's 0 is left out
-    assert q["solve_us"] == {"median": pytest.approx(np.median(ran)), "p99": pytest.approx(np.percentile(ran, 99)),
+    assert q["solve_us"] == {"median": pytest.approx(nearest_rank(ran, 50)), "p99": pytest.approx(nearest_rank(ran, 99)),
                              "max": pytest.approx(ran.max()), "n": n - 1}
     assert q["solve_us_p99"] == q["solve_us"]["p99"]
 
