@@ -10,6 +10,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "common/pctl.h"
+#include "common/xrng.h"
 #include "firmware/core/fw_num.h"
 #include "firmware/node/fw_node.h"
 #include "proto/e2e/e2e_p11.h"
@@ -25,17 +27,11 @@ static uint64_t now_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
-static int cmp_u32(const void *a, const void *b)
-{
-    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
-}
-
 static void report(const char *what, uint32_t n)
 {
-    qsort(g_ns, n, sizeof g_ns[0], cmp_u32);
-    printf("%-34s median %6u ns   p99 %6u ns   (n=%u)\n", what, (unsigned)g_ns[n / 2],
-           (unsigned)g_ns[(uint32_t)((uint64_t)n * 99u / 100u)], (unsigned)n);
+    pctl_sort_u32(g_ns, n);
+    printf("%-34s median %6u ns   p99 %6u ns   (n=%u)\n", what, (unsigned)g_ns[pctl_index(n, PCTL_MEDIAN)],
+           (unsigned)g_ns[pctl_index(n, PCTL_P99)], (unsigned)n);
 }
 
 static fw_can_frame sync_frame(e2e_p11_protect_state *st, uint16_t cycle)
@@ -69,20 +65,19 @@ int main(int argc, char **argv)
     n.diag_set.timeout_us = 10000000u;
     n.nmt.state = FW_NMT_OP;
     printf("cuff node firmware, %s build\n", FW_FIXED ? "fixed-point" : "float");
-    uint32_t seed = 12345;
+    xrng rng; /* the samples' values (integer draws only: the fixed build has no float) */
+    xrng_seed(&rng, 1, 0);
     for (uint32_t i = 0; i < reps; i++) {
-        seed = seed * 1103515245u + 12345u;
         fw_sensor_sample s = {(uint8_t)(i % n.module_count), FW_SENSOR_TOF, 0, 0,
-                              (uint16_t)(200u + (seed >> 24)), 0};
+                              (uint16_t)(200u + xrng_below(&rng, 256u)), 0};
         uint64_t t0 = now_ns();
         fw_node_rx_sample(&n, &s);
         g_ns[i] = (uint32_t)(now_ns() - t0);
     }
     report("ToF sample (filter + diagnostics)", reps);
     for (uint32_t i = 0; i < reps; i++) {
-        seed = seed * 1103515245u + 12345u;
         fw_sensor_sample s = {(uint8_t)(i % n.module_count), FW_SENSOR_CAP, 0, 0, 0,
-                              5000000u + (seed >> 20)};
+                              5000000u + xrng_below(&rng, 4096u)};
         uint64_t t0 = now_ns();
         fw_node_rx_sample(&n, &s);
         g_ns[i] = (uint32_t)(now_ns() - t0);

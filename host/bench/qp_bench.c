@@ -23,8 +23,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "common/xrng.h"
+#include "host/bench/bc_timing.h"
 #include "host/kin/kin.h"
 #include "host/perception/perc.h"
 #include "host/qp/qp.h"
@@ -32,15 +33,6 @@
 #include "host/reactive/reactive.h"
 
 #define LINE_MAX_CHARS 65536
-
-static uint64_t rng_state = 0x853C49E6748FEA9Bull;
-static double urand_pm1(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return 2.0 * (double)((rng_state * 2685821657736338717ull) >> 11) * 0x1.0p-53 - 1.0;
-}
 
 static int record(const char *path, long cycles)
 {
@@ -65,6 +57,8 @@ static int record(const char *path, long cycles)
     rx_model_iiwa7(&rm);
     rx_settings_default(&rs);
     rx_workspace_init(&rw);
+    xrng noise;
+    xrng_seed(&noise, 1, 0);
 
     const double dt = 1e-3, two_pi = 6.283185307179586;
     double q[KIN_NJ] = {0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0};
@@ -97,12 +91,12 @@ static int record(const char *path, long cycles)
         double off = 0.26 + 0.16 * cos(two_pi * ts / 2.5);
         for (int i = 0; i < 16; ++i) {
             double p[3] = {elbow0[0] - 0.15 + 0.02 * i, elbow0[1] + off, elbow0[2] + 0.05};
-            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * urand_pm1();
+            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * xrng_range(&noise, -1.0, 1.0);
             (void)perc_cloud_add_point(&pc, p);
         }
         for (int i = 0; i < 16; ++i) {
             double p[3] = {c0[0] - 0.15 + 0.1 * (i % 4), c0[1] - 0.15 + 0.1 * (i / 4), c0[2] - 0.2};
-            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * urand_pm1();
+            for (int k = 0; k < 3; ++k) p[k] += 1e-3 * xrng_range(&noise, -1.0, 1.0);
             (void)perc_cloud_add_point(&pc, p);
         }
         perc_closest(&ps, &pm, &kd, &pc, &pr);
@@ -137,28 +131,6 @@ static int record(const char *path, long cycles)
             cycles, path, n_mode[0], n_mode[1], n_mode[2], (double)rows / (double)cycles,
             rows_max, (double)n_active_obs / (double)cycles, dmin, err_sum / (double)cycles, err_max);
     return 0;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* median and p99 of v (sorts v) */
-static void stats(double *v, size_t n, double *med, double *p99)
-{
-    qsort(v, n, sizeof *v, cmp_double);
-    *med = v[n / 2];
-    size_t k = (size_t)ceil(0.99 * (double)n) - 1;
-    *p99 = v[k < n ? k : n - 1];
-}
-
-static double now_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
 }
 
 static int time_file(const char *path, long rounds, const char *sol_path)
@@ -222,17 +194,17 @@ static int time_file(const char *path, long rounds, const char *sol_path)
         qp_workspace_init(&w);
         for (size_t i = 0; i < n; ++i) {
             hot = probs[i];
-            double t0 = now_us();
+            const uint64_t t0 = bc_now_ns();
             qp_solve(&hot, &cold, &w, &r);
-            t_cold[(size_t)rd * n + i] = now_us() - t0;
+            t_cold[(size_t)rd * n + i] = bc_elapsed_us(t0, bc_now_ns());
             if (rd == 0) it_cold += r.iterations;
         }
         qp_workspace_init(&w);
         for (size_t i = 0; i < n; ++i) {
             hot = probs[i];
-            double t0 = now_us();
+            const uint64_t t0 = bc_now_ns();
             qp_solve(&hot, &warm, &w, &r);
-            t_warm[(size_t)rd * n + i] = now_us() - t0;
+            t_warm[(size_t)rd * n + i] = bc_elapsed_us(t0, bc_now_ns());
             if (rd == 0) {
                 it_warm += r.iterations;
                 kept += r.warm_kept;
@@ -251,26 +223,20 @@ static int time_file(const char *path, long rounds, const char *sol_path)
             qp_workspace_init(&w);
             for (size_t i = 0; i < n; ++i) {
                 hot = probs[i];
-                double t0 = now_us();
+                const uint64_t t0 = bc_now_ns();
                 qp_status_t st = qp_setup(&hot, set, &w);
-                double t1 = now_us();
+                const uint64_t t1 = bc_now_ns();
                 if (st == QP_OPTIMAL) qp_solve_setup(&hot, set, &w, &r);
-                double t2 = now_us();
-                ts[(size_t)rd * n + i] = t1 - t0;
-                ta[(size_t)rd * n + i] = t2 - t1;
+                const uint64_t t2 = bc_now_ns();
+                ts[(size_t)rd * n + i] = bc_elapsed_us(t0, t1);
+                ta[(size_t)rd * n + i] = bc_elapsed_us(t1, t2);
             }
         }
     }
-    double cm, c99, wm, w99;
-    size_t ns = n * (size_t)rounds;
-    stats(t_cold, ns, &cm, &c99);
-    stats(t_warm, ns, &wm, &w99);
-    double sm, s99, am, a99;
-    stats(t_setup, ns, &sm, &s99);
-    stats(t_active, ns, &am, &a99);
-    double csm, cs99, cam, ca99;
-    stats(t_csetup, ns, &csm, &cs99);
-    stats(t_cactive, ns, &cam, &ca99);
+    const uint32_t ns = (uint32_t)(n * (size_t)rounds);
+    const bc_stats c = bc_summarise(t_cold, ns), wa = bc_summarise(t_warm, ns);
+    const bc_stats ws = bc_summarise(t_setup, ns), wp = bc_summarise(t_active, ns);
+    const bc_stats cs = bc_summarise(t_csetup, ns), cp = bc_summarise(t_cactive, ns);
     printf("{\"instances\":%zu,\"rounds\":%ld,\"optimal\":%ld,\"rows_mean\":%.3f,"
            "\"active_mean\":%.3f,"
            "\"cold\":{\"median_us\":%.4f,\"p99_us\":%.4f,\"iter_mean\":%.3f},"
@@ -279,9 +245,9 @@ static int time_file(const char *path, long rounds, const char *sol_path)
            "\"warm_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
            "\"cold_setup\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
            "\"cold_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f}}\n",
-           n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, cm, c99,
-           (double)it_cold / (double)n, wm, w99, (double)it_warm / (double)n, (double)kept / (double)n, sm, s99, am, a99, csm, cs99,
-           cam, ca99);
+           n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, c.median, c.p99,
+           (double)it_cold / (double)n, wa.median, wa.p99, (double)it_warm / (double)n, (double)kept / (double)n,
+           ws.median, ws.p99, wp.median, wp.p99, cs.median, cs.p99, cp.median, cp.p99);
     int rc = 0;
     if (sol_path) {
         FILE *so = fopen(sol_path, "w");
