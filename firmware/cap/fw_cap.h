@@ -7,8 +7,8 @@
  * first-order tracker of alpha = 2^-base_shift per sample, but only while nothing is near
  * (flag off and delta below off_counts), so a hand held still is not learnt away.
  */
-#ifndef FW_CAP_H
-#define FW_CAP_H
+#ifndef FIRMWARE_CAP_FW_CAP_H
+#define FIRMWARE_CAP_FW_CAP_H
 
 #include <stdint.h>
 
@@ -52,4 +52,4 @@ uint8_t fw_cap_strength(const fw_cap *c);
 /* Baseline rounded to counts (tests and diagnostics). */
 int32_t fw_cap_baseline_counts(const fw_cap *c);
 
-#endif /* FW_CAP_H */
+#endif /* FIRMWARE_CAP_FW_CAP_H */

@@ -6,8 +6,8 @@
  * precision float state in the filters (Cortex-M4F). Only the filter arithmetic of
  * fw_tof.c and fw_cap.c differs; everything else is integer in both builds.
  */
-#ifndef FW_NUM_H
-#define FW_NUM_H
+#ifndef FIRMWARE_CORE_FW_NUM_H
+#define FIRMWARE_CORE_FW_NUM_H
 
 #include <stdint.h>
 
@@ -34,4 +34,4 @@ static inline int32_t fw_clamp_i32(int32_t v, int32_t lo, int32_t hi)
     return v < lo ? lo : (v > hi ? hi : v);
 }
 
-#endif /* FW_NUM_H */
+#endif /* FIRMWARE_CORE_FW_NUM_H */

@@ -5,8 +5,8 @@
  * The ToF stuck check looks only at readings the part calls valid: with nothing in view a
  * real part may repeat the same code. Time enters as elapsed microseconds.
  */
-#ifndef FW_MDIAG_H
-#define FW_MDIAG_H
+#ifndef FIRMWARE_DIAG_FW_MDIAG_H
+#define FIRMWARE_DIAG_FW_MDIAG_H
 
 #include <stdint.h>
 
@@ -45,4 +45,4 @@ uint8_t fw_mdiag_cap_silent(const fw_mdiag *d, const fw_mdiag_settings *s);
 /* ToF erroring or silent, or capacitive silent or railed (0 or full scale). */
 uint8_t fw_mdiag_invalid(const fw_mdiag *d, const fw_mdiag_settings *s);
 
-#endif /* FW_MDIAG_H */
+#endif /* FIRMWARE_DIAG_FW_MDIAG_H */

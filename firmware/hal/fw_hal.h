@@ -16,8 +16,8 @@
  *
  * All calls are non-blocking. The API is stable: the MCU builds depend on it.
  */
-#ifndef FW_HAL_H
-#define FW_HAL_H
+#ifndef FIRMWARE_HAL_FW_HAL_H
+#define FIRMWARE_HAL_FW_HAL_H
 
 #include <stdint.h>
 
@@ -72,4 +72,4 @@ typedef struct {
  * checks every id itself, so a port without hardware filters may pass everything. */
 #define FW_HAL_FILTER_NONE_MASK 0x000u
 
-#endif /* FW_HAL_H */
+#endif /* FIRMWARE_HAL_FW_HAL_H */

@@ -1,8 +1,8 @@
 /* board: what differs between the two product parts (clocks, pins, peripheral addresses,
  * interrupt lines). board_stm32g0b1.c (Cortex-M0+) and board_stm32g474.c (Cortex-M4F)
  * implement it; mcu_main.c and mcu_hal.c are the same for both. */
-#ifndef MCU_BOARD_H
-#define MCU_BOARD_H
+#ifndef FIRMWARE_MCU_BOARD_H
+#define FIRMWARE_MCU_BOARD_H
 #include <stdint.h>
 
 /* The two FDCAN instances the node uses. */

@@ -1,6 +1,6 @@
 /* Cortex-M core helpers shared by the board files (board_common.c). */
-#ifndef MCU_BOARD_COMMON_H
-#define MCU_BOARD_COMMON_H
+#ifndef FIRMWARE_MCU_BOARD_COMMON_H
+#define FIRMWARE_MCU_BOARD_COMMON_H
 #include <stdint.h>
 
 void core_systick_start(uint32_t core_clock_hz);

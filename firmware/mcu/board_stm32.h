@@ -2,8 +2,8 @@
  * FDCAN instances, their message RAM and interrupt lines are, the CAN pins, and how its RCC
  * turns the FDCAN and GPIO clocks on. The G0 and G4 families agree on everything else the
  * node touches (RCC_CR's HSE bits, the GPIO MODER/AFR layout, the FDCAN block itself). */
-#ifndef MCU_BOARD_STM32_H
-#define MCU_BOARD_STM32_H
+#ifndef FIRMWARE_MCU_BOARD_STM32_H
+#define FIRMWARE_MCU_BOARD_STM32_H
 #include <stdint.h>
 
 #include "firmware/mcu/board.h"

@@ -11,8 +11,8 @@
  * (single producer, single consumer), so no lock is needed; the main loop refills the TX
  * FIFO with fdcan_tx_kick() (the transmit-complete interrupt wakes it from WFI).
  */
-#ifndef MCU_FDCAN_H
-#define MCU_FDCAN_H
+#ifndef FIRMWARE_MCU_FDCAN_H
+#define FIRMWARE_MCU_FDCAN_H
 #include <stdbool.h>
 #include <stdint.h>
 

@@ -5,8 +5,8 @@
  * the plant plays the sensors. A cuff with real VL53L1X / FDC1004 parts would implement
  * sensor_recv with their I2C drivers instead; those drivers are not written (docs/mcu.md).
  */
-#ifndef MCU_HAL_H
-#define MCU_HAL_H
+#ifndef FIRMWARE_MCU_MCU_HAL_H
+#define FIRMWARE_MCU_MCU_HAL_H
 #include <stdint.h>
 
 #include "firmware/hal/fw_hal.h"

@@ -1,6 +1,6 @@
 /* What the startup code (startup.c) needs from each image. */
-#ifndef MCU_STARTUP_H
-#define MCU_STARTUP_H
+#ifndef FIRMWARE_MCU_STARTUP_H
+#define FIRMWARE_MCU_STARTUP_H
 #include <stdint.h>
 
 typedef enum {

@@ -1,7 +1,7 @@
 /* fw_app.h: the node's main-loop step on top of a HAL (firmware/hal/fw_hal.h): the same
  * code on every port. A port calls fw_app_step() from its loop with the elapsed time. */
-#ifndef FW_APP_H
-#define FW_APP_H
+#ifndef FIRMWARE_NODE_FW_APP_H
+#define FIRMWARE_NODE_FW_APP_H
 
 #include <stdint.h>
 
@@ -19,4 +19,4 @@ typedef struct {
 void fw_app_init(fw_app *a, const fw_hal *hal, uint8_t cuff);
 void fw_app_step(fw_app *a, uint32_t dt_us);
 
-#endif /* FW_APP_H */
+#endif /* FIRMWARE_NODE_FW_APP_H */

@@ -3,8 +3,8 @@
  * Every value is range-checked, and pairs that must stay ordered (capacitive off < on,
  * ToF min < max) are checked against the other value in effect.
  */
-#ifndef FW_CFG_H
-#define FW_CFG_H
+#ifndef FIRMWARE_NODE_FW_CFG_H
+#define FIRMWARE_NODE_FW_CFG_H
 
 #include <stdint.h>
 
@@ -68,4 +68,4 @@ fw_cfg_result fw_cfg_read(const fw_cfg *c, uint8_t module_count, uint8_t param, 
 fw_cfg_result fw_cfg_write(fw_cfg *c, uint8_t module_count, uint8_t param, uint8_t index,
                            int32_t value);
 
-#endif /* FW_CFG_H */
+#endif /* FIRMWARE_NODE_FW_CFG_H */

@@ -14,8 +14,8 @@
  * only in PRE_OPERATIONAL (a sensor is never reconfigured while the host relies on it).
  * Commands that make no sense in a state (START in FAULT, ...) are refused, not queued.
  */
-#ifndef FW_NMT_H
-#define FW_NMT_H
+#ifndef FIRMWARE_NODE_FW_NMT_H
+#define FIRMWARE_NODE_FW_NMT_H
 
 #include <stdint.h>
 
@@ -48,4 +48,4 @@ void fw_nmt_booted(fw_nmt *m);
 /* A fault condition: OPERATIONAL -> FAULT (ignored in other states). */
 void fw_nmt_raise(fw_nmt *m, fw_fault f);
 
-#endif /* FW_NMT_H */
+#endif /* FIRMWARE_NODE_FW_NMT_H */

@@ -9,8 +9,8 @@
  * driver (overrun) or beyond FW_NODE_RX_PER_WINDOW in one FW_NODE_RX_WINDOW_US window,
  * which bounds the work a babbling sender can cause.
  */
-#ifndef FW_NODE_H
-#define FW_NODE_H
+#ifndef FIRMWARE_NODE_FW_NODE_H
+#define FIRMWARE_NODE_FW_NODE_H
 
 #include <stdint.h>
 
@@ -116,4 +116,4 @@ fw_prox_status fw_node_module_status(const fw_node *n, uint8_t m);
 uint16_t fw_node_stuck_mask(const fw_node *n);
 uint16_t fw_node_invalid_mask(const fw_node *n);
 
-#endif /* FW_NODE_H */
+#endif /* FIRMWARE_NODE_FW_NODE_H */

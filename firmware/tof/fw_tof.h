@@ -5,8 +5,8 @@
  * nothing in view above max_mm), then a first-order low-pass on valid ranges. Readings
  * the part flags as errors do not enter the filter. No clock: the caller ages readings.
  */
-#ifndef FW_TOF_H
-#define FW_TOF_H
+#ifndef FIRMWARE_TOF_FW_TOF_H
+#define FIRMWARE_TOF_FW_TOF_H
 
 #include <stdint.h>
 
@@ -62,4 +62,4 @@ uint16_t fw_tof_range_mm(const fw_tof *t);
 
 static inline fw_prox_status fw_tof_status(const fw_tof *t) { return (fw_prox_status)t->status; }
 
-#endif /* FW_TOF_H */
+#endif /* FIRMWARE_TOF_FW_TOF_H */

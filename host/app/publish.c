@@ -25,11 +25,11 @@ void publish_sup_events(telem *tm, supervisor *sv)
 
 /* qp_t carries host/reactive's mode and host/qp's status codes as they are. */
 _Static_assert(CUFFSAFE_QP_T_MODE_EXACT == RX_MODE_QP && CUFFSAFE_QP_T_MODE_SLACK == RX_MODE_SLACK &&
-                   CUFFSAFE_QP_T_MODE_STOP == RX_MODE_STOP, "qp_t.mode is rx_mode_t");
+                   CUFFSAFE_QP_T_MODE_STOP == RX_MODE_STOP, "qp_t.mode is rx_mode");
 _Static_assert(CUFFSAFE_QP_T_STATUS_OPTIMAL == QP_OPTIMAL && CUFFSAFE_QP_T_STATUS_INFEASIBLE == QP_INFEASIBLE &&
                    CUFFSAFE_QP_T_STATUS_MAX_ITER == QP_MAX_ITER && CUFFSAFE_QP_T_STATUS_NOT_CONVEX == QP_NOT_CONVEX &&
                    CUFFSAFE_QP_T_STATUS_INVALID == QP_INVALID,
-               "qp_t.exact_status and slack_status are qp_status_t");
+               "qp_t.exact_status and slack_status are qp_status");
 
 /* Distances in telemetry are finite: "nothing seen" is 1000 m. */
 static double finite_dist(double d) { return isfinite(d) ? d : 1e3; }
@@ -93,13 +93,13 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
     int16_t na = 0;
     for (int32_t i = 0; i < cd->rxr.n_rows && i < (int32_t)RX_OBS_MAX; i++)
         if (cd->rxr.obs_active[i]) active[na++] = (int16_t)i;
-    const rx_result_t *rr = &cd->rxr;
+    const rx_result *rr = &cd->rxr;
     cuffsafe_qp_t q = {.utime = ut, .mode = (int8_t)rr->mode,
                        .exact_status = rr->n_solved >= 1 ? (int8_t)rr->qp_status : CUFFSAFE_QP_T_STATUS_NOT_SOLVED,
                        .slack_status = rr->n_solved >= 2 ? (int8_t)rr->slack_status : CUFFSAFE_QP_T_STATUS_NOT_SOLVED,
                        .iterations = (int16_t)rr->iterations, .solve_us = (float)((double)rr->solve_ns * 1e-3),
                        .n_constraints = (int16_t)rr->n_rows, .n_active = na, .active_set = na ? active : NULL,
-                       .slack = rr->slack_mps};
+                       .slack = rr->slack_m_s};
     telem_qp(tm, &q);
 
     cuffsafe_manip_t mc = {.utime = ut, .m_c = cd->m_c_sum, .distance_m = finite_dist(cd->closest.min_dist_m),

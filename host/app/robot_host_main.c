@@ -313,7 +313,7 @@ int main(int argc, char **argv)
     }
     if (o.duration_s > 0.0) cfg.sf.world.duration_s = o.duration_s;
     /* the QP times its solves on the host clock (qp_t.solve_us) */
-    cfg.ctrl.rx.qp.clock = (qp_clock_t){.now_ns = rt_clock_monotonic.now_ns, .ctx = rt_clock_monotonic.ctx};
+    cfg.ctrl.rx.qp.clock = (qp_clock){.now_ns = rt_clock_monotonic.now_ns, .ctx = rt_clock_monotonic.ctx};
 
     /* the world and the cuff bus for this mode */
     world w;

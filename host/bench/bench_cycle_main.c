@@ -140,10 +140,10 @@ static int parse_args(int argc, char **argv, options *o)
 /* The controller and the parts' own workspaces, restarted at the start of every replay. */
 typedef struct {
     ctrl_data cd;
-    rx_workspace_t rxw;
-    rx_result_t rxr;
-    imp_ws_t imp;
-    imp_out_t impout;
+    rx_workspace rxw;
+    rx_result rxr;
+    imp_ws imp;
+    imp_out impout;
     kin_data d;
     perc_cloud cloud;
     perc_result closest;
@@ -237,7 +237,7 @@ static int64_t pass_parts(const ctrl_model *cm, const app_config *cfg, bench_sta
         n_diff += memcmp(b->sc.m_c, cd->sc.m_c, sizeof b->sc.m_c) != 0;
         n_diff += memcmp(b->g_nm, cd->impin.g_nm, sizeof b->g_nm) != 0;
         n_diff += memcmp(b->mass, cd->impin.m_kgm2, sizeof b->mass) != 0;
-        n_diff += memcmp(b->rxr.qd_radps, cd->rxr.qd_radps, sizeof b->rxr.qd_radps) != 0;
+        n_diff += memcmp(b->rxr.qd_rad_s, cd->rxr.qd_rad_s, sizeof b->rxr.qd_rad_s) != 0;
         n_diff += memcmp(b->impout.tau_nm, cd->impout.tau_nm, sizeof b->impout.tau_nm) != 0;
         n_diff += memcmp(out.tau_nm, g_rec.tau_nm[k], sizeof out.tau_nm) != 0;
     }

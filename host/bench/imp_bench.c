@@ -47,14 +47,14 @@ int main(int argc, char **argv)
     xrng_seed(&rng, 1, 0);
     printf("imp_process, one 1 kHz cycle, %ld timed cycles per method (native build)\n", cycles);
     for (int method = 0; method < 2; ++method) {
-        imp_settings_t s;
+        imp_settings s;
         imp_settings_default(&s);
         s.damping = method ? IMP_DAMP_MODAL : IMP_DAMP_DIAG;
-        imp_ws_t ws;
+        imp_ws ws;
         if (imp_init(&ws, &s, NULL, 0) != IMP_OK) return 1;
-        imp_in_t in;
+        imp_in in;
         memset(&in, 0, sizeof in);
-        imp_out_t out;
+        imp_out out;
         double sink = 0.0;
         for (long c = -2000; c < cycles; ++c) {
             if ((c & 63) == 0) mass(in.m_kgm2);

@@ -45,13 +45,13 @@ static int record(const char *path, long cycles)
     static perc_model pm;
     static perc_cloud pc;
     static perc_result pr;
-    static rx_workspace_t rw;
-    static rx_input_t in;
+    static rx_workspace rw;
+    static rx_input in;
     static char line[LINE_MAX_CHARS];
     perc_settings ps;
-    rx_model_t rm;
-    rx_settings_t rs;
-    rx_result_t rr;
+    rx_model rm;
+    rx_settings rs;
+    rx_result rr;
     perc_settings_default(&ps);
     perc_model_init(&pm);
     rx_model_iiwa7(&rm);
@@ -111,7 +111,7 @@ static int record(const char *path, long cycles)
         }
         in.has_ja = pr.min_dist_m < rs.d_influence_m;
         memcpy(in.Ja, pr.ja, sizeof in.Ja);
-        rx_mode_t mode = rx_process(&rm, &rs, &in, &rw, &rr, 1000);
+        rx_mode mode = rx_process(&rm, &rs, &in, &rw, &rr, 1000);
         n_mode[mode] += 1;
         for (int32_t i = 0; i < in.n_obs; ++i) n_active_obs += rr.obs_active[i];
         rows += rr.n_rows;
@@ -122,7 +122,7 @@ static int record(const char *path, long cycles)
             return 2;
         }
         fprintf(out, "%s\n", line);
-        for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] += dt * rr.qd_radps[j];
+        for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] += dt * rr.qd_rad_s[j];
     }
     fclose(out);
     fprintf(stderr, "qp-bench: recorded %ld cycles to %s: modes qp %ld slack %ld stop %ld; "
@@ -141,14 +141,14 @@ static int time_file(const char *path, long rounds, const char *sol_path)
         return 2;
     }
     size_t cap = 1024, n = 0;
-    qp_problem_t *probs = malloc(cap * sizeof *probs);
+    qp_problem *probs = malloc(cap * sizeof *probs);
     char *line = NULL, err[256];
     size_t lcap = 0;
     ssize_t got;
     while (probs && (got = getline(&line, &lcap, in)) != -1) {
         if (n == cap) {
             cap *= 2;
-            qp_problem_t *np = realloc(probs, cap * sizeof *probs);
+            qp_problem *np = realloc(probs, cap * sizeof *probs);
             if (!np) break;
             probs = np;
         }
@@ -174,18 +174,18 @@ static int time_file(const char *path, long rounds, const char *sol_path)
     double *t_active = malloc(n * (size_t)rounds * sizeof(double));
     double *t_csetup = malloc(n * (size_t)rounds * sizeof(double));
     double *t_cactive = malloc(n * (size_t)rounds * sizeof(double));
-    qp_result_t *res = malloc(n * sizeof *res);
+    qp_result *res = malloc(n * sizeof *res);
     if (!t_cold || !t_warm || !t_setup || !t_active || !t_csetup || !t_cactive || !res) {
         fprintf(stderr, "qp-bench: out of memory\n");
         return 2;
     }
-    static qp_workspace_t w;
-    static qp_result_t r;
+    static qp_workspace w;
+    static qp_result r;
     /* The controller builds its QP in one struct right before solving it, so the solver
      * meets the data in cache: copy each instance into that one struct (untimed) rather
      * than time cache misses on a 30 MB array of instances. */
-    static qp_problem_t hot;
-    qp_settings_t cold, warm;
+    static qp_problem hot;
+    qp_settings cold, warm;
     qp_settings_default(&cold);
     cold.warm_start = false;
     qp_settings_default(&warm);
@@ -218,13 +218,13 @@ static int time_file(const char *path, long rounds, const char *sol_path)
          * (checks, factoring H and, warm, the remembered set) and qp_solve_setup() (the
          * active-set phase): the split of daqp's setup_time and solve_time */
         for (int warm_pass = 0; warm_pass < 2; ++warm_pass) {
-            const qp_settings_t *set = warm_pass ? &warm : &cold;
+            const qp_settings *set = warm_pass ? &warm : &cold;
             double *ts = warm_pass ? t_setup : t_csetup, *ta = warm_pass ? t_active : t_cactive;
             qp_workspace_init(&w);
             for (size_t i = 0; i < n; ++i) {
                 hot = probs[i];
                 const uint64_t t0 = bc_now_ns();
-                qp_status_t st = qp_setup(&hot, set, &w);
+                qp_status st = qp_setup(&hot, set, &w);
                 const uint64_t t1 = bc_now_ns();
                 if (st == QP_OPTIMAL) qp_solve_setup(&hot, set, &w, &r);
                 const uint64_t t2 = bc_now_ns();

@@ -31,8 +31,8 @@
  *      current cycle is still stored, as the newest reading; a frame answering an older
  *      SYNC is not).
  */
-#ifndef CANRX_H
-#define CANRX_H
+#ifndef HOST_CANRX_CANRX_H
+#define HOST_CANRX_CANRX_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -212,4 +212,4 @@ bool canrx_cycle_complete(const canrx_config *cfg, const canrx_state *st, uint32
 /* Short name of a result for logs. */
 const char *canrx_result_name(canrx_result r);
 
-#endif /* CANRX_H */
+#endif /* HOST_CANRX_CANRX_H */

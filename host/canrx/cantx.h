@@ -6,8 +6,8 @@
  * silently; then E2E Profile 11 protects the frame (data ID = CAN id, variant 11A) with one
  * alive counter per message. Pure: it fills a canrx_frame, the caller writes it to the bus.
  */
-#ifndef CANTX_H
-#define CANTX_H
+#ifndef HOST_CANRX_CANTX_H
+#define HOST_CANRX_CANTX_H
 
 #include <stdint.h>
 
@@ -45,4 +45,4 @@ cantx_status cantx_cfg_req(const canrx_config *cfg, cantx_state *st, uint32_t no
                            uint32_t op, uint32_t param, uint32_t index, int32_t value,
                            canrx_frame *out);
 
-#endif /* CANTX_H */
+#endif /* HOST_CANRX_CANTX_H */

@@ -34,7 +34,7 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
 }
 
 /* Rows of (3): one per link whose closest obstacle is inside the influence distance. */
-static void fill_obstacles(const ctrl_settings *cs, const perc_result *pr, rx_input_t *in)
+static void fill_obstacles(const ctrl_settings *cs, const perc_result *pr, rx_input *in)
 {
     in->n_obs = 0;
     for (uint32_t l = 0; l < KIN_NJ && in->n_obs < RX_OBS_MAX; l++) {
@@ -71,7 +71,7 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
         cd->ref.w_rad_s[i] *= speed;
     }
     traj_twist(&cs->traj, &cd->ref, &cd->d_des, cd->xd);
-    rx_input_t *rx = &cd->rxin;
+    rx_input *rx = &cd->rxin;
     kin_jac_flange(&cd->d_des, rx->J);
     memcpy(rx->xd, cd->xd, sizeof rx->xd);
     memcpy(rx->q_rad, cd->q_des_rad, sizeof rx->q_rad);
@@ -86,8 +86,8 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     if (rx->has_f_extra) memcpy(rx->f_extra, cd->sc.f_lin, sizeof rx->f_extra);
     rx_process(&cm->rxm, &cs->rx, rx, &cd->rxw, &cd->rxr, dt_us);
     for (uint32_t j = 0; j < KIN_NJ; j++) {
-        out->qd_des_rad_s[j] = cd->rxr.qd_radps[j];
-        cd->q_des_rad[j] += dt_s * cd->rxr.qd_radps[j];
+        out->qd_des_rad_s[j] = cd->rxr.qd_rad_s[j];
+        cd->q_des_rad[j] += dt_s * cd->rxr.qd_rad_s[j];
     }
 
     /* Distances that drive the stiffness; fail-safe links count as touching. */
@@ -101,7 +101,7 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     }
 
     /* Variable impedance with the controller's own (payload-free) dynamics. */
-    imp_in_t *ii = &cd->impin;
+    imp_in *ii = &cd->impin;
     memcpy(ii->q_rad, in->q_rad, sizeof ii->q_rad);
     memcpy(ii->qd_rad_s, in->qd_rad_s, sizeof ii->qd_rad_s);
     memcpy(ii->q_des_rad, cd->q_des_rad, sizeof ii->q_des_rad);

@@ -15,7 +15,7 @@
  * no I/O and no allocation, and every loop is bounded by the fixed sizes.
  *
  * Timing: the module reads no clock. The app lends the QP solver one in cs->rx.qp.clock
- * (host/qp qp_clock_t; ctrl_settings_default leaves it NULL: not timed); each cycle's
+ * (host/qp qp_clock; ctrl_settings_default leaves it NULL: not timed); each cycle's
  * qp_solve() wall time is then in cd->rxr.solve_ns (exact QP plus the slack QP when it ran).
  */
 #ifndef HOST_CTRL_CTRL_H
@@ -33,13 +33,13 @@
 typedef struct {
     const kin_model *km;
     perc_model pm;
-    rx_model_t rxm;
+    rx_model rxm;
 } ctrl_model;
 
 typedef struct {
     perc_settings perc;
-    rx_settings_t rx;
-    imp_settings_t imp;
+    rx_settings rx;
+    imp_settings imp;
     traj_settings traj;
     sc_settings sc;            /* safe configuration term (12); sc.enabled switches it */
     double forced_dist_m;      /* distance a fail-safe link is treated as having (0.0 m) */
@@ -71,12 +71,12 @@ typedef struct {
     kin_data d_des;                   /* at q_des */
     perc_cloud cloud;
     perc_result closest;
-    rx_input_t rxin;
-    rx_workspace_t rxw;
-    rx_result_t rxr;
-    imp_in_t impin;
-    imp_ws_t imp;
-    imp_out_t impout;
+    rx_input rxin;
+    rx_workspace rxw;
+    rx_result rxr;
+    imp_in impin;
+    imp_ws imp;
+    imp_out impout;
     traj_ref ref;
     sc_result sc;                     /* m_c at the anticipated contact (computed even when off) */
     double m_c_sum;                   /* sum of m_c: the scalar of Fig. 7 */

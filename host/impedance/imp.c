@@ -8,9 +8,9 @@
 
 #define N IMP_NJ
 
-void imp_settings_default(imp_settings_t *set)
+void imp_settings_default(imp_settings *set)
 {
-    *set = (imp_settings_t){
+    *set = (imp_settings){
         .mode = IMP_MODE_VARIABLE,
         .kmap = {.k_high_nm_rad = 1000.0, .k_low_nm_rad = 25.0, .d_far_m = 0.30, .d_near_m = 0.15},
         .k_rise_nm_rad_s = 1000.0,
@@ -23,7 +23,7 @@ void imp_settings_default(imp_settings_t *set)
     };
 }
 
-const char *imp_mode_name(imp_mode_t mode)
+const char *imp_mode_name(imp_mode mode)
 {
     switch (mode) {
     case IMP_MODE_VARIABLE: return "variable";
@@ -33,15 +33,15 @@ const char *imp_mode_name(imp_mode_t mode)
     return "?";
 }
 
-static imp_status_t bad(char *err, size_t len, const char *what)
+static imp_status bad(char *err, size_t len, const char *what)
 {
     if (err && len) snprintf(err, len, "impedance settings: %s", what);
     return IMP_E_SETTINGS;
 }
 
-imp_status_t imp_settings_check(const imp_settings_t *s, char *err, size_t len)
+imp_status imp_settings_check(const imp_settings *s, char *err, size_t len)
 {
-    const imp_kmap_t *m = &s->kmap;
+    const imp_kmap *m = &s->kmap;
     if (s->mode != IMP_MODE_VARIABLE && s->mode != IMP_MODE_CONSTANT_HIGH &&
         s->mode != IMP_MODE_CONSTANT_LOW)
         return bad(err, len, "mode is not variable, constant_high or constant_low");
@@ -74,14 +74,14 @@ imp_status_t imp_settings_check(const imp_settings_t *s, char *err, size_t len)
     return IMP_OK;
 }
 
-static double mode_k(const imp_settings_t *s, imp_mode_t mode)
+static double mode_k(const imp_settings *s, imp_mode mode)
 {
     return mode == IMP_MODE_CONSTANT_LOW ? s->kmap.k_low_nm_rad : s->kmap.k_high_nm_rad;
 }
 
-imp_status_t imp_init(imp_ws_t *ws, const imp_settings_t *set, char *err, size_t err_len)
+imp_status imp_init(imp_ws *ws, const imp_settings *set, char *err, size_t err_len)
 {
-    imp_status_t st = imp_settings_check(set, err, err_len);
+    imp_status st = imp_settings_check(set, err, err_len);
     if (st != IMP_OK) return st;
     memset(ws, 0, sizeof *ws);
     ws->set = *set;
@@ -91,7 +91,7 @@ imp_status_t imp_init(imp_ws_t *ws, const imp_settings_t *set, char *err, size_t
     return IMP_OK;
 }
 
-void imp_set_mode(imp_ws_t *ws, imp_mode_t mode)
+void imp_set_mode(imp_ws *ws, imp_mode mode)
 {
     assert(mode == IMP_MODE_VARIABLE || mode == IMP_MODE_CONSTANT_HIGH ||
            mode == IMP_MODE_CONSTANT_LOW);
@@ -105,7 +105,7 @@ static bool all_finite(const double *v, int n)
     return true;
 }
 
-static bool input_ok(const imp_in_t *in)
+static bool input_ok(const imp_in *in)
 {
     if (!all_finite(in->q_rad, N) || !all_finite(in->qd_rad_s, N) ||
         !all_finite(in->q_des_rad, N) || !all_finite(in->qd_des_rad_s, N) ||
@@ -116,10 +116,10 @@ static bool input_ok(const imp_in_t *in)
     return true;
 }
 
-imp_status_t imp_process(imp_ws_t *ws, const imp_in_t *in, imp_out_t *out, uint32_t dt_us)
+imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_us)
 {
     assert(dt_us > 0);
-    const imp_settings_t *s = &ws->set;
+    const imp_settings *s = &ws->set;
     const double dt_s = (double)dt_us * 1e-6;
 
     if (!input_ok(in)) {

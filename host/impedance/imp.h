@@ -28,8 +28,8 @@
  * Style: settings (copied in at init), workspace (all state, fixed size, no heap), input and
  * output structs; process(..., dt_us) has no I/O and bounded loops.
  */
-#ifndef IMP_H
-#define IMP_H
+#ifndef HOST_IMPEDANCE_IMP_H
+#define HOST_IMPEDANCE_IMP_H
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -44,11 +44,11 @@ typedef enum {
     IMP_MODE_VARIABLE = 0,       /* K from obstacle distance (Fig. 4) */
     IMP_MODE_CONSTANT_HIGH = 1,  /* K = k_high on every joint (stiff baseline) */
     IMP_MODE_CONSTANT_LOW = 2,   /* K = k_low on every joint (soft baseline) */
-} imp_mode_t;
+} imp_mode;
 
 typedef struct {
-    imp_mode_t mode;             /* default IMP_MODE_VARIABLE */
-    imp_kmap_t kmap;             /* default 1000 -> 25 Nm/rad between 0.30 and 0.15 m */
+    imp_mode mode;             /* default IMP_MODE_VARIABLE */
+    imp_kmap kmap;             /* default 1000 -> 25 Nm/rad between 0.30 and 0.15 m */
     double k_rise_nm_rad_s;      /* max rate of stiffness increase (default 1000 Nm/rad/s: ~1 s
                                     for the full range, a slow, predictable recovery) */
     double k_fall_nm_rad_s;      /* max rate of decrease (default 200000 Nm/rad/s: the full range
@@ -59,11 +59,11 @@ typedef struct {
                                     kin's M(q) holds the links alone. Default 0.1 (A1..A4) and
                                     0.05 (A5..A7) kg m^2, the values of sim/models/iiwa7.xml;
                                     0 to use M(q) as given */
-    imp_damp_method_t damping;   /* default IMP_DAMP_MODAL */
+    imp_damp_method damping;   /* default IMP_DAMP_MODAL */
     bool tank_on;                /* default true */
-    imp_tank_settings_t tank;    /* default T_max 0.2 J, epsilon 0.002 J, T_init 0.2 J, refund
+    imp_tank_settings tank;    /* default T_max 0.2 J, epsilon 0.002 J, T_init 0.2 J, refund
                                     (sizing: docs/impedance.md) */
-} imp_settings_t;
+} imp_settings;
 
 typedef struct {
     double q_rad[IMP_NJ];              /* measured joint positions */
@@ -73,7 +73,7 @@ typedef struct {
     double g_nm[IMP_NJ];               /* gravity torque g(q) of the controller's model */
     double m_kgm2[IMP_NJ * IMP_NJ];    /* joint-space mass matrix M(q), row-major (7 x 7) */
     double dist_link_m[IMP_NJ];        /* closest obstacle distance |s| of links 1..7 (+INF: none) */
-} imp_in_t;
+} imp_in;
 
 typedef struct {
     double tau_nm[IMP_NJ];             /* commanded joint torques */
@@ -89,45 +89,45 @@ typedef struct {
                                           taken from (<0) the spring by stiffness changes */
     double diss_j;                     /* dt qdot~^T D qdot~: the damper's dissipation this cycle */
     double heat_j;                     /* of diss_j and released energy, what was not stored */
-    imp_status_t status;
-} imp_out_t;
+    imp_status status;
+} imp_out;
 
 typedef struct {
-    imp_settings_t set;                /* copy of the settings given at init */
-    imp_mode_t mode;                   /* current mode (imp_set_mode) */
+    imp_settings set;                /* copy of the settings given at init */
+    imp_mode mode;                   /* current mode (imp_set_mode) */
     double k_nm_rad[IMP_NJ];           /* stiffness state */
     double tau_last_nm[IMP_NJ];        /* last valid command, held on bad input */
-    imp_tank_t tank;
-    imp_damp_ws_t dws;
+    imp_tank tank;
+    imp_damp_ws dws;
     uint64_t n_cycles;
     uint64_t n_refused[IMP_NJ];        /* refused increases per joint */
     uint64_t n_bad_dist;               /* NaN obstacle distances seen (treated as 0 m) */
     uint64_t n_bad_input;              /* cycles rejected for non-finite state input */
     uint64_t n_damp_fallback;          /* cycles where M failed Cholesky and DIAG damping was used */
-} imp_ws_t;
+} imp_ws;
 
 /* The documented defaults above. */
-void imp_settings_default(imp_settings_t *set);
+void imp_settings_default(imp_settings *set);
 
 /* IMP_OK, or IMP_E_SETTINGS with a message naming the bad field written to err (err_len bytes;
  * err may be NULL). */
-imp_status_t imp_settings_check(const imp_settings_t *set, char *err, size_t err_len);
+imp_status imp_settings_check(const imp_settings *set, char *err, size_t err_len);
 
 /* Checks the settings (as imp_settings_check), copies them and starts with the mode's stiffness
  * (k_high for variable and constant_high, k_low for constant_low) and the tank at t_init_j. */
-imp_status_t imp_init(imp_ws_t *ws, const imp_settings_t *set, char *err, size_t err_len);
+imp_status imp_init(imp_ws *ws, const imp_settings *set, char *err, size_t err_len);
 
 /* Switch mode at run time; the stiffness moves to the new mode's target through the slew limiter
  * and the tank like any other change. */
-void imp_set_mode(imp_ws_t *ws, imp_mode_t mode);
+void imp_set_mode(imp_ws *ws, imp_mode mode);
 
 /* One control cycle of dt_us microseconds (> 0). On IMP_E_INPUT (a non-finite q, qdot, q_des,
  * qdot_des, g or M entry, or M_ii <= 0) nothing in the state changes, the cycle is counted in
  * n_bad_input and out->tau_nm repeats the last valid command (out->k_nm_rad and the tank fields
  * report the unchanged state, the exchange fields are 0, the rest of *out is not written); the
  * supervisor decides what to do about persistent errors. */
-imp_status_t imp_process(imp_ws_t *ws, const imp_in_t *in, imp_out_t *out, uint32_t dt_us);
+imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_us);
 
-const char *imp_mode_name(imp_mode_t mode);
+const char *imp_mode_name(imp_mode mode);
 
 #endif

@@ -145,14 +145,14 @@ static uint32_t jacobi(double a[N * N], double v[N * N])
     return sweep;
 }
 
-void imp_damp_ws_init(imp_damp_ws_t *ws)
+void imp_damp_ws_init(imp_damp_ws *ws)
 {
     memset(ws, 0, sizeof *ws);
 }
 
-imp_damp_status_t imp_damping(imp_damp_method_t method, double zeta, const double k_nm_rad[N],
+imp_damp_status imp_damping(imp_damp_method method, double zeta, const double k_nm_rad[N],
                               const double m_kgm2[N * N], double d_nms_rad[N * N],
-                              imp_damp_ws_t *ws)
+                              imp_damp_ws *ws)
 {
     assert(zeta >= 0.0);
     for (int i = 0; i < N; ++i) assert(k_nm_rad[i] >= 0.0 && AT(m_kgm2, i, i) > 0.0);

@@ -10,17 +10,17 @@
  *                  Jacobi, bounded sweeps), D = 2 zeta L V diag(sqrt lambda) V^T L^T.
  *
  * Both give a symmetric positive semi-definite D, which is all the energy tank needs
- * (qdot^T D qdot >= 0). No heap; all scratch lives in imp_damp_ws_t.
+ * (qdot^T D qdot >= 0). No heap; all scratch lives in imp_damp_ws.
  */
-#ifndef IMP_DAMPING_H
-#define IMP_DAMPING_H
+#ifndef HOST_IMPEDANCE_IMP_DAMPING_H
+#define HOST_IMPEDANCE_IMP_DAMPING_H
 
 #include "host/impedance/imp_defs.h"
 
 typedef enum {
     IMP_DAMP_DIAG = 0,
     IMP_DAMP_MODAL = 1,
-} imp_damp_method_t;
+} imp_damp_method;
 
 /* Cyclic Jacobi sweeps allowed; a 7 x 7 symmetric matrix converges in 2..7 from cold (5
  * typically), in 2..3 warm-started from the previous cycle's eigenvectors. */
@@ -36,20 +36,20 @@ typedef struct {
     uint32_t sweeps;             /* sweeps used by the last MODAL call */
     uint8_t have_v;              /* v holds the last call's eigenvectors: the warm start */
     uint32_t warm_calls;         /* warm-started calls, for the periodic re-orthonormalisation */
-} imp_damp_ws_t;
+} imp_damp_ws;
 
 typedef enum {
     IMP_DAMP_OK = 0,
     IMP_DAMP_FELL_BACK = 1,  /* M not positive definite for Cholesky: DIAG used instead */
-} imp_damp_status_t;
+} imp_damp_status;
 
 /* Empties the workspace: the next MODAL call starts cold. */
-void imp_damp_ws_init(imp_damp_ws_t *ws);
+void imp_damp_ws_init(imp_damp_ws *ws);
 /* d_nms_rad (7 x 7, row-major) from k_nm_rad (7, all >= 0) and m_kgm2 (7 x 7, row-major,
  * symmetric, positive diagonal). ws (from imp_damp_ws_init) carries the eigenvectors from
  * call to call as the warm start of the next MODAL call. */
-imp_damp_status_t imp_damping(imp_damp_method_t method, double zeta, const double k_nm_rad[IMP_NJ],
+imp_damp_status imp_damping(imp_damp_method method, double zeta, const double k_nm_rad[IMP_NJ],
                               const double m_kgm2[IMP_NJ * IMP_NJ], double d_nms_rad[IMP_NJ * IMP_NJ],
-                              imp_damp_ws_t *ws);
+                              imp_damp_ws *ws);
 
 #endif

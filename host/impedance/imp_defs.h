@@ -1,6 +1,6 @@
 /* Shared sizes and status codes of the impedance module (host/impedance/). */
-#ifndef IMP_DEFS_H
-#define IMP_DEFS_H
+#ifndef HOST_IMPEDANCE_IMP_DEFS_H
+#define HOST_IMPEDANCE_IMP_DEFS_H
 
 #include <stdint.h>
 
@@ -11,6 +11,6 @@ typedef enum {
     IMP_OK = 0,
     IMP_E_SETTINGS = 1,   /* a settings field is out of range (message names it) */
     IMP_E_INPUT = 2,      /* a state input (q, qdot, q_des, qdot_des, g, M) is not finite */
-} imp_status_t;
+} imp_status;
 
 #endif

@@ -4,7 +4,7 @@
 #include <assert.h>
 #include <math.h>
 
-double imp_kmap_eval(const imp_kmap_t *map, double dist_m)
+double imp_kmap_eval(const imp_kmap *map, double dist_m)
 {
     assert(map->d_far_m > map->d_near_m);
     double u = (dist_m - map->d_near_m) / (map->d_far_m - map->d_near_m);

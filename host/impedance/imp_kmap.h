@@ -5,8 +5,8 @@
  * so K = k_high for d >= d_far, K = k_low for d <= d_near and the map has no kinks that the slew
  * limiter would have to absorb.
  */
-#ifndef IMP_KMAP_H
-#define IMP_KMAP_H
+#ifndef HOST_IMPEDANCE_IMP_KMAP_H
+#define HOST_IMPEDANCE_IMP_KMAP_H
 
 #include "host/impedance/imp_defs.h"
 
@@ -15,10 +15,10 @@ typedef struct {
     double k_low_nm_rad;   /* stiffness just before an impact (default 25 Nm/rad) */
     double d_far_m;        /* distance at and beyond which K = k_high (default 0.30 m) */
     double d_near_m;       /* distance at and below which K = k_low (default 0.15 m) */
-} imp_kmap_t;
+} imp_kmap;
 
 /* K(dist_m) in Nm/rad. A NaN distance must be filtered by the caller (imp_kmap_joint_dist). */
-double imp_kmap_eval(const imp_kmap_t *map, double dist_m);
+double imp_kmap_eval(const imp_kmap *map, double dist_m);
 
 /* Distance that drives each joint: joint i (0-based) moves links i..6, so its stiffness follows
  * min_{j >= i} dist_link_m[j] (link j+1 in the robot's numbering). +INFINITY means "no obstacle".

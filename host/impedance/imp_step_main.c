@@ -37,29 +37,29 @@
 
 typedef struct {
     char msg[256];
-} err_t;
+} step_error;
 
-static bool fail(err_t *e, const char *fmt, const char *a, const char *b)
+static bool fail(step_error *e, const char *fmt, const char *a, const char *b)
 {
     snprintf(e->msg, sizeof e->msg, fmt, a, b);
     return false;
 }
 
-static bool get_num(const cJSON *it, const char *key, double *out, err_t *e)
+static bool get_num(const cJSON *it, const char *key, double *out, step_error *e)
 {
     if (!cJSON_IsNumber(it)) return fail(e, "%s%s: want a number", key, "");
     *out = it->valuedouble;
     return true;
 }
 
-static bool get_bool(const cJSON *it, const char *key, bool *out, err_t *e)
+static bool get_bool(const cJSON *it, const char *key, bool *out, step_error *e)
 {
     if (!cJSON_IsBool(it)) return fail(e, "%s%s: want true or false", key, "");
     *out = cJSON_IsTrue(it);
     return true;
 }
 
-static bool parse_mode(const cJSON *it, const char *key, imp_mode_t *out, err_t *e)
+static bool parse_mode(const cJSON *it, const char *key, imp_mode *out, step_error *e)
 {
     const char *s = cJSON_GetStringValue(it);
     if (s && !strcmp(s, "variable")) *out = IMP_MODE_VARIABLE;
@@ -69,9 +69,9 @@ static bool parse_mode(const cJSON *it, const char *key, imp_mode_t *out, err_t 
     return true;
 }
 
-static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_null, err_t *e);
+static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_null, step_error *e);
 
-static bool parse_settings(const cJSON *obj, imp_settings_t *s, err_t *e)
+static bool parse_settings(const cJSON *obj, imp_settings *s, step_error *e)
 {
     if (!cJSON_IsObject(obj)) return fail(e, "settings: want an object%s%s", "", "");
     const cJSON *it;
@@ -106,7 +106,7 @@ static bool parse_settings(const cJSON *obj, imp_settings_t *s, err_t *e)
 }
 
 /* A vector of 7 numbers; with allow_null, null entries become +INFINITY. */
-static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_null, err_t *e)
+static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_null, step_error *e)
 {
     if (!cJSON_IsArray(it) || cJSON_GetArraySize(it) != N)
         return fail(e, "%s: want an array of 7 numbers%s", key, "");
@@ -122,8 +122,8 @@ static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_
     return true;
 }
 
-static bool parse_step(const cJSON *obj, const char *where, imp_in_t *in, uint32_t *dt_us,
-                       bool *has_mode, imp_mode_t *mode, err_t *e)
+static bool parse_step(const cJSON *obj, const char *where, imp_in *in, uint32_t *dt_us,
+                       bool *has_mode, imp_mode *mode, step_error *e)
 {
     char key[96];
     if (!cJSON_IsObject(obj)) return fail(e, "%s: want an object%s", where, "");
@@ -176,10 +176,10 @@ static cJSON *vec_json(const double *v, int n)
     return cJSON_CreateDoubleArray(v, n);
 }
 
-static cJSON *run_line(const cJSON *root, err_t *e)
+static cJSON *run_line(const cJSON *root, step_error *e)
 {
     if (!cJSON_IsObject(root)) { fail(e, "want a JSON object%s%s", "", ""); return NULL; }
-    imp_settings_t set;
+    imp_settings set;
     imp_settings_default(&set);
     const cJSON *it;
     cJSON_ArrayForEach(it, root)
@@ -196,7 +196,7 @@ static cJSON *run_line(const cJSON *root, err_t *e)
         fail(e, "\"steps\": want an array of 1..1000000 step objects%s%s", "", "");
         return NULL;
     }
-    static imp_ws_t ws;
+    static imp_ws ws;
     char err[192];
     if (imp_init(&ws, &set, err, sizeof err) != IMP_OK) {
         fail(e, "%s%s", err, "");
@@ -209,17 +209,17 @@ static cJSON *run_line(const cJSON *root, err_t *e)
     {
         char where[32];
         snprintf(where, sizeof where, "steps[%d]", idx++);
-        imp_in_t in;
+        imp_in in;
         uint32_t dt_us;
         bool has_mode;
-        imp_mode_t mode = IMP_MODE_VARIABLE;
+        imp_mode mode = IMP_MODE_VARIABLE;
         if (!parse_step(st, where, &in, &dt_us, &has_mode, &mode, e)) {
             cJSON_Delete(out);
             return NULL;
         }
         if (has_mode) imp_set_mode(&ws, mode);
-        imp_out_t o;
-        imp_status_t rc = imp_process(&ws, &in, &o, dt_us);
+        imp_out o;
+        imp_status rc = imp_process(&ws, &in, &o, dt_us);
         cJSON *r = cJSON_CreateObject();
         cJSON_AddStringToObject(r, "status", rc == IMP_OK ? "ok" : "bad_input");
         cJSON_AddItemToObject(r, "tau", vec_json(o.tau_nm, N));
@@ -282,7 +282,7 @@ int main(int argc, char **argv)
         ++lineno;
         while (got > 0 && (line[got - 1] == '\n' || line[got - 1] == '\r')) line[--got] = '\0';
         if (strspn(line, " \t") == (size_t)got) continue;
-        err_t e = {{0}};
+        step_error e = {{0}};
         cJSON *root = cJSON_Parse(line);
         cJSON *res = NULL;
         if (!root) snprintf(e.msg, sizeof e.msg, "malformed JSON");

@@ -4,15 +4,15 @@
 #include <assert.h>
 #include <math.h>
 
-void imp_tank_init(imp_tank_t *tank, const imp_tank_settings_t *set)
+void imp_tank_init(imp_tank *tank, const imp_tank_settings *set)
 {
     assert(set->t_min_j > 0.0 && set->t_min_j <= set->t_init_j && set->t_init_j <= set->t_max_j);
-    *tank = (imp_tank_t){.t_j = set->t_init_j};
+    *tank = (imp_tank){.t_j = set->t_init_j};
 }
 
 /* Add up to e_j without crossing t_max_j (sigma of (8), with the last step clipped so that T
  * stays within the bound rather than overshooting it by one cycle). */
-static double store(imp_tank_t *tank, const imp_tank_settings_t *set, double e_j)
+static double store(imp_tank *tank, const imp_tank_settings *set, double e_j)
 {
     double room = set->t_max_j - tank->t_j;
     double in = (e_j < room) ? e_j : room;
@@ -22,7 +22,7 @@ static double store(imp_tank_t *tank, const imp_tank_settings_t *set, double e_j
     return in;
 }
 
-double imp_tank_fill(imp_tank_t *tank, const imp_tank_settings_t *set, double e_j)
+double imp_tank_fill(imp_tank *tank, const imp_tank_settings *set, double e_j)
 {
     assert(e_j >= 0.0);
     double in = store(tank, set, e_j);
@@ -30,7 +30,7 @@ double imp_tank_fill(imp_tank_t *tank, const imp_tank_settings_t *set, double e_
     return e_j - in;
 }
 
-bool imp_tank_pay(imp_tank_t *tank, const imp_tank_settings_t *set, double cost_j)
+bool imp_tank_pay(imp_tank *tank, const imp_tank_settings *set, double cost_j)
 {
     assert(cost_j >= 0.0);
     if (tank->t_j - cost_j < set->t_min_j) {
@@ -42,7 +42,7 @@ bool imp_tank_pay(imp_tank_t *tank, const imp_tank_settings_t *set, double cost_
     return true;
 }
 
-double imp_tank_release(imp_tank_t *tank, const imp_tank_settings_t *set, double e_j)
+double imp_tank_release(imp_tank *tank, const imp_tank_settings *set, double e_j)
 {
     assert(e_j >= 0.0);
     if (!set->refund) {
@@ -54,7 +54,7 @@ double imp_tank_release(imp_tank_t *tank, const imp_tank_settings_t *set, double
     return e_j - in;
 }
 
-double imp_tank_x(const imp_tank_t *tank)
+double imp_tank_x(const imp_tank *tank)
 {
     return sqrt(2.0 * tank->t_j);
 }

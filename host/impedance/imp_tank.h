@@ -15,8 +15,8 @@
  * So T never leaves [T_min, T_max] once it starts there, and every joule is accounted for:
  *   T = T_init + sum(filled) + sum(refunded) - sum(paid).
  */
-#ifndef IMP_TANK_H
-#define IMP_TANK_H
+#ifndef HOST_IMPEDANCE_IMP_TANK_H
+#define HOST_IMPEDANCE_IMP_TANK_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -26,7 +26,7 @@ typedef struct {
     double t_min_j;   /* epsilon: paying never takes T below this (default 0.002 J) */
     double t_init_j;  /* T at start, in [t_min_j, t_max_j] (default 0.2 J: full) */
     bool refund;      /* energy released by stiffness decreases returns to the tank (default true) */
-} imp_tank_settings_t;
+} imp_tank_settings;
 
 typedef struct {
     double t_j;            /* tank energy T (J) */
@@ -36,21 +36,21 @@ typedef struct {
     double refunded_j;     /* released by stiffness decreases and stored */
     double heat_j;         /* dissipation and released energy not stored (tank full / no refund) */
     uint64_t n_refused;    /* stiffness increases refused for lack of energy */
-} imp_tank_t;
+} imp_tank;
 
-void imp_tank_init(imp_tank_t *tank, const imp_tank_settings_t *set);
+void imp_tank_init(imp_tank *tank, const imp_tank_settings *set);
 
 /* Store up to e_j (>= 0) of damper dissipation; returns the part that stays heat. */
-double imp_tank_fill(imp_tank_t *tank, const imp_tank_settings_t *set, double e_j);
+double imp_tank_fill(imp_tank *tank, const imp_tank_settings *set, double e_j);
 
 /* Pay cost_j (>= 0) for a stiffness increase: true and T -= cost_j when T - cost_j >= t_min_j;
  * otherwise false, T unchanged and n_refused counted. */
-bool imp_tank_pay(imp_tank_t *tank, const imp_tank_settings_t *set, double cost_j);
+bool imp_tank_pay(imp_tank *tank, const imp_tank_settings *set, double cost_j);
 
 /* Take back e_j (>= 0) released by a stiffness decrease; returns the part that stays heat. */
-double imp_tank_release(imp_tank_t *tank, const imp_tank_settings_t *set, double e_j);
+double imp_tank_release(imp_tank *tank, const imp_tank_settings *set, double e_j);
 
 /* x_t of (7): T = 1/2 x_t^2. */
-double imp_tank_x(const imp_tank_t *tank);
+double imp_tank_x(const imp_tank *tank);
 
 #endif

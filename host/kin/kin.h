@@ -4,8 +4,8 @@
  *
  * Jacobians are row-major (rows x KIN_NJ). A 6-row Jacobian has the linear velocity in rows 0..2
  * and the angular velocity in rows 3..5 (geometric Jacobian, MuJoCo's jacp/jacr order). */
-#ifndef KIN_H
-#define KIN_H
+#ifndef HOST_KIN_KIN_H
+#define HOST_KIN_KIN_H
 
 #include "host/kin/kin_model.h"
 

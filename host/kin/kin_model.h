@@ -7,8 +7,8 @@
  * Frame indices used throughout host/kin: 0 = base (link 0), 1..7 = link i (joint Ai turns link i
  * relative to link i-1), 8 = flange (fixed to link 7). Joint index j = 0..6 is joint A(j+1).
  */
-#ifndef KIN_MODEL_H
-#define KIN_MODEL_H
+#ifndef HOST_KIN_KIN_MODEL_H
+#define HOST_KIN_KIN_MODEL_H
 
 #include <stdint.h>
 

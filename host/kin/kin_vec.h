@@ -1,7 +1,7 @@
 /* Small 3-vector / 3x3 helpers shared by host/kin, host/perception and host/safecfg.
  * static inline so each caller keeps its hot loops free of calls; row-major 3x3. */
-#ifndef KIN_VEC_H
-#define KIN_VEC_H
+#ifndef HOST_KIN_KIN_VEC_H
+#define HOST_KIN_KIN_VEC_H
 
 #include <math.h>
 

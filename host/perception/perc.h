@@ -6,8 +6,8 @@
  * Style: settings / model / data split; everything sized up front (32 modules, at most one ToF
  * point and one capacitive virtual point each), no heap, bounded loops. Malformed readings are
  * counted soft errors, never asserts; asserts guard our own invariants only. */
-#ifndef PERC_H
-#define PERC_H
+#ifndef HOST_PERCEPTION_PERC_H
+#define HOST_PERCEPTION_PERC_H
 
 #include <stdint.h>
 

@@ -29,7 +29,7 @@
 #define QP_INLINE static inline
 #endif
 
-void qp_settings_default(qp_settings_t *s)
+void qp_settings_default(qp_settings *s)
 {
     s->max_iter = 200;
     s->tol_feas = 1e-10;
@@ -40,12 +40,12 @@ void qp_settings_default(qp_settings_t *s)
     s->clock.ctx = NULL;
 }
 
-void qp_workspace_init(qp_workspace_t *w)
+void qp_workspace_init(qp_workspace *w)
 {
     memset(w, 0, sizeof(*w));
 }
 
-QP_INLINE bool slot_valid(const qp_problem_t *p, int32_t n, int32_t k)
+QP_INLINE bool slot_valid(const qp_problem *p, int32_t n, int32_t k)
 {
     int32_t m = p->m;
     if (k < 0 || k >= m + 2 * n) return false;
@@ -54,7 +54,7 @@ QP_INLINE bool slot_valid(const qp_problem_t *p, int32_t n, int32_t k)
     return isfinite(p->lb[k - m - n]) != 0;
 }
 
-void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
+void qp_workspace_set_warm(qp_workspace *w, int32_t n, int32_t m,
                            const int32_t *slots, int32_t n_slots)
 {
     w->warm_n = n;
@@ -69,7 +69,7 @@ void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
     }
 }
 
-const char *qp_status_name(qp_status_t st)
+const char *qp_status_name(qp_status st)
 {
     switch (st) {
     case QP_OPTIMAL: return "optimal";
@@ -82,7 +82,7 @@ const char *qp_status_name(qp_status_t st)
 }
 
 /* c_k'v for slot k (internal >= form). */
-QP_INLINE double slot_dot(const qp_problem_t *p, int32_t n, int32_t k, const double *v)
+QP_INLINE double slot_dot(const qp_problem *p, int32_t n, int32_t k, const double *v)
 {
     int32_t m = p->m;
     if (k < m) {
@@ -95,7 +95,7 @@ QP_INLINE double slot_dot(const qp_problem_t *p, int32_t n, int32_t k, const dou
 }
 
 /* e_k for slot k. */
-QP_INLINE double slot_rhs(const qp_problem_t *p, int32_t n, int32_t k)
+QP_INLINE double slot_rhs(const qp_problem *p, int32_t n, int32_t k)
 {
     int32_t m = p->m;
     if (k < m) return -p->b[k];
@@ -104,7 +104,7 @@ QP_INLINE double slot_rhs(const qp_problem_t *p, int32_t n, int32_t k)
 }
 
 /* c_k itself (n), the normal of slot k in the internal >= form. */
-QP_INLINE void slot_normal(const qp_problem_t *p, int32_t n, int32_t k, double *c)
+QP_INLINE void slot_normal(const qp_problem *p, int32_t n, int32_t k, double *c)
 {
     int32_t m = p->m;
     for (int32_t j = 0; j < n; ++j) c[j] = 0.0;
@@ -118,7 +118,7 @@ QP_INLINE void slot_normal(const qp_problem_t *p, int32_t n, int32_t k, double *
 }
 
 /* d = J' c_k */
-QP_INLINE void slot_jtc(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t k)
+QP_INLINE void slot_jtc(const qp_problem *p, int32_t n, qp_workspace *w, int32_t k)
 {
     int32_t m = p->m;
     if (k < m) {
@@ -151,7 +151,7 @@ QP_INLINE double givens(double a, double b, double *c, double *s)
     return h;
 }
 
-QP_INLINE void rotate_j_cols(qp_workspace_t *w, int32_t n, int32_t j0, double c, double s)
+QP_INLINE void rotate_j_cols(qp_workspace *w, int32_t n, int32_t j0, double c, double s)
 {
     for (int32_t k = 0; k < n; ++k) {
         double a = w->J[k][j0], b = w->J[k][j0 + 1];
@@ -164,7 +164,7 @@ QP_INLINE void rotate_j_cols(qp_workspace_t *w, int32_t n, int32_t j0, double c,
  * independent of the active ones). One Householder reflection of the null-space columns
  * J2 = J[:, iq..n) maps d2 = J2'c to (|d2|, 0, ..., 0): one sqrt instead of n - iq - 1
  * Givens rotations, each with its own sqrt and divisions. */
-QP_INLINE void add_to_factors(qp_workspace_t *w, int32_t n)
+QP_INLINE void add_to_factors(qp_workspace *w, int32_t n)
 {
     int32_t iq = w->n_active;
     double tail = 0.0;                      /* |d[iq+1 .. n)|^2 */
@@ -191,7 +191,7 @@ QP_INLINE void add_to_factors(qp_workspace_t *w, int32_t n)
 
 /* Removes the active row at position pos; u[pos+1 .. n_active] (the candidate's multiplier
  * sits at u[n_active]) moves down with it. */
-QP_INLINE void delete_from_factors(qp_workspace_t *w, int32_t n, int32_t pos)
+QP_INLINE void delete_from_factors(qp_workspace *w, int32_t n, int32_t pos)
 {
     int32_t iq = w->n_active;
     assert(pos >= 0 && pos < iq);
@@ -223,7 +223,7 @@ QP_INLINE void delete_from_factors(qp_workspace_t *w, int32_t n, int32_t pos)
 
 /* True when the slot's normal (already in w->d = J'c) is numerically dependent on the
  * active normals; stores |d2|^2 (the H^-1 norm of the part outside their span). */
-QP_INLINE bool dependent(const qp_workspace_t *w, int32_t n, double tol_dep, double *d2sq)
+QP_INLINE bool dependent(const qp_workspace *w, int32_t n, double tol_dep, double *d2sq)
 {
     double all = 0.0, tail = 0.0;
     for (int32_t i = 0; i < n; ++i) {
@@ -236,7 +236,7 @@ QP_INLINE bool dependent(const qp_workspace_t *w, int32_t n, double tol_dep, dou
 }
 
 /* r = R^-1 d[0 .. n_active) */
-QP_INLINE void dual_step(qp_workspace_t *w)
+QP_INLINE void dual_step(qp_workspace *w)
 {
     for (int32_t i = w->n_active - 1; i >= 0; --i) {
         double s = w->d[i];
@@ -260,7 +260,7 @@ QP_INLINE int32_t most_negative(const double *u, int32_t k)
 
 /* The dual step length at which the first multiplier of the k active rows reaches zero
  * along -r (min u_i / r_i over r_i > 0), that row in *l; INFINITY and -1 if none does. */
-QP_INLINE double dual_ratio(const qp_workspace_t *w, int32_t k, int32_t *l)
+QP_INLINE double dual_ratio(const qp_workspace *w, int32_t k, int32_t *l)
 {
     double t1 = INFINITY;
     *l = -1;
@@ -280,7 +280,7 @@ QP_INLINE double dual_ratio(const qp_workspace_t *w, int32_t k, int32_t *l)
  * runs on every solve, so without a branch per entry: 0 * v is +-0 for a finite v and NaN
  * for +-inf or NaN, and column-wise sums of those (no reassociation, so the loops vectorise
  * across the row) end as 0 only if every entry was finite. */
-QP_INLINE bool problem_valid(const qp_problem_t *p, int32_t n)
+QP_INLINE bool problem_valid(const qp_problem *p, int32_t n)
 {
     double col[QP_N_MAX];
     for (int32_t j = 0; j < n; ++j) col[j] = p->f[j] * 0.0;
@@ -305,7 +305,7 @@ QP_INLINE bool problem_valid(const qp_problem_t *p, int32_t n)
  * form keeps square roots off the sweep's critical path (a column waits for one division of
  * the one before, not a square root and a division) and makes every later triangular solve
  * unit-diagonal. False if H is not positive definite (a pivot D_j <= tol_pd max diag H). */
-QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+QP_INLINE bool factor_h(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w,
                         int32_t ne, double (*e)[QP_N_MAX], double (*ye)[QP_N_MAX])
 {
     double dmax = 0.0;
@@ -340,7 +340,7 @@ QP_INLINE bool factor_h(const qp_problem_t *p, int32_t n, const qp_settings_t *s
 
 /* J = (L^-1)', the start of the null-space form's factors (formed only when a solve hands
  * over to that form). */
-QP_INLINE void make_j(qp_workspace_t *w, int32_t n)
+QP_INLINE void make_j(qp_workspace *w, int32_t n)
 {
     /* column c of L^-1 = D^-1/2 Lu^-1 by forward substitution, stored as row c of J */
     for (int32_t c = 0; c < n; ++c) {
@@ -357,7 +357,7 @@ QP_INLINE void make_j(qp_workspace_t *w, int32_t n)
 
 /* 1/|a_k| of row k, computed when step 1 first meets the row violated (most rows of a
  * controller's QP never are, so their square roots are never taken); 0 = not yet known. */
-QP_INLINE double row_inv_norm(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t k)
+QP_INLINE double row_inv_norm(const qp_problem *p, int32_t n, qp_workspace *w, int32_t k)
 {
     if (w->inv_norm[k] == 0.0) {
         double nn = 0.0;
@@ -367,8 +367,8 @@ QP_INLINE double row_inv_norm(const qp_problem_t *p, int32_t n, qp_workspace_t *
     return w->inv_norm[k];
 }
 
-QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_result_t *res,
-                      const double *x, qp_status_t st, int32_t iter)
+QP_INLINE void finish(const qp_problem *p, int32_t n, qp_workspace *w, qp_result *res,
+                      const double *x, qp_status st, int32_t iter)
 {
     res->status = st;
     res->warm_kept = false;
@@ -401,7 +401,7 @@ QP_INLINE void finish(const qp_problem_t *p, int32_t n, qp_workspace_t *w, qp_re
 /* Builds the S-pair of the remembered active set: adds its independent rows, then drops
  * rows with negative multipliers until the equality-constrained optimum is dual feasible.
  * Leaves x = x_unc + J1 R^-T (e_A - N'x_unc) (the null-space form's own warm start). */
-QP_INLINE void warm_start(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+QP_INLINE void warm_start(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w,
                           double *x)
 {
     for (int32_t i = 0; i < w->n_warm && w->n_active < n; ++i) {
@@ -453,7 +453,7 @@ QP_INLINE void warm_start(const qp_problem_t *p, int32_t n, const qp_settings_t 
 #define RS_TOL 1e-5
 
 /* y = L^-1 c_k for slot k (a bound's normal is +-e_j: y starts at entry j) */
-QP_INLINE void solve_l_slot(const qp_problem_t *p, int32_t n, const qp_workspace_t *w, int32_t k, double *y)
+QP_INLINE void solve_l_slot(const qp_problem *p, int32_t n, const qp_workspace *w, int32_t k, double *y)
 {
     const int32_t m = p->m;
     const int32_t j0 = k < m ? 0 : (k < m + n ? k - m : k - m - n);
@@ -467,7 +467,7 @@ QP_INLINE void solve_l_slot(const qp_problem_t *p, int32_t n, const qp_workspace
 }
 
 /* v := L^-T v = Lu^-T D^-1/2 v (column by column, so each pass is a contiguous row of Lu) */
-QP_INLINE void solve_lt(int32_t n, const qp_workspace_t *w, double *v)
+QP_INLINE void solve_lt(int32_t n, const qp_workspace *w, double *v)
 {
     for (int32_t r = 0; r < n; ++r) v[r] *= w->isd[r];
     for (int32_t r = n - 1; r > 0; --r) {
@@ -477,7 +477,7 @@ QP_INLINE void solve_lt(int32_t n, const qp_workspace_t *w, double *v)
 }
 
 /* g = G^-1 a over the k active rows (forward substitution) */
-QP_INLINE void g_forward(const qp_workspace_t *w, int32_t k, const double *a, double *g)
+QP_INLINE void g_forward(const qp_workspace *w, int32_t k, const double *a, double *g)
 {
     for (int32_t i = 0; i < k; ++i) {
         double t = a[i];
@@ -487,7 +487,7 @@ QP_INLINE void g_forward(const qp_workspace_t *w, int32_t k, const double *a, do
 }
 
 /* v = G^-T g over the k active rows (back substitution) */
-QP_INLINE void g_backward(const qp_workspace_t *w, int32_t k, const double *g, double *v)
+QP_INLINE void g_backward(const qp_workspace *w, int32_t k, const double *g, double *v)
 {
     for (int32_t i = k - 1; i >= 0; --i) {
         double t = g[i];
@@ -497,7 +497,7 @@ QP_INLINE void g_backward(const qp_workspace_t *w, int32_t k, const double *g, d
 }
 
 /* For the candidate y (n): g = G^-1 Y y, r = G^-T g (into w->r), q = y - Y' r. Returns |q|^2. */
-QP_INLINE double rs_directions(qp_workspace_t *w, int32_t n, const double *y, double *g, double *q)
+QP_INLINE double rs_directions(qp_workspace *w, int32_t n, const double *y, double *g, double *q)
 {
     const int32_t k = w->n_active;
     double a[QP_N_MAX];
@@ -519,7 +519,7 @@ QP_INLINE double rs_directions(qp_workspace_t *w, int32_t n, const double *y, do
 }
 
 /* Appends slot to the active rows: y its L^-1 c, g and qq = |q|^2 from rs_directions. */
-QP_INLINE void rs_append(qp_workspace_t *w, int32_t n, int32_t slot, const double *y, const double *g, double qq)
+QP_INLINE void rs_append(qp_workspace *w, int32_t n, int32_t slot, const double *y, const double *g, double qq)
 {
     const int32_t k = w->n_active;
     assert(k < n);
@@ -536,7 +536,7 @@ QP_INLINE void rs_append(qp_workspace_t *w, int32_t n, int32_t slot, const doubl
 /* Removes active row l; u[l+1 .. n_active] (the candidate's multiplier sits at u[n_active])
  * moves down with it. Row l out of G leaves rows l.. with one entry right of the diagonal:
  * a rotation of columns (j, j+1) per row takes it out, and G G' stays Y Y'. */
-QP_INLINE void rs_delete(qp_workspace_t *w, int32_t n, int32_t l)
+QP_INLINE void rs_delete(qp_workspace *w, int32_t n, int32_t l)
 {
     int32_t k = w->n_active;
     assert(l >= 0 && l < k);
@@ -568,7 +568,7 @@ QP_INLINE void rs_delete(qp_workspace_t *w, int32_t n, int32_t l)
 /* Warm slot (its y = L^-1 c from the factor sweep) into the range-space factors, as daqp's
  * setup activates its warm working set; left out when it lies within RS_TOL of the span of
  * the rows before it (a repeat, or dependent: the set is only a guess). */
-QP_INLINE void rs_take_warm(const qp_problem_t *p, int32_t n, qp_workspace_t *w, int32_t slot, const double *y)
+QP_INLINE void rs_take_warm(const qp_problem *p, int32_t n, qp_workspace *w, int32_t slot, const double *y)
 {
     double yy = 0.0;
     for (int32_t j = 0; j < n; ++j) yy += y[j] * y[j];
@@ -582,7 +582,7 @@ QP_INLINE void rs_take_warm(const qp_problem_t *p, int32_t n, qp_workspace_t *w,
     rs_append(w, n, slot, y, g, qq);
 }
 
-QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w)
+QP_INLINE qp_status setup_n(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w)
 {
     if (!problem_valid(p, n)) return QP_INVALID;
     int32_t m = p->m;
@@ -622,7 +622,7 @@ QP_INLINE qp_status_t setup_n(const qp_problem_t *p, int32_t n, const qp_setting
 /* Step 1 of the method: the inactive slot violated most at x (violation scaled by the
  * normal's length; only a row with b - a'x < 0 can be violated, so only those need their
  * norm), or -1 when x is feasible to tol_feas. */
-QP_INLINE int32_t most_violated(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
+QP_INLINE int32_t most_violated(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w,
                                 const double *x)
 {
     const int32_t m = p->m;
@@ -664,7 +664,7 @@ QP_INLINE int32_t most_violated(const qp_problem_t *p, int32_t n, const qp_setti
  * answers it checks what it assumed (the null-space form then recomputes x from the active
  * set with its orthogonal factors). */
 #define RS_RES_TOL 1e-10
-QP_INLINE bool rs_active_hold(const qp_problem_t *p, int32_t n, const qp_settings_t *s, const qp_workspace_t *w,
+QP_INLINE bool rs_active_hold(const qp_problem *p, int32_t n, const qp_settings *s, const qp_workspace *w,
                               const double *x)
 {
     const int32_t m = p->m;
@@ -699,8 +699,8 @@ QP_INLINE bool rs_active_hold(const qp_problem_t *p, int32_t n, const qp_setting
  * then Goldfarb-Idnani steps. Returns true when the solve has ended (res filled), false
  * when a candidate lies too near the span of the active rows for this form (RS_TOL), with
  * *iter_io the steps taken so far: the null-space form then goes on from the active set. */
-QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
-                         qp_result_t *res, double *x, int32_t *iter_io)
+QP_INLINE bool rs_method(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w,
+                         qp_result *res, double *x, int32_t *iter_io)
 {
     for (int32_t pass = 0; pass <= n && w->n_active > 0; ++pass) {
         const int32_t k = w->n_active;
@@ -778,8 +778,8 @@ QP_INLINE bool rs_method(const qp_problem_t *p, int32_t n, const qp_settings_t *
  * the active set the range-space form leaves, after iter steps: its rows re-added to J, R as
  * a warm start, then the method to the end. It decides dependent candidates (a dual step
  * only) and infeasibility. */
-QP_INLINE qp_status_t ns_method(const qp_problem_t *p, int32_t n, const qp_settings_t *s, qp_workspace_t *w,
-                                qp_result_t *res, double *x, int32_t iter)
+QP_INLINE qp_status ns_method(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w,
+                                qp_result *res, double *x, int32_t iter)
 {
     int32_t m = p->m, nc = m + 2 * n;
     w->n_warm = w->n_active;
@@ -845,18 +845,18 @@ QP_INLINE qp_status_t ns_method(const qp_problem_t *p, int32_t n, const qp_setti
     }
 }
 
-QP_INLINE qp_status_t active_set_n(const qp_problem_t *p, int32_t n, const qp_settings_t *s,
-                                   qp_workspace_t *w, qp_result_t *res)
+QP_INLINE qp_status active_set_n(const qp_problem *p, int32_t n, const qp_settings *s,
+                                   qp_workspace *w, qp_result *res)
 {
     double x[QP_N_MAX];
     int32_t iter = 0;
     if (rs_method(p, n, s, w, res, x, &iter)) return res->status;
-    const qp_status_t st = ns_method(p, n, s, w, res, x, iter);
+    const qp_status st = ns_method(p, n, s, w, res, x, iter);
     res->fallback = true;
     return st;
 }
 
-qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w)
+qp_status qp_setup(const qp_problem *p, const qp_settings *s, qp_workspace *w)
 {
     assert(p != NULL && s != NULL && w != NULL);
     w->ready_for = NULL;
@@ -868,13 +868,13 @@ qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
     }
 }
 
-qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                     qp_result_t *res)
+qp_status qp_solve(const qp_problem *p, const qp_settings *s, qp_workspace *w,
+                     qp_result *res)
 {
     assert(p != NULL && s != NULL && w != NULL && res != NULL);
-    const qp_clock_t *clk = &s->clock;
+    const qp_clock *clk = &s->clock;
     const uint64_t t0 = clk->now_ns ? clk->now_ns(clk->ctx) : 0u;
-    qp_status_t st = qp_setup(p, s, w);
+    qp_status st = qp_setup(p, s, w);
     if (st != QP_OPTIMAL) {
         memset(res, 0, sizeof(*res));
         res->status = st;
@@ -888,8 +888,8 @@ qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
     return st;
 }
 
-qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                           qp_result_t *res)
+qp_status qp_solve_setup(const qp_problem *p, const qp_settings *s, qp_workspace *w,
+                           qp_result *res)
 {
     assert(p != NULL && s != NULL && w != NULL && res != NULL);
     assert(w->ready_for == p);      /* qp_setup(p) must come first, once per solve */

@@ -35,7 +35,7 @@ typedef enum {
     QP_MAX_ITER,        /* settings.max_iter steps taken; x is the last dual-feasible iterate */
     QP_NOT_CONVEX,      /* H is not (numerically) positive definite */
     QP_INVALID          /* sizes out of range or non-finite data */
-} qp_status_t;
+} qp_status;
 
 typedef struct {
     int32_t n;                          /* variables, 1..QP_N_MAX */
@@ -46,14 +46,14 @@ typedef struct {
     double b[QP_M_MAX];                 /* (m) */
     double lb[QP_N_MAX];                /* (n), -INFINITY = no lower bound */
     double ub[QP_N_MAX];                /* (n), +INFINITY = no upper bound */
-} qp_problem_t;
+} qp_problem;
 
 /* A clock the caller lends the solver to time qp_solve(): now_ns(ctx) in nanoseconds of any
  * monotonic clock (e.g. CLOCK_MONOTONIC; a fake one in tests). now_ns NULL: not timed. */
 typedef struct {
     uint64_t (*now_ns)(void *ctx);
     void *ctx;
-} qp_clock_t;
+} qp_clock;
 
 typedef struct {
     int32_t max_iter;     /* bound on add/drop steps per solve */
@@ -62,8 +62,8 @@ typedef struct {
                              H^(-1/2) n_p outside their span is below tol_dep of its norm */
     double tol_pd;        /* Cholesky pivot below tol_pd * max diag(H) => not positive definite */
     bool warm_start;      /* start from the workspace's last active set */
-    qp_clock_t clock;     /* times qp_solve() into qp_result_t.solve_ns (default: none) */
-} qp_settings_t;
+    qp_clock clock;     /* times qp_solve() into qp_result.solve_ns (default: none) */
+} qp_settings;
 
 typedef struct {
     /* H = Lu D Lu' = L L' (both forms of the method; L = Lu D^1/2 is never formed) */
@@ -94,10 +94,10 @@ typedef struct {
     int32_t n_warm;
     int32_t warm_n, warm_m;
     const void *ready_for;              /* the problem qp_setup() factored, NULL if none */
-} qp_workspace_t;
+} qp_workspace;
 
 typedef struct {
-    qp_status_t status;
+    qp_status status;
     int32_t iterations;                 /* add/drop steps taken */
     double x[QP_N_MAX];                 /* (n) primal solution */
     double obj;                         /* 1/2 x'Hx + f'x */
@@ -113,19 +113,19 @@ typedef struct {
                                            entry to its return: checks, factoring H and the warm
                                            set, the active-set steps and the result; 0 without a
                                            clock, and from qp_solve_setup() alone */
-} qp_result_t;
+} qp_result;
 
-void qp_settings_default(qp_settings_t *s);
+void qp_settings_default(qp_settings *s);
 /* Empties the workspace (forgets any warm-start active set). */
-void qp_workspace_init(qp_workspace_t *w);
+void qp_workspace_init(qp_workspace *w);
 /* Sets the active set the next warm-started solve of an (n, m) problem starts from. Slots
  * out of range or repeated are ignored. */
-void qp_workspace_set_warm(qp_workspace_t *w, int32_t n, int32_t m,
+void qp_workspace_set_warm(qp_workspace *w, int32_t n, int32_t m,
                            const int32_t *slots, int32_t n_slots);
 /* Solves p. The result's active set is remembered in w for the next warm start.
  * Same as qp_setup() followed, if that returned QP_OPTIMAL, by qp_solve_setup(). */
-qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                     qp_result_t *res);
+qp_status qp_solve(const qp_problem *p, const qp_settings *s, qp_workspace *w,
+                     qp_result *res);
 /* The two phases of qp_solve(), separately (to time them, or to do the factoring early):
  * qp_setup() checks p, factors H = L L' (with L^-1 f in the same sweep) and, for a
  * warm start, factors the remembered active set (Y, G); it returns QP_OPTIMAL when p is
@@ -134,9 +134,9 @@ qp_status_t qp_solve(const qp_problem_t *p, const qp_settings_t *s, qp_workspace
  * them up. The split is daqp's: its setup_time too covers factoring H and the warm working
  * set (and transforming every row, which ours leaves to the phase), its solve_time the
  * iterations from there. */
-qp_status_t qp_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w);
-qp_status_t qp_solve_setup(const qp_problem_t *p, const qp_settings_t *s, qp_workspace_t *w,
-                           qp_result_t *res);
-const char *qp_status_name(qp_status_t st);
+qp_status qp_setup(const qp_problem *p, const qp_settings *s, qp_workspace *w);
+qp_status qp_solve_setup(const qp_problem *p, const qp_settings *s, qp_workspace *w,
+                           qp_result *res);
+const char *qp_status_name(qp_status st);
 
 #endif

@@ -1,4 +1,4 @@
-/* JSON <-> qp_problem_t / qp_result_t with cJSON (Debian libcjson-dev). Tool-side code: it
+/* JSON <-> qp_problem / qp_result with cJSON (Debian libcjson-dev). Tool-side code: it
  * allocates (cJSON does), so it is never used inside the control cycle. */
 #include "host/qp/qp_json.h"
 
@@ -44,7 +44,7 @@ static bool read_vec(const cJSON *a, const char *name, int32_t want, int32_t cap
     return true;
 }
 
-bool qp_json_parse(const char *line, qp_problem_t *p, char *err, size_t el)
+bool qp_json_parse(const char *line, qp_problem *p, char *err, size_t el)
 {
     memset(p, 0, sizeof(*p));
     const char *endp = NULL;
@@ -151,7 +151,7 @@ static cJSON *number_array(const double *v, int32_t n, bool inf_as_null)
     return a;
 }
 
-bool qp_json_result(const qp_problem_t *p, const qp_result_t *r, char *out, size_t len)
+bool qp_json_result(const qp_problem *p, const qp_result *r, char *out, size_t len)
 {
     cJSON *o = cJSON_CreateObject();
     if (!o) return false;
@@ -162,7 +162,7 @@ bool qp_json_result(const qp_problem_t *p, const qp_result_t *r, char *out, size
     return print_into(o, out, len);
 }
 
-bool qp_json_problem(const qp_problem_t *p, char *out, size_t len)
+bool qp_json_problem(const qp_problem *p, char *out, size_t len)
 {
     cJSON *o = cJSON_CreateObject();
     if (!o) return false;

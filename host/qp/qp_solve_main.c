@@ -24,7 +24,7 @@ static void usage(FILE *to)
 
 int main(int argc, char **argv)
 {
-    qp_settings_t set;
+    qp_settings set;
     qp_settings_default(&set);
     set.warm_start = false;
     const char *path = NULL;
@@ -62,9 +62,9 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    static qp_problem_t prob;
-    static qp_workspace_t work;
-    static qp_result_t res;
+    static qp_problem prob;
+    static qp_workspace work;
+    static qp_result res;
     static char out[65536];
     char err[256];
     qp_workspace_init(&work);
@@ -82,7 +82,7 @@ int main(int argc, char **argv)
         else
             ok = qp_json_parse(line, &prob, err, sizeof err);
         if (ok) {
-            qp_status_t st = qp_solve(&prob, &set, &work, &res);
+            qp_status st = qp_solve(&prob, &set, &work, &res);
             if (st == QP_NOT_CONVEX) {
                 snprintf(err, sizeof err, "H is not positive definite");
                 ok = false;

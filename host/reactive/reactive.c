@@ -14,10 +14,10 @@ enum {
     KEY_LB = 200
 };
 
-void rx_settings_default(rx_settings_t *s)
+void rx_settings_default(rx_settings *s)
 {
     for (int32_t j = 0; j < RX_N; ++j) s->w1[j] = 1e-2;
-    s->xi_mps = 0.25;
+    s->xi_m_s = 0.25;
     s->d_influence_m = 0.30;    /* where the stiffness map of Fig. 4 starts to soften */
     s->d_safe_m = 0.05;
     s->collision_avoidance = true;
@@ -29,7 +29,7 @@ void rx_settings_default(rx_settings_t *s)
     s->qp.max_iter = 50;
 }
 
-void rx_model_iiwa7(rx_model_t *m)
+void rx_model_iiwa7(rx_model *m)
 {
     static const double q_deg[RX_N] = {170, 120, 170, 120, 170, 120, 175};
     static const double qd_degps[RX_N] = {98, 98, 100, 130, 140, 180, 180};
@@ -37,21 +37,21 @@ void rx_model_iiwa7(rx_model_t *m)
     for (int32_t j = 0; j < RX_N; ++j) {
         m->q_ub_rad[j] = q_deg[j] * k;
         m->q_lb_rad[j] = -q_deg[j] * k;
-        m->qd_ub_radps[j] = qd_degps[j] * k;
-        m->qd_lb_radps[j] = -qd_degps[j] * k;
+        m->qd_ub_rad_s[j] = qd_degps[j] * k;
+        m->qd_lb_rad_s[j] = -qd_degps[j] * k;
     }
 }
 
-void rx_workspace_init(rx_workspace_t *w)
+void rx_workspace_init(rx_workspace *w)
 {
     memset(w, 0, sizeof(*w));
     qp_workspace_init(&w->w);
     qp_workspace_init(&w->w_slack);
 }
 
-double rx_approach_limit(const rx_settings_t *s, double d_m)
+double rx_approach_limit(const rx_settings *s, double d_m)
 {
-    return s->xi_mps * (d_m - s->d_safe_m) / (s->d_influence_m - s->d_safe_m);
+    return s->xi_m_s * (d_m - s->d_safe_m) / (s->d_influence_m - s->d_safe_m);
 }
 
 static bool finite_n(const double *v, int32_t n)
@@ -61,7 +61,7 @@ static bool finite_n(const double *v, int32_t n)
     return true;
 }
 
-static bool input_finite(const rx_input_t *in)
+static bool input_finite(const rx_input *in)
 {
     if (!finite_n(&in->J[0][0], 6 * RX_N) || !finite_n(in->xd, 6) || !finite_n(in->q_rad, RX_N))
         return false;
@@ -75,7 +75,7 @@ static bool input_finite(const rx_input_t *in)
 }
 
 /* Translates remembered keys into this cycle's slots (n variables, m rows). */
-static void warm_from_keys(qp_workspace_t *qw, int32_t n, int32_t m, const int32_t *row_key,
+static void warm_from_keys(qp_workspace *qw, int32_t n, int32_t m, const int32_t *row_key,
                            const int32_t *keys, int32_t n_keys)
 {
     int32_t slots[QP_N_MAX + 1];
@@ -97,7 +97,7 @@ static void warm_from_keys(qp_workspace_t *qw, int32_t n, int32_t m, const int32
     qp_workspace_set_warm(qw, n, m, slots, k);
 }
 
-static int32_t keys_from_result(const qp_result_t *r, int32_t n, int32_t m,
+static int32_t keys_from_result(const qp_result *r, int32_t n, int32_t m,
                                 const int32_t *row_key, int32_t *keys)
 {
     for (int32_t i = 0; i < r->n_active; ++i) {
@@ -107,19 +107,19 @@ static int32_t keys_from_result(const qp_result_t *r, int32_t n, int32_t m,
     return r->n_active;
 }
 
-static void stop(rx_result_t *res)
+static void stop(rx_result *res)
 {
-    for (int32_t j = 0; j < RX_N; ++j) res->qd_radps[j] = 0.0;
+    for (int32_t j = 0; j < RX_N; ++j) res->qd_rad_s[j] = 0.0;
     res->mode = RX_MODE_STOP;
 }
 
-rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input_t *in,
-                     rx_workspace_t *w, rx_result_t *res, uint32_t dt_us)
+rx_mode rx_process(const rx_model *m, const rx_settings *s, const rx_input *in,
+                     rx_workspace *w, rx_result *res, uint32_t dt_us)
 {
     assert(in->n_obs >= 0 && in->n_obs <= RX_OBS_MAX);
-    assert(s->d_influence_m > s->d_safe_m && s->xi_mps > 0.0 && s->slack_weight > 0.0);
+    assert(s->d_influence_m > s->d_safe_m && s->xi_m_s > 0.0 && s->slack_weight > 0.0);
     memset(res, 0, sizeof(*res));
-    for (int32_t i = 0; i < RX_OBS_MAX; ++i) res->xd_a_mps[i] = NAN;
+    for (int32_t i = 0; i < RX_OBS_MAX; ++i) res->xd_a_m_s[i] = NAN;
     res->qp_status = QP_INVALID;
     res->slack_status = QP_INVALID;
     if (!input_finite(in)) {
@@ -130,7 +130,7 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     }
 
     /* (2): H = J'J + diag(w1), f = -J'xd (+ f_extra) */
-    qp_problem_t *p = &w->qp;
+    qp_problem *p = &w->qp;
     p->n = RX_N;
     for (int32_t i = 0; i < RX_N; ++i) {
         for (int32_t j = 0; j <= i; ++j) {
@@ -148,8 +148,8 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     double dt_s = (double)dt_us * 1e-6;
     for (int32_t j = 0; j < RX_N; ++j) {
         double q = in->q_rad[j];
-        double bu = (q >= m->q_ub_rad[j]) ? 0.0 : m->qd_ub_radps[j];
-        double bl = (q <= m->q_lb_rad[j]) ? 0.0 : m->qd_lb_radps[j];
+        double bu = (q >= m->q_ub_rad[j]) ? 0.0 : m->qd_ub_rad_s[j];
+        double bl = (q <= m->q_lb_rad[j]) ? 0.0 : m->qd_lb_rad_s[j];
         if (dt_s > 0.0) {
             bu = fmax(0.0, fmin(bu, (m->q_ub_rad[j] - q) / dt_s));
             bl = fmin(0.0, fmax(bl, (m->q_lb_rad[j] - q) / dt_s));
@@ -168,7 +168,7 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
                 p->A[rows][j] = a;
             }
             p->b[rows] = rx_approach_limit(s, in->dist_m[i]);
-            res->xd_a_mps[i] = p->b[rows];
+            res->xd_a_m_s[i] = p->b[rows];
             w->row_key[rows] = i;
             rows += 1;
         }
@@ -183,14 +183,14 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     res->n_rows = rows;
 
     warm_from_keys(&w->w, RX_N, rows, w->row_key, w->warm_key, w->n_warm_key);
-    qp_status_t st = qp_solve(p, &s->qp, &w->w, &w->res);
+    qp_status st = qp_solve(p, &s->qp, &w->w, &w->res);
     res->qp_status = st;
     res->n_solved = 1;
     res->iterations = w->res.iterations;
     res->solve_ns = w->res.solve_ns;
     if (st == QP_OPTIMAL) {
         w->n_warm_key = keys_from_result(&w->res, RX_N, rows, w->row_key, w->warm_key);
-        for (int32_t j = 0; j < RX_N; ++j) res->qd_radps[j] = w->res.x[j];
+        for (int32_t j = 0; j < RX_N; ++j) res->qd_rad_s[j] = w->res.x[j];
         for (int32_t r = 0; r < rows; ++r)
             if (w->row_key[r] < RX_OBS_MAX && w->res.lambda[r] > 0.0)
                 res->obs_active[w->row_key[r]] = true;
@@ -201,7 +201,7 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     assert(st == QP_INFEASIBLE || st == QP_MAX_ITER);
 
     /* The conflict QP: x = (qd, sigma). */
-    qp_problem_t *ps = &w->qp_slack;
+    qp_problem *ps = &w->qp_slack;
     const int32_t n = RX_N + 1;
     ps->n = n;
     ps->m = rows;
@@ -225,7 +225,7 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     }
     warm_from_keys(&w->w_slack, n, rows, w->row_key_slack, w->warm_key_slack,
                    w->n_warm_key_slack);
-    qp_status_t st2 = qp_solve(ps, &s->qp, &w->w_slack, &w->res);
+    qp_status st2 = qp_solve(ps, &s->qp, &w->w_slack, &w->res);
     res->slack_status = st2;
     res->n_solved = 2;
     res->iterations += w->res.iterations;
@@ -234,8 +234,8 @@ rx_mode_t rx_process(const rx_model_t *m, const rx_settings_t *s, const rx_input
     if (st2 == QP_OPTIMAL) {
         w->n_warm_key_slack = keys_from_result(&w->res, n, rows, w->row_key_slack,
                                                w->warm_key_slack);
-        for (int32_t j = 0; j < RX_N; ++j) res->qd_radps[j] = w->res.x[j];
-        res->slack_mps = w->res.x[RX_N];
+        for (int32_t j = 0; j < RX_N; ++j) res->qd_rad_s[j] = w->res.x[j];
+        res->slack_m_s = w->res.x[RX_N];
         for (int32_t r = 0; r < rows; ++r)
             if (w->row_key[r] < RX_OBS_MAX && w->res.lambda[r] > 0.0)
                 res->obs_active[w->row_key[r]] = true;

@@ -14,8 +14,8 @@
  *
  * The QP (12) adds f_sc = -J_mc^T w2 to its linear term; w2 favours the joints next to the
  * contact link (joints i and i+1 get w2_gain, each joint further away w2_decay times less). */
-#ifndef SC_H
-#define SC_H
+#ifndef HOST_SAFECFG_SC_H
+#define HOST_SAFECFG_SC_H
 
 #include <stdint.h>
 

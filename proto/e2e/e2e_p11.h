@@ -11,8 +11,8 @@
  * OS-free, no heap; every loop is bounded by the frame length (<= 8 on classical CAN, the
  * functions accept up to E2E_P11_LEN_MAX).
  */
-#ifndef E2E_P11_H
-#define E2E_P11_H
+#ifndef PROTO_E2E_E2E_P11_H
+#define PROTO_E2E_E2E_P11_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -78,4 +78,4 @@ e2e_p11_status e2e_p11_check(const e2e_p11_config *cfg, e2e_p11_check_state *st,
 /* Short name of a status for logs and error messages. */
 const char *e2e_p11_status_name(e2e_p11_status s);
 
-#endif /* E2E_P11_H */
+#endif /* PROTO_E2E_E2E_P11_H */

@@ -6,8 +6,8 @@
  *
  * Conventions: joints A1..A7 in the signs of docs/CONVENTIONS.md; SI units; torques in Nm.
  * Call order per control cycle: plant_apply_torque, plant_step, then the getters. */
-#ifndef SIM_PLANT_H
-#define SIM_PLANT_H
+#ifndef SIM_PLANT_PLANT_H
+#define SIM_PLANT_PLANT_H
 
 #include <stddef.h>
 #include <stdint.h>

@@ -14,8 +14,8 @@
  *
  * Fixed-size state, no allocation; the model must not change between build and use (plant
  * reset calls plant_cull_build after it configures the obstacle geoms). */
-#ifndef SIM_PLANT_CULL_H
-#define SIM_PLANT_CULL_H
+#ifndef SIM_PLANT_PLANT_CULL_H
+#define SIM_PLANT_PLANT_CULL_H
 
 #include <stdbool.h>
 #include <stdint.h>

@@ -1,8 +1,8 @@
 /* Simulation-only access to the MuJoCo plant: its model and data (for the sensor physics, the
  * plant-run check tool, tests and the benchmark). The host must not include this: it talks to
  * the world through sim/plant/plant.h only. */
-#ifndef SIM_PLANT_MUJOCO_H
-#define SIM_PLANT_MUJOCO_H
+#ifndef SIM_PLANT_PLANT_MUJOCO_H
+#define SIM_PLANT_PLANT_MUJOCO_H
 
 #include <mujoco/mujoco.h>
 

@@ -6,8 +6,8 @@
  * sim/scenario/scen_file.h reads the file and gives each key to its owner. Unknown keys,
  * malformed numbers, wrong value counts and out-of-range values are all errors: a scenario that
  * does not say what it means must not run. */
-#ifndef SIM_SCEN_H
-#define SIM_SCEN_H
+#ifndef SIM_SCENARIO_SCEN_H
+#define SIM_SCENARIO_SCEN_H
 
 #include <stdbool.h>
 #include <stddef.h>

@@ -10,8 +10,8 @@
  * Errors: "FILE:LINE: reason" for a key in the file (unknown section or key, duplicate key,
  * bad value), "--set 'a.b=c': reason" for an override, "FILE: reason" for a cross-key rule
  * (checked after the file and every override). */
-#ifndef SIM_SCEN_FILE_H
-#define SIM_SCEN_FILE_H
+#ifndef SIM_SCENARIO_SCEN_FILE_H
+#define SIM_SCENARIO_SCEN_FILE_H
 
 #include <stddef.h>
 #include <stdint.h>

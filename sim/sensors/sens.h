@@ -35,8 +35,8 @@
  *
  * Style: settings / model / data, as MuJoCo and OSQP do; sens_process(..., dt_us) advances
  * the sensors by one control period. No heap, bounded loops. */
-#ifndef SIM_SENS_H
-#define SIM_SENS_H
+#ifndef SIM_SENSORS_SENS_H
+#define SIM_SENSORS_SENS_H
 
 #include <stdbool.h>
 #include <stdint.h>

@@ -2,8 +2,8 @@
  *
  * MuJoCo 2.2 has no mj_geomDistance, and the capacitive model needs the distance to the nearest
  * obstacle surface, not along one ray. Negative inside the shape. */
-#ifndef SIM_SENS_DIST_H
-#define SIM_SENS_DIST_H
+#ifndef SIM_SENSORS_SENS_DIST_H
+#define SIM_SENSORS_SENS_DIST_H
 
 #include <mujoco/mujoco.h>
 

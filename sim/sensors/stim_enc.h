@@ -9,8 +9,8 @@
  * range sens reports there, which the firmware's min_mm test flags; NO_TARGET -> 2
  * (VL53L1X "signal fail"), range 0; DROPOUT -> no ToF reading (tof_new = 0). Values beyond
  * a signal's range are clamped and counted (cantools does not saturate). */
-#ifndef SIM_STIM_ENC_H
-#define SIM_STIM_ENC_H
+#ifndef SIM_SENSORS_STIM_ENC_H
+#define SIM_SENSORS_STIM_ENC_H
 
 #include <stdint.h>
 

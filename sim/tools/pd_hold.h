@@ -5,8 +5,8 @@
  *   Cartesian space: tau = Jp^T (Kx (x_ref - x) - Dx xd) + Kn (q0 - q) - Dq qd + qfrc_bias
  * qfrc_bias is MuJoCo's own gravity + Coriolis, payload included: this is a check tool, not the
  * product controller (which has its own model and does not know the payload). */
-#ifndef SIM_PD_HOLD_H
-#define SIM_PD_HOLD_H
+#ifndef SIM_TOOLS_PD_HOLD_H
+#define SIM_TOOLS_PD_HOLD_H
 
 #include "sim/plant/plant_mujoco.h"
 #include "sim/scenario/scen_file.h"

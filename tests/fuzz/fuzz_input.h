@@ -8,8 +8,8 @@
  *                     [7..14] payload   [15] spare (sensor sample: module)
  * tests/fuzz/gen_seeds.py writes seed inputs in this format from valid frames.
  */
-#ifndef FUZZ_INPUT_H
-#define FUZZ_INPUT_H
+#ifndef TESTS_FUZZ_FUZZ_INPUT_H
+#define TESTS_FUZZ_FUZZ_INPUT_H
 
 #include <stddef.h>
 #include <stdint.h>

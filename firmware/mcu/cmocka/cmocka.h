@@ -12,8 +12,8 @@
  * and a last line "mcu-test: <group>: N passed, N failed" that tools/mcu-test reads; the exit
  * status (over semihosting) is the number of failed tests, like cmocka_run_group_tests.
  */
-#ifndef MCU_CMOCKA_SHIM_H
-#define MCU_CMOCKA_SHIM_H
+#ifndef FIRMWARE_MCU_CMOCKA_CMOCKA_H
+#define FIRMWARE_MCU_CMOCKA_CMOCKA_H
 
 #include <stddef.h>
 #include <stdint.h>

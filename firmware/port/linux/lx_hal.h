@@ -1,8 +1,8 @@
 /* lx_hal.h: the fw_hal driver of the Linux port: the cuff bus and the stimulus bus on
  * SocketCAN raw sockets (non-blocking), stimulus frames (proto/stimulus.dbc) turned into raw
  * sensor samples. The only place besides cuff_node.c with sockets. */
-#ifndef LX_HAL_H
-#define LX_HAL_H
+#ifndef FIRMWARE_PORT_LINUX_LX_HAL_H
+#define FIRMWARE_PORT_LINUX_LX_HAL_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -26,4 +26,4 @@ void lx_hal_close(lx_hal *h);
 /* Fill in the function table of the driver contract. */
 void lx_hal_bind(lx_hal *h, fw_hal *out);
 
-#endif /* LX_HAL_H */
+#endif /* FIRMWARE_PORT_LINUX_LX_HAL_H */

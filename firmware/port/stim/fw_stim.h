@@ -3,8 +3,8 @@
  * Shared by the ports that read that bus (Linux: SocketCAN, MCU: FDCAN2); each port only
  * moves frames, this decides what they mean. OS-free, no allocation; bad input is a counted,
  * soft error. A cuff with real VL53L1X / FDC1004 parts needs none of this. */
-#ifndef FW_STIM_H
-#define FW_STIM_H
+#ifndef FIRMWARE_PORT_STIM_FW_STIM_H
+#define FIRMWARE_PORT_STIM_FW_STIM_H
 
 #include <stdint.h>
 
@@ -31,4 +31,4 @@ int fw_stim_take_pending(fw_stim *st, fw_sensor_sample *s);
  * reading, or a malformed one, counted in bad). */
 int fw_stim_frame(fw_stim *st, uint32_t id, const uint8_t *data, uint8_t dlc, fw_sensor_sample *s);
 
-#endif /* FW_STIM_H */
+#endif /* FIRMWARE_PORT_STIM_FW_STIM_H */

@@ -188,7 +188,7 @@ static void test_validate(void **state)
 
 /* The controller's choices as ctrl_settings carries them. */
 typedef struct {
-    imp_mode_t mode;
+    imp_mode mode;
     bool collision_avoidance;
     uint32_t safecfg;
     double gain, k_high, k_low, d_far, d_near;

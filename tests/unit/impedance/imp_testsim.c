@@ -30,7 +30,7 @@ void ts_random_mass(xrng *r, double diag_lo, double diag_hi, double coupling,
     /* C = (1 - coupling) I + coupling * (normalised Gram, PSD): positive definite for coupling < 1. */
 }
 
-int ts_plant_init(ts_plant_t *p, const double m[TS_N * TS_N], const double q0[TS_N],
+int ts_plant_init(ts_plant *p, const double m[TS_N * TS_N], const double q0[TS_N],
                   const double v0[TS_N])
 {
     memcpy(p->m, m, sizeof p->m);
@@ -51,7 +51,7 @@ int ts_plant_init(ts_plant_t *p, const double m[TS_N * TS_N], const double q0[TS
     return 1;
 }
 
-void ts_plant_step(ts_plant_t *p, const double f[TS_N], double dt_s, double dq[TS_N])
+void ts_plant_step(ts_plant *p, const double f[TS_N], double dt_s, double dq[TS_N])
 {
     double y[TS_N], a[TS_N];
     for (int i = 0; i < TS_N; ++i) { /* L y = f */
@@ -71,7 +71,7 @@ void ts_plant_step(ts_plant_t *p, const double f[TS_N], double dt_s, double dq[T
     }
 }
 
-double ts_kinetic(const ts_plant_t *p)
+double ts_kinetic(const ts_plant *p)
 {
     double e = 0.0;
     for (int i = 0; i < TS_N; ++i)

@@ -5,8 +5,8 @@
  * holds to rounding and every term of the energy balance can be computed independently.
  * Random inputs come from common/xrng (seeded, so failures reproduce).
  */
-#ifndef IMP_TESTSIM_H
-#define IMP_TESTSIM_H
+#ifndef TESTS_UNIT_IMPEDANCE_IMP_TESTSIM_H
+#define TESTS_UNIT_IMPEDANCE_IMP_TESTSIM_H
 
 #include <stdint.h>
 
@@ -20,7 +20,7 @@ typedef struct {
     double l[TS_N * TS_N];  /* its Cholesky factor */
     double q[TS_N];         /* rad */
     double v[TS_N];         /* rad/s */
-} ts_plant_t;
+} ts_plant;
 
 /* Random SPD mass matrix: diagonal entries within [diag_lo, diag_hi] times a coupling of up to
  * `coupling` (0: diagonal; < 1 keeps it well conditioned). */
@@ -28,12 +28,12 @@ void ts_random_mass(xrng *r, double diag_lo, double diag_hi, double coupling,
                     double m[TS_N * TS_N]);
 
 /* Returns 0 if M is not positive definite. */
-int ts_plant_init(ts_plant_t *p, const double m[TS_N * TS_N], const double q0[TS_N],
+int ts_plant_init(ts_plant *p, const double m[TS_N * TS_N], const double q0[TS_N],
                   const double v0[TS_N]);
 
 /* One ZOH step of dt_s under force f (7); dq gets q(n+1) - q(n). */
-void ts_plant_step(ts_plant_t *p, const double f[TS_N], double dt_s, double dq[TS_N]);
+void ts_plant_step(ts_plant *p, const double f[TS_N], double dt_s, double dq[TS_N]);
 
-double ts_kinetic(const ts_plant_t *p);
+double ts_kinetic(const ts_plant *p);
 
 #endif

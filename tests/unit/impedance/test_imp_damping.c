@@ -55,7 +55,7 @@ static void test_diag_formula(void **st)
     double m[N * N], d[N * N], k[N];
     ts_random_mass(&r, 0.01, 3.0, 0.5, m);
     for (int i = 0; i < N; ++i) k[i] = xrng_range(&r, 25.0, 1000.0);
-    imp_damp_ws_t ws;
+    imp_damp_ws ws;
     imp_damp_ws_init(&ws);
     assert_int_equal(imp_damping(IMP_DAMP_DIAG, 0.7, k, m, d, &ws), IMP_DAMP_OK);
     for (int i = 0; i < N; ++i)
@@ -70,7 +70,7 @@ static void test_modal_equals_diag_for_diagonal_mass(void **st)
     const double k[N] = {1000, 800, 500, 200, 100, 50, 25};
     const double mii[N] = {3.1, 2.5, 0.9, 0.8, 0.1, 0.05, 0.01};
     for (int i = 0; i < N; ++i) m[i * N + i] = mii[i];
-    imp_damp_ws_t ws;
+    imp_damp_ws ws;
     imp_damp_ws_init(&ws);
     assert_int_equal(imp_damping(IMP_DAMP_MODAL, 0.7, k, m, d1, &ws), IMP_DAMP_OK);
     imp_damping(IMP_DAMP_DIAG, 0.7, k, m, d2, &ws);
@@ -85,7 +85,7 @@ static void test_modal_property_random(void **st)
     (void)st;
     xrng r;
     xrng_seed(&r, 42, 0);
-    imp_damp_ws_t ws;
+    imp_damp_ws ws;
     imp_damp_ws_init(&ws);
     uint32_t max_sweeps = 0;
     for (int trial = 0; trial < 2000; ++trial) {
@@ -132,7 +132,7 @@ static void test_scalar_case(void **st)
     double m[N * N] = {0}, d[N * N];
     double k[N] = {400, 0, 0, 0, 0, 0, 0};
     for (int i = 0; i < N; ++i) m[i * N + i] = i == 0 ? 0.25 : 1.0;
-    imp_damp_ws_t ws;
+    imp_damp_ws ws;
     imp_damp_ws_init(&ws);
     imp_damping(IMP_DAMP_MODAL, 0.5, k, m, d, &ws);
     assert_float_equal(d[0], 10.0, 1e-12);
@@ -147,7 +147,7 @@ static void test_not_positive_definite_falls_back(void **st)
     for (int i = 0; i < N; ++i) m[i * N + i] = 1.0;
     m[1] = m[N] = 1.5;
     double k[N] = {100, 100, 100, 100, 100, 100, 100};
-    imp_damp_ws_t ws;
+    imp_damp_ws ws;
     imp_damp_ws_init(&ws);
     assert_int_equal(imp_damping(IMP_DAMP_MODAL, 0.7, k, m, d, &ws), IMP_DAMP_FELL_BACK);
     assert_float_equal(d[0], 14.0, 1e-12);
@@ -165,7 +165,7 @@ static void test_warm_start_same_result_fewer_sweeps(void **st)
     double m0[N * N], m1[N * N];
     ts_random_mass(&r, 0.01, 3.0, 0.6, m0);
     ts_random_mass(&r, 0.01, 3.0, 0.6, m1);
-    imp_damp_ws_t warm, cold;
+    imp_damp_ws warm, cold;
     imp_damp_ws_init(&warm);
     uint32_t sw_warm = 0, sw_cold = 0;
     const int steps = 1000;

@@ -51,16 +51,16 @@ typedef struct {
     double t_min_seen, t_max_seen;
     uint64_t refused;
     bool realistic;         /* zeta >= 0.5 and every M_ii >= 0.1 kg m^2 */
-} run_result_t;
+} run_result;
 
 /* The environment: a constant torque (piecewise), or a spring-damper hand pulling the joint to
  * an anchor q_e(t). */
 typedef struct {
     double tau_nm[N];
     double k_e, b_e, q_e[N];
-} env_t;
+} test_env;
 
-static void env_torque(const env_t *e, const ts_plant_t *p, double out[N])
+static void env_torque(const test_env *e, const ts_plant *p, double out[N])
 {
     for (int i = 0; i < N; ++i)
         out[i] = e->tau_nm[i] + e->k_e * (e->q_e[i] - p->q[i]) - e->b_e * p->v[i];
@@ -68,15 +68,15 @@ static void env_torque(const env_t *e, const ts_plant_t *p, double out[N])
 
 /* One step of the closed loop and of the bookkeeping. */
 typedef struct {
-    imp_ws_t ws;
-    ts_plant_t pl;
-    imp_in_t in;
-    imp_out_t out;
+    imp_ws ws;
+    ts_plant pl;
+    imp_in in;
+    imp_out out;
     double k_prev[N];
     double w_ext, w_abs, s, heat, pumped, e0, t0;
     bool tank_on;
-    run_result_t res;
-} loop_t;
+    run_result res;
+} loop_run;
 
 static double spring_energy(const double k[N], const double q_des[N], const double q[N])
 {
@@ -85,7 +85,7 @@ static double spring_energy(const double k[N], const double q_des[N], const doub
     return v;
 }
 
-static void loop_init(loop_t *L, const imp_settings_t *s, const double m[N * N],
+static void loop_init(loop_run *L, const imp_settings *s, const double m[N * N],
                       const double q0[N], const double v0[N], const double q_des[N])
 {
     memset(L, 0, sizeof *L);
@@ -105,14 +105,14 @@ static void loop_init(loop_t *L, const imp_settings_t *s, const double m[N * N],
     L->res.max_env_excess = -INFINITY;
 }
 
-static void loop_step(loop_t *L, const env_t *env, const double dist_link_m[N])
+static void loop_step(loop_run *L, const test_env *env, const double dist_link_m[N])
 {
-    const imp_settings_t *s = &L->ws.set;
+    const imp_settings *s = &L->ws.set;
     memcpy(L->in.q_rad, L->pl.q, sizeof L->in.q_rad);
     memcpy(L->in.qd_rad_s, L->pl.v, sizeof L->in.qd_rad_s);
     memcpy(L->in.dist_link_m, dist_link_m, sizeof L->in.dist_link_m);
     assert_int_equal(imp_process(&L->ws, &L->in, &L->out, DT_US), IMP_OK);
-    const imp_out_t *o = &L->out;
+    const imp_out *o = &L->out;
 
     for (int i = 0; i < N; ++i) { /* what the stiffness change injected into the spring */
         double dk = o->k_nm_rad[i] - L->k_prev[i];
@@ -167,9 +167,9 @@ static void loop_step(loop_t *L, const env_t *env, const double dist_link_m[N])
 typedef struct {
     int n_active;  /* 1: only joint 1 moves (M diagonal); 7: all joints, coupled M */
     int steps;
-} trial_cfg_t;
+} trial_cfg;
 
-static void random_settings(xrng *r, imp_settings_t *s, bool tank_on)
+static void random_settings(xrng *r, imp_settings *s, bool tank_on)
 {
     imp_settings_default(s);
     s->tank_on = tank_on;
@@ -185,12 +185,12 @@ static void random_settings(xrng *r, imp_settings_t *s, bool tank_on)
 
 /* Runs one random trial with the given seed, with or without the tank (same schedule: the
  * schedule's own PRNG stream is separate from the settings' one). */
-static run_result_t random_trial(uint64_t seed, const trial_cfg_t *cfg, bool tank_on)
+static run_result random_trial(uint64_t seed, const trial_cfg *cfg, bool tank_on)
 {
     xrng rs, rsched;
     xrng_seed(&rs, seed, 0);
     xrng_seed(&rsched, seed, 1);
-    imp_settings_t s;
+    imp_settings s;
     random_settings(&rs, &s, tank_on);
     double m[N * N] = {0}, q0[N] = {0}, v0[N] = {0}, qd[N] = {0};
     if (cfg->n_active == 1) {
@@ -206,11 +206,11 @@ static run_result_t random_trial(uint64_t seed, const trial_cfg_t *cfg, bool tan
     }
     for (int i = cfg->n_active; i < N; ++i) q0[i] = qd[i] = xrng_range(&rs, -1.0, 1.0);
 
-    static loop_t L; /* large: keep it off the (ASan-instrumented) stack */
+    static loop_run L; /* large: keep it off the (ASan-instrumented) stack */
     loop_init(&L, &s, m, q0, v0, qd);
     L.res.realistic = s.zeta >= 0.5;
     for (int i = 0; i < N; ++i) L.res.realistic = L.res.realistic && m[i * N + i] >= 0.1;
-    env_t env = {.k_e = 0.0};
+    test_env env = {.k_e = 0.0};
     double dist[N];
     /* 1-DoF: only link 1 sees obstacles (joint 1 follows the minimum over all links) */
     const int n_obst = cfg->n_active == 1 ? 1 : N;
@@ -230,15 +230,15 @@ static run_result_t random_trial(uint64_t seed, const trial_cfg_t *cfg, bool tan
     return L.res;
 }
 
-static void check_random(const trial_cfg_t *cfg, int trials, uint64_t seed0, const char *name)
+static void check_random(const trial_cfg *cfg, int trials, uint64_t seed0, const char *name)
 {
     double worst_resid = 0.0, worst_excess = -INFINITY, worst_s = 0.0, t_lo = INFINITY;
     int nontrivial = 0, pumped_without = 0, s_over_1pc = 0, n_real = 0;
     double worst_s_real = 0.0;
     uint64_t refused = 0;
     for (int t = 0; t < trials; ++t) {
-        run_result_t a = random_trial(seed0 + (uint64_t)t, cfg, true);
-        run_result_t b = random_trial(seed0 + (uint64_t)t, cfg, false);
+        run_result a = random_trial(seed0 + (uint64_t)t, cfg, true);
+        run_result b = random_trial(seed0 + (uint64_t)t, cfg, false);
         assert_true(a.max_resid_rel <= 1e-9);
         assert_true(b.max_resid_rel <= 1e-9);
         assert_true(a.max_env_excess <= 1e-9 * (a.e0_j + 1.0)); /* passive with the tank */
@@ -270,14 +270,14 @@ static void check_random(const trial_cfg_t *cfg, int trials, uint64_t seed0, con
 static void test_random_1dof(void **st)
 {
     (void)st;
-    trial_cfg_t cfg = {.n_active = 1, .steps = 600};
+    trial_cfg cfg = {.n_active = 1, .steps = 600};
     check_random(&cfg, 2000, 1000, "1-DoF");
 }
 
 static void test_random_7dof(void **st)
 {
     (void)st;
-    trial_cfg_t cfg = {.n_active = 7, .steps = 400};
+    trial_cfg cfg = {.n_active = 7, .steps = 400};
     check_random(&cfg, 1000, 900000, "7-DoF");
 }
 
@@ -286,17 +286,17 @@ static void test_random_7dof(void **st)
  * (K low: cheap to deflect), holds while the obstacle leaves (K rises at the held deflection),
  * then gives way while the now stiff joint pushes it back. Each cycle the hand gets back far
  * more than it put in. Without the tank that is energy from nowhere; with it, bounded by E0. */
-static run_result_t pump(bool tank_on)
+static run_result pump(bool tank_on)
 {
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     s.tank_on = tank_on;
     s.k_rise_nm_rad_s = 5000.0;
     double m[N * N] = {0}, z[N] = {0};
     for (int i = 0; i < N; ++i) m[i * N + i] = 0.5;
-    static loop_t L;
+    static loop_run L;
     loop_init(&L, &s, m, z, z, z);
-    env_t env = {.k_e = 3000.0, .b_e = 30.0};
+    test_env env = {.k_e = 3000.0, .b_e = 30.0};
     double dist[N];
     const int per = 1500; /* 1.5 s per cycle */
     for (int n = 0; n < 4 * per; ++n) {
@@ -314,8 +314,8 @@ static void test_pumping_schedule(void **st)
 {
     (void)st;
     {
-        run_result_t off = pump(false);
-        run_result_t on = pump(true);
+        run_result off = pump(false);
+        run_result on = pump(true);
         printf("  pump: without tank E0 %.4f J, delivered to the hand %.2f J, "
                "injected by K increases %.2f J; with tank E0 %.4f J, delivered %.4f J, "
                "excess over E0+S %.2e J, %llu increases refused\n",

@@ -43,30 +43,30 @@ typedef struct {
     float k2[STEPS], k2_target[STEPS], tank[STEPS], err[STEPS];
     double k_min_all[STEPS]; /* min over joints of K */
     uint64_t refused;
-} trace_t;
+} trace_log;
 
-static trace_t TR; /* large: static */
+static trace_log TR; /* large: static */
 
-static void run_ex(imp_mode_t mode, bool tank_on, double load_scale, double t_max_j, trace_t *tr)
+static void run_ex(imp_mode mode, bool tank_on, double load_scale, double t_max_j, trace_log *tr)
 {
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     s.mode = mode;
     s.tank_on = tank_on;
     if (t_max_j > 0.0) s.tank.t_max_j = s.tank.t_init_j = t_max_j;
-    imp_ws_t ws;
+    imp_ws ws;
     assert_int_equal(imp_init(&ws, &s, NULL, 0), IMP_OK);
     double m[N * N] = {0}, q0[N], v0[N] = {0};
-    imp_in_t in;
+    imp_in in;
     memset(&in, 0, sizeof in);
     for (int i = 0; i < N; ++i) {
         m[i * N + i] = MII[i];
         q0[i] = -load_scale * LOAD[i] / ws.k_nm_rad[i]; /* at rest in the loaded equilibrium */
     }
     memcpy(in.m_kgm2, m, sizeof m);
-    ts_plant_t p;
+    ts_plant p;
     assert_true(ts_plant_init(&p, m, q0, v0));
-    imp_out_t o;
+    imp_out o;
     for (int n = 0; n < STEPS; ++n) {
         for (int i = 0; i < N; ++i) in.dist_link_m[i] = INFINITY;
         in.dist_link_m[6] = dist_at(n * 1e-3);
@@ -89,7 +89,7 @@ static void run_ex(imp_mode_t mode, bool tank_on, double load_scale, double t_ma
     tr->refused = ws.tank.n_refused;
 }
 
-static void run(imp_mode_t mode, bool tank_on, trace_t *tr)
+static void run(imp_mode mode, bool tank_on, trace_log *tr)
 {
     run_ex(mode, tank_on, 1.0, 0.0, tr);
 }
@@ -110,7 +110,7 @@ static float min_in(const float *v, int a, int b)
 
 /* Plateaus: maximal runs of >= 20 cycles where K_2 does not change although its target is at
  * least 50 Nm/rad above it (held by the tank, not by the slew limiter, which never holds). */
-static int plateaus(const trace_t *tr, int a, int b, int *longest)
+static int plateaus(const trace_log *tr, int a, int b, int *longest)
 {
     int count = 0, run = 0;
     *longest = 0;
@@ -126,7 +126,7 @@ static int plateaus(const trace_t *tr, int a, int b, int *longest)
     return count;
 }
 
-static int first_at_high(const trace_t *tr, int from)
+static int first_at_high(const trace_log *tr, int from)
 {
     for (int n = from; n < STEPS; ++n)
         if (tr->k_min_all[n] >= 1000.0 - 1e-9) return n;
@@ -136,7 +136,7 @@ static int first_at_high(const trace_t *tr, int from)
 static void test_fig8_variable_with_tank(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     run(IMP_MODE_VARIABLE, true, &TR);
     float e_stiff = max_in(TR.err, 0, 300), e_soft = max_in(TR.err, 1300, 1800);
@@ -161,7 +161,7 @@ static void test_fig8_variable_with_tank(void **st)
 static void test_fig8_without_tank_is_smooth(void **st)
 {
     (void)st;
-    trace_t *tr = &TR;
+    trace_log *tr = &TR;
     run(IMP_MODE_VARIABLE, true, tr);
     int t_tank = first_at_high(tr, 1800);
     run(IMP_MODE_VARIABLE, false, tr);

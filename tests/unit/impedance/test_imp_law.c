@@ -15,9 +15,9 @@
 #define N IMP_NJ
 #define DT_US 1000u
 
-static imp_in_t rest_input(void)
+static imp_in rest_input(void)
 {
-    imp_in_t in;
+    imp_in in;
     memset(&in, 0, sizeof in);
     const double mii[N] = {2.8, 2.4, 1.0, 0.9, 0.2, 0.1, 0.02};
     for (int i = 0; i < N; ++i) {
@@ -27,7 +27,7 @@ static imp_in_t rest_input(void)
     return in;
 }
 
-static void init_or_fail(imp_ws_t *ws, const imp_settings_t *s)
+static void init_or_fail(imp_ws *ws, const imp_settings *s)
 {
     char err[128];
     assert_int_equal(imp_init(ws, s, err, sizeof err), IMP_OK);
@@ -36,7 +36,7 @@ static void init_or_fail(imp_ws_t *ws, const imp_settings_t *s)
 static void test_defaults_documented(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     assert_int_equal(s.mode, IMP_MODE_VARIABLE);
     assert_float_equal(s.kmap.k_high_nm_rad, 1000.0, 0.0);
@@ -50,10 +50,10 @@ static void test_defaults_documented(void **st)
     assert_int_equal(imp_settings_check(&s, NULL, 0), IMP_OK);
 }
 
-static void expect_bad(imp_settings_t s, const char *field)
+static void expect_bad(imp_settings s, const char *field)
 {
     char err[160];
-    imp_ws_t ws;
+    imp_ws ws;
     assert_int_equal(imp_settings_check(&s, err, sizeof err), IMP_E_SETTINGS);
     assert_non_null(strstr(err, field));
     assert_int_equal(imp_init(&ws, &s, err, sizeof err), IMP_E_SETTINGS);
@@ -63,7 +63,7 @@ static void expect_bad(imp_settings_t s, const char *field)
 static void test_settings_errors_name_the_field(void **st)
 {
     (void)st;
-    imp_settings_t d, s;
+    imp_settings d, s;
     imp_settings_default(&d);
     s = d; s.kmap.k_low_nm_rad = 0.0; expect_bad(s, "k_low_nm_rad");
     s = d; s.kmap.k_high_nm_rad = 10.0; expect_bad(s, "k_high_nm_rad");
@@ -75,8 +75,8 @@ static void test_settings_errors_name_the_field(void **st)
     s = d; s.tank.t_min_j = 0.0; expect_bad(s, "t_min_j");
     s = d; s.tank.t_max_j = s.tank.t_min_j; expect_bad(s, "t_max_j");
     s = d; s.tank.t_init_j = 1.0; expect_bad(s, "t_init_j");
-    s = d; s.mode = (imp_mode_t)7; expect_bad(s, "mode");
-    s = d; s.damping = (imp_damp_method_t)9; expect_bad(s, "damping");
+    s = d; s.mode = (imp_mode)7; expect_bad(s, "mode");
+    s = d; s.damping = (imp_damp_method)9; expect_bad(s, "damping");
     s = d; s.armature_kgm2[6] = -0.01; expect_bad(s, "armature_kgm2");
 }
 
@@ -85,13 +85,13 @@ static void test_settings_errors_name_the_field(void **st)
 static void test_law_constant_high(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     s.mode = IMP_MODE_CONSTANT_HIGH;
     s.damping = IMP_DAMP_DIAG;
-    imp_ws_t ws;
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
+    imp_in in = rest_input();
     xrng r;
     xrng_seed(&r, 3, 0);
     for (int i = 0; i < N; ++i) {
@@ -102,7 +102,7 @@ static void test_law_constant_high(void **st)
         in.g_nm[i] = xrng_range(&r, -30, 30);
         in.dist_link_m[i] = 0.05; /* ignored in constant modes */
     }
-    imp_out_t out;
+    imp_out out;
     assert_int_equal(imp_process(&ws, &in, &out, DT_US), IMP_OK);
     for (int i = 0; i < N; ++i) {
         double d = 2 * 0.7 * sqrt(1000.0 * (in.m_kgm2[i * N + i] + s.armature_kgm2[i]));
@@ -117,14 +117,14 @@ static void test_law_constant_high(void **st)
 static void test_at_rest_only_gravity(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
-    imp_ws_t ws;
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
+    imp_in in = rest_input();
     const double g[N] = {0, -40.5, 1.2, 18.0, -0.3, 2.2, 0.01};
     memcpy(in.g_nm, g, sizeof g);
-    imp_out_t out;
+    imp_out out;
     imp_process(&ws, &in, &out, DT_US);
     for (int i = 0; i < N; ++i) assert_float_equal(out.tau_nm[i], g[i], 0.0);
 }
@@ -132,13 +132,13 @@ static void test_at_rest_only_gravity(void **st)
 static void test_constant_low_and_variable_modes(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     s.mode = IMP_MODE_CONSTANT_LOW;
-    imp_ws_t ws;
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
-    imp_out_t out;
+    imp_in in = rest_input();
+    imp_out out;
     imp_process(&ws, &in, &out, DT_US); /* nothing near, still soft */
     for (int i = 0; i < N; ++i) assert_float_equal(out.k_nm_rad[i], 25.0, 0.0);
 
@@ -159,14 +159,14 @@ static void test_constant_low_and_variable_modes(void **st)
 static void test_slew_rates(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     s.k_fall_nm_rad_s = 100000.0; /* 100 Nm/rad per 1 ms cycle */
     s.k_rise_nm_rad_s = 2000.0;   /* 2 Nm/rad per cycle */
-    imp_ws_t ws;
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
-    imp_out_t out;
+    imp_in in = rest_input();
+    imp_out out;
     for (int i = 0; i < N; ++i) in.dist_link_m[i] = 0.0;
     for (int c = 1; c <= 12; ++c) {
         imp_process(&ws, &in, &out, DT_US);
@@ -187,15 +187,15 @@ static void test_slew_rates(void **st)
 static void test_increase_refused_without_energy(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
     s.mode = IMP_MODE_CONSTANT_LOW;
-    s.tank = (imp_tank_settings_t){.t_max_j = 0.05, .t_min_j = 0.002, .t_init_j = 0.01, .refund = true};
-    imp_ws_t ws;
+    s.tank = (imp_tank_settings){.t_max_j = 0.05, .t_min_j = 0.002, .t_init_j = 0.01, .refund = true};
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
+    imp_in in = rest_input();
     in.q_des_rad[1] = 0.2; /* joint 2 deflected 0.2 rad, at rest: no dissipation fills the tank */
-    imp_out_t out;
+    imp_out out;
     imp_set_mode(&ws, IMP_MODE_CONSTANT_HIGH);
     /* each 1 Nm/rad step costs 1/2 * 0.04 * 1 = 0.02 J > 0.01 - 0.002: refused every cycle */
     for (int c = 0; c < 50; ++c) {
@@ -221,16 +221,16 @@ static void test_increase_refused_without_energy(void **st)
 static void test_decrease_free_and_refunded(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
-    s.tank = (imp_tank_settings_t){.t_max_j = 1.0, .t_min_j = 0.002, .t_init_j = 0.002, .refund = true};
+    s.tank = (imp_tank_settings){.t_max_j = 1.0, .t_min_j = 0.002, .t_init_j = 0.002, .refund = true};
     s.k_fall_nm_rad_s = 1e6;
-    imp_ws_t ws;
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
+    imp_in in = rest_input();
     in.q_des_rad[0] = 0.02;
     for (int i = 0; i < N; ++i) in.dist_link_m[i] = 0.0;
-    imp_out_t out;
+    imp_out out;
     imp_process(&ws, &in, &out, DT_US); /* 1000 -> 25 at once on an empty tank: allowed */
     assert_float_equal(out.k_nm_rad[0], 25.0, 0.0);
     assert_float_equal(out.tank_j, 0.002 + 0.5 * 0.0004 * 975.0, 1e-12); /* released energy */
@@ -247,18 +247,18 @@ static void test_decrease_free_and_refunded(void **st)
 static void test_bad_input_holds_last_command(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
-    imp_ws_t ws;
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
+    imp_in in = rest_input();
     in.g_nm[3] = 5.0;
     in.q_des_rad[3] = 0.001;
-    imp_out_t out;
+    imp_out out;
     imp_process(&ws, &in, &out, DT_US);
     double tau3 = out.tau_nm[3];
     assert_float_equal(tau3, 5.0 + 1000.0 * 0.001, 1e-12);
-    imp_in_t badin = in;
+    imp_in badin = in;
     badin.qd_rad_s[5] = NAN;
     badin.g_nm[3] = 99.0;
     assert_int_equal(imp_process(&ws, &badin, &out, DT_US), IMP_E_INPUT);
@@ -284,12 +284,12 @@ static void test_bad_input_holds_last_command(void **st)
 static void test_mode_switch_through_slew(void **st)
 {
     (void)st;
-    imp_settings_t s;
+    imp_settings s;
     imp_settings_default(&s);
-    imp_ws_t ws;
+    imp_ws ws;
     init_or_fail(&ws, &s);
-    imp_in_t in = rest_input();
-    imp_out_t out;
+    imp_in in = rest_input();
+    imp_out out;
     imp_set_mode(&ws, IMP_MODE_CONSTANT_LOW);
     imp_process(&ws, &in, &out, DT_US);
     assert_float_equal(out.k_nm_rad[0], 1000.0 - 200.0, 1e-9); /* default fall 200 per ms */

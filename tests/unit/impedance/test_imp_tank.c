@@ -10,13 +10,13 @@
 #include "host/impedance/imp_tank.h"
 #include "imp_testsim.h"
 
-static const imp_tank_settings_t SET = {.t_max_j = 1.0, .t_min_j = 0.1, .t_init_j = 0.5,
+static const imp_tank_settings SET = {.t_max_j = 1.0, .t_min_j = 0.1, .t_init_j = 0.5,
                                         .refund = true};
 
 static void test_fill_clips_at_max(void **st)
 {
     (void)st;
-    imp_tank_t t;
+    imp_tank t;
     imp_tank_init(&t, &SET);
     assert_float_equal(imp_tank_fill(&t, &SET, 0.3), 0.0, 0.0);
     assert_float_equal(t.t_j, 0.8, 1e-15);
@@ -31,7 +31,7 @@ static void test_fill_clips_at_max(void **st)
 static void test_pay_refused_below_epsilon(void **st)
 {
     (void)st;
-    imp_tank_t t;
+    imp_tank t;
     imp_tank_init(&t, &SET);
     assert_true(imp_tank_pay(&t, &SET, 0.3));
     assert_float_equal(t.t_j, 0.2, 1e-15);
@@ -47,14 +47,14 @@ static void test_pay_refused_below_epsilon(void **st)
 static void test_release_refund_or_heat(void **st)
 {
     (void)st;
-    imp_tank_t t;
+    imp_tank t;
     imp_tank_init(&t, &SET);
     assert_float_equal(imp_tank_release(&t, &SET, 0.4), 0.0, 0.0);
     assert_float_equal(t.t_j, 0.9, 1e-15);
     assert_float_equal(imp_tank_release(&t, &SET, 0.4), 0.3, 1e-15);
     assert_float_equal(t.t_j, 1.0, 0.0);
 
-    imp_tank_settings_t nr = SET;
+    imp_tank_settings nr = SET;
     nr.refund = false;
     imp_tank_init(&t, &nr);
     assert_float_equal(imp_tank_release(&t, &nr, 0.4), 0.4, 0.0);
@@ -68,11 +68,11 @@ static void test_random_ledger_and_bounds(void **st)
     xrng r;
     xrng_seed(&r, 7, 0);
     for (int trial = 0; trial < 2000; ++trial) {
-        imp_tank_settings_t s = {.t_min_j = xrng_range(&r, 1e-4, 0.01)};
+        imp_tank_settings s = {.t_min_j = xrng_range(&r, 1e-4, 0.01)};
         s.t_max_j = s.t_min_j + xrng_range(&r, 1e-3, 2.0);
         s.t_init_j = xrng_range(&r, s.t_min_j, s.t_max_j);
         s.refund = xrng_below(&r, 2);
-        imp_tank_t t;
+        imp_tank t;
         imp_tank_init(&t, &s);
         double in_total = 0.0; /* everything offered to the tank */
         for (int k = 0; k < 500; ++k) {

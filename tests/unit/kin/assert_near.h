@@ -1,7 +1,7 @@
 /* Double-precision closeness assertion for cmocka tests (cmocka 1.1's assert_float_equal
  * works in float, too coarse for 1e-12 checks). Include after <cmocka.h>. NaN never passes. */
-#ifndef ASSERT_NEAR_H
-#define ASSERT_NEAR_H
+#ifndef TESTS_UNIT_KIN_ASSERT_NEAR_H
+#define TESTS_UNIT_KIN_ASSERT_NEAR_H
 
 #include <math.h>
 

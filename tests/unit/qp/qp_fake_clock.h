@@ -1,4 +1,4 @@
-/* A fake clock for qp_settings_t.clock in the unit tests: each read returns the time and then
+/* A fake clock for qp_settings.clock in the unit tests: each read returns the time and then
  * advances it by step_ns, and is counted, so a test knows what a timed solve must report. */
 #ifndef TESTS_UNIT_QP_QP_FAKE_CLOCK_H
 #define TESTS_UNIT_QP_QP_FAKE_CLOCK_H
@@ -22,9 +22,9 @@ static inline uint64_t qp_fake_now(void *ctx)
     return t;
 }
 
-static inline qp_clock_t qp_fake_clock_of(qp_fake_clock *f)
+static inline qp_clock qp_fake_clock_of(qp_fake_clock *f)
 {
-    return (qp_clock_t){.now_ns = qp_fake_now, .ctx = f};
+    return (qp_clock){.now_ns = qp_fake_now, .ctx = f};
 }
 
 #endif

@@ -14,10 +14,10 @@
 #include "host/qp/qp.h"
 #include "tests/unit/qp/qp_fake_clock.h"
 
-static qp_problem_t P;
-static qp_settings_t S;
-static qp_workspace_t W;
-static qp_result_t R;
+static qp_problem P;
+static qp_settings S;
+static qp_workspace W;
+static qp_result R;
 
 static void reset(int32_t n, int32_t m)
 {
@@ -225,7 +225,7 @@ static void test_invalid_entries(void **st)
     for (uint32_t z = 0; z < 3; ++z) {
         const int32_t n = sizes[z], m = 5;
         random_problem(n, m);
-        const qp_problem_t good = P;
+        const qp_problem good = P;
         P.H[0][n - 1] = NAN;   /* upper triangle: not read */
         assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
         for (uint32_t k = 0; k < 3; ++k) {
@@ -311,7 +311,7 @@ static void test_random_kkt(void **st)
             for (int32_t j = 0; j < n; ++j) P.A[1][j] = P.A[0][j] + 1e-7 * nrand();
             P.b[1] = P.b[0];
         }
-        qp_status_t s = qp_solve(&P, &S, &W, &R);
+        qp_status s = qp_solve(&P, &S, &W, &R);
         assert_true(s == QP_OPTIMAL || s == QP_INFEASIBLE);
         if (s == QP_OPTIMAL) {
             assert_kkt(1e-8);
@@ -347,21 +347,21 @@ static void test_warm_start(void **st)
     (void)st;
     /* a slowly changing sequence, like the controller's: warm answers equal cold answers and
      * take fewer steps overall */
-    static qp_workspace_t cold;
-    qp_result_t rc;
+    static qp_workspace cold;
+    qp_result rc;
     random_problem(7, 20);
     for (int32_t i = 0; i < 7; ++i) P.f[i] = 6.0 * nrand();
     for (int32_t k = 0; k < P.m; ++k) P.b[k] = 0.2 + 0.5 * urand();
-    qp_problem_t base = P;
+    qp_problem base = P;
     int32_t it_cold = 0, it_warm = 0, kept = 0;
-    qp_settings_t sc = S;
+    qp_settings sc = S;
     sc.warm_start = false;
     qp_workspace_init(&cold);
     for (int32_t t = 0; t < 200; ++t) {
         P = base;
         for (int32_t i = 0; i < 7; ++i) P.f[i] += 2.0 * sin(0.05 * t + i);
         for (int32_t k = 0; k < P.m; ++k) P.b[k] += 0.1 * cos(0.03 * t + k);
-        qp_status_t s = qp_solve(&P, &S, &W, &R);
+        qp_status s = qp_solve(&P, &S, &W, &R);
         assert_int_equal(s, qp_solve(&P, &sc, &cold, &rc));
         if (s != QP_OPTIMAL) continue;
         for (int32_t i = 0; i < 7; ++i) assert_true(fabs(R.x[i] - rc.x[i]) < 1e-9);
@@ -392,11 +392,11 @@ static void test_warm_start_bad_guess(void **st)
     int32_t junk[] = {0, 1, 2, 3, 4, 0, 10 + 2, 99, -1, 10 + 5 + 1};
     qp_workspace_set_warm(&W, 5, 10, junk, (int32_t)(sizeof junk / sizeof junk[0]));
     assert_int_equal(W.n_warm, 5);
-    qp_status_t s = qp_solve(&P, &S, &W, &R);
-    qp_result_t rw = R;
-    qp_workspace_t c;
+    qp_status s = qp_solve(&P, &S, &W, &R);
+    qp_result rw = R;
+    qp_workspace c;
     qp_workspace_init(&c);
-    qp_settings_t sc = S;
+    qp_settings sc = S;
     sc.warm_start = false;
     assert_int_equal(s, qp_solve(&P, &sc, &c, &R));
     if (s == QP_OPTIMAL)
@@ -411,8 +411,8 @@ static void test_setup_then_solve(void **st)
     (void)st;
     /* the two phases give what qp_solve gives; setup reports the statuses it decides */
     random_problem(6, 12);
-    qp_result_t r1;
-    qp_workspace_t w2;
+    qp_result r1;
+    qp_workspace w2;
     qp_workspace_init(&w2);
     assert_int_equal(qp_solve(&P, &S, &W, &r1), QP_OPTIMAL);
     assert_int_equal(qp_setup(&P, &S, &w2), QP_OPTIMAL);
@@ -449,7 +449,7 @@ static void test_solve_timed_by_the_callers_clock(void **st)
     R.solve_ns = 12345u;
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
     assert_true(R.solve_ns == 0u);
-    const qp_result_t untimed = R;
+    const qp_result untimed = R;
     /* A clock: read once on entry and once before returning, the difference reported; the
      * answer is the same to the bit. */
     qp_fake_clock f = {.t_ns = 1000u, .step_ns = 250u};
@@ -493,7 +493,7 @@ static void test_active_rows_hold_when_nearly_dependent(void **st)
     xrng g;
     xrng_seed(&g, 1, 1);
 #define NEXT_U() xrng_uniform(&g)
-    static qp_workspace_t w;
+    static qp_workspace w;
     qp_workspace_init(&w);
     qp_settings_default(&S);
     double worst = 0.0;

@@ -12,7 +12,7 @@
 #include "common/xrng.h"
 #include "host/qp/qp_json.h"
 
-static qp_problem_t P;
+static qp_problem P;
 static char err[256];
 
 static void expect_error(const char *line, const char *fragment)
@@ -86,7 +86,7 @@ static void test_result_line(void **st)
 {
     (void)st;
     assert_true(qp_json_parse("{\"H\":[[1,0],[0,1]],\"f\":[-1,-0.1]}", &P, err, sizeof err));
-    qp_result_t r;
+    qp_result r;
     memset(&r, 0, sizeof r);
     r.status = QP_INFEASIBLE;
     r.x[0] = 0.1;
@@ -109,7 +109,7 @@ static void test_problem_round_trip(void **st)
     char out[1024];
     assert_true(qp_json_problem(&P, out, sizeof out));
     assert_string_equal(out, line);
-    qp_problem_t q;
+    qp_problem q;
     assert_true(qp_json_parse(out, &q, err, sizeof err));
     assert_memory_equal(&q, &P, sizeof q);
 }
@@ -142,12 +142,12 @@ static void test_mutated_lines(void **st)
         }
         err[0] = '\0';
         if (qp_json_parse(line, &P, err, sizeof err)) {
-            static qp_settings_t s;
-            static qp_workspace_t w;
-            static qp_result_t r;
+            static qp_settings s;
+            static qp_workspace w;
+            static qp_result r;
             qp_settings_default(&s);
             qp_workspace_init(&w);
-            qp_status_t q = qp_solve(&P, &s, &w, &r);
+            qp_status q = qp_solve(&P, &s, &w, &r);
             assert_true(q >= QP_OPTIMAL && q <= QP_INVALID);
             ++n_ok;
         } else {

@@ -14,11 +14,11 @@
 #include "host/reactive/reactive.h"
 #include "tests/unit/qp/qp_fake_clock.h"
 
-static rx_model_t M;
-static rx_settings_t S;
-static rx_input_t IN;
-static rx_workspace_t W;
-static rx_result_t R;
+static rx_model M;
+static rx_settings S;
+static rx_input IN;
+static rx_workspace W;
+static rx_result R;
 
 static xrng rng; /* the tests' one stream, seeded in main() */
 static double nrand(void) { return xrng_range(&rng, -1.0, 1.0); }
@@ -70,11 +70,11 @@ static void objective_gradient(const double *qd, double *g)
 static void test_damper(void **st)
 {
     (void)st;
-    assert_true(fabs(rx_approach_limit(&S, S.d_influence_m) - S.xi_mps) < 1e-15);
+    assert_true(fabs(rx_approach_limit(&S, S.d_influence_m) - S.xi_m_s) < 1e-15);
     assert_true(fabs(rx_approach_limit(&S, S.d_safe_m)) < 1e-15);
     assert_true(rx_approach_limit(&S, 0.5 * S.d_safe_m) < 0.0);
     double mid = 0.5 * (S.d_influence_m + S.d_safe_m);
-    assert_true(fabs(rx_approach_limit(&S, mid) - 0.5 * S.xi_mps) < 1e-15);
+    assert_true(fabs(rx_approach_limit(&S, mid) - 0.5 * S.xi_m_s) < 1e-15);
 }
 
 static void test_free_motion(void **st)
@@ -84,10 +84,10 @@ static void test_free_motion(void **st)
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     assert_int_equal(R.n_rows, 0);
     double g[RX_N];
-    objective_gradient(R.qd_radps, g);
+    objective_gradient(R.qd_rad_s, g);
     for (int32_t j = 0; j < RX_N; ++j) assert_true(fabs(g[j]) < 1e-12);
     /* the task twist is tracked up to the small regularisation */
-    for (int32_t k = 0; k < 6; ++k) assert_true(fabs(row_dot(IN.J[k], R.qd_radps) - IN.xd[k]) < 2e-3);
+    for (int32_t k = 0; k < 6; ++k) assert_true(fabs(row_dot(IN.J[k], R.qd_rad_s) - IN.xd[k]) < 2e-3);
 }
 
 /* Obstacle 0 straight along the direction the task pushes the robot point. */
@@ -121,25 +121,25 @@ static void test_obstacle_row(void **st)
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     assert_int_equal(R.n_rows, 1);
     double lim = rx_approach_limit(&S, d);
-    assert_true(fabs(R.xd_a_mps[0] - lim) < 1e-15);
+    assert_true(fabs(R.xd_a_m_s[0] - lim) < 1e-15);
     assert_true(R.obs_active[0]);
-    assert_true(fabs(approach_speed(0, R.qd_radps) - lim) < 1e-9);   /* on the limit */
+    assert_true(fabs(approach_speed(0, R.qd_rad_s) - lim) < 1e-9);   /* on the limit */
     /* switched off: the robot drives on at the commanded speed */
     S.collision_avoidance = false;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     assert_int_equal(R.n_rows, 0);
-    assert_true(approach_speed(0, R.qd_radps) > 0.45);
+    assert_true(approach_speed(0, R.qd_rad_s) > 0.45);
     /* out of the influence zone: no row */
     S.collision_avoidance = true;
     IN.dist_m[0] = S.d_influence_m + 0.01;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     assert_int_equal(R.n_rows, 0);
-    assert_true(isnan(R.xd_a_mps[0]));
+    assert_true(isnan(R.xd_a_m_s[0]));
     /* inside d_s: the robot point must retreat even though the task says approach */
     IN.dist_m[0] = 0.5 * S.d_safe_m;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
-    assert_true(approach_speed(0, R.qd_radps) <= rx_approach_limit(&S, IN.dist_m[0]) + 1e-9);
-    assert_true(approach_speed(0, R.qd_radps) < 0.0);
+    assert_true(approach_speed(0, R.qd_rad_s) <= rx_approach_limit(&S, IN.dist_m[0]) + 1e-9);
+    assert_true(approach_speed(0, R.qd_rad_s) < 0.0);
 }
 
 static void test_ja_row(void **st)
@@ -151,11 +151,11 @@ static void test_ja_row(void **st)
     IN.xd[1] = -0.3;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     assert_int_equal(R.n_rows, 1);
-    assert_true(row_dot(IN.Ja, R.qd_radps) > -1e-12);
-    assert_true(fabs(row_dot(IN.Ja, R.qd_radps)) < 1e-9);    /* held at the boundary */
+    assert_true(row_dot(IN.Ja, R.qd_rad_s) > -1e-12);
+    assert_true(fabs(row_dot(IN.Ja, R.qd_rad_s)) < 1e-9);    /* held at the boundary */
     S.collision_avoidance = false;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
-    assert_true(row_dot(IN.Ja, R.qd_radps) < -0.2);
+    assert_true(row_dot(IN.Ja, R.qd_rad_s) < -0.2);
 }
 
 static void test_joint_limits(void **st)
@@ -166,23 +166,23 @@ static void test_joint_limits(void **st)
     for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.0;
     for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.5 * IN.J[k][2];   /* wants qd_3 > 0 */
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 0), RX_MODE_QP);
-    assert_true(R.qd_radps[2] <= 1e-12);
+    assert_true(R.qd_rad_s[2] <= 1e-12);
     /* beyond the lower limit: qd may not go further down */
     IN.q_rad[2] = M.q_lb_rad[2] - 0.01;
     for (int32_t k = 0; k < 6; ++k) IN.xd[k] = -IN.xd[k];
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 0), RX_MODE_QP);
-    assert_true(R.qd_radps[2] >= -1e-12);
+    assert_true(R.qd_rad_s[2] >= -1e-12);
     /* 1 mrad below the upper limit with a 1 ms cycle: at most 1 rad/s, and with dt = 0
      * (pure (4)) the velocity limit itself */
     IN.q_rad[2] = M.q_ub_rad[2] - 1e-3;
     for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 3.0 * IN.J[k][2];
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
-    assert_true(R.qd_radps[2] <= 1.0 + 1e-12 && R.qd_radps[2] > 0.99);
+    assert_true(R.qd_rad_s[2] <= 1.0 + 1e-12 && R.qd_rad_s[2] > 0.99);
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 0), RX_MODE_QP);
-    assert_true(fabs(R.qd_radps[2] - M.qd_ub_radps[2]) < 1e-9);
+    assert_true(fabs(R.qd_rad_s[2] - M.qd_ub_rad_s[2]) < 1e-9);
     /* velocity limits hold everywhere */
     for (int32_t j = 0; j < RX_N; ++j)
-        assert_true(R.qd_radps[j] <= M.qd_ub_radps[j] + 1e-12 && R.qd_radps[j] >= M.qd_lb_radps[j] - 1e-12);
+        assert_true(R.qd_rad_s[j] <= M.qd_ub_rad_s[j] + 1e-12 && R.qd_rad_s[j] >= M.qd_lb_rad_s[j] - 1e-12);
 }
 
 static void test_f_extra(void **st)
@@ -192,9 +192,9 @@ static void test_f_extra(void **st)
     for (int32_t j = 0; j < RX_N; ++j) IN.f_extra[j] = 0.05 * nrand();
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     double g[RX_N];
-    objective_gradient(R.qd_radps, g);
+    objective_gradient(R.qd_rad_s, g);
     for (int32_t j = 0; j < RX_N; ++j) assert_true(fabs(g[j]) < 1e-12);
-    assert_true(fabs(R.qd_radps[0]) + fabs(R.qd_radps[3]) > 1e-3);   /* it moved at all */
+    assert_true(fabs(R.qd_rad_s[0]) + fabs(R.qd_rad_s[3]) > 1e-3);   /* it moved at all */
 }
 
 static void test_conflict_slack(void **st)
@@ -208,17 +208,17 @@ static void test_conflict_slack(void **st)
     double c = -rx_approach_limit(&S, 0.02);   /* both rows want retreat at c m/s */
     assert_true(c > 0.0);
     /* rows a qd <= -c + sigma and -a qd <= -c + sigma: the least sigma is c, with a qd = 0 */
-    assert_true(fabs(R.slack_mps - c) < 1e-9);
-    assert_true(fabs(approach_speed(0, R.qd_radps)) < 1e-9);
+    assert_true(fabs(R.slack_m_s - c) < 1e-9);
+    assert_true(fabs(approach_speed(0, R.qd_rad_s)) < 1e-9);
     assert_int_equal(W.n_conflicts, 1);
-    for (int32_t j = 0; j < RX_N; ++j) assert_true(isfinite(R.qd_radps[j]));
+    for (int32_t j = 0; j < RX_N; ++j) assert_true(isfinite(R.qd_rad_s[j]));
     /* the other joints' task motion still happens: not a stop */
     double s = 0.0;
-    for (int32_t j = 0; j < RX_N; ++j) s += fabs(R.qd_radps[j]);
+    for (int32_t j = 0; j < RX_N; ++j) s += fabs(R.qd_rad_s[j]);
     IN.xd[2] = 0.2;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_SLACK);
     double s2 = 0.0;
-    for (int32_t j = 0; j < RX_N; ++j) s2 += fabs(R.qd_radps[j]);
+    for (int32_t j = 0; j < RX_N; ++j) s2 += fabs(R.qd_rad_s[j]);
     assert_true(s2 > s + 0.05);
 }
 
@@ -230,18 +230,18 @@ static void test_stop_fallback(void **st)
     IN.dist_m[0] = NAN;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_STOP);
     assert_int_equal(W.n_bad_input, 1);
-    for (int32_t j = 0; j < RX_N; ++j) assert_true(R.qd_radps[j] == 0.0);
+    for (int32_t j = 0; j < RX_N; ++j) assert_true(R.qd_rad_s[j] == 0.0);
     /* neither QP finishes within its step bound: stop */
     pinch();
     S.qp.max_iter = 1;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_STOP);
     assert_int_equal(W.n_stops, 2);
-    for (int32_t j = 0; j < RX_N; ++j) assert_true(R.qd_radps[j] == 0.0);
+    for (int32_t j = 0; j < RX_N; ++j) assert_true(R.qd_rad_s[j] == 0.0);
 }
 
 /* One cycle and what it must report of its QPs; reads: the clock's count of reads after it. */
-static void expect_cycle(const qp_fake_clock *f, rx_mode_t mode, int32_t n_solved, qp_status_t exact,
-                         qp_status_t slack, uint32_t reads, uint64_t solve_ns)
+static void expect_cycle(const qp_fake_clock *f, rx_mode mode, int32_t n_solved, qp_status exact,
+                         qp_status slack, uint32_t reads, uint64_t solve_ns)
 {
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), mode);
     assert_int_equal(R.n_solved, n_solved);
@@ -258,12 +258,12 @@ static void test_cycle_reports_each_qp_and_its_time(void **st)
     qp_fake_clock f = {.t_ns = 7u, .step_ns = 300u};
     one_obstacle(0.2);
     expect_cycle(&f, RX_MODE_QP, 1, QP_OPTIMAL, QP_INVALID, 0, 0);
-    const rx_result_t untimed = R;
+    const rx_result untimed = R;
     /* With a clock: one qp_solve, two reads; the same command to the bit. */
     S.qp.clock = qp_fake_clock_of(&f);
     rx_workspace_init(&W);
     expect_cycle(&f, RX_MODE_QP, 1, QP_OPTIMAL, QP_INVALID, 2, 300);
-    assert_memory_equal(R.qd_radps, untimed.qd_radps, sizeof R.qd_radps);
+    assert_memory_equal(R.qd_rad_s, untimed.qd_rad_s, sizeof R.qd_rad_s);
     /* A conflict: the exact QP infeasible, the slack QP optimal; both timed, summed. */
     pinch();
     expect_cycle(&f, RX_MODE_SLACK, 2, QP_INFEASIBLE, QP_OPTIMAL, 6, 600);
@@ -281,8 +281,8 @@ static void test_random_cycles_warm(void **st)
 {
     (void)st;
     /* a moving scene: obstacles enter and leave the zone; warm answers equal cold ones */
-    static rx_workspace_t cold;
-    rx_result_t rc;
+    static rx_workspace cold;
+    rx_result rc;
     int32_t it_warm = 0, it_cold = 0, n_rows_seen = 0;
     for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.3 * nrand();
     IN.n_obs = 4;
@@ -294,13 +294,13 @@ static void test_random_cycles_warm(void **st)
     for (int32_t t = 0; t < 300; ++t) {
         for (int32_t i = 0; i < 4; ++i) IN.dist_m[i] = 0.2 + 0.15 * sin(0.02 * t + 1.7 * i);
         rx_workspace_init(&cold);
-        rx_mode_t mw = rx_process(&M, &S, &IN, &W, &R, 1000);
-        rx_mode_t mc = rx_process(&M, &S, &IN, &cold, &rc, 1000);
+        rx_mode mw = rx_process(&M, &S, &IN, &W, &R, 1000);
+        rx_mode mc = rx_process(&M, &S, &IN, &cold, &rc, 1000);
         assert_int_equal(mw, mc);
         assert_int_equal(mw, RX_MODE_QP);
-        for (int32_t j = 0; j < RX_N; ++j) assert_true(fabs(R.qd_radps[j] - rc.qd_radps[j]) < 1e-9);
+        for (int32_t j = 0; j < RX_N; ++j) assert_true(fabs(R.qd_rad_s[j] - rc.qd_rad_s[j]) < 1e-9);
         for (int32_t i = 0; i < 4; ++i)
-            if (!isnan(R.xd_a_mps[i])) assert_true(approach_speed(i, R.qd_radps) <= R.xd_a_mps[i] + 1e-9);
+            if (!isnan(R.xd_a_m_s[i])) assert_true(approach_speed(i, R.qd_rad_s) <= R.xd_a_m_s[i] + 1e-9);
         it_warm += R.iterations;
         it_cold += rc.iterations;
         n_rows_seen += R.n_rows;
@@ -333,18 +333,18 @@ static void test_random_scenes_always_commanded(void **st)
         }
         IN.has_ja = t % 2 == 0;
         for (int32_t j = 0; j < RX_N; ++j) IN.Ja[j] = 0.2 * nrand();
-        rx_mode_t md = rx_process(&M, &S, &IN, &W, &R, 1000);
+        rx_mode md = rx_process(&M, &S, &IN, &W, &R, 1000);
         assert_true(md == RX_MODE_QP || md == RX_MODE_SLACK);
         n_mode[md] += 1;
-        double sig = md == RX_MODE_SLACK ? R.slack_mps : 0.0;
+        double sig = md == RX_MODE_SLACK ? R.slack_m_s : 0.0;
         assert_true(sig >= 0.0);
         for (int32_t j = 0; j < RX_N; ++j) {
-            assert_true(isfinite(R.qd_radps[j]));
-            assert_true(R.qd_radps[j] <= M.qd_ub_radps[j] + 1e-9 && R.qd_radps[j] >= M.qd_lb_radps[j] - 1e-9);
+            assert_true(isfinite(R.qd_rad_s[j]));
+            assert_true(R.qd_rad_s[j] <= M.qd_ub_rad_s[j] + 1e-9 && R.qd_rad_s[j] >= M.qd_lb_rad_s[j] - 1e-9);
         }
         for (int32_t i = 0; i < IN.n_obs; ++i)
-            assert_true(approach_speed(i, R.qd_radps) <= rx_approach_limit(&S, IN.dist_m[i]) + sig + 1e-8);
-        if (IN.has_ja) assert_true(-row_dot(IN.Ja, R.qd_radps) <= sig + 1e-8);
+            assert_true(approach_speed(i, R.qd_rad_s) <= rx_approach_limit(&S, IN.dist_m[i]) + sig + 1e-8);
+        if (IN.has_ja) assert_true(-row_dot(IN.Ja, R.qd_rad_s) <= sig + 1e-8);
     }
     print_message("random scenes: %d exact, %d slack, %d stop\n", n_mode[0], n_mode[1], n_mode[2]);
     assert_true(n_mode[RX_MODE_QP] > 100 && n_mode[RX_MODE_SLACK] > 40);

@@ -1,7 +1,7 @@
 /* The cmocka group fixture the plant-level sim tests share: one plant opened on the generated
  * model for the whole group (setup / teardown), the scenario last loaded, an error buffer. */
-#ifndef TESTS_SIM_PLANT_FIXTURE_H
-#define TESTS_SIM_PLANT_FIXTURE_H
+#ifndef TESTS_UNIT_SIM_PLANT_FIXTURE_H
+#define TESTS_UNIT_SIM_PLANT_FIXTURE_H
 
 #include <stdio.h>
 

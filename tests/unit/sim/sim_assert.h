@@ -1,7 +1,7 @@
 /* Double-precision closeness for the sim tests: cmocka's assert_float_equal casts to float,
  * which would hide errors below ~1e-7 (and binds the cast to the first operand only). */
-#ifndef TESTS_SIM_ASSERT_H
-#define TESTS_SIM_ASSERT_H
+#ifndef TESTS_UNIT_SIM_SIM_ASSERT_H
+#define TESTS_UNIT_SIM_SIM_ASSERT_H
 
 #include <math.h>
 
