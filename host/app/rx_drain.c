@@ -6,7 +6,8 @@
 int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, rx_clock clock, uint64_t t_us,
              uint64_t *newest_prox_us)
 {
-    const uint64_t stamp_us = clock == RX_CLOCK_PLANT ? t_us : clock == RX_CLOCK_HOST ? app_mono_us() : 0;
+    /* once a call: every frame taken now carries the same stamp (not used on the bus's clock) */
+    const uint64_t stamp_us = clock == RX_CLOCK_BUS ? 0 : rx_clock_now(clock, t_us);
     canrx_frame f;
     uint64_t rx_us;
     int n = 0;
