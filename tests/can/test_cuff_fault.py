@@ -35,8 +35,9 @@ from cufffault import cli, gateway
 from cufffault.actionlog import ActionLog
 
 
-def run_tool(*args, log=None, timeout=300, check=True, process=False):
-    """tools/cuff-fault ARGS as a process (process=True), or its main() in this process."""
+def run_tool(*args, log=None, timeout=300, check=True, process=False, stop=None):
+    """tools/cuff-fault ARGS as a process (process=True), or its main() in this process (stop:
+    a threading.Event that ends it early, as SIGTERM ends the process)."""
     argv = (["--log", str(log)] if log else []) + [str(a) for a in args]
     if process:
         cmd = [sys.executable, str(TOOL)] + argv
@@ -44,7 +45,7 @@ def run_tool(*args, log=None, timeout=300, check=True, process=False):
         rc, err = r.returncode, r.stderr
     else:
         try:
-            rc = cli.main(argv, "cuff-fault", "")
+            rc = cli.main(argv, "cuff-fault", "", stop=stop)
         except SystemExit as e:
             rc = e.code
         err = ""
@@ -174,19 +175,29 @@ def test_help_lists_every_subcommand():
 
 @vcan
 def test_flood_sends_exact_frames_and_logs_each(rx0, tmp_path):
+    """As a process, run until SIGTERM (as a user's kill or Ctrl-C ends it): exit 0, and the
+    log's end record counts exactly the frames sent, each logged and each on the bus."""
     log = tmp_path / "flood.jsonl"
-    run_tool("flood", "--bus", "vcan0", "--id", "0x001", "--dlc", "2", "--count", "300", log=log,
-             process=True)
-    got = rx0.wait(300)
-    assert len(got) == 300
-    assert all(m.arbitration_id == 1 and m.dlc == 2 and bytes(m.data) == b"\0\0" for m in got)
+    cmd = [sys.executable, str(TOOL), "--log", str(log), "flood", "--bus", "vcan0", "--id", "0x001",
+           "--dlc", "2", "--rate-hz", "500", "--duration", "600"]
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    try:
+        assert len(rx0.wait_for(lambda fs: len(fs) >= 300, limit_s=240)) >= 300, proc.poll()
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
     recs = read_log(log)
-    assert recs[0]["action"] == "start" and recs[-1] == {**recs[-1], "action": "end", "frames": 300}
+    assert recs[0]["action"] == "start" and recs[-1]["action"] == "end"
     sends = [r for r in recs if r["action"] == "send"]
-    assert len(sends) == 300 and {r["id"] for r in sends} == {1}
+    assert recs[-1]["frames"] == len(sends) >= 300 and {r["id"] for r in sends} == {1}
+    assert f"flood: {len(sends)} frames sent" in err
+    got = rx0.wait(len(sends))
+    assert len(got) == len(sends)
+    assert all(m.arbitration_id == 1 and m.dlc == 2 and bytes(m.data) == b"\0\0" for m in got)
     mono = [r["t_mono"] for r in recs]
     assert mono == sorted(mono)
-    assert abs(recs[0]["t_wall"] - time.time()) < 120
+    assert abs(recs[0]["t_wall"] - time.time()) < 300
 
 
 @vcan
@@ -286,11 +297,11 @@ class Gateway:
                                          stderr=subprocess.PIPE, text=True)
         else:
             ns = cli.parse(argv)
-            self.stop_event = threading.Event()
+            self.stop_event = ns.stop
             self.alog = ActionLog(ns.log, "gateway")
             import random
             self.thread = threading.Thread(target=gateway.run, daemon=True,
-                                           args=(ns, self.alog, random.Random(ns.seed), self.stop_event))
+                                           args=(ns, self.alog, random.Random(ns.seed)))
             self.thread.start()
         t_end = time.monotonic() + 240
         while time.monotonic() < t_end:
@@ -617,16 +628,21 @@ def test_gateway_reopens_a_deleted_interface(rx0, tmp_path):
 def test_injectors_keep_sending_through_a_bounce(rx0, rx1, tmp_path):
     """A flood on vcan0 and a stuck ToF (--follow: it sits in a receive) on vcan1 run on
     while both interfaces go down for 0.3 s and up; both send again after it, the log has
-    one gap each, and the end record counts what was sent and what was lost."""
+    one gap each, and the end record counts what was sent and what was lost.
+
+    They run until stopped (as SIGTERM stops the process), not for a --duration: how long
+    `ip link` takes in the emulated VM under load is unknown, and a wall-clock end could come
+    before the bounce (it did: the tools ended at 5 s, the bounce finished later)."""
     logs = {"vcan0": tmp_path / "flood.jsonl", "vcan1": tmp_path / "tof.jsonl"}
     cmds = {"vcan0": ("flood", "--bus", "vcan0", "--id", "0x011", "--dlc", "3", "--rate-hz", "200",
-                      "--duration", "5"),
+                      "--duration", "600"),
             "vcan1": ("stuck-tof", "--node", "2", "--module", "4", "--mm", "321", "--follow",
-                      "--rate-hz", "200", "--duration", "5")}
+                      "--rate-hz", "200", "--duration", "600")}
+    stop = threading.Event()
     ids = {"vcan0": 0x011, "vcan1": STIM.get_message_by_name("STIM_N2").frame_id}
     rxs = {"vcan0": rx0, "vcan1": rx1}
-    threads = {ch: threading.Thread(target=run_tool, args=cmds[ch], kwargs={"log": logs[ch]},
-                                    daemon=True) for ch in cmds}
+    threads = {ch: threading.Thread(target=run_tool, args=cmds[ch],
+                                    kwargs={"log": logs[ch], "stop": stop}, daemon=True) for ch in cmds}
     mine = lambda ch, fs: [m for m in fs if m.arbitration_id == ids[ch]]  # noqa: E731
     for th in threads.values():
         th.start()
@@ -637,6 +653,7 @@ def test_injectors_keep_sending_through_a_bounce(rx0, rx1, tmp_path):
     for ch, rx in rxs.items():      # and send again after the bounce
         assert [m for m in mine(ch, rx.wait_for(lambda fs, ch=ch: any(
             m.timestamp > t_up_wall for m in mine(ch, fs)))) if m.timestamp > t_up_wall], ch
+    stop.set()
     for th in threads.values():
         th.join(timeout=60)
         assert not th.is_alive()
@@ -655,7 +672,8 @@ def test_injectors_keep_sending_through_a_bounce(rx0, rx1, tmp_path):
         # ran: a send can pass the interface-up check just before the interface goes down,
         # or find it up before its queue is back, and be dropped without an error.
         racing = [r for r in sends if t[0] <= r["t_mono"] <= t[1] or t[2] <= r["t_mono"] <= t[3]]
-        got = mine(ch, rxs[ch].frames)
+        got = mine(ch, rxs[ch].wait_for(lambda fs, ch=ch, n=len(sends) - len(racing): len(mine(ch, fs)) >= n,
+                                        limit_s=10.0))   # the last ones may still be on their way
         assert len(sends) - len(racing) <= len(got) <= len(sends), (ch, len(sends), len(racing), len(got))
     tof = [STIM.decode_message(m.arbitration_id, bytes(m.data)) for m in mine("vcan1", rx1.frames)]
     assert {(d["module"], d["tof_mm"]) for d in tof} == {(4, 321)}

@@ -29,15 +29,19 @@ def _msg(frame_id, data, ext=False, rtr=False, dlc=None):
                        is_remote_frame=rtr, dlc=len(data) if dlc is None else dlc)
 
 
-def inject(bus_name, log, frames, pause_s=0.0):
-    """Send each (message, log fields) that `frames` yields on bus_name, logging each sent one.
-    A frame due while the interface is down is lost (counted; busio.Link logs the gap) and the
-    run goes on; pause_s: how long an unpaced run (rate 0) waits after a lost frame instead
-    of spinning on a dead bus. Returns the "end" totals: frames (sent), lost, gaps, down_s."""
+def inject(bus_name, log, frames, stop, pause_s=0.0):
+    """Send each (message, log fields) that `frames` yields on bus_name, logging each sent one,
+    until `frames` ends or `stop` (a threading.Event: SIGTERM/SIGINT, or a caller running the
+    tool in a thread) is set. A frame due while the interface is down is lost (counted;
+    busio.Link logs the gap) and the run goes on; pause_s: how long an unpaced run (rate 0)
+    waits after a lost frame instead of spinning on a dead bus. Returns the "end" totals:
+    frames (sent), lost, gaps, down_s."""
     link = Link(bus_name, log)
     n = 0
     try:
         for msg, fields in frames:
+            if stop.is_set():
+                break
             t_sent = link.send(msg)
             if t_sent is None:
                 time.sleep(pause_s)
@@ -75,13 +79,13 @@ def replay(args, log, rng):
                     return
                 if args.speed > 0:
                     at = t0 + (f.timestamp - t0_log) / args.speed
-                    if at > time.monotonic():
-                        time.sleep(at - time.monotonic())
+                    if at > time.monotonic() and args.stop.wait(at - time.monotonic()):
+                        return
                 n += 1
                 yield _msg(f.arbitration_id, f.data, f.is_extended_id, f.is_remote_frame, f.dlc), \
                     {"loop": loop}
 
-    return inject(args.bus, log, due(), _unpaced(args.speed))
+    return inject(args.bus, log, due(), args.stop, _unpaced(args.speed))
 
 
 SPOOF_KINDS = ("hb", "prox", "diag", "cfg_rsp", "all")
@@ -108,7 +112,7 @@ def spoof(args, log, rng):
                              else rng.randrange(15)) for m in msgs}
 
     def due():
-        for i in Pacer(args.rate_hz, args.count, args.duration):
+        for i in Pacer(args.rate_hz, args.count, args.duration, args.stop):
             m = msgs[i % len(msgs)]
             c = counters[m.frame_id]
             data = contract.encode(m, _spoof_signals(m, args), c, args.e2e)
@@ -119,7 +123,7 @@ def spoof(args, log, rng):
             yield _msg(m.frame_id, data), {"node": args.node, "message": m.name, "counter": c,
                                            "e2e": args.e2e}
 
-    return inject(args.bus, log, due(), _unpaced(args.rate_hz))
+    return inject(args.bus, log, due(), args.stop, _unpaced(args.rate_hz))
 
 
 def flood(args, log, rng):
@@ -129,12 +133,12 @@ def flood(args, log, rng):
         return _msg(args.id, data), {}
 
     def due():
-        for _ in Pacer(args.rate_hz, args.count, args.duration):
+        for _ in Pacer(args.rate_hz, args.count, args.duration, args.stop):
             yield frame()
 
     if args.plant_clock:
-        return inject(args.bus, log, _per_plant_ms(args, frame), 0.0)
-    return inject(args.bus, log, due(), _unpaced(args.rate_hz))
+        return inject(args.bus, log, _per_plant_ms(args, frame), args.stop, 0.0)
+    return inject(args.bus, log, due(), args.stop, _unpaced(args.rate_hz))
 
 
 def _per_plant_ms(args, frame):
@@ -142,15 +146,14 @@ def _per_plant_ms(args, frame):
     backlog goes out at once, so the count per plant interval holds however far the tool lags),
     within --plant-window if given (it waits for FROM and ends at UNTIL: started early, the
     flood covers exactly that stretch of plant time, whatever a start-up costs), until --count
-    frames or --duration wall seconds; both are read at every batch, so a caller running this
-    in a thread may end it early by shortening --duration."""
+    frames, --duration wall seconds or args.stop (checked at every batch)."""
     clock = PlantClock(args.plant_clock)
     window = args.plant_window
     t0 = time.monotonic()
     last = None
     n = 0
     try:
-        while args.duration is None or time.monotonic() - t0 < args.duration:
+        while not args.stop.is_set() and (args.duration is None or time.monotonic() - t0 < args.duration):
             t = clock.poll(0.05)
             if t < 0 or (window is not None and t < window[0]):
                 continue
@@ -178,7 +181,7 @@ def dlc(args, log, rng):
         msgs = [m for m in msgs if m.name.startswith(pick)]
 
     def due():
-        for i in Pacer(args.rate_hz, args.count, args.duration):
+        for i in Pacer(args.rate_hz, args.count, args.duration, args.stop):
             m = msgs[i % len(msgs)]
             wrong = [d for d in range(9) if d != m.length]
             d = wrong[(i // len(msgs)) % len(wrong)] if args.sweep else rng.choice(wrong)
@@ -187,16 +190,16 @@ def dlc(args, log, rng):
             yield _msg(m.frame_id, (good + bytes(8))[:d]), {"node": args.node, "message": m.name,
                                                             "contract_dlc": m.length}
 
-    return inject(args.bus, log, due(), _unpaced(args.rate_hz))
+    return inject(args.bus, log, due(), args.stop, _unpaced(args.rate_hz))
 
 
 def random_frames(args, log, rng):
     ids = sorted(m.frame_id for m in contract.cuff_db().messages)
 
     def due():
-        for _ in Pacer(args.rate_hz, args.count, args.duration):
+        for _ in Pacer(args.rate_hz, args.count, args.duration, args.stop):
             fid = rng.choice(ids) if args.ids == "contract" else rng.randrange(0x800)
             d = rng.randrange(9)
             yield _msg(fid, bytes(rng.randrange(256) for _ in range(d))), {}
 
-    return inject(args.bus, log, due(), _unpaced(args.rate_hz))
+    return inject(args.bus, log, due(), args.stop, _unpaced(args.rate_hz))

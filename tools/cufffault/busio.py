@@ -188,12 +188,14 @@ class Link:
 
 class Pacer:
     """Release i-th action at start + i / rate_hz (rate 0: as fast as possible), and tell
-    when --count or --duration is exhausted."""
+    when --count or --duration is exhausted or `stop` (a threading.Event) is set; a wait for
+    the next action ends as soon as `stop` is set."""
 
-    def __init__(self, rate_hz: float, count: int | None, duration_s: float | None):
+    def __init__(self, rate_hz: float, count: int | None, duration_s: float | None, stop):
         self.period = 1.0 / rate_hz if rate_hz > 0 else 0.0
         self.count = count
         self.duration = duration_s
+        self.stop = stop
         self.start = time.monotonic()
         self.i = 0
 
@@ -201,14 +203,14 @@ class Pacer:
         return self
 
     def __next__(self):
-        if self.count is not None and self.i >= self.count:
+        if self.stop.is_set() or (self.count is not None and self.i >= self.count):
             raise StopIteration
         now = time.monotonic()
         if self.duration is not None and now - self.start >= self.duration:
             raise StopIteration
         if self.period:
             due = self.start + self.i * self.period
-            if due > now:
-                time.sleep(due - now)
+            if due > now and self.stop.wait(due - now):
+                raise StopIteration
         self.i += 1
         return self.i - 1

@@ -27,7 +27,8 @@ socket is kept (or reopened, if the interface was deleted and created again), wh
 meanwhile is lost and counted, and the log gets one "bus_down" record (bus, errno, error)
 when the tool first sees the gap and one "bus_up" record (bus, gap_s, lost) at the first frame
 through after it; "end" carries gaps, lost and down_s (the gateway's per bus, in "buses").
---count counts frames due: sent + lost.
+--count counts frames due: sent + lost. SIGTERM or SIGINT (Ctrl-C) ends any of them early,
+with its "end" record.
 
 Exit status: 0 done, 1 run-time error (bus missing at the start, send failed for another
 reason than the interface being down), 2 usage error.
@@ -37,7 +38,9 @@ from __future__ import annotations
 import argparse
 import functools
 import random
+import signal
 import sys
+import threading
 
 from . import additive, contract, gateway, sensor
 from .actionlog import ActionLog
@@ -310,6 +313,10 @@ def parse(argv, prog="cuff-fault", description=None):
     args = ap.parse_args(argv)
     if hasattr(args, "check"):
         args.check(ap, args)
+    # Every subcommand's loop ends early, with its "end" record, once this is set: by
+    # SIGTERM/SIGINT in main(), or by a caller that runs the tool in a thread (signals reach
+    # only the main thread).
+    args.stop = threading.Event()
     return args
 
 
@@ -332,13 +339,21 @@ def _run_gateway(args, log, rng, prog):
     print(f"{prog} gateway: " + ", ".join(f"{k} {v}" for k, v in t.items()), file=sys.stderr)
 
 
-def main(argv=None, prog="cuff-fault", description=__doc__):
-    """The command line (console script cuff-fault, tools/cuff-fault); returns the exit status."""
+def main(argv=None, prog="cuff-fault", description=__doc__, stop=None):
+    """The command line (console script cuff-fault, tools/cuff-fault); returns the exit status.
+    stop: a threading.Event that ends the run early when set, for a caller running this in a
+    thread (in the main thread SIGTERM and SIGINT do that)."""
     argv = sys.argv[1:] if argv is None else argv
     args = parse(argv, prog, description)
+    if stop is not None:
+        args.stop = stop
     rng = random.Random(args.seed)
     log = ActionLog(args.log, args.cmd)
     log.write("start", argv=list(argv), seed=args.seed)
+    before = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            before[sig] = signal.signal(sig, lambda *_: args.stop.set())
     try:
         args.func(args, log, rng, prog)
         return 0
@@ -346,7 +361,7 @@ def main(argv=None, prog="cuff-fault", description=__doc__):
         log.write("error", message=str(e))
         print(f"{prog}: error: {e}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        return 130
     finally:
+        for sig, handler in before.items():     # a caller's own handlers (pytest's) come back
+            signal.signal(sig, handler)
         log.close()

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import heapq
 import selectors
-import signal
 import time
 
 import can
@@ -47,9 +46,9 @@ def _copy(m, data=None):
                        data=bytes(m.data) if data is None else data)
 
 
-def run(args, log, rng, stop_event=None):
-    """Forward until --duration, --count target frames, SIGTERM/SIGINT, or stop_event is set
-    (for callers that run the gateway in a thread, where signals cannot be caught)."""
+def run(args, log, rng):
+    """Forward until --duration, --count target frames, or args.stop is set (SIGTERM/SIGINT
+    by cli.main, or a caller that runs the gateway in a thread)."""
     up_ids = {m.frame_id for m in contract.node_tx_messages(args.node)}
     down_ids = {m.frame_id for m in contract.node_rx_messages(args.node)}
     target = {"up": (up_ids, set()), "down": (set(), down_ids), "both": (up_ids, down_ids)}[args.direction]
@@ -73,10 +72,6 @@ def run(args, log, rng, stop_event=None):
     pending = []     # heap of (due_mono, seq, direction, msg)
     held = {}        # direction -> (deadline, msg): the frame a reorder holds back
     seq = 0
-    stop = []
-    if stop_event is None:
-        signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
-        signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     t_end = time.monotonic() + args.duration if args.duration else None
 
     def watch():
@@ -112,7 +107,7 @@ def run(args, log, rng, stop_event=None):
     log.write("ready", node_bus=args.node_bus, host_bus=args.host_bus, node=args.node,
               down_ids=getattr(args, "down_ids", "all"), plant_window=window)
     try:
-        while not stop and not (stop_event is not None and stop_event.is_set()):
+        while not args.stop.is_set():
             now = time.monotonic()
             if t_end is not None and now >= t_end:
                 break

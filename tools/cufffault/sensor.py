@@ -85,7 +85,7 @@ def run(kind, args, log, rng):
     try:
         while True:
             now = time.monotonic()
-            if done():
+            if done() or args.stop.is_set():
                 break
             if args.duration is not None and now - start >= args.duration:
                 break
@@ -100,7 +100,7 @@ def run(kind, args, log, rng):
                 next_t = start + i * period
             wait = max(0.0, next_t - time.monotonic())
             if not args.follow:
-                time.sleep(wait)
+                args.stop.wait(wait)
                 continue
             true = link.recv(timeout=wait)
             if true is None or true.arbitration_id != msg.frame_id or true.is_extended_id:

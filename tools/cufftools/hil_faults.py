@@ -105,7 +105,7 @@ END_S = 40.0   # plant seconds: the last window's end
 
 class Injector:
     """One tools/cuff-fault command run in a thread, as cufffault.cli.main would run it; stop()
-    ends a --duration one early (the tools re-read args.duration every iteration)."""
+    ends it early (args.stop, which every tool's loop checks), with its "end" record."""
 
     def __init__(self, argv, logpath, seed):
         self.argv = ["--seed", str(seed), "--log", str(logpath)] + list(argv)
@@ -130,7 +130,7 @@ class Injector:
         self.thread.start()
 
     def stop(self):
-        self.args.duration = 1e-9
+        self.args.stop.set()
         self.thread.join(timeout=30)
 
 

@@ -5,6 +5,8 @@ The real thing is tested on vcan in tests/can/test_cuff_fault.py."""
 import errno
 import json
 import pathlib
+import threading
+import time
 
 import can
 import pytest
@@ -195,3 +197,36 @@ def test_missing_interface_at_start_is_an_error(tmp_path, monkeypatch):
     path = tmp_path / "l.jsonl"
     assert cli.main(["--log", str(path), "flood", "--bus", "vcan9", "--count", "1"], "cuff-fault", "") == 1
     assert records(path)[-1]["action"] == "error" and "vcan9" in records(path)[-1]["message"]
+
+
+def test_stop_ends_a_paced_wait_at_once():
+    """A slow --rate-hz: the wait for the next action ends when stop is set, not at its due time."""
+    stop = threading.Event()
+    threading.Timer(0.2, stop.set).start()
+    t0 = time.monotonic()
+    assert list(busio.Pacer(0.1, None, 600.0, stop)) == [0]     # the first is due at once
+    assert time.monotonic() - t0 < 2.0                           # the second was due at 10 s
+
+
+@pytest.mark.parametrize("argv", [
+    ["flood", "--bus", "vcan9", "--rate-hz", "200", "--duration", "600"],
+    ["stuck-tof", "--node", "2", "--module", "4", "--follow", "--rate-hz", "200", "--duration", "600"],
+])
+def test_stop_ends_an_injector_with_its_end_record(iface, tmp_path, argv):
+    """Run in a thread as tests and hil-faults do, a tool ends when stop is set (SIGTERM does
+    the same for the process), long before its --duration, with an end record counting every
+    frame it sent."""
+    path, stop = tmp_path / "l.jsonl", threading.Event()
+    th = threading.Thread(target=cli.main, args=(["--log", str(path), *argv], "cuff-fault", ""),
+                          kwargs={"stop": stop}, daemon=True)
+    th.start()
+    t_end = time.monotonic() + 30
+    while not (path.exists() and path.read_text().count("\n") >= 10) and time.monotonic() < t_end:
+        time.sleep(0.02)
+    stop.set()
+    th.join(timeout=5)
+    assert not th.is_alive()
+    recs = records(path)
+    sends = [r for r in recs if r["action"] == "send"]
+    assert recs[-1]["action"] == "end" and recs[-1]["frames"] == len(sends) >= 9
+    assert sum(len(b.sent) for b in iface.sockets) == len(sends)
