@@ -9,14 +9,13 @@
 
 #define DEG2RAD 0.017453292519943295
 
-int ini_keys_parse_numbers(const char *s, double *out, uint32_t max, uint32_t *n, char *why, size_t why_len)
+int ini_keys_parse_numbers(const char *s, double *out, uint32_t max, uint32_t *n, char *why,
+                           size_t why_len)
 {
     *n = 0;
     for (;;) {
-        while (*s == ' ' || *s == '\t' || *s == ',')
-            s++;
-        if (*s == '\0')
-            return 0;
+        while (*s == ' ' || *s == '\t' || *s == ',') s++;
+        if (*s == '\0') return 0;
         char *end;
         errno = 0;
         const double v = strtod(s, &end);
@@ -64,8 +63,7 @@ int ini_keys_set(void *base, const ini_keys_def *k, const char *value, uint32_t 
     case IK_ENUM8: {
         char names[128] = "";
         for (int32_t i = 0; k->enums[i]; i++) {
-            if (!k->enums[i][0])
-                continue;
+            if (!k->enums[i][0]) continue;
             if (!strcmp(value, k->enums[i])) {
                 if (k->kind == IK_ENUM8)
                     *(uint8_t *)p = (uint8_t)i;
@@ -124,8 +122,7 @@ int ini_keys_set(void *base, const ini_keys_def *k, const char *value, uint32_t 
         double v[IK_VALUES_MAX];
         uint32_t n;
         const uint32_t max = k->n < IK_VALUES_MAX ? k->n : IK_VALUES_MAX;
-        if (ini_keys_parse_numbers(value, v, max, &n, why, why_len))
-            return -1;
+        if (ini_keys_parse_numbers(value, v, max, &n, why, why_len)) return -1;
         /* e.g. an obstacle's size_m takes 1..3 values (sphere: 1); its owner checks the count. */
         if (n != k->n && !(k->n_min && n >= k->n_min)) {
             snprintf(why, why_len, "expected %u value(s), got %u", (unsigned)k->n, (unsigned)n);
@@ -147,8 +144,7 @@ int ini_keys_set(void *base, const ini_keys_def *k, const char *value, uint32_t 
             else
                 ((double *)p)[i] = x;
         }
-        for (uint32_t i = n; i < k->n && k->kind == IK_DBL; i++)
-            ((double *)p)[i] = 0.0;
+        for (uint32_t i = n; i < k->n && k->kind == IK_DBL; i++) ((double *)p)[i] = 0.0;
         return 0;
     }
     }
@@ -158,20 +154,17 @@ int ini_keys_set(void *base, const ini_keys_def *k, const char *value, uint32_t 
 const ini_keys_def *ini_keys_find(const ini_keys_def *t, const char *name)
 {
     for (; t->name; t++)
-        if (!strcmp(t->name, name))
-            return t;
+        if (!strcmp(t->name, name)) return t;
     return NULL;
 }
 
 int ini_keys_prefixed_index(const char *name, const char *prefix, uint32_t max)
 {
     const size_t n = strlen(prefix);
-    if (strncmp(name, prefix, n) || name[n] < '0' || name[n] > '9')
-        return -1;
+    if (strncmp(name, prefix, n) || name[n] < '0' || name[n] > '9') return -1;
     char *end;
     errno = 0;
     const unsigned long i = strtoul(name + n, &end, 10);
-    if (*end != '\0')
-        return -1;
+    if (*end != '\0') return -1;
     return (errno == 0 && i < max) ? (int)i : -2;
 }

@@ -12,7 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define IK_VALUES_MAX 8u   /* the most numbers one key takes (IK_DBL/IK_RAD/...) */
+#define IK_VALUES_MAX 8u /* the most numbers one key takes (IK_DBL/IK_RAD/...) */
 
 /* IK_DBL: n doubles in [lo, hi]; IK_RAD: n degrees, stored as radians, in [lo, hi] rad;
  * IK_PERIOD: a rate in Hz in [lo, hi] into a uint32_t period in microseconds; IK_U64: an
@@ -23,24 +23,36 @@
  * IK_USEC: seconds in [lo, hi] into a uint64_t of microseconds; IK_MODULE: "all" (-1) or an
  * integer index in [lo, hi] into an int16_t. */
 typedef enum {
-    IK_DBL, IK_RAD, IK_PERIOD, IK_U64, IK_BOOL, IK_ENUM, IK_STR,
-    IK_ENUM8, IK_U8, IK_U16, IK_U32, IK_USEC, IK_MODULE
+    IK_DBL,
+    IK_RAD,
+    IK_PERIOD,
+    IK_U64,
+    IK_BOOL,
+    IK_ENUM,
+    IK_STR,
+    IK_ENUM8,
+    IK_U8,
+    IK_U16,
+    IK_U32,
+    IK_USEC,
+    IK_MODULE
 } ini_keys_kind;
 
 typedef struct {
     const char *name;
     ini_keys_kind kind;
-    size_t off;              /* offset in the struct the section maps to */
-    uint32_t n;              /* values expected (IK_DBL/IK_RAD); fewer are an error ... ;
+    size_t off;               /* offset in the struct the section maps to */
+    uint32_t n;               /* values expected (IK_DBL/IK_RAD); fewer are an error ... ;
                                 IK_STR: size of the char array */
-    uint32_t n_min;          /* ... unless n_min is set and at least n_min are given */
-    double lo, hi;           /* admissible range of each value (after unit conversion) */
-    const char *const *enums;  /* IK_ENUM/IK_ENUM8: names, index = value, NULL-terminated */
+    uint32_t n_min;           /* ... unless n_min is set and at least n_min are given */
+    double lo, hi;            /* admissible range of each value (after unit conversion) */
+    const char *const *enums; /* IK_ENUM/IK_ENUM8: names, index = value, NULL-terminated */
 } ini_keys_def;
 
 /* Up to max finite numbers separated by blanks or commas; *n gets the count. 0, or -1 with the
  * reason in why. */
-int ini_keys_parse_numbers(const char *s, double *out, uint32_t max, uint32_t *n, char *why, size_t why_len);
+int ini_keys_parse_numbers(const char *s, double *out, uint32_t max, uint32_t *n, char *why,
+                           size_t why_len);
 /* Parse value into the field of key k in the struct at base. *n_given: how many values a
  * numeric key was given (others: 1). 0, or -1 with the reason in why. */
 int ini_keys_set(void *base, const ini_keys_def *k, const char *value, uint32_t *n_given, char *why,

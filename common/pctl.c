@@ -29,6 +29,15 @@ static int cmp_u32(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-void pctl_sort_f64(double *x, size_t n) { qsort(x, n, sizeof *x, cmp_f64); }
-void pctl_sort_u64(uint64_t *x, size_t n) { qsort(x, n, sizeof *x, cmp_u64); }
-void pctl_sort_u32(uint32_t *x, size_t n) { qsort(x, n, sizeof *x, cmp_u32); }
+void pctl_sort_f64(double *x, size_t n)
+{
+    qsort(x, n, sizeof *x, cmp_f64);
+}
+void pctl_sort_u64(uint64_t *x, size_t n)
+{
+    qsort(x, n, sizeof *x, cmp_u64);
+}
+void pctl_sort_u32(uint32_t *x, size_t n)
+{
+    qsort(x, n, sizeof *x, cmp_u32);
+}

@@ -23,8 +23,8 @@
 #include <stdint.h>
 
 #define PCTL_MEDIAN 5000u
-#define PCTL_P99 9900u
-#define PCTL_MAX 10000u
+#define PCTL_P99    9900u
+#define PCTL_MAX    10000u
 
 /* 0-based index, in n >= 1 samples sorted ascending, of the p-th percentile (p in hundredths
  * of a percent, 0..10000). */

@@ -17,14 +17,16 @@ int socketcan_open(const char *ifname, int receive, char *err, size_t err_len)
     const int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
     if (fd < 0) {
         snprintf(err, err_len, "cannot open a CAN socket (%s)%s", strerror(errno),
-                 errno == EAFNOSUPPORT ? ": this kernel has no SocketCAN; run inside tools/canvm" : "");
+                 errno == EAFNOSUPPORT ? ": this kernel has no SocketCAN; run inside tools/canvm"
+                                       : "");
         return -1;
     }
     struct ifreq ifr;
     memset(&ifr, 0, sizeof ifr);
     snprintf(ifr.ifr_name, sizeof ifr.ifr_name, "%s", ifname);
     if (strlen(ifname) >= IFNAMSIZ || ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
-        snprintf(err, err_len, "no CAN interface '%s' (%s); create it with tools/vcan-up", ifname, strerror(errno));
+        snprintf(err, err_len, "no CAN interface '%s' (%s); create it with tools/vcan-up", ifname,
+                 strerror(errno));
         close(fd);
         return -1;
     }

@@ -1,5 +1,6 @@
 /* The generator (integer only: also linked by the fixed-point firmware's bench, built with
- * -mgeneral-regs-only, where a double is a compile error); the real-valued draws are xrng_real.c. */
+ * -mgeneral-regs-only, where a double is a compile error); the real-valued draws are in
+ * xrng_real.c. */
 #include "common/xrng.h"
 
 static uint64_t splitmix64(uint64_t *x)
@@ -19,7 +20,7 @@ void xrng_seed(xrng *r, uint64_t seed, uint64_t stream)
 {
     uint64_t x = seed ^ (stream * 0xD1B54A32D192ED03ull);
     for (int i = 0; i < 4; i++)
-        r->s[i] = splitmix64(&x);   /* splitmix never yields the all-zero state xoshiro forbids */
+        r->s[i] = splitmix64(&x); /* splitmix never yields the all-zero state xoshiro forbids */
 }
 
 uint64_t xrng_next(xrng *r)

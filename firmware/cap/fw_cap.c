@@ -65,6 +65,7 @@ void fw_cap_process(fw_cap *c, const fw_cap_settings *s, uint32_t raw_counts)
 uint8_t fw_cap_strength(const fw_cap *c)
 {
     assert(c);
-    int32_t d = fw_clamp_i32(c->delta_counts, 0, (int32_t)(FW_CAP_STRENGTH_MAX << FW_CAP_STRENGTH_SHIFT));
+    int32_t d = fw_clamp_i32(c->delta_counts, 0,
+                             (int32_t)(FW_CAP_STRENGTH_MAX << FW_CAP_STRENGTH_SHIFT));
     return (uint8_t)(d >> FW_CAP_STRENGTH_SHIFT);
 }

@@ -14,16 +14,16 @@
 
 #include "firmware/core/fw_num.h"
 
-#define FW_CAP_COUNTS_MAX 0xFFFFFFu     /* 24-bit conversions */
+#define FW_CAP_COUNTS_MAX     0xFFFFFFu /* 24-bit conversions */
 #define FW_CAP_STRENGTH_SHIFT 12u       /* strength LSB = 4096 counts (proto/cuff.dbc) */
-#define FW_CAP_STRENGTH_MAX 255u
-#define FW_CAP_BASE_Q 6u                /* fixed build: baseline in counts * 2^6 (fits int32) */
+#define FW_CAP_STRENGTH_MAX   255u
+#define FW_CAP_BASE_Q         6u /* fixed build: baseline in counts * 2^6 (fits int32) */
 
 typedef struct {
-    int32_t on_counts;    /* > off_counts > 0 */
+    int32_t on_counts; /* > off_counts > 0 */
     int32_t off_counts;
-    uint8_t debounce;     /* 1..16 samples */
-    uint8_t base_shift;   /* 0..16; 0 = baseline jumps to each quiet sample */
+    uint8_t debounce;   /* 1..16 samples */
+    uint8_t base_shift; /* 0..16; 0 = baseline jumps to each quiet sample */
 } fw_cap_settings;
 
 typedef struct {
@@ -32,10 +32,10 @@ typedef struct {
     uint8_t pending;      /* consecutive samples disagreeing with flag */
     int32_t delta_counts; /* last raw - baseline */
 #if FW_FIXED
-    int32_t base_q;       /* baseline, counts * 2^FW_CAP_BASE_Q */
+    int32_t base_q; /* baseline, counts * 2^FW_CAP_BASE_Q */
 #else
-    uint32_t ref_counts;  /* first sample; float holds baseline - ref so that a 24-bit */
-    float base_rel;       /* baseline keeps sub-count resolution in a 24-bit mantissa */
+    uint32_t ref_counts; /* first sample; float holds baseline - ref so that a 24-bit */
+    float base_rel;      /* baseline keeps sub-count resolution in a 24-bit mantissa */
 #endif
 } fw_cap;
 
@@ -44,7 +44,10 @@ void fw_cap_init(fw_cap *c);
 /* One raw conversion, counts (1 count = 1 aF). */
 void fw_cap_process(fw_cap *c, const fw_cap_settings *s, uint32_t raw_counts);
 
-static inline uint8_t fw_cap_flag(const fw_cap *c) { return c->flag; }
+static inline uint8_t fw_cap_flag(const fw_cap *c)
+{
+    return c->flag;
+}
 
 /* Capacitance above baseline in units of 2^FW_CAP_STRENGTH_SHIFT counts, 0..255. */
 uint8_t fw_cap_strength(const fw_cap *c);

@@ -35,7 +35,7 @@ void fw_mdiag_tof(fw_mdiag *d, uint8_t dev_status, uint16_t raw_mm)
         d->tof_errors = 0;
         chan_sample(&d->tof, raw_mm);
     } else if (dev_status == FW_TOF_DEV_SIGNAL_FAIL || dev_status == FW_TOF_DEV_OUT_OF_BOUNDS) {
-        d->tof_errors = 0;      /* nothing in view: healthy, but breaks a stuck run */
+        d->tof_errors = 0; /* nothing in view: healthy, but breaks a stuck run */
         d->tof.same = 0;
         d->tof.seen = 1;
     } else if (d->tof_errors < UINT8_MAX) {

@@ -10,24 +10,24 @@
 
 #include <stdint.h>
 
-#define FW_MDIAG_ERR_LIMIT 3u    /* consecutive flagged ToF readings that make it invalid */
+#define FW_MDIAG_ERR_LIMIT 3u /* consecutive flagged ToF readings that make it invalid */
 
 typedef struct {
-    uint16_t stuck_samples;      /* identical raw readings that mean stuck; 0 disables */
-    uint32_t timeout_us;         /* no reading this long: NO_DATA */
+    uint16_t stuck_samples; /* identical raw readings that mean stuck; 0 disables */
+    uint32_t timeout_us;    /* no reading this long: NO_DATA */
 } fw_mdiag_settings;
 
 typedef struct {
-    uint32_t last;               /* last raw value */
-    uint16_t same;               /* readings equal to `last` in a row, saturating */
-    uint32_t age_us;             /* time since the last reading, saturating */
-    uint8_t seen;                /* at least one reading since init */
+    uint32_t last;   /* last raw value */
+    uint16_t same;   /* readings equal to `last` in a row, saturating */
+    uint32_t age_us; /* time since the last reading, saturating */
+    uint8_t seen;    /* at least one reading since init */
 } fw_mdiag_chan;
 
 typedef struct {
     fw_mdiag_chan tof;
     fw_mdiag_chan cap;
-    uint8_t tof_errors;          /* consecutive flagged ToF readings, saturating */
+    uint8_t tof_errors; /* consecutive flagged ToF readings, saturating */
 } fw_mdiag;
 
 void fw_mdiag_init(fw_mdiag *d);

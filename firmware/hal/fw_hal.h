@@ -23,17 +23,17 @@
 
 /* A classical CAN frame (no FD, no RTR, no extended id on the cuff bus). */
 typedef struct {
-    uint32_t id;       /* 11-bit standard identifier, 0..0x7FF */
-    uint8_t dlc;       /* 0..8 data bytes */
+    uint32_t id; /* 11-bit standard identifier, 0..0x7FF */
+    uint8_t dlc; /* 0..8 data bytes */
     uint8_t data[8];
 } fw_can_frame;
 
 /* Status of a HAL call. */
 typedef enum {
-    FW_HAL_OK = 0,     /* done: a frame was sent / a frame or sample was returned */
-    FW_HAL_EMPTY = 1,  /* receive: nothing pending right now */
-    FW_HAL_BUSY = 2,   /* send: transmit queue full, frame not sent (counted by the caller) */
-    FW_HAL_ERROR = 3   /* driver or bus error (counted by the caller) */
+    FW_HAL_OK = 0,    /* done: a frame was sent / a frame or sample was returned */
+    FW_HAL_EMPTY = 1, /* receive: nothing pending right now */
+    FW_HAL_BUSY = 2,  /* send: transmit queue full, frame not sent (counted by the caller) */
+    FW_HAL_ERROR = 3  /* driver or bus error (counted by the caller) */
 } fw_hal_status;
 
 /* Which sensor of a module a raw sample comes from. */
@@ -44,12 +44,12 @@ typedef enum {
 
 /* One raw sensor reading as the part reports it, before any processing. */
 typedef struct {
-    uint8_t module;       /* 0..module_count-1 of this cuff */
-    uint8_t kind;         /* fw_sensor_kind */
-    uint8_t tof_status;   /* ToF only: the part's range status, 0 = valid range */
+    uint8_t module;     /* 0..module_count-1 of this cuff */
+    uint8_t kind;       /* fw_sensor_kind */
+    uint8_t tof_status; /* ToF only: the part's range status, 0 = valid range */
     uint8_t reserved;
-    uint16_t tof_mm;      /* ToF only: raw range, mm, uncalibrated */
-    uint32_t cap_counts;  /* CAP only: raw conversion, 24-bit counts (1 count = 1 aF) */
+    uint16_t tof_mm;     /* ToF only: raw range, mm, uncalibrated */
+    uint32_t cap_counts; /* CAP only: raw conversion, 24-bit counts (1 count = 1 aF) */
 } fw_sensor_sample;
 
 /* The driver of one node. `ctx` belongs to the port and is passed back on every call. */

@@ -2,9 +2,9 @@
  * agree on these registers (ARM DDI 0419 / DDI 0403, "System Control Space"). */
 #include "firmware/mcu/board_common.h"
 
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+#define SYST_CSR  (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR  (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR  (*(volatile uint32_t *)0xE000E018u)
 #define NVIC_ISER ((volatile uint32_t *)0xE000E100u)
 #define SCB_AIRCR (*(volatile uint32_t *)0xE000ED0Cu)
 

@@ -6,10 +6,11 @@
 #include "firmware/mcu/board_common.h"
 
 #define REG(addr) (*(volatile uint32_t *)(addr))
-#define RCC_CR REG(0x40021000u) /* the same address and bits on G0 (RM0444) and G4 (RM0440) */
-#define RCC_CR_HSEON (1u << 16)
+/* RCC_CR: the same address and bits on G0 (RM0444) and G4 (RM0440) */
+#define RCC_CR        REG(0x40021000u)
+#define RCC_CR_HSEON  (1u << 16)
 #define RCC_CR_HSERDY (1u << 17)
-#define HSE_SPINS 200000u       /* a crystal starts in ~2 ms; at 16 MHz this is > 10 ms */
+#define HSE_SPINS     200000u /* a crystal starts in ~2 ms; at 16 MHz this is > 10 ms */
 
 static void pin_set_af(const stm32_pin_af *p)
 {
@@ -41,7 +42,8 @@ volatile uint32_t *board_can_regs(board_can k)
 
 volatile uint32_t *board_can_mram(board_can k)
 {
-    return (volatile uint32_t *)(uintptr_t)(STM32_PART.sramcan_base + (uint32_t)k * STM32_PART.sramcan_instance_bytes);
+    return (volatile uint32_t *)(uintptr_t)(STM32_PART.sramcan_base +
+                                            (uint32_t)k * STM32_PART.sramcan_instance_bytes);
 }
 
 uint32_t board_can_clock_hz(void)

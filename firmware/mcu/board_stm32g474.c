@@ -1,4 +1,5 @@
-/* Board file: STM32G474 (170 MHz max, FPU, 3 x FDCAN) (Cortex-M4F). Register addresses and fields from RM0440 rev 8.
+/* Board file: STM32G474 (170 MHz max, FPU, 3 x FDCAN) (Cortex-M4F). Register addresses and
+ * fields from RM0440 rev 8.
  *
  * Clocks: the core runs from HSI16 (16 MHz, the reset clock; the node's work is a few
  * thousand cycles per 10 ms cycle). The FDCAN kernel clock is a 16 MHz crystal on HSE:
@@ -9,21 +10,21 @@
  */
 #include "firmware/mcu/board_stm32.h"
 
-#define REG(addr) (*(volatile uint32_t *)(addr))
-#define RCC_BASE 0x40021000u
-#define RCC_AHB2ENR REG(RCC_BASE + 0x4Cu)  /* GPIOAEN bit 0, GPIOBEN bit 1 */
-#define RCC_APB1ENR1 REG(RCC_BASE + 0x58u) /* FDCANEN bit 25 */
-#define RCC_CCIPR REG(RCC_BASE + 0x88u)    /* FDCANSEL bits 25:24, 00 = HSE */
-#define CORE_HZ 16000000u
-#define CAN_KERNEL_HZ 16000000u
-#define GPIOA_BASE 0x48000000u
-#define GPIOB_BASE 0x48000400u
-#define FDCAN1_BASE 0x40006400u
-#define FDCAN2_BASE 0x40006800u
-#define SRAMCAN_BASE 0x4000A400u
+#define REG(addr)              (*(volatile uint32_t *)(addr))
+#define RCC_BASE               0x40021000u
+#define RCC_AHB2ENR            REG(RCC_BASE + 0x4Cu) /* GPIOAEN bit 0, GPIOBEN bit 1 */
+#define RCC_APB1ENR1           REG(RCC_BASE + 0x58u) /* FDCANEN bit 25 */
+#define RCC_CCIPR              REG(RCC_BASE + 0x88u) /* FDCANSEL bits 25:24, 00 = HSE */
+#define CORE_HZ                16000000u
+#define CAN_KERNEL_HZ          16000000u
+#define GPIOA_BASE             0x48000000u
+#define GPIOB_BASE             0x48000400u
+#define FDCAN1_BASE            0x40006400u
+#define FDCAN2_BASE            0x40006800u
+#define SRAMCAN_BASE           0x4000A400u
 #define SRAMCAN_INSTANCE_BYTES 0x350u
-#define FDCAN_IRQ_0 21u /* FDCAN1_IT0 */
-#define FDCAN_IRQ_1 86u /* FDCAN2_IT0 */
+#define FDCAN_IRQ_0            21u /* FDCAN1_IT0 */
+#define FDCAN_IRQ_1            86u /* FDCAN2_IT0 */
 
 static const stm32_pin_af CAN_PINS[] = {
     {GPIOA_BASE, 11u, 9u}, /* FDCAN1_RX */

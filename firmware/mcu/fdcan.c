@@ -5,23 +5,23 @@
 #include <stddef.h>
 
 /* Elements in message RAM (word 0 / word 1 of RX and TX elements). */
-#define ELEM0_XTD (1u << 30)
-#define ELEM0_RTR (1u << 29)
+#define ELEM0_XTD         (1u << 30)
+#define ELEM0_RTR         (1u << 29)
 #define ELEM0_STDID_SHIFT 18u
-#define ELEM1_FDF (1u << 21)
-#define ELEM1_DLC_SHIFT 16u
-#define SFE_SFT_CLASSIC (2u << 30) /* SFID1 = id, SFID2 = mask */
-#define SFE_SFEC_FIFO0 (1u << 27)
-#define RXGFC_LSS_SHIFT 16u
+#define ELEM1_FDF         (1u << 21)
+#define ELEM1_DLC_SHIFT   16u
+#define SFE_SFT_CLASSIC   (2u << 30) /* SFID1 = id, SFID2 = mask */
+#define SFE_SFEC_FIFO0    (1u << 27)
+#define RXGFC_LSS_SHIFT   16u
 #define RXGFC_ANFS_REJECT (2u << 4)
 #define RXGFC_ANFE_REJECT (2u << 2)
-#define RXGFC_RRFS (1u << 1)
-#define RXGFC_RRFE (1u << 0)
-#define IE_RF0NE (1u << 0)
-#define IE_RF0LE (1u << 2)
-#define IE_TCE (1u << 7)
-#define IE_BOE (1u << 19)
-#define TXBC_TFQM (1u << 24)
+#define RXGFC_RRFS        (1u << 1)
+#define RXGFC_RRFE        (1u << 0)
+#define IE_RF0NE          (1u << 0)
+#define IE_RF0LE          (1u << 2)
+#define IE_TCE            (1u << 7)
+#define IE_BOE            (1u << 19)
+#define TXBC_TFQM         (1u << 24)
 
 /* The controller acknowledges INIT within a few CAN-clock cycles; bound the wait. */
 #define FDCAN_INIT_SPINS 100000u
@@ -121,8 +121,8 @@ fw_hal_status fdcan_init(fdcan_dev *dev, volatile uint32_t *regs, volatile uint3
                (settings->n_filters ? RXGFC_ANFS_REJECT : 0u) | RXGFC_ANFE_REJECT | RXGFC_RRFS |
                RXGFC_RRFE);
     reg_wr(dev, FDCAN_TXBC, reg_rd(dev, FDCAN_TXBC) & ~TXBC_TFQM); /* FIFO order */
-    reg_wr(dev, FDCAN_IR, 0xFFFFFFFFu);                             /* clear stale flags */
-    reg_wr(dev, FDCAN_ILS, 0u);                                     /* all on line 0 */
+    reg_wr(dev, FDCAN_IR, 0xFFFFFFFFu);                            /* clear stale flags */
+    reg_wr(dev, FDCAN_ILS, 0u);                                    /* all on line 0 */
     reg_wr(dev, FDCAN_IE, IE_RF0NE | IE_RF0LE | IE_TCE | IE_BOE);
     reg_wr(dev, FDCAN_ILE, FDCAN_ILE_EINT0);
 

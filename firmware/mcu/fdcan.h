@@ -38,23 +38,23 @@ enum {
 };
 
 /* Bits. */
-#define FDCAN_CCCR_INIT (1u << 0)
-#define FDCAN_CCCR_CCE (1u << 1)
-#define FDCAN_CCCR_DAR (1u << 6)
-#define FDCAN_CCCR_FDOE (1u << 8)
-#define FDCAN_CCCR_BRSE (1u << 9)
-#define FDCAN_IR_RF0N (1u << 0)
-#define FDCAN_IR_RF0L (1u << 2)
-#define FDCAN_IR_TC (1u << 7)
-#define FDCAN_IR_BO (1u << 19) /* bus-off status changed (G0/G4 IR layout) */
-#define FDCAN_ILE_EINT0 (1u << 0)
-#define FDCAN_PSR_BO (1u << 7)
-#define FDCAN_RXF0S_F0FL_MASK 0xFu
-#define FDCAN_RXF0S_F0GI_SHIFT 8u
-#define FDCAN_RXF0S_RF0L (1u << 25)
-#define FDCAN_TXFQS_TFFL_MASK 0x7u
+#define FDCAN_CCCR_INIT         (1u << 0)
+#define FDCAN_CCCR_CCE          (1u << 1)
+#define FDCAN_CCCR_DAR          (1u << 6)
+#define FDCAN_CCCR_FDOE         (1u << 8)
+#define FDCAN_CCCR_BRSE         (1u << 9)
+#define FDCAN_IR_RF0N           (1u << 0)
+#define FDCAN_IR_RF0L           (1u << 2)
+#define FDCAN_IR_TC             (1u << 7)
+#define FDCAN_IR_BO             (1u << 19) /* bus-off status changed (G0/G4 IR layout) */
+#define FDCAN_ILE_EINT0         (1u << 0)
+#define FDCAN_PSR_BO            (1u << 7)
+#define FDCAN_RXF0S_F0FL_MASK   0xFu
+#define FDCAN_RXF0S_F0GI_SHIFT  8u
+#define FDCAN_RXF0S_RF0L        (1u << 25)
+#define FDCAN_TXFQS_TFFL_MASK   0x7u
 #define FDCAN_TXFQS_TFQPI_SHIFT 16u
-#define FDCAN_TXFQS_TFQF (1u << 21)
+#define FDCAN_TXFQS_TFQF        (1u << 21)
 
 /* Message RAM layout of one instance (words from its start), fixed by ST. */
 enum {
@@ -93,17 +93,17 @@ typedef struct {
 } fdcan_settings;
 
 typedef struct {
-    uint32_t rx_frames;     /* moved from hardware to the ring */
-    uint32_t rx_overruns;   /* dropped: ring full or hardware FIFO lost a frame */
-    uint32_t rx_bad;        /* dropped: extended/remote/FD element (not on this bus) */
-    uint32_t tx_frames;     /* handed to the hardware */
-    uint32_t tx_busy;       /* refused: software ring full */
-    uint32_t bus_off;       /* bus-off events seen */
+    uint32_t rx_frames;   /* moved from hardware to the ring */
+    uint32_t rx_overruns; /* dropped: ring full or hardware FIFO lost a frame */
+    uint32_t rx_bad;      /* dropped: extended/remote/FD element (not on this bus) */
+    uint32_t tx_frames;   /* handed to the hardware */
+    uint32_t tx_busy;     /* refused: software ring full */
+    uint32_t bus_off;     /* bus-off events seen */
 } fdcan_stats;
 
 typedef struct {
-    volatile uint32_t *regs;  /* instance register block */
-    volatile uint32_t *mram;  /* instance message RAM (FDCAN_MRAM_WORDS words) */
+    volatile uint32_t *regs; /* instance register block */
+    volatile uint32_t *mram; /* instance message RAM (FDCAN_MRAM_WORDS words) */
     /* RX ring: producer fdcan_isr, consumer fdcan_recv. Indices run free; 32-bit aligned
      * loads/stores are single-copy atomic on ARMv6-M/ARMv7-M. */
     volatile uint32_t rx_head, rx_tail;

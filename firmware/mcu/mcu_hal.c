@@ -6,9 +6,9 @@
 #include "firmware/node/fw_node.h"
 #include "stimulus_fw.h"
 
-#define MCU_CAN_BITRATE 1000000u /* the cuff bus (proto/cuff.dbc, docs/can-bus.md) */
-#define MCU_CAN_SAMPLE_PM 875u   /* CiA 301 recommendation at 1 Mbit/s */
-#define MCU_STIM_SCAN_MAX 64u    /* frames looked at per sensor_recv call (bounded) */
+#define MCU_CAN_BITRATE   1000000u /* the cuff bus (proto/cuff.dbc, docs/can-bus.md) */
+#define MCU_CAN_SAMPLE_PM 875u     /* CiA 301 recommendation at 1 Mbit/s */
+#define MCU_STIM_SCAN_MAX 64u      /* frames looked at per sensor_recv call (bounded) */
 
 fw_hal_status mcu_hal_init(mcu_hal *h, uint8_t node_id, uint8_t module_count,
                            volatile uint32_t *const regs[2], volatile uint32_t *const mram[2],
@@ -17,14 +17,18 @@ fw_hal_status mcu_hal_init(mcu_hal *h, uint8_t node_id, uint8_t module_count,
     memset(h, 0, sizeof *h);
     fw_stim_init(&h->stim_rx, node_id, module_count);
     /* The node's receive ranges only; the node checks every id itself as well. */
-    fdcan_settings cuff = {.kernel_clock_hz = can_clock_hz, .bitrate_bps = MCU_CAN_BITRATE,
-                           .sample_point_pm = MCU_CAN_SAMPLE_PM, .n_filters = 2};
+    fdcan_settings cuff = {.kernel_clock_hz = can_clock_hz,
+                           .bitrate_bps = MCU_CAN_BITRATE,
+                           .sample_point_pm = MCU_CAN_SAMPLE_PM,
+                           .n_filters = 2};
     cuff.filters[0].code = FW_RX_RANGE_A;
     cuff.filters[0].mask = FW_RX_RANGE_MASK;
     cuff.filters[1].code = FW_RX_RANGE_B;
     cuff.filters[1].mask = FW_RX_RANGE_MASK;
-    fdcan_settings stim = {.kernel_clock_hz = can_clock_hz, .bitrate_bps = MCU_CAN_BITRATE,
-                           .sample_point_pm = MCU_CAN_SAMPLE_PM, .n_filters = 2};
+    fdcan_settings stim = {.kernel_clock_hz = can_clock_hz,
+                           .bitrate_bps = MCU_CAN_BITRATE,
+                           .sample_point_pm = MCU_CAN_SAMPLE_PM,
+                           .n_filters = 2};
     stim.filters[0].code = STIMULUS_FW_STIM_TIME_FRAME_ID;
     stim.filters[0].mask = 0x7FFu;
     stim.filters[1].code = (uint16_t)fw_stim_id(node_id);

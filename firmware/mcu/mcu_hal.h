@@ -16,8 +16,8 @@
 typedef struct {
     fdcan_dev cuff;
     fdcan_dev stim;
-    fw_stim stim_rx;         /* the stimulus bus's decoder: node id, samples, plant time, counters */
-    uint16_t tof_hz;         /* rates the node configured (recorded; the plant decides) */
+    fw_stim stim_rx; /* the stimulus bus's decoder: node id, samples, plant time, counters */
+    uint16_t tof_hz; /* rates the node configured (recorded; the plant decides) */
     uint16_t cap_sps;
 } mcu_hal;
 

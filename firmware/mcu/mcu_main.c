@@ -14,7 +14,8 @@
 #ifndef MCU_CUFF
 #define MCU_CUFF 1
 #endif
-_Static_assert(MCU_CUFF >= 1 && MCU_CUFF <= CUFF_COUNT, "MCU_CUFF must name a cuff of proto/cuffs.json");
+_Static_assert(MCU_CUFF >= 1 && MCU_CUFF <= CUFF_COUNT,
+               "MCU_CUFF must name a cuff of proto/cuffs.json");
 
 static mcu_hal node_hal;
 static fw_hal hal;
@@ -66,9 +67,12 @@ int main(void)
         mcu_fault(MCU_FAULT_EXCEPTION, 0u); /* crystal did not start: retry from reset */
     }
     const cuff_desc *d = &CUFF_DESC[MCU_CUFF - 1];
-    volatile uint32_t *const regs[2] = {board_can_regs(BOARD_CAN_CUFF), board_can_regs(BOARD_CAN_STIM)};
-    volatile uint32_t *const mram[2] = {board_can_mram(BOARD_CAN_CUFF), board_can_mram(BOARD_CAN_STIM)};
-    if (mcu_hal_init(&node_hal, d->node_id, d->module_count, regs, mram, board_can_clock_hz()) != FW_HAL_OK) {
+    volatile uint32_t *const regs[2] = {board_can_regs(BOARD_CAN_CUFF),
+                                        board_can_regs(BOARD_CAN_STIM)};
+    volatile uint32_t *const mram[2] = {board_can_mram(BOARD_CAN_CUFF),
+                                        board_can_mram(BOARD_CAN_STIM)};
+    if (mcu_hal_init(&node_hal, d->node_id, d->module_count, regs, mram, board_can_clock_hz()) !=
+        FW_HAL_OK) {
         mcu_fault(MCU_FAULT_EXCEPTION, 0u);
     }
     mcu_hal_bind(&node_hal, &hal);

@@ -40,8 +40,7 @@ typedef void (*mcu_vector)(void);
  * (MemManage/BusFault/UsageFault are reserved on ARMv6-M and never taken there), then the
  * device interrupts. Device interrupts all go to one dispatcher that reads IPSR, so the table
  * size is the only per-device fact here. */
-__attribute__((section(".isr_vector"), used))
-const mcu_vector mcu_vectors[16u + MCU_IRQ_COUNT] = {
+__attribute__((section(".isr_vector"), used)) const mcu_vector mcu_vectors[16u + MCU_IRQ_COUNT] = {
     [0] = (mcu_vector)(uintptr_t)_estack,
     [1] = Reset_Handler,
     [2] = NMI_Handler,
@@ -52,7 +51,7 @@ const mcu_vector mcu_vectors[16u + MCU_IRQ_COUNT] = {
     [11] = SVC_Handler,
     [14] = PendSV_Handler,
     [15] = SysTick_Handler,
-    [16 ... (16u + MCU_IRQ_COUNT - 1u)] = mcu_irq_handler,
+    [16 ...(16u + MCU_IRQ_COUNT - 1u)] = mcu_irq_handler,
 };
 
 void Reset_Handler(void)

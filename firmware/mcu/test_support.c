@@ -12,10 +12,11 @@ _Noreturn void mcu_fault(mcu_fault_kind kind, uint32_t detail)
     }
     /* Exception numbers: 3 HardFault (on ARMv6-M every fault), 4..6 MemManage, BusFault,
      * UsageFault; anything else an unexpected interrupt. */
-    static const char *const names[] = {"?", "?", "NMI", "HardFault", "MemManage", "BusFault", "UsageFault"};
+    static const char *const names[] = {"?",         "?",        "NMI",       "HardFault",
+                                        "MemManage", "BusFault", "UsageFault"};
     if (kind == MCU_FAULT_EXCEPTION) {
-        printf("mcu-test: FAULT: %s (exception %lu)\n", detail < 7u ? names[detail] : "unexpected interrupt",
-               (unsigned long)detail);
+        printf("mcu-test: FAULT: %s (exception %lu)\n",
+               detail < 7u ? names[detail] : "unexpected interrupt", (unsigned long)detail);
     } else {
         printf("mcu-test: FAULT: assert at line %lu\n", (unsigned long)detail);
     }

@@ -8,8 +8,8 @@
 #include "firmware/hal/fw_hal.h"
 #include "firmware/node/fw_node.h"
 
-#define FW_APP_RX_MAX 64u        /* frames taken from the driver per step (bounded work) */
-#define FW_APP_SAMPLES_MAX 128u  /* raw samples taken per step */
+#define FW_APP_RX_MAX      64u  /* frames taken from the driver per step (bounded work) */
+#define FW_APP_SAMPLES_MAX 128u /* raw samples taken per step */
 
 typedef struct {
     const fw_hal *hal;

@@ -18,7 +18,7 @@ typedef enum {
     FW_CFG_TOF_MIN_MM = 5,
     FW_CFG_TOF_MAX_MM = 6,
     FW_CFG_TOF_ALPHA_Q8 = 7,
-    FW_CFG_TOF_OFFSET_MM = 8,     /* per module: index = module */
+    FW_CFG_TOF_OFFSET_MM = 8, /* per module: index = module */
     FW_CFG_HB_PERIOD_MS = 9,
     FW_CFG_DIAG_PERIOD_MS = 10,
     FW_CFG_STUCK_SAMPLES = 11,

@@ -50,10 +50,7 @@ fw_nmt_result fw_nmt_command(fw_nmt *m, uint8_t cmd)
             return FW_NMT_DONE;
         }
         return FW_NMT_REFUSED;
-    case FW_CMD_RESET:
-        fw_nmt_init(m);
-        return FW_NMT_DO_RESET;
-    default:
-        return FW_NMT_UNKNOWN;
+    case FW_CMD_RESET: fw_nmt_init(m); return FW_NMT_DO_RESET;
+    default: return FW_NMT_UNKNOWN;
     }
 }

@@ -21,7 +21,12 @@
 
 /* Values of HB's `state` and CMD's `cmd` and HB's `fault` (proto/cuff.dbc). */
 typedef enum { FW_NMT_BOOT = 0, FW_NMT_PRE_OP = 1, FW_NMT_OP = 2, FW_NMT_FAULT = 3 } fw_nmt_state;
-typedef enum { FW_CMD_START = 1, FW_CMD_STOP = 2, FW_CMD_RESET = 3, FW_CMD_CLEAR_FAULT = 4 } fw_nmt_cmd;
+typedef enum {
+    FW_CMD_START = 1,
+    FW_CMD_STOP = 2,
+    FW_CMD_RESET = 3,
+    FW_CMD_CLEAR_FAULT = 4
+} fw_nmt_cmd;
 typedef enum {
     FW_FAULT_NONE = 0,
     FW_FAULT_SYNC_TIMEOUT = 1,
@@ -30,15 +35,15 @@ typedef enum {
 } fw_fault;
 
 typedef struct {
-    uint8_t state;   /* fw_nmt_state */
-    uint8_t fault;   /* fw_fault: why the node is (or last was) in FAULT */
+    uint8_t state; /* fw_nmt_state */
+    uint8_t fault; /* fw_fault: why the node is (or last was) in FAULT */
 } fw_nmt;
 
 typedef enum {
-    FW_NMT_DONE = 0,      /* transition made (or already in the target state) */
-    FW_NMT_REFUSED = 1,   /* not allowed in this state */
-    FW_NMT_UNKNOWN = 2,   /* not a command */
-    FW_NMT_DO_RESET = 3   /* RESET: the caller reinitialises the node, then state is BOOT */
+    FW_NMT_DONE = 0,    /* transition made (or already in the target state) */
+    FW_NMT_REFUSED = 1, /* not allowed in this state */
+    FW_NMT_UNKNOWN = 2, /* not a command */
+    FW_NMT_DO_RESET = 3 /* RESET: the caller reinitialises the node, then state is BOOT */
 } fw_nmt_result;
 
 void fw_nmt_init(fw_nmt *m);

@@ -260,8 +260,8 @@ static void on_cmd(fw_node *n, uint8_t cmd)
         return;
     }
     if (r == FW_NMT_DONE && n->nmt.state != before) {
-        n->watch_armed = 0;   /* entering OPERATIONAL: armed by the first SYNC (fw_nmt.h) */
-        send_hb(n); /* the host sees the new state at once, not a period later */
+        n->watch_armed = 0; /* entering OPERATIONAL: armed by the first SYNC (fw_nmt.h) */
+        send_hb(n);         /* the host sees the new state at once, not a period later */
     }
 }
 

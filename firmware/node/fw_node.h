@@ -23,27 +23,27 @@
 #include "firmware/tof/fw_tof.h"
 #include "proto/e2e/e2e_p11.h"
 
-#define FW_NODE_TXQ_LEN 32u              /* > one cycle: 8 PROX + HB + 3 DIAG + CFG_RSP */
-#define FW_NODE_PAIRS_MAX ((CUFF_MODULES_MAX + 1u) / 2u)
-#define FW_NODE_RX_WINDOW_US 10000u
-#define FW_NODE_RX_PER_WINDOW 32u        /* normal load: 1 SYNC + a few commands per 10 ms */
-#define FW_NODE_E2E_MAX_DELTA 3u         /* up to 2 lost frames still accepted */
+#define FW_NODE_TXQ_LEN       32u /* > one cycle: 8 PROX + HB + 3 DIAG + CFG_RSP */
+#define FW_NODE_PAIRS_MAX     ((CUFF_MODULES_MAX + 1u) / 2u)
+#define FW_NODE_RX_WINDOW_US  10000u
+#define FW_NODE_RX_PER_WINDOW 32u /* normal load: 1 SYNC + a few commands per 10 ms */
+#define FW_NODE_E2E_MAX_DELTA 3u  /* up to 2 lost frames still accepted */
 
 /* The cuff-bus id layout (proto/cuff.dbc; tests/py/firmware/test_dbc.py checks it). */
-#define FW_ID_SYNC 0x080u
-#define FW_ID_CMD(n) (0x0A0u + (n))
-#define FW_ID_PROX(n, p) (0x200u + 16u * (n) + (p))
-#define FW_ID_CFG_REQ(n) (0x300u + (n))
-#define FW_ID_CFG_RSP(n) (0x380u + (n))
-#define FW_ID_DIAG_RX(n) (0x480u + (n))
+#define FW_ID_SYNC        0x080u
+#define FW_ID_CMD(n)      (0x0A0u + (n))
+#define FW_ID_PROX(n, p)  (0x200u + 16u * (n) + (p))
+#define FW_ID_CFG_REQ(n)  (0x300u + (n))
+#define FW_ID_CFG_RSP(n)  (0x380u + (n))
+#define FW_ID_DIAG_RX(n)  (0x480u + (n))
 #define FW_ID_DIAG_SEQ(n) (0x490u + (n))
-#define FW_ID_DIAG_HW(n) (0x4A0u + (n))
-#define FW_ID_HB(n) (0x700u + (n))
-#define FW_NODE_ID_MAX 7u
+#define FW_ID_DIAG_HW(n)  (0x4A0u + (n))
+#define FW_ID_HB(n)       (0x700u + (n))
+#define FW_NODE_ID_MAX    7u
 /* The node's receive range (host -> node ids): a port's acceptance filter passes these. */
 #define FW_RX_RANGE_MASK 0x780u
-#define FW_RX_RANGE_A 0x080u   /* 0x080..0x0FF: SYNC, CMD */
-#define FW_RX_RANGE_B 0x300u   /* 0x300..0x37F: CFG_REQ */
+#define FW_RX_RANGE_A    0x080u /* 0x080..0x0FF: SYNC, CMD */
+#define FW_RX_RANGE_B    0x300u /* 0x300..0x37F: CFG_REQ */
 
 typedef struct {
     uint32_t wrong_dlc;
@@ -53,10 +53,10 @@ typedef struct {
     uint32_t wrong_seq;
     uint32_t lost;
     uint32_t flood;
-    uint32_t tx_fail;      /* frames not queued or not sent (queue full, driver busy) */
-    uint32_t bad_sample;   /* raw samples naming a module or sensor this cuff lacks */
-    uint32_t accepted;     /* frames that passed every check and were acted on */
-    uint32_t syncs;        /* SYNCs answered with PROX frames */
+    uint32_t tx_fail;    /* frames not queued or not sent (queue full, driver busy) */
+    uint32_t bad_sample; /* raw samples naming a module or sensor this cuff lacks */
+    uint32_t accepted;   /* frames that passed every check and were acted on */
+    uint32_t syncs;      /* SYNCs answered with PROX frames */
 } fw_node_counters;
 
 typedef struct {
@@ -69,9 +69,9 @@ typedef struct {
     fw_cfg cfg;
     fw_cap_settings cap_set;
     fw_mdiag_settings diag_set;
-    uint8_t cfg_gen;          /* accepted configuration writes, wraps */
-    uint8_t rates_changed;    /* the sensor rates were written: the app tells the HAL */
-    uint8_t time_base;        /* fw_time_base the port's dt comes from (HB reports it) */
+    uint8_t cfg_gen;       /* accepted configuration writes, wraps */
+    uint8_t rates_changed; /* the sensor rates were written: the app tells the HAL */
+    uint8_t time_base;     /* fw_time_base the port's dt comes from (HB reports it) */
     /* data */
     fw_tof tof[CUFF_MODULES_MAX];
     fw_cap cap[CUFF_MODULES_MAX];
@@ -81,8 +81,8 @@ typedef struct {
     e2e_p11_check_state rx_sync, rx_cmd, rx_cfg;
     e2e_p11_protect_state tx_prox[FW_NODE_PAIRS_MAX];
     e2e_p11_protect_state tx_hb, tx_cfg_rsp, tx_diag_rx, tx_diag_seq, tx_diag_hw;
-    uint16_t last_cycle;      /* cycle number of the last SYNC */
-    uint8_t watch_armed;      /* OPERATIONAL and a SYNC seen since START: timeouts run */
+    uint16_t last_cycle; /* cycle number of the last SYNC */
+    uint8_t watch_armed; /* OPERATIONAL and a SYNC seen since START: timeouts run */
     uint32_t uptime_ms;
     uint32_t uptime_rem_us;
     uint32_t hb_us, diag_us, sync_age_us, window_us;
@@ -93,8 +93,8 @@ typedef struct {
 
 /* What the elapsed time handed to fw_node_process is measured on (HB's time_base). */
 typedef enum {
-    FW_TIME_OWN = 0,     /* the node's own timer: every real node, cuff-node --clock wall */
-    FW_TIME_PLANT = 1    /* the emulated plant's time (STIM_TIME frames): cuff-node --clock plant */
+    FW_TIME_OWN = 0,  /* the node's own timer: every real node, cuff-node --clock wall */
+    FW_TIME_PLANT = 1 /* the emulated plant's time (STIM_TIME frames): cuff-node --clock plant */
 } fw_time_base;
 
 /* cuff: 1..CUFF_COUNT (an invariant: the port validates user input first). Time base OWN. */
@@ -109,7 +109,7 @@ void fw_node_rx_overruns(fw_node *n, uint32_t dropped);
 void fw_node_process(fw_node *n, uint32_t dt_us);
 /* Oldest frame to send into *f: 1, or 0 when the queue is empty. */
 int fw_node_tx_peek(const fw_node *n, fw_can_frame *f);
-void fw_node_tx_drop(fw_node *n);   /* remove the frame tx_peek returned */
+void fw_node_tx_drop(fw_node *n); /* remove the frame tx_peek returned */
 
 /* Status the PROX frame reports for module m (0..CUFF_MODULES_MAX-1). */
 fw_prox_status fw_node_module_status(const fw_node *n, uint8_t m);

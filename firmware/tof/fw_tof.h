@@ -12,8 +12,8 @@
 
 #include "firmware/core/fw_num.h"
 
-#define FW_TOF_RANGE_NONE 1023u   /* range reported when the status is not VALID */
-#define FW_TOF_MEDIAN_N 3u
+#define FW_TOF_RANGE_NONE 1023u /* range reported when the status is not VALID */
+#define FW_TOF_MEDIAN_N   3u
 
 /* Output status; the values are those of the PROX frames' mX_status (proto/cuff.dbc). */
 typedef enum {
@@ -28,15 +28,15 @@ typedef enum {
 } fw_prox_status;
 
 /* VL53L1X range status codes that mean "nothing in view" rather than a fault. */
-#define FW_TOF_DEV_OK 0u
-#define FW_TOF_DEV_SIGNAL_FAIL 2u
+#define FW_TOF_DEV_OK            0u
+#define FW_TOF_DEV_SIGNAL_FAIL   2u
 #define FW_TOF_DEV_OUT_OF_BOUNDS 4u
 
 typedef struct {
-    int16_t offset_mm;    /* added to the raw range (calibration) */
-    uint16_t min_mm;      /* calibrated ranges below: TOO_CLOSE (the part reads wrong there) */
-    uint16_t max_mm;      /* calibrated ranges above: NO_TARGET; <= 1000 on this bus */
-    uint16_t alpha_q8;    /* low-pass coefficient /256, 1..256 (256: no smoothing) */
+    int16_t offset_mm; /* added to the raw range (calibration) */
+    uint16_t min_mm;   /* calibrated ranges below: TOO_CLOSE (the part reads wrong there) */
+    uint16_t max_mm;   /* calibrated ranges above: NO_TARGET; <= 1000 on this bus */
+    uint16_t alpha_q8; /* low-pass coefficient /256, 1..256 (256: no smoothing) */
 } fw_tof_settings;
 
 typedef struct {
@@ -46,9 +46,9 @@ typedef struct {
     uint8_t filt_valid;               /* the low-pass holds a valid range */
     uint8_t status;                   /* fw_prox_status of the last reading */
 #if FW_FIXED
-    int32_t filt_q8;                  /* low-pass state, mm * 256 */
+    int32_t filt_q8; /* low-pass state, mm * 256 */
 #else
-    float filt_mm;                    /* low-pass state, mm */
+    float filt_mm; /* low-pass state, mm */
 #endif
 } fw_tof;
 
@@ -60,6 +60,9 @@ void fw_tof_process(fw_tof *t, const fw_tof_settings *s, uint8_t dev_status, uin
 /* Filtered range, mm rounded to nearest, or FW_TOF_RANGE_NONE unless VALID. */
 uint16_t fw_tof_range_mm(const fw_tof *t);
 
-static inline fw_prox_status fw_tof_status(const fw_tof *t) { return (fw_prox_status)t->status; }
+static inline fw_prox_status fw_tof_status(const fw_tof *t)
+{
+    return (fw_prox_status)t->status;
+}
 
 #endif /* FIRMWARE_TOF_FW_TOF_H */

@@ -9,10 +9,11 @@
 #include "host/app/mono_clock.h"
 #include "host/app/rx_drain.h"
 
-#define BRINGUP_STEP_US 1000u   /* one look at the bus per millisecond */
+#define BRINGUP_STEP_US 1000u /* one look at the bus per millisecond */
 
-bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const canrx_config *rxc, canrx_state *rx,
-                           cantx_state *tx, nmt_master *nm, volatile sig_atomic_t *stop, char *err, size_t err_len)
+bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const canrx_config *rxc,
+                           canrx_state *rx, cantx_state *tx, nmt_master *nm,
+                           volatile sig_atomic_t *stop, char *err, size_t err_len)
 {
     assert(s && bus && rxc && rx && tx && nm && stop && err);
     nmt_master_init(nm);
@@ -28,8 +29,10 @@ bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const 
             const int i = nmt_time_base_mismatch(rxc, rx, CUFF_HB_N1_TIME_BASE_PLANT_CHOICE);
             if (i >= 0) {
                 snprintf(err, err_len,
-                         "--lockstep needs cuff nodes on the plant's clock, but cuff %u (node %u) runs on its own "
-                         "clock: start the nodes with 'cuff-node --cuff N --bus IF --stim IF --clock plant' "
+                         "--lockstep needs cuff nodes on the plant's clock, but cuff %u (node %u) "
+                         "runs on its own "
+                         "clock: start the nodes with 'cuff-node --cuff N --bus IF --stim IF "
+                         "--clock plant' "
                          "(tools/hil-run does), or run robot-host --realtime",
                          (unsigned)CUFF_DESC[i].cuff, (unsigned)rxc->node[i].node_id);
                 return BRINGUP_WRONG_CLOCK;
@@ -41,15 +44,18 @@ bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const 
         for (uint32_t c = 0; c < n; c++) {
             canrx_frame f;
             /* A failed write is retried by the master's next period; the timeout bounds it. */
-            if (cantx_cmd(rxc, tx, cmds[c].node_id, cmds[c].cmd, &f) == CANTX_OK) bus->send(bus->ctx, &f);
+            if (cantx_cmd(rxc, tx, cmds[c].node_id, cmds[c].cmd, &f) == CANTX_OK)
+                bus->send(bus->ctx, &f);
         }
         if (now - t0 > s->timeout_us) {
             char who[512];
             nmt_describe(nm, rxc, rx, who, sizeof who);
-            snprintf(err, err_len, "cuff nodes not operational after %.0f s%s: %s%s", 1e-6 * (double)s->timeout_us,
-                     s->sil ? " of SIL time" : "", who,
-                     s->sil ? "" : " (is a cuff-node running for each cuff on that bus: cuff-node --cuff N --bus IF "
-                                   "--stim IF?)");
+            snprintf(err, err_len, "cuff nodes not operational after %.0f s%s: %s%s",
+                     1e-6 * (double)s->timeout_us, s->sil ? " of SIL time" : "", who,
+                     s->sil ? ""
+                            : " (is a cuff-node running for each cuff on that bus: cuff-node "
+                              "--cuff N --bus IF "
+                              "--stim IF?)");
             return BRINGUP_TIMEOUT;
         }
         if (!s->sil) bus->wait(bus->ctx, BRINGUP_STEP_US);

@@ -22,20 +22,21 @@
 
 typedef enum {
     BRINGUP_OK = 0,
-    BRINGUP_TIMEOUT = 1,      /* not every node OPERATIONAL in time: err names each one's state */
-    BRINGUP_WRONG_CLOCK = 2,  /* lockstep, and a node runs on its own clock */
-    BRINGUP_STOPPED = 3       /* *stop was set (signal) */
+    BRINGUP_TIMEOUT = 1,     /* not every node OPERATIONAL in time: err names each one's state */
+    BRINGUP_WRONG_CLOCK = 2, /* lockstep, and a node runs on its own clock */
+    BRINGUP_STOPPED = 3      /* *stop was set (signal) */
 } bringup_status;
 
 typedef struct {
-    int sil;                  /* in-process nodes: time is SIL time, advanced by the bus */
-    rx_clock clock;           /* the run's receive clock: frames stamped as the run stamps them
+    int sil;              /* in-process nodes: time is SIL time, advanced by the bus */
+    rx_clock clock;       /* the run's receive clock: frames stamped as the run stamps them
                                  (plant time 0 here in lockstep), so heartbeat ages carry over */
-    int need_plant_clock;     /* lockstep HIL */
-    uint64_t timeout_us;      /* wall time (HIL) or SIL time */
+    int need_plant_clock; /* lockstep HIL */
+    uint64_t timeout_us;  /* wall time (HIL) or SIL time */
 } bringup_settings;
 
-bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const canrx_config *rxc, canrx_state *rx,
-                           cantx_state *tx, nmt_master *nm, volatile sig_atomic_t *stop, char *err, size_t err_len);
+bringup_status bringup_run(const bringup_settings *s, const cuffbus *bus, const canrx_config *rxc,
+                           canrx_state *rx, cantx_state *tx, nmt_master *nm,
+                           volatile sig_atomic_t *stop, char *err, size_t err_len);
 
 #endif

@@ -12,8 +12,8 @@
 static plant *g_plant;
 static stim_sink g_sink;
 
-compose_status compose_open(const compose_settings *s, const app_config *cfg, world *w, cuffbus *bus, char *err,
-                            size_t err_len)
+compose_status compose_open(const compose_settings *s, const app_config *cfg, world *w,
+                            cuffbus *bus, char *err, size_t err_len)
 {
     char why[256];
     g_plant = plant_open(s->model, why, sizeof why);

@@ -19,21 +19,21 @@
 
 typedef struct {
     int sil;
-    const char *model;       /* MuJoCo model (MJCF) */
-    const char *bus_if;      /* HIL */
-    const char *stim_if;     /* HIL */
+    const char *model;   /* MuJoCo model (MJCF) */
+    const char *bus_if;  /* HIL */
+    const char *stim_if; /* HIL */
 } compose_settings;
 
 typedef enum {
     COMPOSE_OK = 0,
-    COMPOSE_RUNTIME = 1,     /* a model or an interface could not be opened */
-    COMPOSE_SCENARIO = 2     /* the scenario does not fit the world (e.g. q0 out of range) */
+    COMPOSE_RUNTIME = 1, /* a model or an interface could not be opened */
+    COMPOSE_SCENARIO = 2 /* the scenario does not fit the world (e.g. q0 out of range) */
 } compose_status;
 
 /* Open the plant, reset it to the scenario, wrap it as the world and open the cuff bus.
  * On failure err says what; nothing is left open. One composition per process. */
-compose_status compose_open(const compose_settings *s, const app_config *cfg, world *w, cuffbus *bus, char *err,
-                            size_t err_len);
+compose_status compose_open(const compose_settings *s, const app_config *cfg, world *w,
+                            cuffbus *bus, char *err, size_t err_len);
 void compose_close(world *w, cuffbus *bus);
 
 #endif

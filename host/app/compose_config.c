@@ -3,8 +3,8 @@
 #include <stdio.h>
 #include <string.h>
 
-int app_config_load(app_config *cfg, const char *path, const char *const *sets, uint32_t n_sets, char *err,
-                    size_t err_len)
+int app_config_load(app_config *cfg, const char *path, const char *const *sets, uint32_t n_sets,
+                    char *err, size_t err_len)
 {
     memset(cfg, 0, sizeof *cfg);
     if (scen_file_load(&cfg->sf, path, sets, n_sets, err, err_len) != 0) return -1;
@@ -25,17 +25,20 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
 {
     const scen_scenario *sc = &cfg->sf.world;
     const ctrl_settings *cs = &cfg->ctrl;
-    snprintf(buf, len,
-             "{\"scenario_file\":\"%s\",\"name\":\"%s\",\"duration_s\":%g,\"seed\":%llu,"
-             "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"qp_max_iter\":%d,\"safecfg\":%s,"
-             "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
-             "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,\"tank_floor_j\":%g,"
-             "\"payload_mass_kg\":%g,\"sensor_faults\":[",
-             cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed, imp_mode_name(cs->imp.mode),
-             cs->rx.collision_avoidance ? "true" : "false", (int)cs->rx.qp.max_iter, cs->sc.enabled ? "true" : "false",
-             cs->imp.kmap.k_high_nm_rad, cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
-             cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
-             cs->imp.tank.t_min_j, sc->payload_mass_kg);
+    snprintf(
+        buf, len,
+        "{\"scenario_file\":\"%s\",\"name\":\"%s\",\"duration_s\":%g,\"seed\":%llu,"
+        "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"qp_max_iter\":%d,\"safecfg\":%s,"
+        "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
+        "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,\"tank_floor_"
+        "j\":%g,"
+        "\"payload_mass_kg\":%g,\"sensor_faults\":[",
+        cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed,
+        imp_mode_name(cs->imp.mode), cs->rx.collision_avoidance ? "true" : "false",
+        (int)cs->rx.qp.max_iter, cs->sc.enabled ? "true" : "false", cs->imp.kmap.k_high_nm_rad,
+        cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
+        cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
+        cs->imp.tank.t_min_j, sc->payload_mass_kg);
     /* [sensor_faultN] in use: plant-side sensor faults of this run */
     static const char *const KIND[] = {"none", "stuck_tof", "stuck_cap"};
     const char *sep = "";
@@ -44,10 +47,12 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         const size_t used = strlen(buf);
         if (f->kind == SENS_FAULT_NONE || f->kind > SENS_FAULT_STUCK_CAP || used >= len) continue;
         snprintf(buf + used, len - used,
-                 "%s{\"section\":\"sensor_fault%u\",\"kind\":\"%s\",\"cuff\":%u,\"module\":%d,\"start_s\":%g,"
+                 "%s{\"section\":\"sensor_fault%u\",\"kind\":\"%s\",\"cuff\":%u,\"module\":%d,"
+                 "\"start_s\":%g,"
                  "\"end_s\":%g,\"tof_mm\":%u,\"cap_counts\":%lu}",
-                 sep, (unsigned)i, KIND[f->kind], (unsigned)f->cuff, (int)f->module, (double)f->start_us * 1e-6,
-                 (double)f->end_us * 1e-6, (unsigned)f->tof_mm, (unsigned long)f->cap_counts);
+                 sep, (unsigned)i, KIND[f->kind], (unsigned)f->cuff, (int)f->module,
+                 (double)f->start_us * 1e-6, (double)f->end_us * 1e-6, (unsigned)f->tof_mm,
+                 (unsigned long)f->cap_counts);
         sep = ",";
     }
     const size_t used = strlen(buf);

@@ -18,14 +18,14 @@
 #define APP_SETS_MAX 64u
 
 typedef struct {
-    scen_file sf;          /* sf.world: the plant's; sf.ctrl: the controller's sections */
+    scen_file sf; /* sf.world: the plant's; sf.ctrl: the controller's sections */
     ctrl_settings ctrl;
 } app_config;
 
 /* Load, apply "section.key=value" overrides in order, validate, derive the controller settings.
  * 0, or -1 with the reason in err. */
-int app_config_load(app_config *cfg, const char *path, const char *const *sets, uint32_t n_sets, char *err,
-                    size_t err_len);
+int app_config_load(app_config *cfg, const char *path, const char *const *sets, uint32_t n_sets,
+                    char *err, size_t err_len);
 /* The task plan of the scenario's [trajectory], starting at q0. */
 void app_config_plan(const app_config *cfg, const kin_model *km, traj_plan *plan);
 /* The effective settings as JSON (for run_t.settings_json). */

@@ -19,8 +19,8 @@
 
 typedef enum {
     CUFFBUS_OK = 0,
-    CUFFBUS_EMPTY = 1,     /* recv: nothing pending */
-    CUFFBUS_ERROR = 2      /* interface down or write failed (counted; the caller decides) */
+    CUFFBUS_EMPTY = 1, /* recv: nothing pending */
+    CUFFBUS_ERROR = 2  /* interface down or write failed (counted; the caller decides) */
 } cuffbus_status;
 
 typedef struct cuffbus {

@@ -14,8 +14,8 @@
 
 typedef struct {
     int cuff_fd;
-    uint64_t dropped;      /* failed writes */
-    uint64_t rx_errors;    /* failed reads other than "nothing pending" */
+    uint64_t dropped;   /* failed writes */
+    uint64_t rx_errors; /* failed reads other than "nothing pending" */
 } hil_bus_ctx;
 
 static hil_bus_ctx g_hil;
@@ -44,7 +44,8 @@ static cuffbus_status bus_recv(void *ctx, canrx_frame *f, uint64_t *rx_us)
         return n < 0 && errno != EAGAIN ? CUFFBUS_ERROR : CUFFBUS_EMPTY;
     }
     *rx_us = app_mono_us();
-    f->flags = (uint8_t)(((cf.can_id & CAN_EFF_FLAG) ? CANRX_FLAG_EXT : 0) | ((cf.can_id & CAN_RTR_FLAG) ? CANRX_FLAG_RTR : 0));
+    f->flags = (uint8_t)(((cf.can_id & CAN_EFF_FLAG) ? CANRX_FLAG_EXT : 0) |
+                         ((cf.can_id & CAN_RTR_FLAG) ? CANRX_FLAG_RTR : 0));
     f->id = cf.can_id & ((cf.can_id & CAN_EFF_FLAG) ? CAN_EFF_MASK : CAN_SFF_MASK);
     f->len = cf.can_dlc;
     memcpy(f->data, cf.data, sizeof f->data);
@@ -76,7 +77,12 @@ int hil_bus_open(cuffbus *bus, const char *bus_if, char *err, size_t err_len)
     memset(&g_hil, 0, sizeof g_hil);
     g_hil.cuff_fd = socketcan_open(bus_if, 1, err, err_len);
     if (g_hil.cuff_fd < 0) return -1;
-    *bus = (cuffbus){.ctx = &g_hil, .send = bus_send, .advance = bus_advance, .recv = bus_recv, .wait = bus_wait,
-                     .dropped = bus_dropped, .close = bus_close};
+    *bus = (cuffbus){.ctx = &g_hil,
+                     .send = bus_send,
+                     .advance = bus_advance,
+                     .recv = bus_recv,
+                     .wait = bus_wait,
+                     .dropped = bus_dropped,
+                     .close = bus_close};
     return 0;
 }

@@ -11,19 +11,19 @@
 
 /* What ran (run_t), at the start and at the end. */
 typedef struct {
-    const char *scenario;     /* its name */
+    const char *scenario; /* its name */
     uint64_t seed;
     const char *settings_json;
 } publish_run_info;
 
-void publish_run(telem *tm, const publish_run_info *ri, const ctrl_settings *cs, const char *mode, int64_t utime,
-                 int finished);
+void publish_run(telem *tm, const publish_run_info *ri, const ctrl_settings *cs, const char *mode,
+                 int64_t utime, int finished);
 /* The supervisor's events since the last call, in order (then cleared). */
 void publish_sup_events(telem *tm, supervisor *sv);
 /* Every cycle: robot state, proximity, impedance, QP, m_c, cycle timing; node health every
  * SYNC period (cycle k % 10 == 0). */
 void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, const world_state *ws,
-                   const world_truth *wt, const ctrl_out *out, const canrx_state *rx, const supervisor *sv,
-                   const cuffsafe_cycle_t *cy, uint64_t t_us, uint64_t k);
+                   const world_truth *wt, const ctrl_out *out, const canrx_state *rx,
+                   const supervisor *sv, const cuffsafe_cycle_t *cy, uint64_t t_us, uint64_t k);
 
 #endif

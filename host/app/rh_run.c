@@ -11,8 +11,8 @@
 
 _Static_assert(RH_SYNC_PERIOD_US % WORLD_DT_US == 0, "SYNC on a cycle boundary");
 
-void rh_run_init(rh_run *r, const rh_run_settings *s, const ctrl_settings *cs, world *w, const cuffbus *bus,
-                 telem *tm, volatile sig_atomic_t *stop)
+void rh_run_init(rh_run *r, const rh_run_settings *s, const ctrl_settings *cs, world *w,
+                 const cuffbus *bus, telem *tm, volatile sig_atomic_t *stop)
 {
     r->set = *s;
     r->cs = cs;
@@ -38,8 +38,9 @@ void rh_run_init(rh_run *r, const rh_run_settings *s, const ctrl_settings *cs, w
 
 void rh_run_start(rh_run *r)
 {
-    nmt_master_init(&r->nmt);   /* the run's clock starts: retry periods from here */
-    rt_pace_settings_default(&r->pace_set, 1000u * (uint64_t)WORLD_DT_US, 1000u * (uint64_t)r->set.spin_us);
+    nmt_master_init(&r->nmt); /* the run's clock starts: retry periods from here */
+    rt_pace_settings_default(&r->pace_set, 1000u * (uint64_t)WORLD_DT_US,
+                             1000u * (uint64_t)r->set.spin_us);
     rt_pace_init(&r->pace, rt_clock_monotonic.now_ns(rt_clock_monotonic.ctx));
     r->wall0_us = app_mono_us();
     r->last_start_us = 0;
@@ -55,7 +56,8 @@ static void bus_error(rh_run *r, uint64_t t_us, const char *what)
 static int all_answered(const rh_run *r, uint64_t now_us)
 {
     for (uint32_t i = 0; i < r->rxc.node_count; i++) {
-        if (r->rx.node[i].expected && sup_awaited(&r->sup, &r->rx, i, now_us) && !canrx_cycle_complete(&r->rxc, &r->rx, i))
+        if (r->rx.node[i].expected && sup_awaited(&r->sup, &r->rx, i, now_us) &&
+            !canrx_cycle_complete(&r->rxc, &r->rx, i))
             return 0;
     }
     return 1;
@@ -82,8 +84,10 @@ static void cuff_bus_cycle(rh_run *r, uint64_t t_us)
         canrx_frame f;
         cantx_sync(&r->rxc, &r->tx, r->sync_cycle, &f);
         canrx_sync(&r->rxc, &r->rx, r->sync_cycle, rx_clock_now(r->set.clock, t_us));
-        if (r->bus->send(r->bus->ctx, &f) != CUFFBUS_OK) bus_error(r, t_us, "SYNC write failed");
-        else sync_sent = 1;
+        if (r->bus->send(r->bus->ctx, &f) != CUFFBUS_OK)
+            bus_error(r, t_us, "SYNC write failed");
+        else
+            sync_sent = 1;
         r->sync_cycle++;
     }
     r->bus->advance(r->bus->ctx, WORLD_DT_US);
@@ -99,7 +103,8 @@ static void readings_from_canrx(const canrx_state *st, perc_reading rd[PERC_NMOD
     for (uint32_t c = 0; c < CUFF_COUNT; c++) {
         for (uint32_t m = 0; m < CUFF_DESC[c].module_count && k < PERC_NMOD; m++, k++) {
             const canrx_module *cm = &st->node[c].module[m];
-            rd[k].tof_valid = (uint8_t)(cm->seen && cm->tof_status == CUFF_PROX_N1_P0_M0_STATUS_VALID_CHOICE);
+            rd[k].tof_valid = (uint8_t)(cm->seen &&
+                                        cm->tof_status == CUFF_PROX_N1_P0_M0_STATUS_VALID_CHOICE);
             rd[k].tof_range_m = 1e-3 * (double)cm->range_mm;
             rd[k].cap_active = (uint8_t)(cm->seen && cm->cap);
         }
@@ -115,7 +120,8 @@ static void supervise(rh_run *r, uint64_t t_us)
     r->in.t_us = t_us;
     readings_from_canrx(&r->rx, r->in.rd);
     memset(r->in.link_forced_near, 0, sizeof r->in.link_forced_near);
-    sup_step(&r->sup, &r->rxc, &r->rx, r->bus->dropped(r->bus->ctx), t_us, now, r->in.link_forced_near);
+    sup_step(&r->sup, &r->rxc, &r->rx, r->bus->dropped(r->bus->ctx), t_us, now,
+             r->in.link_forced_near);
     publish_sup_events(r->tm, &r->sup);
     r->in.speed = r->sup.speed;
     /* A node that rebooted or fell to FAULT during the run is brought back; retry periods on
@@ -146,7 +152,7 @@ void rh_run_cycle(rh_run *r, uint64_t k)
     const float cycle_us = r->last_start_us ? (float)(start - r->last_start_us) : 0.0f;
     r->last_start_us = start;
     if (r->w->get_state(r->w->ctx, &r->ws) != WORLD_OK || r->world_failed)
-        bus_error(r, t_us, "stimulus write failed");   /* the sim rig's, for the nodes */
+        bus_error(r, t_us, "stimulus write failed"); /* the sim rig's, for the nodes */
 
     /* 2., 3. */
     cuff_bus_cycle(r, t_us);
@@ -164,9 +170,14 @@ void rh_run_cycle(rh_run *r, uint64_t k)
     r->w->get_truth(r->w->ctx, &r->wt);
 
     cuffsafe_cycle_t cy = {
-        .utime = (int64_t)t_us, .mono_us = (int64_t)start, .cycle_us = cycle_us, .compute_us = (float)(c1 - c0),
+        .utime = (int64_t)t_us,
+        .mono_us = (int64_t)start,
+        .cycle_us = cycle_us,
+        .compute_us = (float)(c1 - c0),
         .jitter_us = jitter_us,
-        .sensor_to_torque_us = r->newest_prox_us && r->set.measure_s2t ? (float)(applied - r->newest_prox_us) : 0.0f,
+        .sensor_to_torque_us = r->newest_prox_us && r->set.measure_s2t
+                                   ? (float)(applied - r->newest_prox_us)
+                                   : 0.0f,
         /* overrun: this cycle's work ran past the next cycle's scheduled start */
         .overrun = r->set.realtime && app_mono_us() > sched_us + WORLD_DT_US};
     app_stats_cycle(&r->stats, &cy, r->set.realtime);
@@ -174,6 +185,7 @@ void rh_run_cycle(rh_run *r, uint64_t k)
     if (r->set.progress && k % 1000 == 0) {
         const double wall = 1e-6 * (double)(app_mono_us() - r->wall0_us);
         fprintf(stderr, "\rrobot-host: %s %.1f / %.1f s plant time, %.1fx real time ", r->set.name,
-                1e-6 * (double)t_us, r->set.duration_s, wall > 0 ? 1e-6 * (double)t_us / wall : 0.0);
+                1e-6 * (double)t_us, r->set.duration_s,
+                wall > 0 ? 1e-6 * (double)t_us / wall : 0.0);
     }
 }

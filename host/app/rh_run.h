@@ -31,17 +31,17 @@
 #include "host/supervisor/supervisor.h"
 #include "host/world/world.h"
 
-#define RH_SYNC_PERIOD_US 10000u         /* proto/cuff.dbc: 100 Hz sensor cycle */
+#define RH_SYNC_PERIOD_US 10000u /* proto/cuff.dbc: 100 Hz sensor cycle */
 
 typedef struct {
-    int realtime;                        /* pace at 1 kHz on the wall clock */
-    int lockstep_wait;                   /* HIL lockstep: each SYNC waits for its answers */
-    uint32_t lockstep_timeout_ms;        /* wall-time bound of one such wait */
-    uint32_t spin_us;                    /* real time: spin margin before each slot (0: sleep only) */
-    rx_clock clock;                      /* the receive side's clock (rx_clock.h) */
-    int measure_s2t;                     /* sensor-to-torque latency is meaningful (HIL) */
-    int progress;                        /* a progress line on stderr */
-    const char *name;                    /* for the progress line */
+    int realtime;                 /* pace at 1 kHz on the wall clock */
+    int lockstep_wait;            /* HIL lockstep: each SYNC waits for its answers */
+    uint32_t lockstep_timeout_ms; /* wall-time bound of one such wait */
+    uint32_t spin_us;             /* real time: spin margin before each slot (0: sleep only) */
+    rx_clock clock;               /* the receive side's clock (rx_clock.h) */
+    int measure_s2t;              /* sensor-to-torque latency is meaningful (HIL) */
+    int progress;                 /* a progress line on stderr */
+    const char *name;             /* for the progress line */
     double duration_s;
 } rh_run_settings;
 
@@ -71,13 +71,13 @@ typedef struct {
     uint32_t sync_cycle;
     uint64_t newest_prox_us;
     uint64_t wall0_us, last_start_us;
-    int world_failed;                    /* the last world step reported a failure */
+    int world_failed; /* the last world step reported a failure */
 } rh_run;
 
 /* Everything the run needs before bring-up: receive side, supervisor, NMT master, stats. The
  * controller (r->cm, r->cd) is initialised by the caller (it needs the task plan). */
-void rh_run_init(rh_run *r, const rh_run_settings *s, const ctrl_settings *cs, world *w, const cuffbus *bus,
-                 telem *tm, volatile sig_atomic_t *stop);
+void rh_run_init(rh_run *r, const rh_run_settings *s, const ctrl_settings *cs, world *w,
+                 const cuffbus *bus, telem *tm, volatile sig_atomic_t *stop);
 /* From the first cycle on: the pacing's clock starts and retry periods count from here. */
 void rh_run_start(rh_run *r);
 /* One control cycle k (plant time k * WORLD_DT_US). */

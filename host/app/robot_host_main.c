@@ -30,50 +30,68 @@
 #include "host/app/telem.h"
 #include "host/world/world.h"
 
-#define STARTUP_TIMEOUT_US 10000000u     /* HIL: nodes must answer within 10 s of wall time */
+#define STARTUP_TIMEOUT_US     10000000u /* HIL: nodes must answer within 10 s of wall time */
 #define SIL_STARTUP_TIMEOUT_US 2000000u  /* SIL: 2 s of SIL time (they need a few ms) */
 
 static volatile sig_atomic_t g_stop;
-static void on_signal(int sig) { (void)sig; g_stop = 1; }
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
 
 static void usage(FILE *out)
 {
-    fprintf(out,
-            "usage: robot-host --scenario FILE [--sil | --bus IF --stim IF] [--lockstep | --realtime]\n"
-            "                  [--rt-priority P] [--spin-us US] [--rt-cpu C] [--duration S] [--lcm URL]\n"
-            "                  [--set section.key=value ...]\n"
-            "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
-            "\n"
-            "  --scenario FILE   scenario file (sim/scenarios/*.ini; keys in docs/plant.md)\n"
-            "  --sil             run the three cuff nodes' firmware in this process (default)\n"
-            "  --bus IF          HIL: cuff bus SocketCAN interface (e.g. vcan0), nodes are cuff-node processes\n"
-            "  --stim IF         HIL: stimulus bus interface (e.g. vcan1)\n"
-            "  --lockstep        each SYNC waits (bounded) for the frames it asks for (default)\n"
-            "  --realtime        pace at 1 kHz on an absolute clock_nanosleep schedule; late frames count as late\n"
-            "  --rt-priority P   with --realtime: run under SCHED_FIFO priority P (1..99) with memory locked\n"
-            "                    (needs root or CAP_SYS_NICE), as a real-time controller would\n"
-            "  --spin-us US      with --realtime: sleep until US microseconds before each cycle's start, then\n"
-            "                    spin on the clock until it (0..999; 0 = sleep only; default 0, %u with\n"
-            "                    --rt-priority): trades up to US/1000 of a CPU for wake-up jitter\n"
-            "  --rt-cpu C        with --realtime: pin the control loop to CPU C and keep telemetry's writer\n"
-            "                    thread off it (default: no pinning; the highest CPU with --rt-priority\n"
-            "                    when there are two or more; -1 = no pinning)\n"
-            "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
-            "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
-            "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
-            "  --set K=V         override a scenario key, e.g. --set impedance.mode=constant_high\n"
-            "  --model MJCF      MuJoCo model (default %s)\n"
-            "  --lockstep-timeout-ms MS  wall-time bound of one lockstep wait (default 1000)\n"
-            "  --quiet           no progress line\n"
-            "\n"
-            "HIL: start one cuff-node per cuff (before or after robot-host); robot-host brings them to\n"
-            "OPERATIONAL. --realtime takes nodes on their own clocks (cuff-node's default, as real nodes);\n"
-            "--lockstep needs them on the plant's (cuff-node --clock plant, as tools/hil-run starts them).\n"
-            "\n"
-            "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error, cuff nodes\n"
-            "not operational within 10 s), 2 on a bad command line or scenario, or --lockstep with nodes\n"
-            "on their own clocks.\n",
-            RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
+    fprintf(
+        out,
+        "usage: robot-host --scenario FILE [--sil | --bus IF --stim IF] [--lockstep | --realtime]\n"
+        "                  [--rt-priority P] [--spin-us US] [--rt-cpu C] [--duration S] [--lcm "
+        "URL]\n"
+        "                  [--set section.key=value ...]\n"
+        "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
+        "\n"
+        "  --scenario FILE   scenario file (sim/scenarios/*.ini; keys in docs/plant.md)\n"
+        "  --sil             run the three cuff nodes' firmware in this process (default)\n"
+        "  --bus IF          HIL: cuff bus SocketCAN interface (e.g. vcan0), nodes are cuff-node "
+        "processes\n"
+        "  --stim IF         HIL: stimulus bus interface (e.g. vcan1)\n"
+        "  --lockstep        each SYNC waits (bounded) for the frames it asks for (default)\n"
+        "  --realtime        pace at 1 kHz on an absolute clock_nanosleep schedule; late frames "
+        "count as late\n"
+        "  --rt-priority P   with --realtime: run under SCHED_FIFO priority P (1..99) with memory "
+        "locked\n"
+        "                    (needs root or CAP_SYS_NICE), as a real-time controller would\n"
+        "  --spin-us US      with --realtime: sleep until US microseconds before each cycle's "
+        "start, then\n"
+        "                    spin on the clock until it (0..999; 0 = sleep only; default 0, %u "
+        "with\n"
+        "                    --rt-priority): trades up to US/1000 of a CPU for wake-up jitter\n"
+        "  --rt-cpu C        with --realtime: pin the control loop to CPU C and keep telemetry's "
+        "writer\n"
+        "                    thread off it (default: no pinning; the highest CPU with "
+        "--rt-priority\n"
+        "                    when there are two or more; -1 = no pinning)\n"
+        "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
+        "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
+        "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
+        "  --set K=V         override a scenario key, e.g. --set impedance.mode=constant_high\n"
+        "  --model MJCF      MuJoCo model (default %s)\n"
+        "  --lockstep-timeout-ms MS  wall-time bound of one lockstep wait (default 1000)\n"
+        "  --quiet           no progress line\n"
+        "\n"
+        "HIL: start one cuff-node per cuff (before or after robot-host); robot-host brings them "
+        "to\n"
+        "OPERATIONAL. --realtime takes nodes on their own clocks (cuff-node's default, as real "
+        "nodes);\n"
+        "--lockstep needs them on the plant's (cuff-node --clock plant, as tools/hil-run starts "
+        "them).\n"
+        "\n"
+        "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error, cuff "
+        "nodes\n"
+        "not operational within 10 s), 2 on a bad command line or scenario, or --lockstep with "
+        "nodes\n"
+        "on their own clocks.\n",
+        RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
 }
 
 #define RT_CPU_NONE (-1)
@@ -85,7 +103,7 @@ typedef struct {
     const char *lcm_url;
     const char *bus_if, *stim_if;
     int sil, realtime, quiet, rt_priority, spin_set;
-    int rt_cpu, rt_cpu_set;          /* a CPU, RT_CPU_NONE or RT_CPU_AUTO (the highest allowed) */
+    int rt_cpu, rt_cpu_set; /* a CPU, RT_CPU_NONE or RT_CPU_AUTO (the highest allowed) */
     uint32_t spin_us;
     double duration_s;
     uint32_t lockstep_timeout_ms;
@@ -95,17 +113,23 @@ typedef struct {
 
 static int parse_args(int argc, char **argv, options *o)
 {
-    static const struct option longopts[] = {
-        {"scenario", required_argument, NULL, 's'}, {"sil", no_argument, NULL, 'S'},
-        {"bus", required_argument, NULL, 'b'},      {"stim", required_argument, NULL, 't'},
-        {"lockstep", no_argument, NULL, 'L'},       {"realtime", no_argument, NULL, 'R'},
-        {"duration", required_argument, NULL, 'd'}, {"lcm", required_argument, NULL, 'l'},
-        {"set", required_argument, NULL, 'k'},      {"model", required_argument, NULL, 'm'},
-        {"lockstep-timeout-ms", required_argument, NULL, 'T'},
-        {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
-        {"rt-priority", required_argument, NULL, 'P'}, {"spin-us", required_argument, NULL, 'p'},
-        {"rt-cpu", required_argument, NULL, 'C'},
-        {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"scenario", required_argument, NULL, 's'},
+                                             {"sil", no_argument, NULL, 'S'},
+                                             {"bus", required_argument, NULL, 'b'},
+                                             {"stim", required_argument, NULL, 't'},
+                                             {"lockstep", no_argument, NULL, 'L'},
+                                             {"realtime", no_argument, NULL, 'R'},
+                                             {"duration", required_argument, NULL, 'd'},
+                                             {"lcm", required_argument, NULL, 'l'},
+                                             {"set", required_argument, NULL, 'k'},
+                                             {"model", required_argument, NULL, 'm'},
+                                             {"lockstep-timeout-ms", required_argument, NULL, 'T'},
+                                             {"quiet", no_argument, NULL, 'q'},
+                                             {"help", no_argument, NULL, 'h'},
+                                             {"rt-priority", required_argument, NULL, 'P'},
+                                             {"spin-us", required_argument, NULL, 'p'},
+                                             {"rt-cpu", required_argument, NULL, 'C'},
+                                             {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->model = ROBOT_HOST_MODEL_DEFAULT;
     o->duration_s = -1.0;
@@ -127,8 +151,10 @@ static int parse_args(int argc, char **argv, options *o)
         case 'd':
             errno = 0;
             o->duration_s = strtod(optarg, &end);
-            if (errno || end == optarg || *end || !(o->duration_s > 0.0) || o->duration_s > 86400.0) {
-                fprintf(stderr, "robot-host: --duration wants seconds in (0, 86400], got '%s'\n", optarg);
+            if (errno || end == optarg || *end || !(o->duration_s > 0.0) ||
+                o->duration_s > 86400.0) {
+                fprintf(stderr, "robot-host: --duration wants seconds in (0, 86400], got '%s'\n",
+                        optarg);
                 return 2;
             }
             break;
@@ -136,7 +162,8 @@ static int parse_args(int argc, char **argv, options *o)
             errno = 0;
             unsigned long v = strtoul(optarg, &end, 10);
             if (errno || end == optarg || *end || v == 0 || v > 600000) {
-                fprintf(stderr, "robot-host: --lockstep-timeout-ms wants 1..600000, got '%s'\n", optarg);
+                fprintf(stderr, "robot-host: --lockstep-timeout-ms wants 1..600000, got '%s'\n",
+                        optarg);
                 return 2;
             }
             o->lockstep_timeout_ms = (uint32_t)v;
@@ -156,8 +183,10 @@ static int parse_args(int argc, char **argv, options *o)
             errno = 0;
             const long v = strtol(optarg, &end, 10);
             if (errno || end == optarg || *end || v < 0 || v >= (long)WORLD_DT_US) {
-                fprintf(stderr, "robot-host: --spin-us wants 0..%u (less than the %u us period), got '%s'\n",
-                        WORLD_DT_US - 1u, WORLD_DT_US, optarg);
+                fprintf(
+                    stderr,
+                    "robot-host: --spin-us wants 0..%u (less than the %u us period), got '%s'\n",
+                    WORLD_DT_US - 1u, WORLD_DT_US, optarg);
                 return 2;
             }
             o->spin_us = (uint32_t)v;
@@ -168,8 +197,11 @@ static int parse_args(int argc, char **argv, options *o)
             errno = 0;
             const long v = strtol(optarg, &end, 10);
             if (errno || end == optarg || *end || (v != RT_CPU_NONE && !rt_cpu_usable((int)v))) {
-                fprintf(stderr, "robot-host: --rt-cpu wants -1 (no pinning) or a CPU this process may run on, "
-                                "with another left for the rest, got '%s'\n", optarg);
+                fprintf(
+                    stderr,
+                    "robot-host: --rt-cpu wants -1 (no pinning) or a CPU this process may run on, "
+                    "with another left for the rest, got '%s'\n",
+                    optarg);
                 return 2;
             }
             o->rt_cpu = (int)v;
@@ -221,10 +253,12 @@ static int parse_args(int argc, char **argv, options *o)
         fprintf(stderr, "robot-host: --rt-cpu needs --realtime\n");
         return 2;
     }
-    if (!o->rt_cpu_set) o->rt_cpu = o->rt_priority && rt_cpus_allowed() >= 2 ? RT_CPU_AUTO : RT_CPU_NONE;
+    if (!o->rt_cpu_set)
+        o->rt_cpu = o->rt_priority && rt_cpus_allowed() >= 2 ? RT_CPU_AUTO : RT_CPU_NONE;
     if (!o->sil && !o->bus_if && !o->stim_if) o->sil = 1;
     if (!o->sil && (!o->bus_if || !o->stim_if)) {
-        fprintf(stderr, "robot-host: HIL mode needs both --bus IF and --stim IF (e.g. --bus vcan0 --stim vcan1)\n");
+        fprintf(stderr, "robot-host: HIL mode needs both --bus IF and --stim IF (e.g. --bus vcan0 "
+                        "--stim vcan1)\n");
         return 2;
     }
     return 0;
@@ -237,9 +271,12 @@ static int realtime_setup(const options *o, telem *tm, app_stats *stats)
     char err[256];
     if (o->rt_priority) {
         const struct sched_param sp = {.sched_priority = o->rt_priority};
-        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0 || mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-            fprintf(stderr, "robot-host: --rt-priority %d: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n",
-                    o->rt_priority, strerror(errno));
+        if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0 ||
+            mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+            fprintf(
+                stderr,
+                "robot-host: --rt-priority %d: %s (needs root or CAP_SYS_NICE and CAP_IPC_LOCK)\n",
+                o->rt_priority, strerror(errno));
             return 1;
         }
     }
@@ -247,7 +284,8 @@ static int realtime_setup(const options *o, telem *tm, app_stats *stats)
      * 1 kHz schedule should not give away; SCHED_FIFO threads have none anyway. */
     if (o->realtime && prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) != 0)
         fprintf(stderr, "robot-host: warning: cannot set the timer slack: %s\n", strerror(errno));
-    if (o->rt_cpu != RT_CPU_NONE) {   /* the control thread pinned, the writer off its CPU (rt_pace.h) */
+    if (o->rt_cpu !=
+        RT_CPU_NONE) { /* the control thread pinned, the writer off its CPU (rt_pace.h) */
         const int cpu = rt_pin_cpu(o->rt_cpu == RT_CPU_AUTO ? -1 : o->rt_cpu, err, sizeof err);
         const int e = cpu < 0 ? 0 : telem_writer_avoid_cpu(tm, cpu);
         if (cpu < 0 || e) {
@@ -264,10 +302,14 @@ static int realtime_setup(const options *o, telem *tm, app_stats *stats)
 static int bring_up(const options *o, rh_run *r, const cuffbus *bus)
 {
     char err[1024];
-    const bringup_settings bs = {.sil = o->sil, .clock = r->set.clock, .need_plant_clock = !o->sil && !o->realtime,
-                                 .timeout_us = o->sil ? SIL_STARTUP_TIMEOUT_US : STARTUP_TIMEOUT_US};
+    const bringup_settings bs = {.sil = o->sil,
+                                 .clock = r->set.clock,
+                                 .need_plant_clock = !o->sil && !o->realtime,
+                                 .timeout_us = o->sil ? SIL_STARTUP_TIMEOUT_US
+                                                      : STARTUP_TIMEOUT_US};
     const uint64_t t0 = app_mono_us();
-    const bringup_status b = bringup_run(&bs, bus, &r->rxc, &r->rx, &r->tx, &r->nmt, &g_stop, err, sizeof err);
+    const bringup_status b = bringup_run(&bs, bus, &r->rxc, &r->rx, &r->tx, &r->nmt, &g_stop, err,
+                                         sizeof err);
     if (b == BRINGUP_STOPPED) return -1;
     if (b != BRINGUP_OK) {
         fprintf(stderr, "robot-host: %s\n", err);
@@ -283,19 +325,19 @@ static int bring_up(const options *o, rh_run *r, const cuffbus *bus)
 }
 
 /* Shutdown: the run's last records, the telemetry out, the summary. */
-static void finish(const options *o, rh_run *r, const publish_run_info *ri, const char *mode, uint64_t n_cycles,
-                   double duration_s, const char *name)
+static void finish(const options *o, rh_run *r, const publish_run_info *ri, const char *mode,
+                   uint64_t n_cycles, double duration_s, const char *name)
 {
     world_stats wst;
     r->w->get_stats(r->w->ctx, &wst);
     const int64_t t_end = (int64_t)(n_cycles * WORLD_DT_US);
     publish_run(r->tm, ri, r->cs, mode, t_end, 1);
     telem_event(r->tm, t_end, g_stop ? "run_stopped" : "run_end", 0, -1.0, mode);
-    telem_flush(r->tm);   /* the run's wall time includes getting its telemetry out */
+    telem_flush(r->tm); /* the run's wall time includes getting its telemetry out */
     const double wall_s = 1e-6 * (double)(app_mono_us() - r->wall0_us);
     if (!o->quiet)
-        app_stats_print(&r->stats, stderr, name, mode, duration_s, wall_s, &wst, telem_failures(r->tm), &r->rx,
-                        o->realtime);
+        app_stats_print(&r->stats, stderr, name, mode, duration_s, wall_s, &wst,
+                        telem_failures(r->tm), &r->rx, o->realtime);
 }
 
 int main(int argc, char **argv)
@@ -305,7 +347,7 @@ int main(int argc, char **argv)
     if (rc) return rc;
 
     /* the scenario: the world's sections and the controller's */
-    static app_config cfg;  /* static: large, and one per process */
+    static app_config cfg; /* static: large, and one per process */
     char err[512];
     if (app_config_load(&cfg, o.scenario, o.sets, o.n_sets, err, sizeof err) != 0) {
         fprintf(stderr, "robot-host: %s\n", err);
@@ -313,12 +355,14 @@ int main(int argc, char **argv)
     }
     if (o.duration_s > 0.0) cfg.sf.world.duration_s = o.duration_s;
     /* the QP times its solves on the host clock (qp_t.solve_us) */
-    cfg.ctrl.rx.qp.clock = (qp_clock){.now_ns = rt_clock_monotonic.now_ns, .ctx = rt_clock_monotonic.ctx};
+    cfg.ctrl.rx.qp.clock = (qp_clock){.now_ns = rt_clock_monotonic.now_ns,
+                                      .ctx = rt_clock_monotonic.ctx};
 
     /* the world and the cuff bus for this mode */
     world w;
     cuffbus bus;
-    const compose_settings cs = {.sil = o.sil, .model = o.model, .bus_if = o.bus_if, .stim_if = o.stim_if};
+    const compose_settings cs = {
+        .sil = o.sil, .model = o.model, .bus_if = o.bus_if, .stim_if = o.stim_if};
     const compose_status cst = compose_open(&cs, &cfg, &w, &bus, err, sizeof err);
     if (cst != COMPOSE_OK) {
         fprintf(stderr, "robot-host: %s\n", err);
@@ -327,10 +371,14 @@ int main(int argc, char **argv)
 
     /* the run: controller, receive side, supervisor */
     static rh_run run;
-    const rh_run_settings rs = {.realtime = o.realtime, .lockstep_wait = !o.realtime && !o.sil,
-                                .lockstep_timeout_ms = o.lockstep_timeout_ms, .spin_us = o.spin_us,
-                                .clock = rx_clock_for(o.sil, o.realtime), .measure_s2t = !o.sil,
-                                .progress = !o.quiet && isatty(STDERR_FILENO), .name = cfg.sf.world.name,
+    const rh_run_settings rs = {.realtime = o.realtime,
+                                .lockstep_wait = !o.realtime && !o.sil,
+                                .lockstep_timeout_ms = o.lockstep_timeout_ms,
+                                .spin_us = o.spin_us,
+                                .clock = rx_clock_for(o.sil, o.realtime),
+                                .measure_s2t = !o.sil,
+                                .progress = !o.quiet && isatty(STDERR_FILENO),
+                                .name = cfg.sf.world.name,
                                 .duration_s = cfg.sf.world.duration_s};
     ctrl_model_init(&run.cm);
     app_config_plan(&cfg, run.cm.km, &run.cd.plan);
@@ -355,8 +403,10 @@ int main(int argc, char **argv)
 
     static char settings_json[2048];
     app_config_json(&cfg, settings_json, sizeof settings_json);
-    const publish_run_info ri = {.scenario = cfg.sf.world.name, .seed = cfg.sf.world.seed, .settings_json = settings_json};
-    const char *mode = o.sil ? (o.realtime ? "sil realtime" : "sil lockstep") : (o.realtime ? "hil realtime" : "hil lockstep");
+    const publish_run_info ri = {
+        .scenario = cfg.sf.world.name, .seed = cfg.sf.world.seed, .settings_json = settings_json};
+    const char *mode = o.sil ? (o.realtime ? "sil realtime" : "sil lockstep")
+                             : (o.realtime ? "hil realtime" : "hil lockstep");
     publish_run(tm, &ri, &cfg.ctrl, mode, 0, 0);
     telem_event(tm, 0, "run_start", 0, -1.0, mode);
 

@@ -19,11 +19,14 @@ static uint64_t mono_now_ns(void *ctx)
 static void mono_sleep_until_ns(void *ctx, uint64_t t_ns)
 {
     (void)ctx;
-    const struct timespec ts = {.tv_sec = (time_t)(t_ns / 1000000000u), .tv_nsec = (long)(t_ns % 1000000000u)};
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL);   /* early on a signal: the spin covers it */
+    const struct timespec ts = {.tv_sec = (time_t)(t_ns / 1000000000u),
+                                .tv_nsec = (long)(t_ns % 1000000000u)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts,
+                    NULL); /* early on a signal: the spin covers it */
 }
 
-const rt_clock rt_clock_monotonic = {.now_ns = mono_now_ns, .sleep_until_ns = mono_sleep_until_ns, .ctx = NULL};
+const rt_clock rt_clock_monotonic = {
+    .now_ns = mono_now_ns, .sleep_until_ns = mono_sleep_until_ns, .ctx = NULL};
 
 void rt_pace_settings_default(rt_pace_settings *s, uint64_t period_ns, uint64_t spin_ns)
 {
@@ -32,7 +35,10 @@ void rt_pace_settings_default(rt_pace_settings *s, uint64_t period_ns, uint64_t 
     s->max_spin_reads = RT_PACE_SPIN_READS_MAX;
 }
 
-void rt_pace_init(rt_pace *p, uint64_t now_ns) { p->next_ns = now_ns; }
+void rt_pace_init(rt_pace *p, uint64_t now_ns)
+{
+    p->next_ns = now_ns;
+}
 
 rt_wake rt_pace_wait(rt_pace *p, const rt_pace_settings *s, const rt_clock *clk)
 {

@@ -21,8 +21,8 @@
 #include <stdint.h>
 
 typedef struct {
-    uint64_t (*now_ns)(void *ctx);                        /* CLOCK_MONOTONIC, ns */
-    void (*sleep_until_ns)(void *ctx, uint64_t t_ns);     /* absolute; may return early (signal) */
+    uint64_t (*now_ns)(void *ctx);                    /* CLOCK_MONOTONIC, ns */
+    void (*sleep_until_ns)(void *ctx, uint64_t t_ns); /* absolute; may return early (signal) */
     void *ctx;
 } rt_clock;
 
@@ -32,25 +32,25 @@ extern const rt_clock rt_clock_monotonic;
 /* robot-host's spin margin with --rt-priority when --spin-us is not given (docs/benchmarks.md). */
 #define RT_PACE_SPIN_US_DEFAULT 200u
 
-#define RT_PACE_SPIN_READS_MAX 100000000u   /* ~1000x the reads a 1 ms spin takes at 10 ns each */
+#define RT_PACE_SPIN_READS_MAX 100000000u /* ~1000x the reads a 1 ms spin takes at 10 ns each */
 
 typedef struct {
-    uint64_t period_ns;        /* > 0 */
-    uint64_t spin_ns;          /* spin margin, < period_ns; 0 = sleep only */
-    uint32_t max_spin_reads;   /* guard of the spin loop (RT_PACE_SPIN_READS_MAX) */
+    uint64_t period_ns;      /* > 0 */
+    uint64_t spin_ns;        /* spin margin, < period_ns; 0 = sleep only */
+    uint32_t max_spin_reads; /* guard of the spin loop (RT_PACE_SPIN_READS_MAX) */
 } rt_pace_settings;
 
 typedef struct {
-    uint64_t next_ns;          /* start of the slot the next wait is for, minus one period */
+    uint64_t next_ns; /* start of the slot the next wait is for, minus one period */
 } rt_pace;
 
 typedef struct {
-    uint64_t wake_ns;          /* the clock when the wait returned: the cycle's start */
-    uint64_t sched_ns;         /* the slot's scheduled start */
-    double jitter_us;          /* wake_ns - sched_ns in microseconds */
-    uint64_t missed_slots;     /* slots lost before this one (0 unless it woke > a period late) */
-    uint32_t spin_reads;       /* clock reads after the sleep (1 when no spin was needed) */
-    bool spin_cut;             /* the guard ended the spin before the slot's start */
+    uint64_t wake_ns;      /* the clock when the wait returned: the cycle's start */
+    uint64_t sched_ns;     /* the slot's scheduled start */
+    double jitter_us;      /* wake_ns - sched_ns in microseconds */
+    uint64_t missed_slots; /* slots lost before this one (0 unless it woke > a period late) */
+    uint32_t spin_reads;   /* clock reads after the sleep (1 when no spin was needed) */
+    bool spin_cut;         /* the guard ended the spin before the slot's start */
 } rt_wake;
 
 void rt_pace_settings_default(rt_pace_settings *s, uint64_t period_ns, uint64_t spin_ns);

@@ -1,10 +1,10 @@
 /* rx_drain.c: see rx_drain.h. */
 #include "host/app/rx_drain.h"
 
-#define RX_DRAIN_MAX 4096   /* bounded: a flood cannot hold the cycle here */
+#define RX_DRAIN_MAX 4096 /* bounded: a flood cannot hold the cycle here */
 
-int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, rx_clock clock, uint64_t t_us,
-             uint64_t *newest_prox_us)
+int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, rx_clock clock,
+             uint64_t t_us, uint64_t *newest_prox_us)
 {
     /* once a call: every frame taken now carries the same stamp (not used on the bus's clock) */
     const uint64_t stamp_us = clock == RX_CLOCK_BUS ? 0 : rx_clock_now(clock, t_us);

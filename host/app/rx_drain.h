@@ -10,7 +10,7 @@
 /* Frames are stamped on the run's receive clock (rx_clock.h): plant time t_us, the host's
  * clock once per call, or the bus's own receive stamp. newest_prox_us (may be NULL) gets the
  * stamp of the newest accepted PROX frame. Returns the number of frames taken (bounded). */
-int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, rx_clock clock, uint64_t t_us,
-             uint64_t *newest_prox_us);
+int rx_drain(const cuffbus *bus, const canrx_config *rxc, canrx_state *rx, rx_clock clock,
+             uint64_t t_us, uint64_t *newest_prox_us);
 
 #endif

@@ -4,7 +4,10 @@
 
 #include "cuff_desc.h"
 
-void app_stats_init(app_stats *s) { memset(s, 0, sizeof *s); }
+void app_stats_init(app_stats *s)
+{
+    memset(s, 0, sizeof *s);
+}
 
 void stats_hist_add(stats_hist *h, double v)
 {
@@ -41,23 +44,30 @@ void app_stats_cycle(app_stats *s, const cuffsafe_cycle_t *c, bool realtime)
 
 static void line(FILE *out, const char *name, const stats_hist *h)
 {
-    fprintf(out, "  %-22s median %8.2f  p99 %8.2f  max %8.2f us  (%llu samples)\n", name, stats_hist_quantile(h, 0.5),
-            stats_hist_quantile(h, 0.99), h->max, (unsigned long long)h->n);
+    fprintf(out, "  %-22s median %8.2f  p99 %8.2f  max %8.2f us  (%llu samples)\n", name,
+            stats_hist_quantile(h, 0.5), stats_hist_quantile(h, 0.99), h->max,
+            (unsigned long long)h->n);
 }
 
-void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode, double plant_s,
-                     double wall_s, const world_stats *ws, uint64_t telem_failures, const canrx_state *rx,
-                     bool realtime)
+void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode,
+                     double plant_s, double wall_s, const world_stats *ws, uint64_t telem_failures,
+                     const canrx_state *rx, bool realtime)
 {
-    fprintf(out, "robot-host: %s (%s): %.3f s plant time in %.3f s wall time, %.1fx real time\n", scenario, mode,
-            plant_s, wall_s, wall_s > 0 ? plant_s / wall_s : 0.0);
+    fprintf(out, "robot-host: %s (%s): %.3f s plant time in %.3f s wall time, %.1fx real time\n",
+            scenario, mode, plant_s, wall_s, wall_s > 0 ? plant_s / wall_s : 0.0);
     line(out, "controller compute", &s->compute_us);
     if (realtime) {
         line(out, "cycle period", &s->cycle_us);
-        if (s->spin_us) fprintf(out, "  pacing                 clock_nanosleep to %u us before each slot, then spin", (unsigned)s->spin_us);
-        else fprintf(out, "  pacing                 clock_nanosleep to each slot (no spin)");
-        if (s->rt_cpu >= 0) fprintf(out, "; control loop on CPU %d, telemetry writer off it\n", (int)s->rt_cpu);
-        else fprintf(out, "; not pinned\n");
+        if (s->spin_us)
+            fprintf(out,
+                    "  pacing                 clock_nanosleep to %u us before each slot, then spin",
+                    (unsigned)s->spin_us);
+        else
+            fprintf(out, "  pacing                 clock_nanosleep to each slot (no spin)");
+        if (s->rt_cpu >= 0)
+            fprintf(out, "; control loop on CPU %d, telemetry writer off it\n", (int)s->rt_cpu);
+        else
+            fprintf(out, "; not pinned\n");
         line(out, "wake-up jitter", &s->jitter_us);
         line(out, "sensor-to-torque", &s->s2t_us);
         fprintf(out, "  overruns               %llu (work past the next slot), missed slots %llu\n",
@@ -65,17 +75,24 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
     }
     unsigned long long sat = 0;
     for (uint32_t j = 0; j < WORLD_NJ; j++) sat += ws->saturations[j];
-    fprintf(out, "  plant: %llu steps, %llu torque saturations, %llu bad commands, %llu physics warnings, "
-                 "%llu collision passes skipped (no contact possible)\n",
-            (unsigned long long)ws->steps, sat, (unsigned long long)ws->bad_commands,
-            (unsigned long long)ws->physics_warnings, (unsigned long long)ws->collision_skips);
+    fprintf(
+        out,
+        "  plant: %llu steps, %llu torque saturations, %llu bad commands, %llu physics warnings, "
+        "%llu collision passes skipped (no contact possible)\n",
+        (unsigned long long)ws->steps, sat, (unsigned long long)ws->bad_commands,
+        (unsigned long long)ws->physics_warnings, (unsigned long long)ws->collision_skips);
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         const canrx_counters *c = &rx->node[i].cnt;
-        fprintf(out, "  cuff %u: %u ok, %u late, %u missing, %u lost, %u repeated, %u wrong seq, %u bad crc, "
-                     "%u bad dlc, %u unknown id, %u flood\n",
-                (unsigned)CUFF_DESC[i].cuff, c->frames_ok, c->late, c->missing, c->lost, c->repeated, c->wrong_seq,
-                c->bad_crc, c->bad_dlc, c->unknown_id, c->flood);
+        fprintf(out,
+                "  cuff %u: %u ok, %u late, %u missing, %u lost, %u repeated, %u wrong seq, %u bad "
+                "crc, "
+                "%u bad dlc, %u unknown id, %u flood\n",
+                (unsigned)CUFF_DESC[i].cuff, c->frames_ok, c->late, c->missing, c->lost,
+                c->repeated, c->wrong_seq, c->bad_crc, c->bad_dlc, c->unknown_id, c->flood);
     }
-    fprintf(out, "  bus: %u frames, %u unknown id, %u host ids from others, %u flood; telemetry failures %llu\n",
-            rx->frames_total, rx->unknown_id, rx->host_id, rx->flood, (unsigned long long)telem_failures);
+    fprintf(out,
+            "  bus: %u frames, %u unknown id, %u host ids from others, %u flood; telemetry "
+            "failures %llu\n",
+            rx->frames_total, rx->unknown_id, rx->host_id, rx->flood,
+            (unsigned long long)telem_failures);
 }

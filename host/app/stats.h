@@ -11,7 +11,7 @@
 #include "host/world/world.h"
 
 #define STATS_BIN_US 0.25
-#define STATS_BINS 80000u            /* 0 .. 20 ms */
+#define STATS_BINS   80000u /* 0 .. 20 ms */
 
 typedef struct {
     uint32_t bins[STATS_BINS];
@@ -22,9 +22,9 @@ typedef struct {
 typedef struct {
     stats_hist compute_us, cycle_us, jitter_us, s2t_us;
     uint64_t overruns;
-    uint64_t missed_slots;           /* real-time: 1 ms slots skipped after waking too late */
-    uint32_t spin_us;                /* real-time: the pacing's spin margin (0: sleep only) */
-    int32_t rt_cpu;                  /* real-time: the control thread's own CPU, -1: not pinned */
+    uint64_t missed_slots; /* real-time: 1 ms slots skipped after waking too late */
+    uint32_t spin_us;      /* real-time: the pacing's spin margin (0: sleep only) */
+    int32_t rt_cpu;        /* real-time: the control thread's own CPU, -1: not pinned */
 } app_stats;
 
 void app_stats_init(app_stats *s);
@@ -36,8 +36,8 @@ void stats_hist_add(stats_hist *h, double v);
  * number (one rank higher), and the value is good to half a bin. */
 double stats_hist_quantile(const stats_hist *h, double p);
 void app_stats_cycle(app_stats *s, const cuffsafe_cycle_t *c, bool realtime);
-void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode, double plant_s,
-                     double wall_s, const world_stats *ws, uint64_t telem_failures, const canrx_state *rx,
-                     bool realtime);
+void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const char *mode,
+                     double plant_s, double wall_s, const world_stats *ws, uint64_t telem_failures,
+                     const canrx_state *rx, bool realtime);
 
 #endif

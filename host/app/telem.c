@@ -24,26 +24,29 @@
 #include <string.h>
 #include <time.h>
 
-#define RING_BYTES (4u << 20)           /* 4 MiB: about 3 s of every channel at 1 kHz */
-#define WRAP UINT32_MAX
-#define HDR 8u
-#define WAKE_FILL (RING_BYTES / 4u)     /* the loop wakes the writer early past this fill */
-#define WRITER_PERIOD_NS 2000000L       /* else the writer looks every 2 ms: the added latency */
+#define RING_BYTES         (4u << 20) /* 4 MiB: about 3 s of every channel at 1 kHz */
+#define WRAP               UINT32_MAX
+#define HDR                8u
+#define WAKE_FILL          (RING_BYTES / 4u) /* the loop wakes the writer early past this fill */
+#define WRITER_PERIOD_NS   2000000L /* else the writer looks every 2 ms: the added latency */
 #define WRITER_STACK_BYTES (256u << 10)
 
 struct telem {
     lcm_t *lcm;
     int lossless;
     uint8_t *ring;
-    size_t head, tail, used;            /* guarded by mu */
-    int stop;                           /* guarded by mu */
+    size_t head, tail, used; /* guarded by mu */
+    int stop;                /* guarded by mu */
     pthread_mutex_t mu;
-    pthread_cond_t data, space;         /* data: for the writer; space: for a waiting loop */
+    pthread_cond_t data, space; /* data: for the writer; space: for a waiting loop */
     pthread_t writer;
-    atomic_uint_fast64_t failures;      /* LCM refused a message, or the ring dropped one */
+    atomic_uint_fast64_t failures; /* LCM refused a message, or the ring dropped one */
 };
 
-static size_t pad8(size_t n) { return (n + 7u) & ~(size_t)7u; }
+static size_t pad8(size_t n)
+{
+    return (n + 7u) & ~(size_t)7u;
+}
 
 static void deadline_in(struct timespec *ts, long ns)
 {
@@ -84,7 +87,10 @@ static size_t drain_span(telem *t, size_t pos, size_t avail)
 }
 
 /* The bytes a record at `head` takes, with the unused end of the ring if it must wrap. */
-static size_t wrap_waste(size_t head, size_t rec) { return RING_BYTES - head < rec ? RING_BYTES - head : 0; }
+static size_t wrap_waste(size_t head, size_t rec)
+{
+    return RING_BYTES - head < rec ? RING_BYTES - head : 0;
+}
 
 static void *writer_main(void *arg)
 {
@@ -123,9 +129,12 @@ telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
     atomic_init(&t->failures, 0);
     t->lcm = lcm_create(url && url[0] ? url : NULL);
     if (!t->lcm) {
-        snprintf(err, err_len, "cannot open LCM with URL '%s' (see lcm_create: e.g. udpm://239.255.76.67:7667?ttl=0, "
-                 "file:///path/log.lcmlog?mode=w, memq://); for udpm without a multicast route, run under tools/netns-run",
-                 url && url[0] ? url : "(LCM default)");
+        snprintf(
+            err, err_len,
+            "cannot open LCM with URL '%s' (see lcm_create: e.g. udpm://239.255.76.67:7667?ttl=0, "
+            "file:///path/log.lcmlog?mode=w, memq://); for udpm without a multicast route, run "
+            "under tools/netns-run",
+            url && url[0] ? url : "(LCM default)");
         free(t->ring);
         free(t);
         return NULL;
@@ -171,7 +180,7 @@ void telem_close(telem *t)
     t->stop = 1;
     pthread_cond_signal(&t->data);
     pthread_mutex_unlock(&t->mu);
-    pthread_join(t->writer, NULL);   /* it publishes everything still queued first */
+    pthread_join(t->writer, NULL); /* it publishes everything still queued first */
     lcm_destroy(t->lcm);
     pthread_cond_destroy(&t->data);
     pthread_cond_destroy(&t->space);
@@ -191,7 +200,10 @@ int telem_writer_avoid_cpu(telem *t, int cpu)
     return pthread_setaffinity_np(t->writer, sizeof set, &set);
 }
 
-uint64_t telem_failures(const telem *t) { return atomic_load(&((telem *)t)->failures); }
+uint64_t telem_failures(const telem *t)
+{
+    return atomic_load(&((telem *)t)->failures);
+}
 
 /* Reserves room for one record of `len` data bytes on `channel` and returns where its data
  * goes (NULL: dropped and counted); telem_commit makes it the writer's. */
@@ -244,22 +256,22 @@ static void commit(telem *t, size_t rec, size_t new_head)
 
 static void telem_event_msg(telem *t, const cuffsafe_event_t *m);
 
-#define TELEM_PUBLISH(fn, type, channel)                                              \
-    void fn(telem *t, const type *m)                                                   \
-    {                                                                                  \
-        const int len = type##_encoded_size(m);                                        \
-        size_t rec, head;                                                              \
-        uint8_t *buf = len > 0 ? reserve(t, channel, (size_t)len, &rec, &head) : NULL; \
-        if (!buf) {                                                                    \
-            if (len <= 0) atomic_fetch_add(&t->failures, 1);                           \
-            return;                                                                    \
-        }                                                                              \
-        if (type##_encode(buf, 0, len, m) != len) {                                    \
+#define TELEM_PUBLISH(fn, type, channel)                                                \
+    void fn(telem *t, const type *m)                                                    \
+    {                                                                                   \
+        const int len = type##_encoded_size(m);                                         \
+        size_t rec, head;                                                               \
+        uint8_t *buf = len > 0 ? reserve(t, channel, (size_t)len, &rec, &head) : NULL;  \
+        if (!buf) {                                                                     \
+            if (len <= 0) atomic_fetch_add(&t->failures, 1);                            \
+            return;                                                                     \
+        }                                                                               \
+        if (type##_encode(buf, 0, len, m) != len) {                                     \
             /* cannot happen for a size the encoder itself gave; keep the slot empty */ \
-            atomic_fetch_add(&t->failures, 1);                                         \
-            memset(buf, 0, (size_t)len);                                               \
-        }                                                                              \
-        commit(t, rec, head);                                                          \
+            atomic_fetch_add(&t->failures, 1);                                          \
+            memset(buf, 0, (size_t)len);                                                \
+        }                                                                               \
+        commit(t, rec, head);                                                           \
     }
 
 TELEM_PUBLISH(telem_robot_state, cuffsafe_robot_state_t, TELEM_CH_ROBOT_STATE)
@@ -276,8 +288,12 @@ void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double 
                  const char *detail)
 {
     cuffsafe_event_t e = {
-        .utime = utime, .mono_us = (int64_t)app_mono_us(), .kind = (char *)kind, .node = node,
-        .detect_latency_ms = detect_latency_ms, .detail = (char *)detail,
+        .utime = utime,
+        .mono_us = (int64_t)app_mono_us(),
+        .kind = (char *)kind,
+        .node = node,
+        .detect_latency_ms = detect_latency_ms,
+        .detail = (char *)detail,
     };
     telem_event_msg(t, &e);
 }

@@ -10,10 +10,10 @@
  * sockets and file I/O never sit in the 1 kHz cycle, and on a machine with a second core they
  * cost the loop nothing, provided the writer runs on another core: on a kernel without
  * preemption a write() in progress on the loop's core delays the loop's wake-up until it ends
- * (robot-host --rt-cpu, telem_writer_avoid_cpu). When the ring is full: a lossless telem (lockstep runs, whose logs
- * must be complete) waits for the writer; otherwise (real-time runs, where the cycle must not
- * wait) the message is dropped. Drops and messages LCM refused are counted (telem_failures),
- * never fatal.
+ * (robot-host --rt-cpu, telem_writer_avoid_cpu). When the ring is full: a lossless telem
+ * (lockstep runs, whose logs must be complete) waits for the writer; otherwise (real-time
+ * runs, where the cycle must not wait) the message is dropped. Drops and messages LCM refused
+ * are counted (telem_failures), never fatal.
  */
 #ifndef HOST_APP_TELEM_H
 #define HOST_APP_TELEM_H
@@ -31,14 +31,14 @@
 #include "cuffsafe_run_t.h"
 
 #define TELEM_CH_ROBOT_STATE "CUFF_ROBOT_STATE"
-#define TELEM_CH_PROXIMITY "CUFF_PROXIMITY"
-#define TELEM_CH_IMPEDANCE "CUFF_IMPEDANCE"
-#define TELEM_CH_QP "CUFF_QP"
-#define TELEM_CH_MANIP "CUFF_MANIP"
+#define TELEM_CH_PROXIMITY   "CUFF_PROXIMITY"
+#define TELEM_CH_IMPEDANCE   "CUFF_IMPEDANCE"
+#define TELEM_CH_QP          "CUFF_QP"
+#define TELEM_CH_MANIP       "CUFF_MANIP"
 #define TELEM_CH_NODE_HEALTH "CUFF_NODE_HEALTH"
-#define TELEM_CH_CYCLE "CUFF_CYCLE"
-#define TELEM_CH_EVENT "CUFF_EVENT"
-#define TELEM_CH_RUN "CUFF_RUN"
+#define TELEM_CH_CYCLE       "CUFF_CYCLE"
+#define TELEM_CH_EVENT       "CUFF_EVENT"
+#define TELEM_CH_RUN         "CUFF_RUN"
 
 typedef struct telem telem;
 

@@ -6,7 +6,8 @@
 
 #include "host/bench/bc_scene.h"
 
-int bc_ctrl_start(const ctrl_model *cm, const app_config *cfg, ctrl_data *cd, char *err, size_t err_len)
+int bc_ctrl_start(const ctrl_model *cm, const app_config *cfg, ctrl_data *cd, char *err,
+                  size_t err_len)
 {
     app_config_plan(cfg, cm->km, &cd->plan);
     char why[256];
@@ -17,8 +18,8 @@ int bc_ctrl_start(const ctrl_model *cm, const app_config *cfg, ctrl_data *cd, ch
     return 0;
 }
 
-int bc_record(const ctrl_model *cm, const app_config *cfg, uint32_t n_cycles, bc_recording *rec, char *err,
-              size_t err_len)
+int bc_record(const ctrl_model *cm, const app_config *cfg, uint32_t n_cycles, bc_recording *rec,
+              char *err, size_t err_len)
 {
     if (n_cycles == 0u || n_cycles > BC_REC_MAX) {
         snprintf(err, err_len, "replay length %u cycles is outside 1 .. %u", n_cycles, BC_REC_MAX);
@@ -73,7 +74,8 @@ int bc_record(const ctrl_model *cm, const app_config *cfg, uint32_t n_cycles, bc
         rec->n_slack += cd.rxr.mode == RX_MODE_SLACK;
         rec->n_stop += cd.rxr.mode == RX_MODE_STOP;
         for (uint32_t j = 0; j < KIN_NJ; j++)
-            if (cd.impout.k_nm_rad[j] < rec->k_min_nm_rad) rec->k_min_nm_rad = cd.impout.k_nm_rad[j];
+            if (cd.impout.k_nm_rad[j] < rec->k_min_nm_rad)
+                rec->k_min_nm_rad = cd.impout.k_nm_rad[j];
 
         /* Ideal tracking: next cycle the robot is where this one commanded it. */
         memcpy(q, out.q_des_rad, sizeof q);
@@ -81,7 +83,8 @@ int bc_record(const ctrl_model *cm, const app_config *cfg, uint32_t n_cycles, bc
     }
     if (sens.n_ray_off_surface != 0u) {
         snprintf(err, err_len, "sensor model: %llu of %llu ToF hits are not on an obstacle surface",
-                 (unsigned long long)sens.n_ray_off_surface, (unsigned long long)sens.n_ray_checked);
+                 (unsigned long long)sens.n_ray_off_surface,
+                 (unsigned long long)sens.n_ray_checked);
         return -1;
     }
     rec->n = n_cycles;

@@ -25,7 +25,8 @@ int bc_scene_init(bc_scene *s, const scen_scenario *sc, char *err, size_t err_le
         if (o->shape == SCEN_SHAPE_NONE) continue;
         if (o->shape != SCEN_SHAPE_SPHERE && o->shape != SCEN_SHAPE_CAPSULE &&
             o->shape != SCEN_SHAPE_CYLINDER && o->shape != SCEN_SHAPE_BOX) {
-            snprintf(err, err_len, "obstacle%u: shape %d has no analytic ray cast", k, (int)o->shape);
+            snprintf(err, err_len, "obstacle%u: shape %d has no analytic ray cast", k,
+                     (int)o->shape);
             return -1;
         }
         /* Intrinsic x-y-z Euler angles, as the plant turns them into the mocap quaternion. */
@@ -123,21 +124,22 @@ static void sample_tof(bc_sensors *ss, const bc_scene *s, const perc_cloud *pc, 
         const double n = xrng_gauss(&ss->rng_tof);
         ss->true_range_m[i] = r;
         if (r >= 0.0) {
-            /* The hit must lie on some obstacle's surface: mju_rayGeom checked by sens_dist_geom. */
+            /* The hit must lie on some obstacle's surface: mju_rayGeom checked by
+             * sens_dist_geom. */
             double hit[3], material;
             for (int c = 0; c < 3; c++) hit[c] = pc->mod_pos_w[i][c] + r * pc->mod_dir_w[i][c];
             ss->n_ray_checked++;
             ss->n_ray_off_surface += !(fabs(bc_surface_dist(s, t_s, hit, &material)) <= 1e-6);
         }
         perc_reading *rd = &ss->rd[i];
-        if (u < st->tof_dropout_p) continue;   /* sample lost: the host keeps the previous one */
+        if (u < st->tof_dropout_p) continue; /* sample lost: the host keeps the previous one */
         double meas;
         if (r < 0.0 || r > st->tof_max_m) {
             rd->tof_valid = 0;
             rd->tof_range_m = 0.0;
             continue;
         } else if (r < st->tof_blind_m) {
-            meas = fmax(0.5 * r + st->tof_sigma_m * n, 0.0);   /* the part's crosstalk error */
+            meas = fmax(0.5 * r + st->tof_sigma_m * n, 0.0); /* the part's crosstalk error */
         } else {
             meas = r + (st->tof_sigma_m + st->tof_sigma_rel * r) * n;
         }
@@ -147,7 +149,7 @@ static void sample_tof(bc_sensors *ss, const bc_scene *s, const perc_cloud *pc, 
             continue;
         }
         rd->tof_valid = 1;
-        rd->tof_range_m = 1e-3 * round(meas * 1000.0);   /* the bus carries whole millimetres */
+        rd->tof_range_m = 1e-3 * round(meas * 1000.0); /* the bus carries whole millimetres */
         ss->n_tof_hits++;
     }
 }

@@ -25,9 +25,9 @@
 #include "sim/scenario/scen.h"
 
 typedef struct {
-    const scen_scenario *sc;        /* world, sensor settings, obstacle paths (not owned) */
-    double mat[SCEN_OBST_MAX][9];   /* obstacle orientation, row-major (MuJoCo geom_xmat) */
-    double cap_on_counts;           /* firmware's capacitive on-threshold above baseline */
+    const scen_scenario *sc;      /* world, sensor settings, obstacle paths (not owned) */
+    double mat[SCEN_OBST_MAX][9]; /* obstacle orientation, row-major (MuJoCo geom_xmat) */
+    double cap_on_counts;         /* firmware's capacitive on-threshold above baseline */
 } bc_scene;
 
 typedef struct {

@@ -31,8 +31,8 @@ int bc_set_fifo(int prio, char *err, size_t err_len)
 {
     struct sched_param sp = {.sched_priority = prio};
     if (sched_setscheduler(0, prio > 0 ? SCHED_FIFO : SCHED_OTHER, &sp) != 0) {
-        snprintf(err, err_len, "sched_setscheduler(%s, %d): %s", prio > 0 ? "SCHED_FIFO" : "SCHED_OTHER", prio,
-                 strerror(errno));
+        snprintf(err, err_len, "sched_setscheduler(%s, %d): %s",
+                 prio > 0 ? "SCHED_FIFO" : "SCHED_OTHER", prio, strerror(errno));
         return -1;
     }
     return 0;
@@ -69,8 +69,8 @@ void bc_machine(char *buf, size_t len)
         snprintf(buf, len, "%s, %ld cores", model, sysconf(_SC_NPROCESSORS_ONLN));
         return;
     }
-    snprintf(buf, len, "%.64s: %s, %ld cores, %.32s %.64s", u.nodename, model, sysconf(_SC_NPROCESSORS_ONLN),
-             u.sysname, u.release);
+    snprintf(buf, len, "%.64s: %s, %ld cores, %.32s %.64s", u.nodename, model,
+             sysconf(_SC_NPROCESSORS_ONLN), u.sysname, u.release);
 }
 
 bc_stats bc_summarise(double *x, uint32_t n)

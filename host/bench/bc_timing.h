@@ -1,5 +1,6 @@
 /* bc_timing: what every timing table of the benchmark needs: a monotonic clock, SCHED_FIFO, the
- * machine's name, and median / p99 of a sample (pinning to one CPU: rt_pin_cpu, host/app/rt_pace.h).
+ * machine's name, and median / p99 of a sample (pinning to one CPU: rt_pin_cpu,
+ * host/app/rt_pace.h).
  * Not part of the control cycle. */
 #ifndef HOST_BENCH_BC_TIMING_H
 #define HOST_BENCH_BC_TIMING_H

@@ -37,7 +37,8 @@ static void protect(canrx_frame *f)
 int main(int argc, char **argv)
 {
     long cycles = 20000;
-    if (argc > 2 || (argc == 2 && ((cycles = strtol(argv[1], NULL, 10)) < 1 || cycles > 10000000))) {
+    if (argc > 2 ||
+        (argc == 2 && ((cycles = strtol(argv[1], NULL, 10)) < 1 || cycles > 10000000))) {
         fprintf(stderr, "usage: canrx-bench [CYCLES]   (CYCLES 1..10000000, default 20000)\n");
         return 2;
     }
@@ -91,12 +92,15 @@ int main(int argc, char **argv)
         t_us += 10000u;
     }
     printf("canrx-bench: %ld cycles, %zu frames (%u not ok, by design: bad CRCs and the frames "
-           "after them)\n", cycles, nf, rejected);
+           "after them)\n",
+           cycles, nf, rejected);
     pctl_sort_u64(per_frame, nf);
     pctl_sort_u64(per_cycle, (size_t)cycles);
-    printf("per frame: median %llu ns, p99 %llu ns\n", pct(per_frame, nf, PCTL_MEDIAN), pct(per_frame, nf, PCTL_P99));
-    printf("per cycle: median %llu ns, p99 %llu ns (sync + %u..%u frames)\n", pct(per_cycle, (size_t)cycles, PCTL_MEDIAN),
-           pct(per_cycle, (size_t)cycles, PCTL_P99), 16u, 19u);
+    printf("per frame: median %llu ns, p99 %llu ns\n", pct(per_frame, nf, PCTL_MEDIAN),
+           pct(per_frame, nf, PCTL_P99));
+    printf("per cycle: median %llu ns, p99 %llu ns (sync + %u..%u frames)\n",
+           pct(per_cycle, (size_t)cycles, PCTL_MEDIAN), pct(per_cycle, (size_t)cycles, PCTL_P99),
+           16u, 19u);
     free(per_frame);
     free(per_cycle);
     return 0;

@@ -12,11 +12,14 @@
 #include "host/bench/bc_timing.h"
 #include "host/impedance/imp.h"
 
-#define N IMP_NJ
+#define N          IMP_NJ
 #define MAX_CYCLES 1000000
 
 static xrng rng; /* the inputs' stream, seeded in main() */
-static double urand(double lo, double hi) { return xrng_range(&rng, lo, hi); }
+static double urand(double lo, double hi)
+{
+    return xrng_range(&rng, lo, hi);
+}
 
 /* A mass matrix of the iiwa's magnitudes (kg m^2) with coupling, SPD by construction. */
 static void mass(double m[N * N])
@@ -73,8 +76,10 @@ int main(int argc, char **argv)
             if (c >= 0) t_us[c] = bc_elapsed_us(t0, t1);
         }
         const bc_stats st = bc_summarise(t_us, (uint32_t)cycles);
-        printf("  damping %-5s  median %6.2f us   p99 %6.2f us   max %6.2f us   (refused %llu, sink %.3g)\n",
-               method ? "modal" : "diag", st.median, st.p99, st.max, (unsigned long long)ws.tank.n_refused, sink);
+        printf("  damping %-5s  median %6.2f us   p99 %6.2f us   max %6.2f us   (refused %llu, "
+               "sink %.3g)\n",
+               method ? "modal" : "diag", st.median, st.p99, st.max,
+               (unsigned long long)ws.tank.n_refused, sink);
     }
     /* p99 and max include preemption by whatever else runs on the machine: say how busy it was. */
     FILE *la = fopen("/proc/loadavg", "r");

@@ -18,7 +18,7 @@
 #include "host/safecfg/sc.h"
 
 #define BENCH_MAX 1000000u
-#define BENCH_NQ 256u
+#define BENCH_NQ  256u
 
 static double samples_us[BENCH_MAX];
 
@@ -52,7 +52,8 @@ int main(int argc, char **argv)
     xrng rng;
     xrng_seed(&rng, 1, 0);
     for (uint32_t c = 0; c < BENCH_NQ; ++c) {
-        for (uint32_t j = 0; j < KIN_NJ; ++j) qs[c][j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
+        for (uint32_t j = 0; j < KIN_NJ; ++j)
+            qs[c][j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
         for (uint32_t k = 0; k < PERC_NMOD; ++k) {
             rd[c][k].tof_valid = 1;
             rd[c][k].tof_range_m = xrng_range(&rng, 0.05, 0.95);

@@ -125,11 +125,12 @@ static int record(const char *path, long cycles)
         for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] += dt * rr.qd_rad_s[j];
     }
     fclose(out);
-    fprintf(stderr, "qp-bench: recorded %ld cycles to %s: modes qp %ld slack %ld stop %ld; "
-                    "obstacle rows mean %.2f max %ld, active rows mean %.2f; closest approach %.3f m; "
-                    "flange tracking error mean %.4f max %.4f m\n",
-            cycles, path, n_mode[0], n_mode[1], n_mode[2], (double)rows / (double)cycles,
-            rows_max, (double)n_active_obs / (double)cycles, dmin, err_sum / (double)cycles, err_max);
+    fprintf(stderr,
+            "qp-bench: recorded %ld cycles to %s: modes qp %ld slack %ld stop %ld; "
+            "obstacle rows mean %.2f max %ld, active rows mean %.2f; closest approach %.3f m; "
+            "flange tracking error mean %.4f max %.4f m\n",
+            cycles, path, n_mode[0], n_mode[1], n_mode[2], (double)rows / (double)cycles, rows_max,
+            (double)n_active_obs / (double)cycles, dmin, err_sum / (double)cycles, err_max);
     return 0;
 }
 
@@ -246,8 +247,9 @@ static int time_file(const char *path, long rounds, const char *sol_path)
            "\"cold_setup\":{\"median_us\":%.4f,\"p99_us\":%.4f},"
            "\"cold_active_set\":{\"median_us\":%.4f,\"p99_us\":%.4f}}\n",
            n, rounds, n_opt, (double)rows / (double)n, (double)act / (double)n, c.median, c.p99,
-           (double)it_cold / (double)n, wa.median, wa.p99, (double)it_warm / (double)n, (double)kept / (double)n,
-           ws.median, ws.p99, wp.median, wp.p99, cs.median, cs.p99, cp.median, cp.p99);
+           (double)it_cold / (double)n, wa.median, wa.p99, (double)it_warm / (double)n,
+           (double)kept / (double)n, ws.median, ws.p99, wp.median, wp.p99, cs.median, cs.p99,
+           cp.median, cp.p99);
     int rc = 0;
     if (sol_path) {
         FILE *so = fopen(sol_path, "w");

@@ -9,17 +9,17 @@
 /* The id layout of proto/cuff.dbc ("Id layout" in its header), taken from the generated ids
  * of node 1 so that a changed contract changes this too; the asserts pin the per-node step
  * (every node's messages of one kind share node 1's layout, tests/py/firmware checks it). */
-#define ID_SYNC CUFF_SYNC_FRAME_ID
-#define ID_CMD_BASE (CUFF_CMD_N1_FRAME_ID - 1u)          /* + n */
-#define ID_PROX_BASE (CUFF_PROX_N1_P0_FRAME_ID - 16u)    /* + 16 n + p */
-#define ID_CFG_REQ_BASE (CUFF_CFG_REQ_N1_FRAME_ID - 1u)  /* + n */
-#define ID_CFG_RSP_BASE (CUFF_CFG_RSP_N1_FRAME_ID - 1u)
-#define ID_DIAG_RX_BASE (CUFF_DIAG_RX_N1_FRAME_ID - 1u)
+#define ID_SYNC          CUFF_SYNC_FRAME_ID
+#define ID_CMD_BASE      (CUFF_CMD_N1_FRAME_ID - 1u)      /* + n */
+#define ID_PROX_BASE     (CUFF_PROX_N1_P0_FRAME_ID - 16u) /* + 16 n + p */
+#define ID_CFG_REQ_BASE  (CUFF_CFG_REQ_N1_FRAME_ID - 1u)  /* + n */
+#define ID_CFG_RSP_BASE  (CUFF_CFG_RSP_N1_FRAME_ID - 1u)
+#define ID_DIAG_RX_BASE  (CUFF_DIAG_RX_N1_FRAME_ID - 1u)
 #define ID_DIAG_SEQ_BASE (CUFF_DIAG_SEQ_N1_FRAME_ID - 1u)
-#define ID_DIAG_HW_BASE (CUFF_DIAG_HW_N1_FRAME_ID - 1u)
-#define ID_HB_BASE (CUFF_HB_N1_FRAME_ID - 1u)
-#define NODE_ID_MAX 7u   /* the layout leaves room for node ids 1..7 */
-#define PAIR_SLOTS 16u   /* PROX ids per node in the layout */
+#define ID_DIAG_HW_BASE  (CUFF_DIAG_HW_N1_FRAME_ID - 1u)
+#define ID_HB_BASE       (CUFF_HB_N1_FRAME_ID - 1u)
+#define NODE_ID_MAX      7u  /* the layout leaves room for node ids 1..7 */
+#define PAIR_SLOTS       16u /* PROX ids per node in the layout */
 
 _Static_assert(CUFF_PROX_N2_P0_FRAME_ID == ID_PROX_BASE + 32u, "PROX id step per node");
 _Static_assert(CUFF_PROX_N1_P1_FRAME_ID == CUFF_PROX_N1_P0_FRAME_ID + 1u, "PROX id step per pair");
@@ -240,11 +240,13 @@ static canrx_result rx_prox(const canrx_config *cfg, canrx_state *st, uint32_t i
     int rc = cuff_prox_n1_p0_unpack(&p, data, CUFF_PROX_N1_P0_LENGTH);
     assert(rc == 0);
     (void)rc;
-    if (!cuff_prox_n1_p0_cycle_is_in_range(p.cycle) || !cuff_prox_n1_p0_m0_range_is_in_range(p.m0_range) ||
+    if (!cuff_prox_n1_p0_cycle_is_in_range(p.cycle) ||
+        !cuff_prox_n1_p0_m0_range_is_in_range(p.m0_range) ||
         !cuff_prox_n1_p0_m1_range_is_in_range(p.m1_range) ||
         !cuff_prox_n1_p0_m0_status_is_in_range(p.m0_status) ||
         !cuff_prox_n1_p0_m1_status_is_in_range(p.m1_status) ||
-        !cuff_prox_n1_p0_m0_cap_is_in_range(p.m0_cap) || !cuff_prox_n1_p0_m1_cap_is_in_range(p.m1_cap)) {
+        !cuff_prox_n1_p0_m0_cap_is_in_range(p.m0_cap) ||
+        !cuff_prox_n1_p0_m1_cap_is_in_range(p.m1_cap)) {
         n->cnt.bad_value++;
         return CANRX_BAD_VALUE;
     }
@@ -343,15 +345,15 @@ static canrx_result rx_diag(canrx_node *n, uint8_t msg, const uint8_t *data, uin
     return CANRX_OK;
 }
 
-canrx_result canrx_process_frame(const canrx_config *cfg, canrx_state *st,
-                                 const canrx_frame *f, uint64_t rx_us)
+canrx_result canrx_process_frame(const canrx_config *cfg, canrx_state *st, const canrx_frame *f,
+                                 uint64_t rx_us)
 {
     check_config(cfg);
     assert(st && f);
     st->frames_total++;
 
-    if (!window_admit(&st->win_start_us, &st->win_frames, cfg->bus_frames_max,
-                      cfg->flood_window_us, rx_us)) {
+    if (!window_admit(&st->win_start_us, &st->win_frames, cfg->bus_frames_max, cfg->flood_window_us,
+                      rx_us)) {
         st->flood++;
         return CANRX_FLOOD;
     }
@@ -368,8 +370,8 @@ canrx_result canrx_process_frame(const canrx_config *cfg, canrx_state *st,
     }
     assert(idx >= 0 && (uint32_t)idx < cfg->node_count);
     canrx_node *n = &st->node[idx];
-    if (!window_admit(&n->win_start_us, &n->win_frames, cfg->node_frames_max,
-                      cfg->flood_window_us, rx_us)) {
+    if (!window_admit(&n->win_start_us, &n->win_frames, cfg->node_frames_max, cfg->flood_window_us,
+                      rx_us)) {
         n->cnt.flood++;
         return CANRX_FLOOD;
     }

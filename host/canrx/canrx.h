@@ -41,7 +41,7 @@
 #include "proto/e2e/e2e_p11.h"
 
 #define CANRX_PAIRS_MAX ((CUFF_MODULES_MAX + 1u) / 2u) /* PROX frames per node, 2 modules each */
-#define CANRX_DLC_MAX 8u                               /* classical CAN */
+#define CANRX_DLC_MAX   8u                             /* classical CAN */
 
 /* Frame flags (as SocketCAN/python-can report them). */
 #define CANRX_FLAG_EXT 0x01u /* 29-bit id */
@@ -68,8 +68,8 @@ typedef struct {
 
 /* What canrx_process_frame made of a frame (also counted in the state). */
 typedef enum {
-    CANRX_OK = 0,        /* accepted, data stored */
-    CANRX_OK_LATE,       /* accepted, but late for its cycle (see 8.) */
+    CANRX_OK = 0,  /* accepted, data stored */
+    CANRX_OK_LATE, /* accepted, but late for its cycle (see 8.) */
     CANRX_UNKNOWN_ID,
     CANRX_HOST_ID,
     CANRX_FLOOD,
@@ -78,7 +78,7 @@ typedef enum {
     CANRX_REPEATED,
     CANRX_WRONG_SEQ,
     CANRX_BAD_VALUE,
-    CANRX_STALE          /* good frame answering an older SYNC: counted late, not stored */
+    CANRX_STALE /* good frame answering an older SYNC: counted late, not stored */
 } canrx_result;
 
 typedef struct {
@@ -89,13 +89,13 @@ typedef struct {
 
 /* The model. canrx_config_init fills it from CUFF_DESC with the documented defaults. */
 typedef struct {
-    uint8_t node_count;                   /* CUFF_COUNT */
+    uint8_t node_count; /* CUFF_COUNT */
     canrx_node_config node[CUFF_COUNT];
-    uint8_t max_delta_counter;            /* E2E: largest counter step still OK_SOME_LOST */
-    uint32_t deadline_us;                 /* PROX frames later than SYNC + this are late */
-    uint32_t flood_window_us;             /* flood counting window */
-    uint16_t node_frames_max;             /* frames at one node's ids per window */
-    uint16_t bus_frames_max;              /* frames on the bus (any id) per window */
+    uint8_t max_delta_counter; /* E2E: largest counter step still OK_SOME_LOST */
+    uint32_t deadline_us;      /* PROX frames later than SYNC + this are late */
+    uint32_t flood_window_us;  /* flood counting window */
+    uint16_t node_frames_max;  /* frames at one node's ids per window */
+    uint16_t bus_frames_max;   /* frames on the bus (any id) per window */
 } canrx_config;
 
 /* Newest proximity reading of one module. */
@@ -111,17 +111,17 @@ typedef struct {
 
 /* Per-node counters (uint32_t, wrap only after > 10^9 frames). */
 typedef struct {
-    uint32_t frames_ok;   /* accepted frames (incl. late) */
-    uint32_t lost;        /* frames missed per E2E counter gaps (OK_SOME_LOST) */
+    uint32_t frames_ok; /* accepted frames (incl. late) */
+    uint32_t lost;      /* frames missed per E2E counter gaps (OK_SOME_LOST) */
     uint32_t repeated;
     uint32_t wrong_seq;
     uint32_t bad_crc;
     uint32_t bad_dlc;
-    uint32_t bad_value;   /* decoded signal outside its DBC range */
-    uint32_t unknown_id;  /* id in the node's ranges that is none of its messages */
-    uint32_t flood;       /* frames dropped above node_frames_max per window */
-    uint32_t late;        /* PROX frames after the deadline or for an older SYNC */
-    uint32_t missing;     /* PROX frames a SYNC asked for that never came on time */
+    uint32_t bad_value;         /* decoded signal outside its DBC range */
+    uint32_t unknown_id;        /* id in the node's ranges that is none of its messages */
+    uint32_t flood;             /* frames dropped above node_frames_max per window */
+    uint32_t late;              /* PROX frames after the deadline or for an older SYNC */
+    uint32_t missing;           /* PROX frames a SYNC asked for that never came on time */
     uint32_t cycles_incomplete; /* SYNC cycles with at least one missing frame */
 } canrx_counters;
 
@@ -131,10 +131,10 @@ typedef struct {
 
     /* heartbeat (HB_Nn) */
     uint8_t hb_seen;
-    uint64_t hb_rx_us;    /* receive time of the last good heartbeat */
-    uint8_t state;        /* HB state: 0 BOOT, 1 PRE_OPERATIONAL, 2 OPERATIONAL, 3 FAULT */
-    uint8_t fault;        /* HB fault code */
-    uint8_t time_base;    /* HB time_base: 0 OWN (the node's own timer), 1 PLANT */
+    uint64_t hb_rx_us; /* receive time of the last good heartbeat */
+    uint8_t state;     /* HB state: 0 BOOT, 1 PRE_OPERATIONAL, 2 OPERATIONAL, 3 FAULT */
+    uint8_t fault;     /* HB fault code */
+    uint8_t time_base; /* HB time_base: 0 OWN (the node's own timer), 1 PLANT */
     uint32_t uptime_ms;
     uint8_t cfg_gen;
 
@@ -142,7 +142,7 @@ typedef struct {
     uint16_t diag_wrong_dlc, diag_bad_crc, diag_unknown_id;
     uint16_t diag_repeated, diag_wrong_seq, diag_lost;
     uint16_t diag_stuck_mask, diag_invalid_mask, diag_flood;
-    uint64_t diag_rx_us;  /* receive time of the last good DIAG_* frame */
+    uint64_t diag_rx_us; /* receive time of the last good DIAG_* frame */
 
     /* last configuration response (CFG_RSP_Nn) */
     uint32_t cfg_rsp_count; /* good responses so far: lets a caller see a new one */
@@ -150,8 +150,8 @@ typedef struct {
     int32_t cfg_rsp_value;
 
     /* the current SYNC cycle */
-    uint16_t cycle_mask;      /* bit p: PROX pair p of the current cycle arrived on time */
-    uint8_t expected;         /* the node was OPERATIONAL when the current SYNC went out */
+    uint16_t cycle_mask; /* bit p: PROX pair p of the current cycle arrived on time */
+    uint8_t expected;    /* the node was OPERATIONAL when the current SYNC went out */
     uint32_t last_complete_cycle;
     uint8_t any_complete;
 
@@ -165,14 +165,14 @@ typedef struct {
 /* The data. Zero it with canrx_reset before use. */
 typedef struct {
     canrx_node node[CUFF_COUNT];
-    uint32_t frames_total;  /* every frame handed in */
-    uint32_t unknown_id;    /* bus-wide: not attributable to a configured node */
-    uint32_t host_id;       /* bus-wide: SYNC/CMD/CFG_REQ from someone else */
-    uint32_t flood;         /* bus-wide: dropped above bus_frames_max per window */
+    uint32_t frames_total; /* every frame handed in */
+    uint32_t unknown_id;   /* bus-wide: not attributable to a configured node */
+    uint32_t host_id;      /* bus-wide: SYNC/CMD/CFG_REQ from someone else */
+    uint32_t flood;        /* bus-wide: dropped above bus_frames_max per window */
     uint64_t win_start_us;
     uint16_t win_frames;
-    uint32_t sync_cycle;    /* current SYNC cycle number (as sent, full width) */
-    uint64_t sync_us;       /* when it was sent */
+    uint32_t sync_cycle; /* current SYNC cycle number (as sent, full width) */
+    uint64_t sync_us;    /* when it was sent */
     uint8_t sync_seen;
 } canrx_state;
 
@@ -194,8 +194,8 @@ void canrx_reset(const canrx_config *cfg, canrx_state *st);
 void canrx_sync(const canrx_config *cfg, canrx_state *st, uint32_t cycle, uint64_t sync_us);
 
 /* Classify, check, decode and store one received frame (see the file comment). */
-canrx_result canrx_process_frame(const canrx_config *cfg, canrx_state *st,
-                                 const canrx_frame *f, uint64_t rx_us);
+canrx_result canrx_process_frame(const canrx_config *cfg, canrx_state *st, const canrx_frame *f,
+                                 uint64_t rx_us);
 
 /* Index 0..node_count-1 of the configured node with this CAN node id, or -1. */
 int canrx_node_index(const canrx_config *cfg, uint32_t node_id);

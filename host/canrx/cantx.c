@@ -7,7 +7,7 @@
 #include "cuff.h"
 
 /* Every node's CMD/CFG_REQ has node 1's layout (cuff.dbc); ids step by the node id. */
-#define ID_CMD_BASE (CUFF_CMD_N1_FRAME_ID - 1u)
+#define ID_CMD_BASE     (CUFF_CMD_N1_FRAME_ID - 1u)
 #define ID_CFG_REQ_BASE (CUFF_CFG_REQ_N1_FRAME_ID - 1u)
 _Static_assert(CUFF_CMD_N2_FRAME_ID == ID_CMD_BASE + 2u, "CMD id step per node");
 _Static_assert(CUFF_CFG_REQ_N2_FRAME_ID == ID_CFG_REQ_BASE + 2u, "CFG_REQ id step per node");
@@ -33,8 +33,7 @@ static void frame_init(canrx_frame *out, uint32_t id, uint8_t len)
     out->len = len;
 }
 
-cantx_status cantx_sync(const canrx_config *cfg, cantx_state *st, uint32_t cycle,
-                        canrx_frame *out)
+cantx_status cantx_sync(const canrx_config *cfg, cantx_state *st, uint32_t cycle, canrx_frame *out)
 {
     assert(cfg && st && out);
     struct cuff_sync_t m;
@@ -73,9 +72,8 @@ cantx_status cantx_cmd(const canrx_config *cfg, cantx_state *st, uint32_t node_i
     return CANTX_OK;
 }
 
-cantx_status cantx_cfg_req(const canrx_config *cfg, cantx_state *st, uint32_t node_id,
-                           uint32_t op, uint32_t param, uint32_t index, int32_t value,
-                           canrx_frame *out)
+cantx_status cantx_cfg_req(const canrx_config *cfg, cantx_state *st, uint32_t node_id, uint32_t op,
+                           uint32_t param, uint32_t index, int32_t value, canrx_frame *out)
 {
     assert(cfg && st && out);
     int idx = canrx_node_index(cfg, node_id);
@@ -83,7 +81,8 @@ cantx_status cantx_cfg_req(const canrx_config *cfg, cantx_state *st, uint32_t no
         return CANTX_BAD_NODE;
     }
     /* The 8-bit signals first: a uint32_t above 255 would pass is_in_range after a cast. */
-    if (op > 0xFu || param > 0xFFu || index > 0xFFu || !cuff_cfg_req_n1_op_is_in_range((uint8_t)op) ||
+    if (op > 0xFu || param > 0xFFu || index > 0xFFu ||
+        !cuff_cfg_req_n1_op_is_in_range((uint8_t)op) ||
         !cuff_cfg_req_n1_param_is_in_range((uint8_t)param) ||
         !cuff_cfg_req_n1_index_is_in_range((uint8_t)index) ||
         !cuff_cfg_req_n1_value_is_in_range(value)) {

@@ -15,8 +15,8 @@
 
 typedef enum {
     CANTX_OK = 0,
-    CANTX_BAD_NODE = -1,  /* not a configured node id */
-    CANTX_BAD_VALUE = -2  /* a signal outside its DBC range */
+    CANTX_BAD_NODE = -1, /* not a configured node id */
+    CANTX_BAD_VALUE = -2 /* a signal outside its DBC range */
 } cantx_status;
 
 /* Node state commands (VAL_ of CMD_Nn.cmd). */
@@ -33,16 +33,14 @@ typedef struct {
 void cantx_reset(cantx_state *st);
 
 /* SYNC for sensor cycle `cycle` (the 16-bit signal carries cycle mod 65536). */
-cantx_status cantx_sync(const canrx_config *cfg, cantx_state *st, uint32_t cycle,
-                        canrx_frame *out);
+cantx_status cantx_sync(const canrx_config *cfg, cantx_state *st, uint32_t cycle, canrx_frame *out);
 
 /* CMD_Nn: cmd is one of CANTX_CMD_*. */
 cantx_status cantx_cmd(const canrx_config *cfg, cantx_state *st, uint32_t node_id, uint32_t cmd,
                        canrx_frame *out);
 
 /* CFG_REQ_Nn: op CANTX_CFG_READ/WRITE, param and index 0..255, value (any int32). */
-cantx_status cantx_cfg_req(const canrx_config *cfg, cantx_state *st, uint32_t node_id,
-                           uint32_t op, uint32_t param, uint32_t index, int32_t value,
-                           canrx_frame *out);
+cantx_status cantx_cfg_req(const canrx_config *cfg, cantx_state *st, uint32_t node_id, uint32_t op,
+                           uint32_t param, uint32_t index, int32_t value, canrx_frame *out);
 
 #endif /* HOST_CANRX_CANTX_H */

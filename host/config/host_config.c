@@ -34,39 +34,37 @@ void host_config_defaults(host_config *c)
     memset(c, 0, sizeof *c);
     c->impedance_mode = HOST_CONFIG_IMP_VARIABLE;
     c->safecfg_gain = 0.05;
-    c->k_max_nm_rad = 1000.0;   /* Fig. 4 of the paper */
+    c->k_max_nm_rad = 1000.0; /* Fig. 4 of the paper */
     c->k_min_nm_rad = 25.0;
     c->d_far_m = 0.30;
     c->d_near_m = 0.15;
-    c->qp_max_iter = 50u;       /* host/reactive's default */
+    c->qp_max_iter = 50u; /* host/reactive's default */
     c->space = HOST_CONFIG_SPACE_JOINT;
 }
 
 /* [trajectory] wpN = t_s x y z | t_s q1..q7 */
-static int set_waypoint(host_config *c, uint32_t i, const char *key, const char *value, char *why, size_t why_len)
+static int set_waypoint(host_config *c, uint32_t i, const char *key, const char *value, char *why,
+                        size_t why_len)
 {
     double v[1 + KIN_NJ];
     uint32_t n;
-    if (ini_keys_parse_numbers(value, v, 1 + KIN_NJ, &n, why, why_len))
-        return -1;
+    if (ini_keys_parse_numbers(value, v, 1 + KIN_NJ, &n, why, why_len)) return -1;
     if (n != 4 && n != 1 + KIN_NJ) {
-        snprintf(why, why_len, "%s: expected 't_s x y z' (4 values) or 't_s q1..q7' (8), got %u", key,
-                 (unsigned)n);
+        snprintf(why, why_len, "%s: expected 't_s x y z' (4 values) or 't_s q1..q7' (8), got %u",
+                 key, (unsigned)n);
         return -1;
     }
     host_config_waypoint *w = &c->wp[i];
     memset(w, 0, sizeof *w);
     w->t_s = v[0];
     w->nv = n - 1u;
-    for (uint32_t k = 1; k < n; k++)
-        w->v[k - 1] = v[k];
-    if (i + 1u > c->n_wp)
-        c->n_wp = i + 1u;
+    for (uint32_t k = 1; k < n; k++) w->v[k - 1] = v[k];
+    if (i + 1u > c->n_wp) c->n_wp = i + 1u;
     return 0;
 }
 
-int host_config_set_key(host_config *c, const char *section, const char *key, const char *value, char *why,
-                        size_t why_len)
+int host_config_set_key(host_config *c, const char *section, const char *key, const char *value,
+                        char *why, size_t why_len)
 {
     const ini_keys_def *table;
     if (!strcmp(section, "impedance"))
@@ -100,7 +98,8 @@ int host_config_validate(const host_config *c, char *why, size_t why_len)
     for (uint32_t i = 0; i < c->n_wp; i++) {
         const host_config_waypoint *w = &c->wp[i];
         if (w->nv == 0) {
-            snprintf(why, why_len, "[trajectory] wp%u is missing (waypoints must be wp0..wpN)", (unsigned)i);
+            snprintf(why, why_len, "[trajectory] wp%u is missing (waypoints must be wp0..wpN)",
+                     (unsigned)i);
             return -1;
         }
         if (w->nv != nv) {
@@ -109,13 +108,14 @@ int host_config_validate(const host_config *c, char *why, size_t why_len)
             return -1;
         }
         if (i > 0 && !(w->t_s > c->wp[i - 1].t_s)) {
-            snprintf(why, why_len, "[trajectory] wp%u: time %g s not after wp%u's", (unsigned)i, w->t_s,
-                     (unsigned)(i - 1));
+            snprintf(why, why_len, "[trajectory] wp%u: time %g s not after wp%u's", (unsigned)i,
+                     w->t_s, (unsigned)(i - 1));
             return -1;
         }
     }
     if (c->k_min_nm_rad > c->k_max_nm_rad || c->d_near_m >= c->d_far_m) {
-        snprintf(why, why_len, "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m");
+        snprintf(why, why_len,
+                 "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m");
         return -1;
     }
     return 0;

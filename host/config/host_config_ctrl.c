@@ -31,7 +31,8 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     return 0;
 }
 
-void host_config_plan(const host_config *c, const kin_model *km, const double q0_rad[KIN_NJ], traj_plan *plan)
+void host_config_plan(const host_config *c, const kin_model *km, const double q0_rad[KIN_NJ],
+                      traj_plan *plan)
 {
     traj_begin(plan, c->space == HOST_CONFIG_SPACE_JOINT ? TRAJ_JOINT : TRAJ_CART, km, q0_rad);
     for (uint32_t i = 0; i < c->n_wp; i++) {
@@ -42,7 +43,8 @@ void host_config_plan(const host_config *c, const kin_model *km, const double q0
         } else {
             for (uint32_t j = 0; j < 3; j++) v[j] = w->v[j];
         }
-        /* host_config_validate guarantees increasing times and at most HOST_CONFIG_WP_MAX points. */
+        /* host_config_validate guarantees increasing times and at most HOST_CONFIG_WP_MAX
+         * points. */
         (void)traj_add(plan, w->t_s, v);
     }
 }

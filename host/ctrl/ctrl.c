@@ -54,7 +54,7 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
 {
     const double dt_s = 1e-6 * (double)dt_us;
     double speed = in->speed;
-    if (!(speed >= 0.0)) speed = 0.0;   /* NaN counts as stop */
+    if (!(speed >= 0.0)) speed = 0.0; /* NaN counts as stop */
     if (speed > 1.0) speed = 1.0;
 
     /* Perception at the measured configuration. */

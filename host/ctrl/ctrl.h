@@ -1,10 +1,12 @@
 /* ctrl: one cycle of the proximity-aware controller, the paper's Fig. 2 in code.
  *
  *   readings (32 modules) --perception--> points, closest point per link, J_a
- *   trajectory reference  --reactive QP (1)-(4) [+ safe configuration (12)]--> qd_des; q_des += qd_des dt
+ *   trajectory reference  --reactive QP (1)-(4) [+ safe configuration (12)]--> qd_des;
+ *                                                                              q_des += qd_des dt
  *   (m_c of (10) at the anticipated contact is computed every cycle, for telemetry, whether
  *   the safe-configuration term is on or not)
- *   distances per link    --variable impedance (5) + energy tank (7)-(9)--> tau = g(q) + K q~ + D qd~
+ *   distances per link    --variable impedance (5) + energy tank (7)-(9)-->
+ *                                                      tau = g(q) + K q~ + D qd~
  *
  * Perception and the stiffness map use the measured configuration q (obstacles are near the
  * real robot); the task Jacobian and the joint limits use the commanded configuration q_des.
@@ -41,34 +43,34 @@ typedef struct {
     rx_settings rx;
     imp_settings imp;
     traj_settings traj;
-    sc_settings sc;            /* safe configuration term (12); sc.enabled switches it */
-    double forced_dist_m;      /* distance a fail-safe link is treated as having (0.0 m) */
+    sc_settings sc;       /* safe configuration term (12); sc.enabled switches it */
+    double forced_dist_m; /* distance a fail-safe link is treated as having (0.0 m) */
 } ctrl_settings;
 
 typedef struct {
     uint64_t t_us;
     double q_rad[KIN_NJ];
     double qd_rad_s[KIN_NJ];
-    perc_reading rd[PERC_NMOD];       /* this cycle's newest reading per module */
-    bool link_forced_near[KIN_NJ];    /* links 1..7 at 0..6 */
-    double speed;                     /* task speed factor 0..1 (supervisor: slow down, stop) */
+    perc_reading rd[PERC_NMOD];    /* this cycle's newest reading per module */
+    bool link_forced_near[KIN_NJ]; /* links 1..7 at 0..6 */
+    double speed;                  /* task speed factor 0..1 (supervisor: slow down, stop) */
 } ctrl_in;
 
 typedef struct {
     double tau_nm[KIN_NJ];
     double q_des_rad[KIN_NJ];
     double qd_des_rad_s[KIN_NJ];
-    double e_sum_rad;                 /* sum |q_des - q| */
-    double dist_link_m[KIN_NJ];       /* what drove the stiffness (INFINITY: nothing near) */
+    double e_sum_rad;           /* sum |q_des - q| */
+    double dist_link_m[KIN_NJ]; /* what drove the stiffness (INFINITY: nothing near) */
     double min_dist_m;
 } ctrl_out;
 
 typedef struct {
     traj_plan plan;
-    double traj_t_s;                  /* task time: advances at speed x plant time */
+    double traj_t_s; /* task time: advances at speed x plant time */
     double q_des_rad[KIN_NJ];
-    kin_data d;                       /* at the measured q */
-    kin_data d_des;                   /* at q_des */
+    kin_data d;     /* at the measured q */
+    kin_data d_des; /* at q_des */
     perc_cloud cloud;
     perc_result closest;
     rx_input rxin;
@@ -78,8 +80,8 @@ typedef struct {
     imp_ws imp;
     imp_out impout;
     traj_ref ref;
-    sc_result sc;                     /* m_c at the anticipated contact (computed even when off) */
-    double m_c_sum;                   /* sum of m_c: the scalar of Fig. 7 */
+    sc_result sc;   /* m_c at the anticipated contact (computed even when off) */
+    double m_c_sum; /* sum of m_c: the scalar of Fig. 7 */
     double xd[6];
     uint64_t n_cycles;
     uint64_t n_perc_soft_errors;

@@ -26,8 +26,10 @@ int traj_add(traj_plan *tp, double t_s, const double *v)
     if (tp->n >= TRAJ_WP_MAX || !(t_s > tp->t_s[tp->n - 1])) return -1;
     const uint32_t k = tp->n++;
     tp->t_s[k] = t_s;
-    if (tp->space == TRAJ_CART) memcpy(tp->p_m[k], v, 3 * sizeof(double));
-    else memcpy(tp->q_rad[k], v, KIN_NJ * sizeof(double));
+    if (tp->space == TRAJ_CART)
+        memcpy(tp->p_m[k], v, 3 * sizeof(double));
+    else
+        memcpy(tp->q_rad[k], v, KIN_NJ * sizeof(double));
     return 0;
 }
 
@@ -95,7 +97,7 @@ void traj_eval(const traj_plan *tp, const kin_model *km, double t_s, traj_ref *r
 
 void traj_twist(const traj_settings *s, const traj_ref *ref, const kin_data *d_des, double xd[6])
 {
-    const double (*R)[3] = d_des->rot[KIN_FLANGE];
+    const double(*R)[3] = d_des->rot[KIN_FLANGE];
     for (int i = 0; i < 3; i++)
         xd[i] = ref->v_m_s[i] + s->k_pos_1_s * (ref->p_m[i] - d_des->pos_m[KIN_FLANGE][i]);
     /* Orientation error e = 1/2 sum_c (R e_c) x (R_ref e_c): small-angle rotation vector from the

@@ -16,29 +16,29 @@
 #include <stdint.h>
 #include "host/kin/kin.h"
 
-#define TRAJ_WP_MAX 17u   /* start pose + 16 waypoints */
+#define TRAJ_WP_MAX 17u /* start pose + 16 waypoints */
 
 typedef enum { TRAJ_CART = 0, TRAJ_JOINT = 1 } traj_space;
 
 typedef struct {
-    double k_pos_1_s;     /* position error gain (1/s) */
-    double k_rot_1_s;     /* orientation error gain (1/s) */
+    double k_pos_1_s; /* position error gain (1/s) */
+    double k_rot_1_s; /* orientation error gain (1/s) */
 } traj_settings;
 
 typedef struct {
     traj_space space;
-    uint32_t n;                         /* points, including the start */
+    uint32_t n; /* points, including the start */
     double t_s[TRAJ_WP_MAX];
-    double p_m[TRAJ_WP_MAX][3];         /* Cartesian: flange positions */
-    double q_rad[TRAJ_WP_MAX][KIN_NJ];  /* joint space: configurations */
-    double rot0[3][3];                  /* flange orientation held in Cartesian mode */
+    double p_m[TRAJ_WP_MAX][3];        /* Cartesian: flange positions */
+    double q_rad[TRAJ_WP_MAX][KIN_NJ]; /* joint space: configurations */
+    double rot0[3][3];                 /* flange orientation held in Cartesian mode */
 } traj_plan;
 
 typedef struct {
-    double p_m[3];        /* reference flange position */
-    double rot[3][3];     /* reference flange orientation */
-    double v_m_s[3];      /* reference linear velocity */
-    double w_rad_s[3];    /* reference angular velocity (joint space; 0 in Cartesian mode) */
+    double p_m[3];     /* reference flange position */
+    double rot[3][3];  /* reference flange orientation */
+    double v_m_s[3];   /* reference linear velocity */
+    double w_rad_s[3]; /* reference angular velocity (joint space; 0 in Cartesian mode) */
 } traj_ref;
 
 void traj_settings_default(traj_settings *s);

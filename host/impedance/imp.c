@@ -163,8 +163,10 @@ imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_u
     for (int i = 0; i < N; ++i) {
         if (k_new[i] >= ws->k_nm_rad[i]) continue;
         double e = 0.5 * qe[i] * qe[i] * (ws->k_nm_rad[i] - k_new[i]);
-        if (s->tank_on) heat += imp_tank_release(&ws->tank, &s->tank, e);
-        else heat += e;
+        if (s->tank_on)
+            heat += imp_tank_release(&ws->tank, &s->tank, e);
+        else
+            heat += e;
         dk_work -= e;
         ws->k_nm_rad[i] = k_new[i];
     }
@@ -200,8 +202,10 @@ imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_u
         out->tau_nm[i] = in->g_nm[i] + ws->k_nm_rad[i] * qe[i] + row; /* 6. the law */
     }
     diss = diss > 0.0 ? diss * dt_s : 0.0;
-    if (s->tank_on) heat += imp_tank_fill(&ws->tank, &s->tank, diss);
-    else heat += diss;
+    if (s->tank_on)
+        heat += imp_tank_fill(&ws->tank, &s->tank, diss);
+    else
+        heat += diss;
 
     double spring = 0.0;
     for (int i = 0; i < N; ++i) spring += 0.5 * ws->k_nm_rad[i] * qe[i] * qe[i];

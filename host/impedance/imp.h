@@ -2,7 +2,8 @@
  *
  * Commanded torque, every cycle (joint space, 7 x 1):
  *
- *     tau = g(q) + K (q_des - q) + D (qdot_des - qdot)          q~ = q_des - q, qdot~ = qdot_des - qdot
+ *     tau = g(q) + K (q_des - q) + D (qdot_des - qdot)
+ *     q~ = q_des - q, qdot~ = qdot_des - qdot
  *
  * g(q) is the controller's own gravity model (it does not know the payload). Nothing else is fed
  * forward: no M(q) qdd_des, no Coriolis term, and no inertia shaping -- the M_d of (5) is the
@@ -41,38 +42,38 @@
 #include "host/impedance/imp_tank.h"
 
 typedef enum {
-    IMP_MODE_VARIABLE = 0,       /* K from obstacle distance (Fig. 4) */
-    IMP_MODE_CONSTANT_HIGH = 1,  /* K = k_high on every joint (stiff baseline) */
-    IMP_MODE_CONSTANT_LOW = 2,   /* K = k_low on every joint (soft baseline) */
+    IMP_MODE_VARIABLE = 0,      /* K from obstacle distance (Fig. 4) */
+    IMP_MODE_CONSTANT_HIGH = 1, /* K = k_high on every joint (stiff baseline) */
+    IMP_MODE_CONSTANT_LOW = 2,  /* K = k_low on every joint (soft baseline) */
 } imp_mode;
 
 typedef struct {
-    imp_mode mode;             /* default IMP_MODE_VARIABLE */
-    imp_kmap kmap;             /* default 1000 -> 25 Nm/rad between 0.30 and 0.15 m */
-    double k_rise_nm_rad_s;      /* max rate of stiffness increase (default 1000 Nm/rad/s: ~1 s
+    imp_mode mode;                /* default IMP_MODE_VARIABLE */
+    imp_kmap kmap;                /* default 1000 -> 25 Nm/rad between 0.30 and 0.15 m */
+    double k_rise_nm_rad_s;       /* max rate of stiffness increase (default 1000 Nm/rad/s: ~1 s
                                     for the full range, a slow, predictable recovery) */
-    double k_fall_nm_rad_s;      /* max rate of decrease (default 200000 Nm/rad/s: the full range
+    double k_fall_nm_rad_s;       /* max rate of decrease (default 200000 Nm/rad/s: the full range
                                     in 5 ms, i.e. practically immediate) */
-    double zeta;                 /* damping ratio (default 0.7) */
-    double armature_kgm2[IMP_NJ];/* reflected rotor inertia of each drive, added to diag M(q) for
+    double zeta;                  /* damping ratio (default 0.7) */
+    double armature_kgm2[IMP_NJ]; /* reflected rotor inertia of each drive, added to diag M(q) for
                                     the damping only: the damper acts on links + rotor, while
                                     kin's M(q) holds the links alone. Default 0.1 (A1..A4) and
                                     0.05 (A5..A7) kg m^2, the values of sim/models/iiwa7.xml;
                                     0 to use M(q) as given */
-    imp_damp_method damping;   /* default IMP_DAMP_MODAL */
-    bool tank_on;                /* default true */
-    imp_tank_settings tank;    /* default T_max 0.2 J, epsilon 0.002 J, T_init 0.2 J, refund
+    imp_damp_method damping;      /* default IMP_DAMP_MODAL */
+    bool tank_on;                 /* default true */
+    imp_tank_settings tank;       /* default T_max 0.2 J, epsilon 0.002 J, T_init 0.2 J, refund
                                     (sizing: docs/impedance.md) */
 } imp_settings;
 
 typedef struct {
-    double q_rad[IMP_NJ];              /* measured joint positions */
-    double qd_rad_s[IMP_NJ];           /* measured joint velocities */
-    double q_des_rad[IMP_NJ];          /* desired positions (from the reactive-motion QP) */
-    double qd_des_rad_s[IMP_NJ];       /* desired velocities */
-    double g_nm[IMP_NJ];               /* gravity torque g(q) of the controller's model */
-    double m_kgm2[IMP_NJ * IMP_NJ];    /* joint-space mass matrix M(q), row-major (7 x 7) */
-    double dist_link_m[IMP_NJ];        /* closest obstacle distance |s| of links 1..7 (+INF: none) */
+    double q_rad[IMP_NJ];           /* measured joint positions */
+    double qd_rad_s[IMP_NJ];        /* measured joint velocities */
+    double q_des_rad[IMP_NJ];       /* desired positions (from the reactive-motion QP) */
+    double qd_des_rad_s[IMP_NJ];    /* desired velocities */
+    double g_nm[IMP_NJ];            /* gravity torque g(q) of the controller's model */
+    double m_kgm2[IMP_NJ * IMP_NJ]; /* joint-space mass matrix M(q), row-major (7 x 7) */
+    double dist_link_m[IMP_NJ];     /* closest obstacle distance |s| of links 1..7 (+INF: none) */
 } imp_in;
 
 typedef struct {
@@ -93,17 +94,17 @@ typedef struct {
 } imp_out;
 
 typedef struct {
-    imp_settings set;                /* copy of the settings given at init */
-    imp_mode mode;                   /* current mode (imp_set_mode) */
-    double k_nm_rad[IMP_NJ];           /* stiffness state */
-    double tau_last_nm[IMP_NJ];        /* last valid command, held on bad input */
+    imp_settings set;           /* copy of the settings given at init */
+    imp_mode mode;              /* current mode (imp_set_mode) */
+    double k_nm_rad[IMP_NJ];    /* stiffness state */
+    double tau_last_nm[IMP_NJ]; /* last valid command, held on bad input */
     imp_tank tank;
     imp_damp_ws dws;
     uint64_t n_cycles;
-    uint64_t n_refused[IMP_NJ];        /* refused increases per joint */
-    uint64_t n_bad_dist;               /* NaN obstacle distances seen (treated as 0 m) */
-    uint64_t n_bad_input;              /* cycles rejected for non-finite state input */
-    uint64_t n_damp_fallback;          /* cycles where M failed Cholesky and DIAG damping was used */
+    uint64_t n_refused[IMP_NJ]; /* refused increases per joint */
+    uint64_t n_bad_dist;        /* NaN obstacle distances seen (treated as 0 m) */
+    uint64_t n_bad_input;       /* cycles rejected for non-finite state input */
+    uint64_t n_damp_fallback;   /* cycles where M failed Cholesky and DIAG damping was used */
 } imp_ws;
 
 /* The documented defaults above. */

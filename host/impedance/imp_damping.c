@@ -5,8 +5,8 @@
 #include <math.h>
 #include <string.h>
 
-#define N IMP_NJ
-#define AT(m, i, j) ((m)[(i) * N + (j)])
+#define N           IMP_NJ
+#define AT(m, i, j) ((m)[(i)*N + (j)])
 
 static void damp_diag(double zeta, const double k[N], const double m[N * N], double d[N * N])
 {
@@ -99,7 +99,7 @@ static uint32_t jacobi(double a[N * N], double v[N * N])
 {
     double scale = 0.0;
     for (int i = 0; i < N * N; ++i) scale += a[i] * a[i];
-    const double norm = sqrt(scale);   /* Frobenius norm of A */
+    const double norm = sqrt(scale); /* Frobenius norm of A */
     uint32_t sweep = 0;
     for (; sweep < IMP_DAMP_MAX_SWEEPS; ++sweep) {
         double off = 0.0;
@@ -151,8 +151,7 @@ void imp_damp_ws_init(imp_damp_ws *ws)
 }
 
 imp_damp_status imp_damping(imp_damp_method method, double zeta, const double k_nm_rad[N],
-                              const double m_kgm2[N * N], double d_nms_rad[N * N],
-                              imp_damp_ws *ws)
+                            const double m_kgm2[N * N], double d_nms_rad[N * N], imp_damp_ws *ws)
 {
     assert(zeta >= 0.0);
     for (int i = 0; i < N; ++i) assert(k_nm_rad[i] >= 0.0 && AT(m_kgm2, i, i) > 0.0);
@@ -178,7 +177,7 @@ imp_damp_status imp_damping(imp_damp_method method, double zeta, const double k_
         for (int i = 0; i < N; ++i) AT(ws->v, i, i) = 1.0;
     }
     ws->sweeps = jacobi(ws->a, ws->v);
-    ws->have_v = ws->sweeps < IMP_DAMP_MAX_SWEEPS;   /* a converged V is worth starting from */
+    ws->have_v = ws->sweeps < IMP_DAMP_MAX_SWEEPS; /* a converged V is worth starting from */
     /* W = L V diag(lambda^(1/4)); D = 2 zeta W W^T is then symmetric PSD by construction. */
     for (int i = 0; i < N; ++i) {
         for (int c = 0; c < N; ++c) {

@@ -9,8 +9,8 @@
 
 typedef enum {
     IMP_OK = 0,
-    IMP_E_SETTINGS = 1,   /* a settings field is out of range (message names it) */
-    IMP_E_INPUT = 2,      /* a state input (q, qdot, q_des, qdot_des, g, M) is not finite */
+    IMP_E_SETTINGS = 1, /* a settings field is out of range (message names it) */
+    IMP_E_INPUT = 2,    /* a state input (q, qdot, q_des, qdot_des, g, M) is not finite */
 } imp_status;
 
 #endif

@@ -8,7 +8,7 @@ double imp_kmap_eval(const imp_kmap *map, double dist_m)
 {
     assert(map->d_far_m > map->d_near_m);
     double u = (dist_m - map->d_near_m) / (map->d_far_m - map->d_near_m);
-    if (!(u > 0.0)) u = 0.0;        /* also catches -inf */
+    if (!(u > 0.0)) u = 0.0; /* also catches -inf */
     if (u > 1.0) u = 1.0;
     double s = u * u * (3.0 - 2.0 * u);
     return map->k_low_nm_rad + (map->k_high_nm_rad - map->k_low_nm_rad) * s;

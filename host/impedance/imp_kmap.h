@@ -11,10 +11,10 @@
 #include "host/impedance/imp_defs.h"
 
 typedef struct {
-    double k_high_nm_rad;  /* stiffness while nothing is near (default 1000 Nm/rad) */
-    double k_low_nm_rad;   /* stiffness just before an impact (default 25 Nm/rad) */
-    double d_far_m;        /* distance at and beyond which K = k_high (default 0.30 m) */
-    double d_near_m;       /* distance at and below which K = k_low (default 0.15 m) */
+    double k_high_nm_rad; /* stiffness while nothing is near (default 1000 Nm/rad) */
+    double k_low_nm_rad;  /* stiffness just before an impact (default 25 Nm/rad) */
+    double d_far_m;       /* distance at and beyond which K = k_high (default 0.30 m) */
+    double d_near_m;      /* distance at and below which K = k_low (default 0.15 m) */
 } imp_kmap;
 
 /* K(dist_m) in Nm/rad. A NaN distance must be filtered by the caller (imp_kmap_joint_dist). */

@@ -32,7 +32,7 @@
 
 #include "host/impedance/imp.h"
 
-#define N IMP_NJ
+#define N         IMP_NJ
 #define MAX_STEPS 1000000
 
 typedef struct {
@@ -62,14 +62,19 @@ static bool get_bool(const cJSON *it, const char *key, bool *out, step_error *e)
 static bool parse_mode(const cJSON *it, const char *key, imp_mode *out, step_error *e)
 {
     const char *s = cJSON_GetStringValue(it);
-    if (s && !strcmp(s, "variable")) *out = IMP_MODE_VARIABLE;
-    else if (s && !strcmp(s, "constant_high")) *out = IMP_MODE_CONSTANT_HIGH;
-    else if (s && !strcmp(s, "constant_low")) *out = IMP_MODE_CONSTANT_LOW;
-    else return fail(e, "%s%s: want \"variable\", \"constant_high\" or \"constant_low\"", key, "");
+    if (s && !strcmp(s, "variable"))
+        *out = IMP_MODE_VARIABLE;
+    else if (s && !strcmp(s, "constant_high"))
+        *out = IMP_MODE_CONSTANT_HIGH;
+    else if (s && !strcmp(s, "constant_low"))
+        *out = IMP_MODE_CONSTANT_LOW;
+    else
+        return fail(e, "%s%s: want \"variable\", \"constant_high\" or \"constant_low\"", key, "");
     return true;
 }
 
-static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_null, step_error *e);
+static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_null,
+                    step_error *e);
 
 static bool parse_settings(const cJSON *obj, imp_settings *s, step_error *e)
 {
@@ -79,27 +84,45 @@ static bool parse_settings(const cJSON *obj, imp_settings *s, step_error *e)
     {
         const char *k = it->string;
         bool ok;
-        if (!strcmp(k, "mode")) ok = parse_mode(it, "settings.mode", &s->mode, e);
-        else if (!strcmp(k, "k_high")) ok = get_num(it, "settings.k_high", &s->kmap.k_high_nm_rad, e);
-        else if (!strcmp(k, "k_low")) ok = get_num(it, "settings.k_low", &s->kmap.k_low_nm_rad, e);
-        else if (!strcmp(k, "d_far")) ok = get_num(it, "settings.d_far", &s->kmap.d_far_m, e);
-        else if (!strcmp(k, "d_near")) ok = get_num(it, "settings.d_near", &s->kmap.d_near_m, e);
-        else if (!strcmp(k, "k_rise")) ok = get_num(it, "settings.k_rise", &s->k_rise_nm_rad_s, e);
-        else if (!strcmp(k, "k_fall")) ok = get_num(it, "settings.k_fall", &s->k_fall_nm_rad_s, e);
-        else if (!strcmp(k, "zeta")) ok = get_num(it, "settings.zeta", &s->zeta, e);
-        else if (!strcmp(k, "t_max")) ok = get_num(it, "settings.t_max", &s->tank.t_max_j, e);
-        else if (!strcmp(k, "t_min")) ok = get_num(it, "settings.t_min", &s->tank.t_min_j, e);
-        else if (!strcmp(k, "t_init")) ok = get_num(it, "settings.t_init", &s->tank.t_init_j, e);
-        else if (!strcmp(k, "tank_on")) ok = get_bool(it, "settings.tank_on", &s->tank_on, e);
-        else if (!strcmp(k, "refund")) ok = get_bool(it, "settings.refund", &s->tank.refund, e);
-        else if (!strcmp(k, "armature")) ok = get_vec(it, "settings.armature", s->armature_kgm2, false, e);
+        if (!strcmp(k, "mode"))
+            ok = parse_mode(it, "settings.mode", &s->mode, e);
+        else if (!strcmp(k, "k_high"))
+            ok = get_num(it, "settings.k_high", &s->kmap.k_high_nm_rad, e);
+        else if (!strcmp(k, "k_low"))
+            ok = get_num(it, "settings.k_low", &s->kmap.k_low_nm_rad, e);
+        else if (!strcmp(k, "d_far"))
+            ok = get_num(it, "settings.d_far", &s->kmap.d_far_m, e);
+        else if (!strcmp(k, "d_near"))
+            ok = get_num(it, "settings.d_near", &s->kmap.d_near_m, e);
+        else if (!strcmp(k, "k_rise"))
+            ok = get_num(it, "settings.k_rise", &s->k_rise_nm_rad_s, e);
+        else if (!strcmp(k, "k_fall"))
+            ok = get_num(it, "settings.k_fall", &s->k_fall_nm_rad_s, e);
+        else if (!strcmp(k, "zeta"))
+            ok = get_num(it, "settings.zeta", &s->zeta, e);
+        else if (!strcmp(k, "t_max"))
+            ok = get_num(it, "settings.t_max", &s->tank.t_max_j, e);
+        else if (!strcmp(k, "t_min"))
+            ok = get_num(it, "settings.t_min", &s->tank.t_min_j, e);
+        else if (!strcmp(k, "t_init"))
+            ok = get_num(it, "settings.t_init", &s->tank.t_init_j, e);
+        else if (!strcmp(k, "tank_on"))
+            ok = get_bool(it, "settings.tank_on", &s->tank_on, e);
+        else if (!strcmp(k, "refund"))
+            ok = get_bool(it, "settings.refund", &s->tank.refund, e);
+        else if (!strcmp(k, "armature"))
+            ok = get_vec(it, "settings.armature", s->armature_kgm2, false, e);
         else if (!strcmp(k, "damping")) {
             const char *v = cJSON_GetStringValue(it);
             ok = true;
-            if (v && !strcmp(v, "diag")) s->damping = IMP_DAMP_DIAG;
-            else if (v && !strcmp(v, "modal")) s->damping = IMP_DAMP_MODAL;
-            else ok = fail(e, "settings.damping: want \"diag\" or \"modal\"%s%s", "", "");
-        } else ok = fail(e, "settings: unknown key '%s'%s", k, "");
+            if (v && !strcmp(v, "diag"))
+                s->damping = IMP_DAMP_DIAG;
+            else if (v && !strcmp(v, "modal"))
+                s->damping = IMP_DAMP_MODAL;
+            else
+                ok = fail(e, "settings.damping: want \"diag\" or \"modal\"%s%s", "", "");
+        } else
+            ok = fail(e, "settings: unknown key '%s'%s", k, "");
         if (!ok) return false;
     }
     return true;
@@ -114,9 +137,13 @@ static bool get_vec(const cJSON *it, const char *key, double out[N], bool allow_
     const cJSON *x;
     cJSON_ArrayForEach(x, it)
     {
-        if (allow_null && cJSON_IsNull(x)) out[i] = INFINITY;
-        else if (cJSON_IsNumber(x)) out[i] = x->valuedouble;
-        else return fail(e, allow_null ? "%s: want numbers or null%s" : "%s: want numbers%s", key, "");
+        if (allow_null && cJSON_IsNull(x))
+            out[i] = INFINITY;
+        else if (cJSON_IsNumber(x))
+            out[i] = x->valuedouble;
+        else
+            return fail(e, allow_null ? "%s: want numbers or null%s" : "%s: want numbers%s", key,
+                        "");
         ++i;
     }
     return true;
@@ -138,14 +165,22 @@ static bool parse_step(const cJSON *obj, const char *where, imp_in *in, uint32_t
         const char *k = it->string;
         snprintf(key, sizeof key, "%s.%s", where, k);
         bool ok = true;
-        if (!strcmp(k, "q")) ok = get_vec(it, key, in->q_rad, false, e);
-        else if (!strcmp(k, "qd")) ok = get_vec(it, key, in->qd_rad_s, false, e);
-        else if (!strcmp(k, "q_des")) ok = get_vec(it, key, in->q_des_rad, false, e);
-        else if (!strcmp(k, "qd_des")) ok = get_vec(it, key, in->qd_des_rad_s, false, e);
-        else if (!strcmp(k, "g")) ok = get_vec(it, key, in->g_nm, false, e);
-        else if (!strcmp(k, "dist")) ok = get_vec(it, key, in->dist_link_m, true, e);
-        else if (!strcmp(k, "mode")) { ok = parse_mode(it, key, mode, e); *has_mode = true; }
-        else if (!strcmp(k, "dt_us")) {
+        if (!strcmp(k, "q"))
+            ok = get_vec(it, key, in->q_rad, false, e);
+        else if (!strcmp(k, "qd"))
+            ok = get_vec(it, key, in->qd_rad_s, false, e);
+        else if (!strcmp(k, "q_des"))
+            ok = get_vec(it, key, in->q_des_rad, false, e);
+        else if (!strcmp(k, "qd_des"))
+            ok = get_vec(it, key, in->qd_des_rad_s, false, e);
+        else if (!strcmp(k, "g"))
+            ok = get_vec(it, key, in->g_nm, false, e);
+        else if (!strcmp(k, "dist"))
+            ok = get_vec(it, key, in->dist_link_m, true, e);
+        else if (!strcmp(k, "mode")) {
+            ok = parse_mode(it, key, mode, e);
+            *has_mode = true;
+        } else if (!strcmp(k, "dt_us")) {
             double v = 0;
             ok = get_num(it, key, &v, e);
             if (ok && !(v >= 1.0 && v <= 1e6 && v == floor(v)))
@@ -164,7 +199,8 @@ static bool parse_step(const cJSON *obj, const char *where, imp_in *in, uint32_t
                 ++r;
             }
             have_m = true;
-        } else ok = fail(e, "%s: unknown key '%s'", where, k);
+        } else
+            ok = fail(e, "%s: unknown key '%s'", where, k);
         if (!ok) return false;
     }
     if (!have_m) return fail(e, "%s: missing \"M\" (7 x 7 mass matrix)%s", where, "");
@@ -178,7 +214,10 @@ static cJSON *vec_json(const double *v, int n)
 
 static cJSON *run_line(const cJSON *root, step_error *e)
 {
-    if (!cJSON_IsObject(root)) { fail(e, "want a JSON object%s%s", "", ""); return NULL; }
+    if (!cJSON_IsObject(root)) {
+        fail(e, "want a JSON object%s%s", "", "");
+        return NULL;
+    }
     imp_settings set;
     imp_settings_default(&set);
     const cJSON *it;
@@ -192,7 +231,8 @@ static cJSON *run_line(const cJSON *root, step_error *e)
     const cJSON *js = cJSON_GetObjectItemCaseSensitive(root, "settings");
     if (js && !parse_settings(js, &set, e)) return NULL;
     const cJSON *steps = cJSON_GetObjectItemCaseSensitive(root, "steps");
-    if (!cJSON_IsArray(steps) || cJSON_GetArraySize(steps) < 1 || cJSON_GetArraySize(steps) > MAX_STEPS) {
+    if (!cJSON_IsArray(steps) || cJSON_GetArraySize(steps) < 1 ||
+        cJSON_GetArraySize(steps) > MAX_STEPS) {
         fail(e, "\"steps\": want an array of 1..1000000 step objects%s%s", "", "");
         return NULL;
     }
@@ -285,8 +325,10 @@ int main(int argc, char **argv)
         step_error e = {{0}};
         cJSON *root = cJSON_Parse(line);
         cJSON *res = NULL;
-        if (!root) snprintf(e.msg, sizeof e.msg, "malformed JSON");
-        else res = run_line(root, &e);
+        if (!root)
+            snprintf(e.msg, sizeof e.msg, "malformed JSON");
+        else
+            res = run_line(root, &e);
         cJSON_Delete(root);
         if (!res) {
             char msg[320];

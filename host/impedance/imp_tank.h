@@ -6,9 +6,9 @@
  * Exchanges, all in J per control cycle:
  *   fill    the damper's dissipation dt * qdot~^T D qdot~ flows in while T <= T_max (sigma of (8));
  *           what would take T above T_max is not stored: it stays dissipated (heat).
- *   pay     a stiffness increase K_old -> K_new at deflection q~ raises the spring's stored energy by
- *           1/2 q~^T (K_new - K_old) q~; it is taken from the tank, or refused when T - cost < T_min
- *           (epsilon). The refused change is held (K stays at K_old) and counted.
+ *   pay     a stiffness increase K_old -> K_new at deflection q~ raises the spring's stored
+ *           energy by 1/2 q~^T (K_new - K_old) q~; it is taken from the tank, or refused when
+ *           T - cost < T_min (epsilon). The refused change is held (K stays at K_old) and counted.
  *   release a decrease frees 1/2 q~^T (K_old - K_new) q~ from the spring; it is always allowed.
  *           With `refund` set it goes back to the tank up to T_max (the rest is heat), otherwise it
  *           is all heat.
@@ -22,20 +22,20 @@
 #include <stdint.h>
 
 typedef struct {
-    double t_max_j;   /* T bar: the tank holds no more than this (default 0.2 J) */
-    double t_min_j;   /* epsilon: paying never takes T below this (default 0.002 J) */
-    double t_init_j;  /* T at start, in [t_min_j, t_max_j] (default 0.2 J: full) */
-    bool refund;      /* energy released by stiffness decreases returns to the tank (default true) */
+    double t_max_j;  /* T bar: the tank holds no more than this (default 0.2 J) */
+    double t_min_j;  /* epsilon: paying never takes T below this (default 0.002 J) */
+    double t_init_j; /* T at start, in [t_min_j, t_max_j] (default 0.2 J: full) */
+    bool refund;     /* energy released by stiffness decreases returns to the tank (default true) */
 } imp_tank_settings;
 
 typedef struct {
-    double t_j;            /* tank energy T (J) */
+    double t_j; /* tank energy T (J) */
     /* Cumulative ledgers since init (J), for telemetry and the energy-balance tests. */
-    double filled_j;       /* damper dissipation stored */
-    double paid_j;         /* spent on accepted stiffness increases */
-    double refunded_j;     /* released by stiffness decreases and stored */
-    double heat_j;         /* dissipation and released energy not stored (tank full / no refund) */
-    uint64_t n_refused;    /* stiffness increases refused for lack of energy */
+    double filled_j;    /* damper dissipation stored */
+    double paid_j;      /* spent on accepted stiffness increases */
+    double refunded_j;  /* released by stiffness decreases and stored */
+    double heat_j;      /* dissipation and released energy not stored (tank full / no refund) */
+    uint64_t n_refused; /* stiffness increases refused for lack of energy */
 } imp_tank;
 
 void imp_tank_init(imp_tank *tank, const imp_tank_settings *set);

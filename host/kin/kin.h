@@ -10,11 +10,11 @@
 #include "host/kin/kin_model.h"
 
 typedef struct {
-    double q_rad[KIN_NJ];               /* configuration the data was computed at */
-    double pos_m[KIN_NFRAME][3];        /* frame origins: base, links 1..7, flange */
-    double rot[KIN_NFRAME][3][3];       /* frame orientations (columns = frame axes in base) */
-    double axis_w[KIN_NJ][3];           /* joint A(j+1) unit axis in base; passes through pos_m[j+1] */
-    double com_m[KIN_NLINK][3];         /* link COMs in base: links 0..7 */
+    double q_rad[KIN_NJ];         /* configuration the data was computed at */
+    double pos_m[KIN_NFRAME][3];  /* frame origins: base, links 1..7, flange */
+    double rot[KIN_NFRAME][3][3]; /* frame orientations (columns = frame axes in base) */
+    double axis_w[KIN_NJ][3];     /* joint A(j+1) unit axis in base; passes through pos_m[j+1] */
+    double com_m[KIN_NLINK][3];   /* link COMs in base: links 0..7 */
 } kin_data;
 
 /* Fill d with every frame pose, joint axis and link COM at q_rad (7 x 1). */
@@ -34,7 +34,8 @@ void kin_jac_flange(const kin_data *d, double jac[6][KIN_NJ]);
 void kin_frame_point(const kin_data *d, uint32_t frame, const double p_local[3], double p_w[3]);
 
 /* Gravity torque g(q) (7 x 1, Nm): the joint torque that holds the model still against
- * m->gravity_m_s2 (so tau = g(q) + ... in the impedance law). Static RNEA; uses d from kin_forward. */
+ * m->gravity_m_s2 (so tau = g(q) + ... in the impedance law). Static RNEA; uses d from
+ * kin_forward. */
 void kin_gravity(const kin_model *m, const kin_data *d, double g_nm[KIN_NJ]);
 
 /* Joint-space mass matrix M(q) (7 x 7, kg m^2), symmetric positive definite, by the composite

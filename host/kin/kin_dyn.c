@@ -61,7 +61,7 @@ void kin_mass_matrix(const kin_model *m, const kin_data *d, double mass[KIN_NJ][
 {
     assert(m != NULL && d != NULL && mass != NULL);
     double mc = 0.0, h[3] = {0.0, 0.0, 0.0}; /* h = sum m c: first mass moment */
-    double Io[3][3];                          /* composite inertia about the base origin */
+    double Io[3][3];                         /* composite inertia about the base origin */
     memset(Io, 0, sizeof Io);
 
     for (uint32_t k = KIN_NJ; k >= 1u; --k) {

@@ -73,7 +73,7 @@ void kin_jac_point(const kin_data *d, uint32_t link, const double p_w[3], double
         double col[3] = {0.0, 0.0, 0.0}, w[3] = {0.0, 0.0, 0.0};
         if (j < link) {
             double r[3];
-            kv_sub(p_w, d->pos_m[j + 1u], r);   /* joint A(j+1) lies at link j+1's origin */
+            kv_sub(p_w, d->pos_m[j + 1u], r); /* joint A(j+1) lies at link j+1's origin */
             kv_cross(d->axis_w[j], r, col);
             memcpy(w, d->axis_w[j], sizeof w);
         }

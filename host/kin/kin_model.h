@@ -12,10 +12,10 @@
 
 #include <stdint.h>
 
-#define KIN_NJ     7u   /* joints */
-#define KIN_NLINK  8u   /* links with inertia: 0 (base) .. 7 */
-#define KIN_NFRAME 9u   /* frames: base, links 1..7, flange */
-#define KIN_FLANGE 8u   /* frame index of the flange */
+#define KIN_NJ     7u /* joints */
+#define KIN_NLINK  8u /* links with inertia: 0 (base) .. 7 */
+#define KIN_NFRAME 9u /* frames: base, links 1..7, flange */
+#define KIN_FLANGE 8u /* frame index of the flange */
 
 typedef struct {
     double mass_kg;
@@ -27,13 +27,13 @@ typedef struct {
     /* origin_m[j]: origin of frame j+1 in frame j at q = 0 (joint A(j+1)); origin_m[7]: flange in
      * link 7. All frames have the base orientation at q = 0, so no fixed rotations are needed. */
     double origin_m[KIN_NJ + 1u][3];
-    double axis[KIN_NJ][3];          /* unit joint axis in the child frame */
+    double axis[KIN_NJ][3]; /* unit joint axis in the child frame */
     double q_min_rad[KIN_NJ];
     double q_max_rad[KIN_NJ];
-    double qd_max_rad_s[KIN_NJ];     /* symmetric velocity limit */
-    double tau_max_nm[KIN_NJ];       /* symmetric torque limit */
-    kin_inertial link[KIN_NLINK];    /* link 0 (fixed base) .. link 7 */
-    double gravity_m_s2[3];          /* in the base frame; MuJoCo's default (0, 0, -9.81) */
+    double qd_max_rad_s[KIN_NJ];  /* symmetric velocity limit */
+    double tau_max_nm[KIN_NJ];    /* symmetric torque limit */
+    kin_inertial link[KIN_NLINK]; /* link 0 (fixed base) .. link 7 */
+    double gravity_m_s2[3];       /* in the base frame; MuJoCo's default (0, 0, -9.81) */
 } kin_model;
 
 /* The iiwa 7 R800 model of docs/CONVENTIONS.md. */

@@ -14,14 +14,16 @@
 #include "cuff_desc.h"
 #include "host/kin/kin.h"
 
-#define PERC_NMOD CUFF_MODULES_TOTAL     /* sensing modules, numbered cuff by cuff (32) */
-#define PERC_NPTS (2u * PERC_NMOD)       /* ToF point + capacitive virtual point per module */
-#define PERC_NO_MODULE 0xFFu             /* pt_module of a point not from a cuff module */
+#define PERC_NMOD      CUFF_MODULES_TOTAL /* sensing modules, numbered cuff by cuff (32) */
+#define PERC_NPTS      (2u * PERC_NMOD)   /* ToF point + capacitive virtual point per module */
+#define PERC_NO_MODULE 0xFFu              /* pt_module of a point not from a cuff module */
 
 typedef struct {
-    double tof_min_m;   /* ToF blind zone: shorter ranges are dropped (the capacitive part covers it) */
-    double tof_max_m;   /* ToF far limit (1 m): longer ranges mean "no target" */
-    double cap_range_m; /* range of the virtual point a capacitive detection makes (section III-A) */
+    double
+        tof_min_m; /* ToF blind zone: shorter ranges are dropped (the capacitive part covers it) */
+    double tof_max_m; /* ToF far limit (1 m): longer ranges mean "no target" */
+    double
+        cap_range_m; /* range of the virtual point a capacitive detection makes (section III-A) */
     double influence_m; /* J_a weights fall linearly from 1 at |s| = 0 to 0 at this distance */
 } perc_settings;
 
@@ -37,10 +39,10 @@ typedef struct {
 } perc_capsule;
 
 typedef struct {
-    perc_capsule capsule[KIN_NJ];        /* links 1..7 at index 0..6 (the base cannot move away) */
-    uint8_t mod_link[PERC_NMOD];         /* link (1..7) carrying module k */
-    double mod_pos_m[PERC_NMOD][3];      /* module position, link frame */
-    double mod_dir[PERC_NMOD][3];        /* unit viewing direction, link frame */
+    perc_capsule capsule[KIN_NJ];   /* links 1..7 at index 0..6 (the base cannot move away) */
+    uint8_t mod_link[PERC_NMOD];    /* link (1..7) carrying module k */
+    double mod_pos_m[PERC_NMOD][3]; /* module position, link frame */
+    double mod_dir[PERC_NMOD][3];   /* unit viewing direction, link frame */
 } perc_model;
 
 /* Fill pm with the iiwa 7 capsules and the modules of proto/cuffs.json. Call once at start-up. */
@@ -48,24 +50,24 @@ void perc_model_init(perc_model *pm);
 
 /* One module's reading of one cycle, as decoded from the cuff bus. */
 typedef struct {
-    double tof_range_m;  /* ToF range along the viewing direction */
-    uint8_t tof_valid;   /* firmware marks the range usable (else: no ToF point, not an error) */
-    uint8_t cap_active;  /* capacitive electrode above threshold */
+    double tof_range_m; /* ToF range along the viewing direction */
+    uint8_t tof_valid;  /* firmware marks the range usable (else: no ToF point, not an error) */
+    uint8_t cap_active; /* capacitive electrode above threshold */
 } perc_reading;
 
 enum { PERC_PT_TOF = 1, PERC_PT_CAP = 2, PERC_PT_EXT = 3 };
 
 typedef struct {
-    double mod_pos_w[PERC_NMOD][3];      /* module poses in the base frame this cycle */
+    double mod_pos_w[PERC_NMOD][3]; /* module poses in the base frame this cycle */
     double mod_dir_w[PERC_NMOD][3];
     uint32_t n_pts;
-    double pt_w[PERC_NPTS][3];           /* obstacle points, base frame */
-    double pt_dir_w[PERC_NPTS][3];       /* viewing direction that produced the point (0 if none) */
-    uint8_t pt_module[PERC_NPTS];        /* source module, or PERC_NO_MODULE */
-    uint8_t pt_kind[PERC_NPTS];          /* PERC_PT_* */
+    double pt_w[PERC_NPTS][3];     /* obstacle points, base frame */
+    double pt_dir_w[PERC_NPTS][3]; /* viewing direction that produced the point (0 if none) */
+    uint8_t pt_module[PERC_NPTS];  /* source module, or PERC_NO_MODULE */
+    uint8_t pt_kind[PERC_NPTS];    /* PERC_PT_* */
     /* per-cycle counts */
-    uint32_t n_bad;       /* soft errors: range NaN/inf or negative (an obstacle behind the sensor) */
-    uint32_t n_blind;     /* valid ranges inside the ToF blind zone, dropped */
+    uint32_t n_bad;   /* soft errors: range NaN/inf or negative (an obstacle behind the sensor) */
+    uint32_t n_blind; /* valid ranges inside the ToF blind zone, dropped */
     uint32_t n_no_target; /* valid ranges beyond tof_max_m: nothing seen */
     uint32_t n_full;      /* points refused because the cloud was full (external points only) */
 } perc_cloud;
@@ -91,12 +93,12 @@ typedef struct {
 } perc_link_closest;
 
 typedef struct {
-    perc_link_closest link[KIN_NJ];  /* links 1..7 at index 0..6 */
-    uint32_t nearest_link;           /* 1..7 with the smallest |s|; 0 when the cloud is empty */
-    double min_dist_m;               /* that |s|; INFINITY when the cloud is empty */
-    double wsum_m;                   /* sum over points of w_k |s_k| (|s_k|: to the nearest link) */
-    double ja[KIN_NJ];               /* J_a (1 x 7): d(wsum)/dq with the weights w_k held fixed */
-    uint32_t n_inside;               /* points inside some capsule */
+    perc_link_closest link[KIN_NJ]; /* links 1..7 at index 0..6 */
+    uint32_t nearest_link;          /* 1..7 with the smallest |s|; 0 when the cloud is empty */
+    double min_dist_m;              /* that |s|; INFINITY when the cloud is empty */
+    double wsum_m;                  /* sum over points of w_k |s_k| (|s_k|: to the nearest link) */
+    double ja[KIN_NJ];              /* J_a (1 x 7): d(wsum)/dq with the weights w_k held fixed */
+    uint32_t n_inside;              /* points inside some capsule */
 } perc_result;
 
 /* Closest points of the cloud to every link, and J_a (section III-B). */

@@ -22,7 +22,7 @@ typedef struct {
 } perc_wcap;
 
 typedef struct {
-    double sdist_m;   /* signed: negative inside */
+    double sdist_m; /* signed: negative inside */
     double s_hat[3];
     double c_w[3];
     uint8_t on_axis;

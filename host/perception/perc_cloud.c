@@ -39,7 +39,8 @@ uint32_t perc_cloud_add_readings(const perc_settings *s, const perc_reading rd[P
         if (rd[k].tof_valid) {
             const double r = rd[k].tof_range_m;
             if (!isfinite(r) || r < 0.0) {
-                ++pc->n_bad; /* a range cannot be negative: it would put the obstacle behind the sensor */
+                /* a range cannot be negative: it would put the obstacle behind the sensor */
+                ++pc->n_bad;
             } else if (r < s->tof_min_m) {
                 ++pc->n_blind;
             } else if (r > s->tof_max_m) {

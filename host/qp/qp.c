@@ -54,8 +54,8 @@ QP_INLINE bool slot_valid(const qp_problem *p, int32_t n, int32_t k)
     return isfinite(p->lb[k - m - n]) != 0;
 }
 
-void qp_workspace_set_warm(qp_workspace *w, int32_t n, int32_t m,
-                           const int32_t *slots, int32_t n_slots)
+void qp_workspace_set_warm(qp_workspace *w, int32_t n, int32_t m, const int32_t *slots,
+                           int32_t n_slots)
 {
     w->warm_n = n;
     w->warm_m = m;
@@ -167,7 +167,7 @@ QP_INLINE void rotate_j_cols(qp_workspace *w, int32_t n, int32_t j0, double c, d
 QP_INLINE void add_to_factors(qp_workspace *w, int32_t n)
 {
     int32_t iq = w->n_active;
-    double tail = 0.0;                      /* |d[iq+1 .. n)|^2 */
+    double tail = 0.0; /* |d[iq+1 .. n)|^2 */
     for (int32_t i = iq + 1; i < n; ++i) tail += w->d[i] * w->d[i];
     if (tail > 0.0) {
         double a0 = w->d[iq];
@@ -175,7 +175,7 @@ QP_INLINE void add_to_factors(qp_workspace *w, int32_t n)
         /* v = d2 - nrm e1, with v0 formed without cancellation (Golub & Van Loan 5.1.1) */
         double v0 = (a0 <= 0.0) ? a0 - nrm : -tail / (a0 + nrm);
         double beta = 2.0 / (v0 * v0 + tail);
-        w->d[iq] = v0;                      /* d[iq..n) now holds v */
+        w->d[iq] = v0; /* d[iq..n) now holds v */
         for (int32_t k = 0; k < n; ++k) {
             double sdot = 0.0;
             for (int32_t i = iq; i < n; ++i) sdot += w->J[k][i] * w->d[i];
@@ -290,10 +290,10 @@ QP_INLINE bool problem_valid(const qp_problem *p, int32_t n)
     for (int32_t i = 0; i < n; ++i)
         for (int32_t j = 0; j <= i; ++j) acc += p->H[i][j] * 0.0;
     for (int32_t i = 0; i < p->m; ++i) acc += p->b[i] * 0.0;
-    int bad = acc != 0.0;   /* NaN != 0 */
+    int bad = acc != 0.0; /* NaN != 0 */
     for (int32_t j = 0; j < n; ++j) {
         bad |= col[j] != 0.0;
-        bad |= (p->lb[j] != p->lb[j]) | (p->ub[j] != p->ub[j]);            /* NaN */
+        bad |= (p->lb[j] != p->lb[j]) | (p->ub[j] != p->ub[j]); /* NaN */
         bad |= (p->lb[j] == INFINITY) | (p->ub[j] == -INFINITY);
     }
     return !bad;
@@ -310,11 +310,11 @@ QP_INLINE bool factor_h(const qp_problem *p, int32_t n, const qp_settings *s, qp
 {
     double dmax = 0.0;
     for (int32_t i = 0; i < n; ++i) {
-        const double hii = fabs(p->H[i][i]);   /* finite: checked before */
+        const double hii = fabs(p->H[i][i]); /* finite: checked before */
         dmax = hii > dmax ? hii : dmax;
     }
     if (!(dmax > 0.0)) return false;
-    double wd[QP_N_MAX][QP_N_MAX];              /* Lu_ij D_j (i > j) */
+    double wd[QP_N_MAX][QP_N_MAX]; /* Lu_ij D_j (i > j) */
     for (int32_t j = 0; j < n; ++j) {
         double dj = p->H[j][j];
         for (int32_t k = 0; k < j; ++k) dj -= w->Lu[j][k] * wd[j][k];
@@ -327,13 +327,13 @@ QP_INLINE bool factor_h(const qp_problem *p, int32_t n, const qp_settings *s, qp
             wd[i][j] = v;
             w->Lu[i][j] = v * inv;
         }
-        for (int32_t r = 0; r < ne; ++r) {      /* Lu t = e_r, entry j */
+        for (int32_t r = 0; r < ne; ++r) { /* Lu t = e_r, entry j */
             double t = e[r][j];
             for (int32_t k = 0; k < j; ++k) t -= w->Lu[j][k] * ye[r][k];
             ye[r][j] = t;
         }
     }
-    for (int32_t r = 0; r < ne; ++r)            /* L^-1 = D^-1/2 Lu^-1 */
+    for (int32_t r = 0; r < ne; ++r) /* L^-1 = D^-1/2 Lu^-1 */
         for (int32_t j = 0; j < n; ++j) ye[r][j] *= w->isd[j];
     return true;
 }
@@ -384,7 +384,7 @@ QP_INLINE void finish(const qp_problem *p, int32_t n, qp_workspace *w, qp_result
         obj += x[i] * (hx + p->f[i]);
     }
     res->obj = obj;
-    for (int32_t k = 0; k < p->m + 2 * n; ++k) res->lambda[k] = 0.0;   /* the problem's slots */
+    for (int32_t k = 0; k < p->m + 2 * n; ++k) res->lambda[k] = 0.0; /* the problem's slots */
     res->n_active = w->n_active;
     for (int32_t i = 0; i < w->n_active; ++i) {
         res->active[i] = w->active[i];
@@ -453,12 +453,13 @@ QP_INLINE void warm_start(const qp_problem *p, int32_t n, const qp_settings *s, 
 #define RS_TOL 1e-5
 
 /* y = L^-1 c_k for slot k (a bound's normal is +-e_j: y starts at entry j) */
-QP_INLINE void solve_l_slot(const qp_problem *p, int32_t n, const qp_workspace *w, int32_t k, double *y)
+QP_INLINE void solve_l_slot(const qp_problem *p, int32_t n, const qp_workspace *w, int32_t k,
+                            double *y)
 {
     const int32_t m = p->m;
     const int32_t j0 = k < m ? 0 : (k < m + n ? k - m : k - m - n);
     slot_normal(p, n, k, y);
-    for (int32_t r = j0 + 1; r < n; ++r) {     /* Lu t = c, then y = D^-1/2 t */
+    for (int32_t r = j0 + 1; r < n; ++r) { /* Lu t = c, then y = D^-1/2 t */
         double t = y[r];
         for (int32_t q = j0; q < r; ++q) t -= w->Lu[r][q] * y[q];
         y[r] = t;
@@ -519,7 +520,8 @@ QP_INLINE double rs_directions(qp_workspace *w, int32_t n, const double *y, doub
 }
 
 /* Appends slot to the active rows: y its L^-1 c, g and qq = |q|^2 from rs_directions. */
-QP_INLINE void rs_append(qp_workspace *w, int32_t n, int32_t slot, const double *y, const double *g, double qq)
+QP_INLINE void rs_append(qp_workspace *w, int32_t n, int32_t slot, const double *y, const double *g,
+                         double qq)
 {
     const int32_t k = w->n_active;
     assert(k < n);
@@ -568,7 +570,8 @@ QP_INLINE void rs_delete(qp_workspace *w, int32_t n, int32_t l)
 /* Warm slot (its y = L^-1 c from the factor sweep) into the range-space factors, as daqp's
  * setup activates its warm working set; left out when it lies within RS_TOL of the span of
  * the rows before it (a repeat, or dependent: the set is only a guess). */
-QP_INLINE void rs_take_warm(const qp_problem *p, int32_t n, qp_workspace *w, int32_t slot, const double *y)
+QP_INLINE void rs_take_warm(const qp_problem *p, int32_t n, qp_workspace *w, int32_t slot,
+                            const double *y)
 {
     double yy = 0.0;
     for (int32_t j = 0; j < n; ++j) yy += y[j] * y[j];
@@ -605,7 +608,7 @@ QP_INLINE qp_status setup_n(const qp_problem *p, int32_t n, const qp_settings *s
         }
     }
     if (!factor_h(p, n, s, w, 1 + n_slots, e, ye)) return QP_NOT_CONVEX;
-    for (int32_t k = 0; k < m; ++k) w->inv_norm[k] = 0.0;    /* row norms: on demand */
+    for (int32_t k = 0; k < m; ++k) w->inv_norm[k] = 0.0; /* row norms: on demand */
     for (int32_t j = 0; j < n; ++j) {
         w->valid[m + j] = isfinite(p->ub[j]) != 0;
         w->valid[m + n + j] = isfinite(p->lb[j]) != 0;
@@ -622,13 +625,13 @@ QP_INLINE qp_status setup_n(const qp_problem *p, int32_t n, const qp_settings *s
 /* Step 1 of the method: the inactive slot violated most at x (violation scaled by the
  * normal's length; only a row with b - a'x < 0 can be violated, so only those need their
  * norm), or -1 when x is feasible to tol_feas. */
-QP_INLINE int32_t most_violated(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w,
-                                const double *x)
+QP_INLINE int32_t most_violated(const qp_problem *p, int32_t n, const qp_settings *s,
+                                qp_workspace *w, const double *x)
 {
     const int32_t m = p->m;
     int32_t ip = -1;
     double worst = -s->tol_feas;
-    for (int32_t k = 0; k < m; ++k) {         /* rows: slack b - a'x */
+    for (int32_t k = 0; k < m; ++k) { /* rows: slack b - a'x */
         if (w->is_active[k]) continue;
         double ax = 0.0;
         for (int32_t j = 0; j < n; ++j) ax += p->A[k][j] * x[j];
@@ -641,7 +644,7 @@ QP_INLINE int32_t most_violated(const qp_problem *p, int32_t n, const qp_setting
             }
         }
     }
-    for (int32_t j = 0; j < n; ++j) {         /* bounds: ub - x, x - lb */
+    for (int32_t j = 0; j < n; ++j) { /* bounds: ub - x, x - lb */
         int32_t ku = m + j, kl = m + n + j;
         double su = p->ub[j] - x[j], sl = x[j] - p->lb[j];
         if (w->valid[ku] && !w->is_active[ku] && su < worst) {
@@ -664,8 +667,8 @@ QP_INLINE int32_t most_violated(const qp_problem *p, int32_t n, const qp_setting
  * answers it checks what it assumed (the null-space form then recomputes x from the active
  * set with its orthogonal factors). */
 #define RS_RES_TOL 1e-10
-QP_INLINE bool rs_active_hold(const qp_problem *p, int32_t n, const qp_settings *s, const qp_workspace *w,
-                              const double *x)
+QP_INLINE bool rs_active_hold(const qp_problem *p, int32_t n, const qp_settings *s,
+                              const qp_workspace *w, const double *x)
 {
     const int32_t m = p->m;
     int bad = 0;
@@ -704,7 +707,7 @@ QP_INLINE bool rs_method(const qp_problem *p, int32_t n, const qp_settings *s, q
 {
     for (int32_t pass = 0; pass <= n && w->n_active > 0; ++pass) {
         const int32_t k = w->n_active;
-        double v[QP_N_MAX];                 /* G G' u = e_W - C_W' x_unc */
+        double v[QP_N_MAX]; /* G G' u = e_W - C_W' x_unc */
         g_forward(w, k, w->e_w, v);
         g_backward(w, k, v, w->u);
         const int32_t worst = most_negative(w->u, k);
@@ -725,14 +728,14 @@ QP_INLINE bool rs_method(const qp_problem *p, int32_t n, const qp_settings *s, q
         /* Step 1: the most violated inactive row. */
         const int32_t ip = most_violated(p, n, s, w, x);
         if (ip < 0) {
-            if (!rs_active_hold(p, n, s, w, x)) {  /* drifted off its active rows: redo them */
+            if (!rs_active_hold(p, n, s, w, x)) { /* drifted off its active rows: redo them */
                 *iter_io = iter;
                 return false;
             }
             /* the remembered set as it stood: all of it factored (nothing left out in
              * qp_setup, nothing dropped since) and no step taken */
             const bool kept = iter == 0 && w->n_active > 0 && w->n_active == w->n_warm;
-            finish(p, n, w, res, x, QP_OPTIMAL, iter);    /* (overwrites n_warm) */
+            finish(p, n, w, res, x, QP_OPTIMAL, iter); /* (overwrites n_warm) */
             res->warm_kept = kept;
             return true;
         }
@@ -763,13 +766,13 @@ QP_INLINE bool rs_method(const qp_problem *p, int32_t n, const qp_settings *s, q
             const double step = fmin(t1, t2);
             for (int32_t i = 0; i < k; ++i) w->u[i] -= step * w->r[i];
             w->u[k] += step;
-            solve_lt(n, w, q);              /* z = L^-T q */
+            solve_lt(n, w, q); /* z = L^-T q */
             for (int32_t j = 0; j < n; ++j) x[j] += step * q[j];
-            if (t2 <= t1) {                 /* full step: ip becomes active */
+            if (t2 <= t1) { /* full step: ip becomes active */
                 rs_append(w, n, ip, y, g, qq);
                 break;
             }
-            rs_delete(w, n, l);             /* partial step */
+            rs_delete(w, n, l); /* partial step */
         }
     }
 }
@@ -779,7 +782,7 @@ QP_INLINE bool rs_method(const qp_problem *p, int32_t n, const qp_settings *s, q
  * a warm start, then the method to the end. It decides dependent candidates (a dual step
  * only) and infeasibility. */
 QP_INLINE qp_status ns_method(const qp_problem *p, int32_t n, const qp_settings *s, qp_workspace *w,
-                                qp_result *res, double *x, int32_t iter)
+                              qp_result *res, double *x, int32_t iter)
 {
     int32_t m = p->m, nc = m + 2 * n;
     w->n_warm = w->n_active;
@@ -823,7 +826,7 @@ QP_INLINE qp_status ns_method(const qp_problem *p, int32_t n, const qp_settings 
             }
             for (int32_t k = 0; k < iq; ++k) w->u[k] -= step * w->r[k];
             w->u[iq] += step;
-            if (t2 == INFINITY) {       /* dual step only */
+            if (t2 == INFINITY) { /* dual step only */
                 delete_from_factors(w, n, l);
                 continue;
             }
@@ -833,20 +836,20 @@ QP_INLINE qp_status ns_method(const qp_problem *p, int32_t n, const qp_settings 
                 for (int32_t k = iq; k < n; ++k) z += w->J[i][k] * w->d[k];
                 x[i] += step * z;
             }
-            if (t2 <= t1) {             /* full step: ip becomes active */
+            if (t2 <= t1) { /* full step: ip becomes active */
                 add_to_factors(w, n);
                 w->active[iq] = ip;
                 w->is_active[ip] = true;
                 w->n_active = iq + 1;
                 break;
             }
-            delete_from_factors(w, n, l);   /* partial step */
+            delete_from_factors(w, n, l); /* partial step */
         }
     }
 }
 
 QP_INLINE qp_status active_set_n(const qp_problem *p, int32_t n, const qp_settings *s,
-                                   qp_workspace *w, qp_result *res)
+                                 qp_workspace *w, qp_result *res)
 {
     double x[QP_N_MAX];
     int32_t iter = 0;
@@ -862,14 +865,13 @@ qp_status qp_setup(const qp_problem *p, const qp_settings *s, qp_workspace *w)
     w->ready_for = NULL;
     if (p->n < 1 || p->n > QP_N_MAX || p->m < 0 || p->m > QP_M_MAX) return QP_INVALID;
     switch (p->n) {
-    case 7: return setup_n(p, 7, s, w);     /* the arm's joint velocities */
-    case 8: return setup_n(p, 8, s, w);     /* the same with the slack */
+    case 7: return setup_n(p, 7, s, w); /* the arm's joint velocities */
+    case 8: return setup_n(p, 8, s, w); /* the same with the slack */
     default: return setup_n(p, p->n, s, w);
     }
 }
 
-qp_status qp_solve(const qp_problem *p, const qp_settings *s, qp_workspace *w,
-                     qp_result *res)
+qp_status qp_solve(const qp_problem *p, const qp_settings *s, qp_workspace *w, qp_result *res)
 {
     assert(p != NULL && s != NULL && w != NULL && res != NULL);
     const qp_clock *clk = &s->clock;
@@ -883,18 +885,17 @@ qp_status qp_solve(const qp_problem *p, const qp_settings *s, qp_workspace *w,
     }
     if (clk->now_ns) {
         const uint64_t t1 = clk->now_ns(clk->ctx);
-        res->solve_ns = t1 > t0 ? t1 - t0 : 0u;   /* a clock that went back counts 0, not 2^64 */
+        res->solve_ns = t1 > t0 ? t1 - t0 : 0u; /* a clock that went back counts 0, not 2^64 */
     }
     return st;
 }
 
-qp_status qp_solve_setup(const qp_problem *p, const qp_settings *s, qp_workspace *w,
-                           qp_result *res)
+qp_status qp_solve_setup(const qp_problem *p, const qp_settings *s, qp_workspace *w, qp_result *res)
 {
     assert(p != NULL && s != NULL && w != NULL && res != NULL);
-    assert(w->ready_for == p);      /* qp_setup(p) must come first, once per solve */
-    w->ready_for = NULL;            /* the active-set phase rotates J: the factors are used up */
-    res->solve_ns = 0u;             /* qp_solve() times the whole solve; this phase alone is not */
+    assert(w->ready_for == p); /* qp_setup(p) must come first, once per solve */
+    w->ready_for = NULL;       /* the active-set phase rotates J: the factors are used up */
+    res->solve_ns = 0u;        /* qp_solve() times the whole solve; this phase alone is not */
     switch (p->n) {
     case 7: return active_set_n(p, 7, s, w, res);
     case 8: return active_set_n(p, 8, s, w, res);

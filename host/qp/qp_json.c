@@ -29,7 +29,8 @@ static bool read_vec(const cJSON *a, const char *name, int32_t want, int32_t cap
     if (k > cap) return fail(err, el, "%s has %d entries, more than the limit %d", name, k, cap);
     int32_t i = 0;
     const cJSON *e;
-    cJSON_ArrayForEach(e, a) {
+    cJSON_ArrayForEach(e, a)
+    {
         if (cJSON_IsNull(e) && allow_null) {
             out[i] = null_value;
         } else if (cJSON_IsNumber(e)) {
@@ -66,7 +67,8 @@ bool qp_json_parse(const char *line, qp_problem *p, char *err, size_t el)
     const cJSON *lb = cJSON_GetObjectItemCaseSensitive(root, "lb");
     const cJSON *ub = cJSON_GetObjectItemCaseSensitive(root, "ub");
     const cJSON *it;
-    cJSON_ArrayForEach(it, root) {
+    cJSON_ArrayForEach(it, root)
+    {
         const char *k = it->string;
         if (strcmp(k, "H") && strcmp(k, "f") && strcmp(k, "A") && strcmp(k, "b") &&
             strcmp(k, "lb") && strcmp(k, "ub")) {
@@ -74,16 +76,32 @@ bool qp_json_parse(const char *line, qp_problem *p, char *err, size_t el)
             goto out;
         }
     }
-    if (!H) { fail(err, el, "missing H"); goto out; }
-    if (!f) { fail(err, el, "missing f"); goto out; }
-    if (!cJSON_IsArray(H)) { fail(err, el, "H must be an array of rows"); goto out; }
+    if (!H) {
+        fail(err, el, "missing H");
+        goto out;
+    }
+    if (!f) {
+        fail(err, el, "missing f");
+        goto out;
+    }
+    if (!cJSON_IsArray(H)) {
+        fail(err, el, "H must be an array of rows");
+        goto out;
+    }
     int32_t n = (int32_t)cJSON_GetArraySize(H);
-    if (n < 1) { fail(err, el, "H is empty"); goto out; }
-    if (n > QP_N_MAX) { fail(err, el, "H has %d rows, more than the limit n <= %d", n, QP_N_MAX); goto out; }
+    if (n < 1) {
+        fail(err, el, "H is empty");
+        goto out;
+    }
+    if (n > QP_N_MAX) {
+        fail(err, el, "H has %d rows, more than the limit n <= %d", n, QP_N_MAX);
+        goto out;
+    }
     p->n = n;
     int32_t i = 0;
     char name[32];
-    cJSON_ArrayForEach(it, H) {
+    cJSON_ArrayForEach(it, H)
+    {
         snprintf(name, sizeof name, "H row %d", i);
         if (!read_vec(it, name, n, QP_N_MAX, p->H[i], NULL, false, 0.0, err, el)) goto out;
         ++i;
@@ -92,19 +110,30 @@ bool qp_json_parse(const char *line, qp_problem *p, char *err, size_t el)
         for (int32_t j = 0; j < i; ++j) {
             double a = p->H[i][j], c = p->H[j][i];
             if (fabs(a - c) > 1e-9 * fmax(1.0, fmax(fabs(a), fabs(c)))) {
-                fail(err, el, "H is not symmetric: H[%d][%d] = %g but H[%d][%d] = %g", i, j, a, j, i, c);
+                fail(err, el, "H is not symmetric: H[%d][%d] = %g but H[%d][%d] = %g", i, j, a, j,
+                     i, c);
                 goto out;
             }
         }
     if (!read_vec(f, "f", n, QP_N_MAX, p->f, NULL, false, 0.0, err, el)) goto out;
-    if ((A == NULL) != (b == NULL)) { fail(err, el, A ? "A given without b" : "b given without A"); goto out; }
+    if ((A == NULL) != (b == NULL)) {
+        fail(err, el, A ? "A given without b" : "b given without A");
+        goto out;
+    }
     if (A) {
-        if (!cJSON_IsArray(A)) { fail(err, el, "A must be an array of rows"); goto out; }
+        if (!cJSON_IsArray(A)) {
+            fail(err, el, "A must be an array of rows");
+            goto out;
+        }
         int32_t m = (int32_t)cJSON_GetArraySize(A);
-        if (m > QP_M_MAX) { fail(err, el, "A has %d rows, more than the limit m <= %d", m, QP_M_MAX); goto out; }
+        if (m > QP_M_MAX) {
+            fail(err, el, "A has %d rows, more than the limit m <= %d", m, QP_M_MAX);
+            goto out;
+        }
         p->m = m;
         i = 0;
-        cJSON_ArrayForEach(it, A) {
+        cJSON_ArrayForEach(it, A)
+        {
             snprintf(name, sizeof name, "A row %d", i);
             if (!read_vec(it, name, n, QP_N_MAX, p->A[i], NULL, false, 0.0, err, el)) goto out;
             ++i;
@@ -175,7 +204,8 @@ bool qp_json_problem(const qp_problem *p, char *out, size_t len)
     cJSON_AddItemToObject(o, "f", number_array(p->f, p->n, false));
     if (p->m > 0) {
         cJSON *A = cJSON_AddArrayToObject(o, "A");
-        for (int32_t i = 0; A && i < p->m; ++i) cJSON_AddItemToArray(A, number_array(p->A[i], p->n, false));
+        for (int32_t i = 0; A && i < p->m; ++i)
+            cJSON_AddItemToArray(A, number_array(p->A[i], p->n, false));
         cJSON_AddItemToObject(o, "b", number_array(p->b, p->m, false));
     }
     cJSON_AddItemToObject(o, "lb", number_array(p->lb, p->n, true));

@@ -93,7 +93,8 @@ int main(int argc, char **argv)
         }
         if (ok) {
             if (!qp_json_result(&prob, &res, out, sizeof out)) {
-                fprintf(stderr, "qp-solve: line %ld: result does not fit the output buffer\n", lineno);
+                fprintf(stderr, "qp-solve: line %ld: result does not fit the output buffer\n",
+                        lineno);
                 return 2;
             }
         } else {

@@ -9,8 +9,8 @@
  * QP, so the active set of the last cycle can warm-start this one even when obstacle rows
  * came or went. */
 enum {
-    KEY_JA = RX_OBS_MAX,    /* obstacle rows use key = obstacle index */
-    KEY_UB = 100,           /* + variable index */
+    KEY_JA = RX_OBS_MAX, /* obstacle rows use key = obstacle index */
+    KEY_UB = 100,        /* + variable index */
     KEY_LB = 200
 };
 
@@ -18,7 +18,7 @@ void rx_settings_default(rx_settings *s)
 {
     for (int32_t j = 0; j < RX_N; ++j) s->w1[j] = 1e-2;
     s->xi_m_s = 0.25;
-    s->d_influence_m = 0.30;    /* where the stiffness map of Fig. 4 starts to soften */
+    s->d_influence_m = 0.30; /* where the stiffness map of Fig. 4 starts to soften */
     s->d_safe_m = 0.05;
     s->collision_avoidance = true;
     s->slack_weight = 1e4;
@@ -97,8 +97,8 @@ static void warm_from_keys(qp_workspace *qw, int32_t n, int32_t m, const int32_t
     qp_workspace_set_warm(qw, n, m, slots, k);
 }
 
-static int32_t keys_from_result(const qp_result *r, int32_t n, int32_t m,
-                                const int32_t *row_key, int32_t *keys)
+static int32_t keys_from_result(const qp_result *r, int32_t n, int32_t m, const int32_t *row_key,
+                                int32_t *keys)
 {
     for (int32_t i = 0; i < r->n_active; ++i) {
         int32_t sl = r->active[i];
@@ -113,8 +113,8 @@ static void stop(rx_result *res)
     res->mode = RX_MODE_STOP;
 }
 
-rx_mode rx_process(const rx_model *m, const rx_settings *s, const rx_input *in,
-                     rx_workspace *w, rx_result *res, uint32_t dt_us)
+rx_mode rx_process(const rx_model *m, const rx_settings *s, const rx_input *in, rx_workspace *w,
+                   rx_result *res, uint32_t dt_us)
 {
     assert(in->n_obs >= 0 && in->n_obs <= RX_OBS_MAX);
     assert(s->d_influence_m > s->d_safe_m && s->xi_m_s > 0.0 && s->slack_weight > 0.0);
@@ -223,8 +223,7 @@ rx_mode rx_process(const rx_model *m, const rx_settings *s, const rx_input *in,
         ps->b[r] = p->b[r];
         w->row_key_slack[r] = w->row_key[r];
     }
-    warm_from_keys(&w->w_slack, n, rows, w->row_key_slack, w->warm_key_slack,
-                   w->n_warm_key_slack);
+    warm_from_keys(&w->w_slack, n, rows, w->row_key_slack, w->warm_key_slack, w->n_warm_key_slack);
     qp_status st2 = qp_solve(ps, &s->qp, &w->w_slack, &w->res);
     res->slack_status = st2;
     res->n_solved = 2;

@@ -35,28 +35,28 @@
 
 #include "host/qp/qp.h"
 
-#define RX_N 7              /* joints */
-#define RX_OBS_MAX 16       /* obstacle rows (closest points) per cycle */
+#define RX_N       7  /* joints */
+#define RX_OBS_MAX 16 /* obstacle rows (closest points) per cycle */
 
 typedef enum {
-    RX_MODE_QP = 0,         /* exact solution of (1)-(4) */
-    RX_MODE_SLACK,          /* constraints conflicted: least-violation slack QP */
-    RX_MODE_STOP            /* no QP answer (or bad input): qd = 0 */
+    RX_MODE_QP = 0, /* exact solution of (1)-(4) */
+    RX_MODE_SLACK,  /* constraints conflicted: least-violation slack QP */
+    RX_MODE_STOP    /* no QP answer (or bad input): qd = 0 */
 } rx_mode;
 
 /* Constant robot data (the model). */
 typedef struct {
-    double q_lb_rad[RX_N], q_ub_rad[RX_N];          /* position limits */
-    double qd_lb_rad_s[RX_N], qd_ub_rad_s[RX_N];    /* velocity limits, qd_lb <= 0 <= qd_ub */
+    double q_lb_rad[RX_N], q_ub_rad[RX_N];       /* position limits */
+    double qd_lb_rad_s[RX_N], qd_ub_rad_s[RX_N]; /* velocity limits, qd_lb <= 0 <= qd_ub */
 } rx_model;
 
 typedef struct {
-    double w1[RX_N];            /* diag regularisation of H (2), > 0 */
-    double xi_m_s;              /* approach speed allowed at d_influence, > 0 */
-    double d_influence_m;       /* obstacles nearer than this constrain the motion */
-    double d_safe_m;            /* approach speed limit 0 here, retreat nearer; < d_influence */
-    bool collision_avoidance;   /* false: no rows (3) at all, as in the paper's experiments */
-    double slack_weight;        /* w_s of the conflict QP, > 0 */
+    double w1[RX_N];          /* diag regularisation of H (2), > 0 */
+    double xi_m_s;            /* approach speed allowed at d_influence, > 0 */
+    double d_influence_m;     /* obstacles nearer than this constrain the motion */
+    double d_safe_m;          /* approach speed limit 0 here, retreat nearer; < d_influence */
+    bool collision_avoidance; /* false: no rows (3) at all, as in the paper's experiments */
+    double slack_weight;      /* w_s of the conflict QP, > 0 */
     qp_settings qp;
 } rx_settings;
 
@@ -70,41 +70,41 @@ typedef struct {
     double s_hat[RX_OBS_MAX][3];    /* unit direction robot point -> obstacle (3) */
     double Jc[RX_OBS_MAX][3][RX_N]; /* translational Jacobian of the robot point (3 x 7) */
     bool has_ja;
-    double Ja[RX_N];                /* (1 x 7) Jacobian of the weighted summed distance */
+    double Ja[RX_N]; /* (1 x 7) Jacobian of the weighted summed distance */
     bool has_f_extra;
-    double f_extra[RX_N];           /* extra linear term, e.g. -J_mc' w2 of (12) */
+    double f_extra[RX_N]; /* extra linear term, e.g. -J_mc' w2 of (12) */
 } rx_input;
 
 typedef struct {
-    qp_problem qp;                /* n = 7: the exact QP */
-    qp_problem qp_slack;          /* n = 8: the conflict QP */
+    qp_problem qp;       /* n = 7: the exact QP */
+    qp_problem qp_slack; /* n = 8: the conflict QP */
     qp_workspace w, w_slack;
     qp_result res;
-    int32_t row_key[QP_M_MAX];      /* where each row of qp came from (see reactive.c) */
+    int32_t row_key[QP_M_MAX]; /* where each row of qp came from (see reactive.c) */
     int32_t row_key_slack[QP_M_MAX];
-    int32_t warm_key[QP_N_MAX + 1];      /* active keys of the last exact solve */
+    int32_t warm_key[QP_N_MAX + 1]; /* active keys of the last exact solve */
     int32_t n_warm_key;
     int32_t warm_key_slack[QP_N_MAX + 1];
     int32_t n_warm_key_slack;
-    uint32_t n_bad_input;           /* soft errors: non-finite input */
-    uint32_t n_conflicts;           /* cycles that needed the slack QP */
-    uint32_t n_stops;               /* cycles that fell back to a stop */
+    uint32_t n_bad_input; /* soft errors: non-finite input */
+    uint32_t n_conflicts; /* cycles that needed the slack QP */
+    uint32_t n_stops;     /* cycles that fell back to a stop */
 } rx_workspace;
 
 typedef struct {
-    double qd_rad_s[RX_N];          /* the joint velocity command (7) */
+    double qd_rad_s[RX_N]; /* the joint velocity command (7) */
     rx_mode mode;
-    int32_t n_solved;               /* QPs solved in this cycle: 0 (non-finite input: stop
+    int32_t n_solved;            /* QPs solved in this cycle: 0 (non-finite input: stop
                                        without a QP), 1 (the exact QP), 2 (and the slack QP) */
-    qp_status qp_status;          /* status of the exact QP (QP_INVALID when n_solved = 0) */
-    qp_status slack_status;       /* status of the slack QP (QP_INVALID when n_solved < 2) */
-    double slack_m_s;               /* sigma of the conflict QP (0 in RX_MODE_QP) */
-    int32_t n_rows;                 /* rows of (3) in this cycle */
-    int32_t iterations;             /* QP steps in this cycle (both QPs) */
-    uint64_t solve_ns;              /* qp_solve() wall time of this cycle's QPs, summed
+    qp_status qp_status;         /* status of the exact QP (QP_INVALID when n_solved = 0) */
+    qp_status slack_status;      /* status of the slack QP (QP_INVALID when n_solved < 2) */
+    double slack_m_s;            /* sigma of the conflict QP (0 in RX_MODE_QP) */
+    int32_t n_rows;              /* rows of (3) in this cycle */
+    int32_t iterations;          /* QP steps in this cycle (both QPs) */
+    uint64_t solve_ns;           /* qp_solve() wall time of this cycle's QPs, summed
                                        (s->qp.clock; 0 without a clock or without a QP) */
-    double xd_a_m_s[RX_OBS_MAX];    /* approach limit per obstacle (NAN: no row) */
-    bool obs_active[RX_OBS_MAX];    /* obstacle row active at the solution */
+    double xd_a_m_s[RX_OBS_MAX]; /* approach limit per obstacle (NAN: no row) */
+    bool obs_active[RX_OBS_MAX]; /* obstacle row active at the solution */
 } rx_result;
 
 void rx_settings_default(rx_settings *s);
@@ -115,7 +115,7 @@ void rx_workspace_init(rx_workspace *w);
 double rx_approach_limit(const rx_settings *s, double d_m);
 /* One control cycle: builds and solves the QP, writes the command. dt_us = cycle period
  * (0: bounds exactly as (4)). Returns the mode. */
-rx_mode rx_process(const rx_model *m, const rx_settings *s, const rx_input *in,
-                     rx_workspace *w, rx_result *res, uint32_t dt_us);
+rx_mode rx_process(const rx_model *m, const rx_settings *s, const rx_input *in, rx_workspace *w,
+                   rx_result *res, uint32_t dt_us);
 
 #endif

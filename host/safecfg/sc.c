@@ -48,14 +48,14 @@ void sc_manipulability(const kin_data *d, uint32_t link, const double c_w[3], co
             double dz[3] = {0, 0, 0}, dp[3] = {0, 0, 0}, dc[3] = {0, 0, 0}, t[3];
             if (moves_axis) {
                 double rkl[3];
-                kv_cross(zl, zk, dz);          /* dz_k/dq_l = z_l x z_k */
+                kv_cross(zl, zk, dz); /* dz_k/dq_l = z_l x z_k */
                 kv_sub(pk, pl, rkl);
-                kv_cross(zl, rkl, dp);         /* dp_k/dq_l = z_l x (p_k - p_l) */
+                kv_cross(zl, rkl, dp); /* dp_k/dq_l = z_l x (p_k - p_l) */
             }
             if (moves_c) {
                 double rcl[3];
                 kv_sub(c_w, pl, rcl);
-                kv_cross(zl, rcl, dc);         /* dc/dq_l = z_l x (c - p_l) */
+                kv_cross(zl, rcl, dc); /* dc/dq_l = z_l x (c - p_l) */
             }
             /* (18): dj_k/dq_l = dz x (c - p_k) + z_k x (dc - dp); the flange-rooted chain turns
              * the moving part by -q_l, hence sgn */
@@ -105,7 +105,8 @@ void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const do
     }
 }
 
-void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_result *pr, sc_result *res)
+void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_result *pr,
+                        sc_result *res)
 {
     assert(pr != NULL);
     const uint32_t link = pr->nearest_link;

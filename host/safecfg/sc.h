@@ -23,19 +23,19 @@
 #include "host/perception/perc.h"
 
 typedef struct {
-    uint8_t enabled;  /* off: sc_* return zero terms (the paper compares on/off, Fig. 7) */
-    double w2_gain;   /* weight of the two joints next to the contact link (kept low, section V) */
-    double w2_decay;  /* factor per joint further from the contact link, 0..1 */
+    uint8_t enabled; /* off: sc_* return zero terms (the paper compares on/off, Fig. 7) */
+    double w2_gain;  /* weight of the two joints next to the contact link (kept low, section V) */
+    double w2_decay; /* factor per joint further from the contact link, 0..1 */
 } sc_settings;
 
-void sc_settings_default(sc_settings *s);   /* enabled, gain 0.05, decay 0.5 */
+void sc_settings_default(sc_settings *s); /* enabled, gain 0.05, decay 0.5 */
 
 typedef struct {
-    uint32_t link;                 /* contact link 1..7, 0 = none (all terms zero) */
-    double m_c[KIN_NJ];            /* [m'_c (1..i); m''_c (i+1..n)] */
-    double j_mc[KIN_NJ][KIN_NJ];   /* d m_c / d q (7 x 7), J' and J'' stacked */
+    uint32_t link;               /* contact link 1..7, 0 = none (all terms zero) */
+    double m_c[KIN_NJ];          /* [m'_c (1..i); m''_c (i+1..n)] */
+    double j_mc[KIN_NJ][KIN_NJ]; /* d m_c / d q (7 x 7), J' and J'' stacked */
     double w2[KIN_NJ];
-    double f_lin[KIN_NJ];          /* -J_mc^T w2, to add to f of (12) */
+    double f_lin[KIN_NJ]; /* -J_mc^T w2, to add to f of (12) */
 } sc_result;
 
 /* m_c and J_mc for contact point c_w on link `link` (1..7) with unit direction s_hat. */
@@ -51,6 +51,7 @@ void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const do
                 const double s_hat[3], sc_result *res);
 
 /* sc_compute at the nearest link of a perception result (no contact when the cloud was empty). */
-void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_result *pr, sc_result *res);
+void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_result *pr,
+                        sc_result *res);
 
 #endif

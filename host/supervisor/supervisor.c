@@ -8,15 +8,18 @@
 
 /* Wire values from proto/cuff.dbc (cantools' constants; the same for every node and module). */
 #define NODE_OPERATIONAL CUFF_HB_N1_STATE_OPERATIONAL_CHOICE
-#define TOF_VALID CUFF_PROX_N1_P0_M0_STATUS_VALID_CHOICE
-#define TOF_NO_TARGET CUFF_PROX_N1_P0_M0_STATUS_NO_TARGET_CHOICE
-#define TOF_STUCK CUFF_PROX_N1_P0_M0_STATUS_STUCK_CHOICE
+#define TOF_VALID        CUFF_PROX_N1_P0_M0_STATUS_VALID_CHOICE
+#define TOF_NO_TARGET    CUFF_PROX_N1_P0_M0_STATUS_NO_TARGET_CHOICE
+#define TOF_STUCK        CUFF_PROX_N1_P0_M0_STATUS_STUCK_CHOICE
 
 static const char *const KIND_NAMES[SUP_KIND_COUNT] = {
-    "heartbeat_timeout", "frame_timeout", "crc",   "counter",      "dlc",
+    "heartbeat_timeout", "frame_timeout", "crc",          "counter",     "dlc",
     "unknown_id",        "flood",         "stuck_sensor", "implausible", "bus_error"};
 
-const char *sup_kind_name(sup_kind k) { return k < SUP_KIND_COUNT ? KIND_NAMES[k] : "?"; }
+const char *sup_kind_name(sup_kind k)
+{
+    return k < SUP_KIND_COUNT ? KIND_NAMES[k] : "?";
+}
 
 void sup_settings_default(sup_settings *s)
 {
@@ -36,8 +39,8 @@ void sup_init(supervisor *sv, const sup_settings *s)
     sv->speed = 1.0;
 }
 
-static void add_event(supervisor *sv, uint64_t t_us, const char *kind, int8_t node, double latency_ms,
-                      const char *detail)
+static void add_event(supervisor *sv, uint64_t t_us, const char *kind, int8_t node,
+                      double latency_ms, const char *detail)
 {
     assert(sv->events.n < SUP_EVENTS_MAX && "the application clears the events after every call");
     sup_event *e = &sv->events.ev[sv->events.n++];
@@ -45,9 +48,13 @@ static void add_event(supervisor *sv, uint64_t t_us, const char *kind, int8_t no
     snprintf(e->detail, sizeof e->detail, "%s", detail);
 }
 
-void sup_events_clear(supervisor *sv) { sv->events.n = 0; }
+void sup_events_clear(supervisor *sv)
+{
+    sv->events.n = 0;
+}
 
-static void raise_fault(supervisor *sv, uint32_t i, sup_kind k, uint64_t t_us, double latency_ms, const char *detail)
+static void raise_fault(supervisor *sv, uint32_t i, sup_kind k, uint64_t t_us, double latency_ms,
+                        const char *detail)
 {
     sup_node *n = &sv->node[i];
     n->last_bad_us = t_us;
@@ -71,10 +78,10 @@ static void check_counters(supervisor *sv, uint32_t i, const canrx_node *cn, uin
     sup_node *n = &sv->node[i];
     const canrx_counters *c = &cn->cnt, *s = &n->seen;
     char d[96];
-#define DELTA(field, kind, label)                                                              \
-    if (c->field > s->field) {                                                                 \
-        snprintf(d, sizeof d, "%u %s", (unsigned)(c->field - s->field), label);               \
-        raise_fault(sv, i, kind, t_us, -1.0, d);                                           \
+#define DELTA(field, kind, label)                                               \
+    if (c->field > s->field) {                                                  \
+        snprintf(d, sizeof d, "%u %s", (unsigned)(c->field - s->field), label); \
+        raise_fault(sv, i, kind, t_us, -1.0, d);                                \
     }
     DELTA(missing, SUP_FRAME_TIMEOUT, "PROX frames missing at the deadline")
     DELTA(bad_crc, SUP_CRC, "frames with a bad E2E CRC")
@@ -90,7 +97,8 @@ static void check_counters(supervisor *sv, uint32_t i, const canrx_node *cn, uin
 }
 
 /* Plausibility of the module data of the current SYNC cycle. */
-static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint8_t modules, uint64_t t_us)
+static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint8_t modules,
+                          uint64_t t_us)
 {
     sup_node *n = &sv->node[i];
     for (uint32_t m = 0; m < modules; m++) {
@@ -99,8 +107,10 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
         char d[96];
         if (md->tof_status == TOF_VALID && n->prev_rx_us[m] != 0 && md->rx_us > n->prev_rx_us[m]) {
             const double dt_s = 1e-6 * (double)(md->rx_us - n->prev_rx_us[m]);
-            const double rate = 1e-3 * (double)(md->range_mm > n->prev_range_mm[m] ? md->range_mm - n->prev_range_mm[m]
-                                                                                      : n->prev_range_mm[m] - md->range_mm) /
+            const double rate = 1e-3 *
+                                (double)(md->range_mm > n->prev_range_mm[m]
+                                             ? md->range_mm - n->prev_range_mm[m]
+                                             : n->prev_range_mm[m] - md->range_mm) /
                                 (dt_s > 0.005 ? dt_s : 0.005);
             if (n->prev_range_mm[m] != 0 && rate > sv->set.range_rate_max_m_s) {
                 snprintf(d, sizeof d, "module %u range jumped %u -> %u mm", (unsigned)m,
@@ -122,16 +132,19 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
         }
         if (md->tof_status == TOF_STUCK || n->same_cycles[m] >= sv->set.stuck_cycles) {
             snprintf(d, sizeof d, "module %u ToF %s at %u mm", (unsigned)m,
-                     md->tof_status == TOF_STUCK ? "reported stuck" : "unchanged", (unsigned)n->same_range_mm[m]);
+                     md->tof_status == TOF_STUCK ? "reported stuck" : "unchanged",
+                     (unsigned)n->same_range_mm[m]);
             raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, d);
         }
         /* Capacitive near means something within a few cm; a ToF that sees nothing in its
          * whole range (NO_TARGET) or something beyond cap_tof_far_mm contradicts it. */
-        const bool contradict = md->cap && ((md->tof_status == TOF_VALID && md->range_mm > sv->set.cap_tof_far_mm) ||
+        const bool contradict = md->cap && ((md->tof_status == TOF_VALID &&
+                                             md->range_mm > sv->set.cap_tof_far_mm) ||
                                             md->tof_status == TOF_NO_TARGET);
         n->contradict_cycles[m] = contradict ? n->contradict_cycles[m] + 1 : 0;
         if (n->contradict_cycles[m] >= sv->set.implausible_cycles) {
-            snprintf(d, sizeof d, "module %u capacitive near while ToF reads %u mm", (unsigned)m, (unsigned)md->range_mm);
+            snprintf(d, sizeof d, "module %u capacitive near while ToF reads %u mm", (unsigned)m,
+                     (unsigned)md->range_mm);
             raise_fault(sv, i, SUP_IMPLAUSIBLE, t_us, -1.0, d);
         }
         n->prev_range_mm[m] = md->tof_status == TOF_VALID ? md->range_mm : 0;
@@ -140,8 +153,8 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
     }
 }
 
-void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped, uint64_t t_us,
-              uint64_t now_us, bool link_forced_near[7])
+void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped,
+              uint64_t t_us, uint64_t now_us, bool link_forced_near[7])
 {
     if (bus_dropped > sv->seen_dropped) {
         sv->seen_dropped = bus_dropped;
@@ -154,14 +167,16 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
         sup_node *n = &sv->node[i];
         const canrx_node *cn = &rx->node[i];
         check_counters(sv, i, cn, t_us);
-        if (bus_unknown) raise_fault(sv, i, SUP_UNKNOWN_ID, t_us, -1.0, "frames at ids unknown on the cuff bus");
+        if (bus_unknown)
+            raise_fault(sv, i, SUP_UNKNOWN_ID, t_us, -1.0, "frames at ids unknown on the cuff bus");
         if (bus_flood) raise_fault(sv, i, SUP_FLOOD, t_us, -1.0, "cuff bus flooded");
         const uint64_t hb_age = cn->hb_seen && now_us > cn->hb_rx_us ? now_us - cn->hb_rx_us : 0;
         if (cn->hb_seen && hb_age > sv->set.hb_timeout_us) {
             char d[64];
             snprintf(d, sizeof d, "no heartbeat for %.0f ms", 1e-3 * (double)hb_age);
             /* latency from the first heartbeat that did not come (one period after the last) */
-            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, 1e-3 * (double)(hb_age - SUP_HB_PERIOD_US), d);
+            raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us,
+                        1e-3 * (double)(hb_age - SUP_HB_PERIOD_US), d);
         }
         if (cn->hb_seen && cn->state != NODE_OPERATIONAL) {
             raise_fault(sv, i, SUP_HEARTBEAT_TIMEOUT, t_us, -1.0, "node not operational");
@@ -193,11 +208,11 @@ void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, ui
     const bool stop = sv->n_untrusted > 1;
     if (stop != sv->stop)
         add_event(sv, t_us, stop ? "soft_stop" : "soft_stop_end", 0, -1.0,
-                  stop ? "more than one cuff untrusted: controlled soft stop" : "at most one cuff untrusted");
+                  stop ? "more than one cuff untrusted: controlled soft stop"
+                       : "at most one cuff untrusted");
     sv->stop = stop;
     sv->speed = stop ? 0.0 : sv->n_untrusted ? sv->set.degraded_speed : 1.0;
 }
-
 
 bool sup_awaited(const supervisor *sv, const canrx_state *rx, uint32_t i, uint64_t now_us)
 {

@@ -34,7 +34,7 @@
 #include "cuff_desc.h"
 #include "host/canrx/canrx.h"
 
-#define SUP_HB_PERIOD_US 100000u  /* the nodes' heartbeat period (proto/cuff.dbc) */
+#define SUP_HB_PERIOD_US 100000u /* the nodes' heartbeat period (proto/cuff.dbc) */
 
 typedef enum {
     SUP_HEARTBEAT_TIMEOUT = 0,
@@ -51,37 +51,38 @@ typedef enum {
 } sup_kind;
 
 typedef struct {
-    uint32_t hb_timeout_us;       /* 300 ms: three 100 ms heartbeat periods */
-    uint32_t recover_us;          /* healthy this long before a fault clears: 500 ms */
-    double degraded_speed;        /* task speed with one cuff untrusted: 0.3 */
-    double range_rate_max_m_s;    /* faster range changes are implausible: 5 m/s */
-    uint32_t cap_tof_far_mm;      /* capacitive "touching" while ToF sees beyond this: 300 mm */
-    uint32_t implausible_cycles;  /* ... for this many SYNC cycles in a row: 5 */
-    uint32_t stuck_cycles;        /* a valid range unchanged to the mm this many SYNC cycles: 50 */
+    uint32_t hb_timeout_us;      /* 300 ms: three 100 ms heartbeat periods */
+    uint32_t recover_us;         /* healthy this long before a fault clears: 500 ms */
+    double degraded_speed;       /* task speed with one cuff untrusted: 0.3 */
+    double range_rate_max_m_s;   /* faster range changes are implausible: 5 m/s */
+    uint32_t cap_tof_far_mm;     /* capacitive "touching" while ToF sees beyond this: 300 mm */
+    uint32_t implausible_cycles; /* ... for this many SYNC cycles in a row: 5 */
+    uint32_t stuck_cycles;       /* a valid range unchanged to the mm this many SYNC cycles: 50 */
 } sup_settings;
 
 typedef struct {
     bool active[SUP_KIND_COUNT];
-    uint64_t since_us[SUP_KIND_COUNT];   /* plant time of detection */
-    uint64_t last_bad_us;                /* plant time the cuff last looked faulty */
+    uint64_t since_us[SUP_KIND_COUNT]; /* plant time of detection */
+    uint64_t last_bad_us;              /* plant time the cuff last looked faulty */
     bool untrusted;
-    canrx_counters seen;                 /* counters at the last check */
+    canrx_counters seen; /* counters at the last check */
     uint32_t seen_bus_unknown, seen_bus_flood;
     uint16_t prev_range_mm[CUFF_MODULES_MAX];
     uint32_t prev_cycle[CUFF_MODULES_MAX];
     uint64_t prev_rx_us[CUFF_MODULES_MAX];
     uint32_t contradict_cycles[CUFF_MODULES_MAX];
-    uint16_t same_range_mm[CUFF_MODULES_MAX];   /* the last valid range, for the stuck check */
-    uint32_t same_cycles[CUFF_MODULES_MAX];     /* SYNC cycles it has been valid and unchanged */
-    uint32_t faults;                     /* faults detected since start */
+    uint16_t same_range_mm[CUFF_MODULES_MAX]; /* the last valid range, for the stuck check */
+    uint32_t same_cycles[CUFF_MODULES_MAX];   /* SYNC cycles it has been valid and unchanged */
+    uint32_t faults;                          /* faults detected since start */
 } sup_node;
 
 /* One event: a fault raised, a cuff recovered, the soft stop begun or ended. */
 typedef struct {
-    uint64_t t_us;                 /* plant time */
-    const char *kind;              /* a fault kind's name (sup_kind_name), "recovered", "soft_stop", "soft_stop_end" */
-    int8_t node;                   /* cuff 1..3, 0: none in particular */
-    double latency_ms;             /* from the cause, where known; else -1 */
+    uint64_t t_us; /* plant time */
+    const char
+        *kind; /* a fault kind's name (sup_kind_name), "recovered", "soft_stop", "soft_stop_end" */
+    int8_t node;       /* cuff 1..3, 0: none in particular */
+    double latency_ms; /* from the cause, where known; else -1 */
     char detail[96];
 } sup_event;
 
@@ -99,10 +100,10 @@ typedef struct {
     sup_node node[CUFF_COUNT];
     uint64_t bus_errors, seen_dropped;
     uint32_t n_untrusted;
-    bool stop;                           /* controlled soft stop in force */
-    double speed;                        /* task speed factor for the controller */
+    bool stop;    /* controlled soft stop in force */
+    double speed; /* task speed factor for the controller */
     uint32_t faults_total, recoveries_total;
-    sup_events events;                   /* raised since the last sup_events_clear */
+    sup_events events; /* raised since the last sup_events_clear */
 } supervisor;
 
 void sup_settings_default(sup_settings *s);
@@ -115,8 +116,8 @@ void sup_events_clear(supervisor *sv);
  * cuffs in link_forced_near (links 1..7 at 0..6). t_us: plant time; now_us: the clock the
  * receive times are on (plant time in SIL, the monotonic clock in HIL); bus_dropped: frames the
  * bus layer itself dropped or failed to write. */
-void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped, uint64_t t_us,
-              uint64_t now_us, bool link_forced_near[7]);
+void sup_step(supervisor *sv, const canrx_config *rxc, const canrx_state *rx, uint64_t bus_dropped,
+              uint64_t t_us, uint64_t now_us, bool link_forced_near[7]);
 const char *sup_kind_name(sup_kind k);
 /* Lockstep: whether to wait for node i's frames after a SYNC. Not for a node whose heartbeat is
  * overdue (now_us on the receive clock): it is silent, and waiting the full bound every SYNC

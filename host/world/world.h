@@ -16,45 +16,45 @@
 
 #include <stdint.h>
 
-#define WORLD_NJ 7u
-#define WORLD_DT_US 1000u             /* control period: one step */
+#define WORLD_NJ    7u
+#define WORLD_DT_US 1000u /* control period: one step */
 
 /* world_truth.world values besides an obstacle slot 0.. */
-#define WORLD_CONTACT_NONE (-1)
+#define WORLD_CONTACT_NONE  (-1)
 #define WORLD_CONTACT_FLOOR (-2)
 
 typedef enum {
     WORLD_OK = 0,
-    WORLD_ERROR = 1                   /* the call did its work, but something around it failed
+    WORLD_ERROR = 1 /* the call did its work, but something around it failed
                                          (e.g. the rig's stimulus write); counted by the caller */
 } world_status;
 
 typedef struct {
-    double t_s;                       /* time since reset */
+    double t_s; /* time since reset */
     double q_rad[WORLD_NJ];
     double qd_rad_s[WORLD_NJ];
-    double tau_msr_nm[WORLD_NJ];      /* joint torque sensors: link-side torque, with noise */
-    double tau_ext_nm[WORLD_NJ];      /* external joint torque: a real iiwa's estimate (FRI), the
+    double tau_msr_nm[WORLD_NJ]; /* joint torque sensors: link-side torque, with noise */
+    double tau_ext_nm[WORLD_NJ]; /* external joint torque: a real iiwa's estimate (FRI), the
                                          simulator's truth (J^T of the contact forces); for
                                          telemetry, the controller does not use it */
 } world_state;
 
 typedef struct {
-    uint32_t n_points;                /* robot-world contact points in the last step */
-    double force_n;                   /* sum of their force magnitudes (last step) */
-    double peak_force_n;              /* largest force_n since reset */
-    double impulse_ns;                /* integral of force_n dt since reset */
-    double point_m[3];                /* point of the strongest contact (world frame), last step */
-    int32_t link;                     /* its robot link 0..7, 8 = payload; -1 none */
-    int32_t world;                    /* its obstacle slot, WORLD_CONTACT_FLOOR or _NONE */
+    uint32_t n_points;   /* robot-world contact points in the last step */
+    double force_n;      /* sum of their force magnitudes (last step) */
+    double peak_force_n; /* largest force_n since reset */
+    double impulse_ns;   /* integral of force_n dt since reset */
+    double point_m[3];   /* point of the strongest contact (world frame), last step */
+    int32_t link;        /* its robot link 0..7, 8 = payload; -1 none */
+    int32_t world;       /* its obstacle slot, WORLD_CONTACT_FLOOR or _NONE */
 } world_truth;
 
 typedef struct {
-    uint64_t steps;                   /* control steps since reset */
-    uint64_t saturations[WORLD_NJ];   /* commands clipped at the torque limit, per joint */
-    uint64_t bad_commands;            /* non-finite torque commands (replaced by 0 Nm) */
-    uint64_t physics_warnings;        /* simulator warnings (a real robot: 0) */
-    uint64_t collision_skips;         /* simulator: collision passes skipped (a real robot: 0) */
+    uint64_t steps;                 /* control steps since reset */
+    uint64_t saturations[WORLD_NJ]; /* commands clipped at the torque limit, per joint */
+    uint64_t bad_commands;          /* non-finite torque commands (replaced by 0 Nm) */
+    uint64_t physics_warnings;      /* simulator warnings (a real robot: 0) */
+    uint64_t collision_skips;       /* simulator: collision passes skipped (a real robot: 0) */
 } world_stats;
 
 typedef struct world {

@@ -32,8 +32,7 @@ uint8_t e2e_p11_crc(const e2e_p11_config *cfg, const uint8_t *data, size_t len)
     return (uint8_t)(crc ^ 0xFFu);
 }
 
-int e2e_p11_protect(const e2e_p11_config *cfg, e2e_p11_protect_state *st, uint8_t *data,
-                    size_t len)
+int e2e_p11_protect(const e2e_p11_config *cfg, e2e_p11_protect_state *st, uint8_t *data, size_t len)
 {
     assert(cfg && st && data);
     if (len < E2E_P11_LEN_MIN || len > E2E_P11_LEN_MAX) {
@@ -68,8 +67,7 @@ e2e_p11_status e2e_p11_check(const e2e_p11_config *cfg, e2e_p11_check_state *st,
     if (len < E2E_P11_LEN_MIN || len > E2E_P11_LEN_MAX) {
         return E2E_P11_BAD_CRC;
     }
-    if (cfg->mode == E2E_P11_DATAID_NIBBLE &&
-        (data[1] >> 4) != ((cfg->data_id >> 8) & 0x0Fu)) {
+    if (cfg->mode == E2E_P11_DATAID_NIBBLE && (data[1] >> 4) != ((cfg->data_id >> 8) & 0x0Fu)) {
         return E2E_P11_BAD_CRC;
     }
     if (e2e_p11_crc(cfg, data, len) != data[0]) {

@@ -3,8 +3,8 @@
  *
  * Layout (CRC offset 0, counter offset 8): byte 0 = CRC-8/SAE-J1850 polynomial 0x1D; Profile
  * 11 runs the register from 0x00 without final xor (checked against the published vectors
- * and the autosar-e2e package), bits 8..11 = alive counter 0..14 (14 wraps to 0). The CRC covers the 16-bit
- * data ID, which is never sent, then bytes 1..len-1:
+ * and the autosar-e2e package), bits 8..11 = alive counter 0..14 (14 wraps to 0). The CRC
+ * covers the 16-bit data ID, which is never sent, then bytes 1..len-1:
  *   variant 11A (E2E_P11_DATAID_BOTH):   id low byte, id high byte, data[1..]
  *   variant 11C (E2E_P11_DATAID_NIBBLE): id low byte, 0x00, data[1..]; the low nibble of the
  *                                        id's high byte is sent in bits 12..15 and checked.
@@ -17,13 +17,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define E2E_P11_COUNTER_MAX 14u   /* counter runs 0..14 */
-#define E2E_P11_LEN_MIN 2u        /* CRC byte + counter byte */
-#define E2E_P11_LEN_MAX 64u
+#define E2E_P11_COUNTER_MAX 14u /* counter runs 0..14 */
+#define E2E_P11_LEN_MIN     2u  /* CRC byte + counter byte */
+#define E2E_P11_LEN_MAX     64u
 
 typedef enum {
-    E2E_P11_DATAID_BOTH = 0,   /* variant 11A */
-    E2E_P11_DATAID_NIBBLE = 1  /* variant 11C */
+    E2E_P11_DATAID_BOTH = 0,  /* variant 11A */
+    E2E_P11_DATAID_NIBBLE = 1 /* variant 11C */
 } e2e_p11_dataid_mode;
 
 /* Settings of one protected message (sender and receiver use the same). */
@@ -41,16 +41,16 @@ typedef struct {
 /* Receiver state. Zero-initialise (or e2e_p11_check_init) before the first frame. */
 typedef struct {
     uint8_t last_counter;
-    uint8_t synced;            /* 0 until the first frame with a good CRC */
+    uint8_t synced; /* 0 until the first frame with a good CRC */
 } e2e_p11_check_state;
 
 /* The receiver's classification of one frame. */
 typedef enum {
-    E2E_P11_OK = 0,            /* counter advanced by 1, or first frame after init */
-    E2E_P11_OK_SOME_LOST = 1,  /* counter advanced by 2..max_delta_counter */
-    E2E_P11_REPEATED = 2,      /* same counter as the last frame */
-    E2E_P11_WRONG_SEQUENCE = 3,/* counter jumped further, went back, or is 15 */
-    E2E_P11_BAD_CRC = 4        /* CRC (or 11C id nibble, or length) wrong: state unchanged */
+    E2E_P11_OK = 0,             /* counter advanced by 1, or first frame after init */
+    E2E_P11_OK_SOME_LOST = 1,   /* counter advanced by 2..max_delta_counter */
+    E2E_P11_REPEATED = 2,       /* same counter as the last frame */
+    E2E_P11_WRONG_SEQUENCE = 3, /* counter jumped further, went back, or is 15 */
+    E2E_P11_BAD_CRC = 4         /* CRC (or 11C id nibble, or length) wrong: state unchanged */
 } e2e_p11_status;
 
 /* CRC-8/SAE-J1850 (init 0xFF, xorout 0xFF) of len bytes continuing from crc_in: pass 0x00 to

@@ -14,40 +14,40 @@
 
 #include "sim/scenario/scen.h"
 
-#define PLANT_NJ 7u
-#define PLANT_DT_US 1000u            /* control period */
+#define PLANT_NJ    7u
+#define PLANT_DT_US 1000u /* control period */
 
 /* contact.world values besides an obstacle slot 0..SCEN_OBST_MAX-1 */
-#define PLANT_WORLD_NONE (-1)
+#define PLANT_WORLD_NONE  (-1)
 #define PLANT_WORLD_FLOOR (-2)
 
-typedef struct plant plant;   /* opaque: the implementation's model and data */
+typedef struct plant plant; /* opaque: the implementation's model and data */
 
 typedef struct {
-    double t_s;                       /* simulated time since reset */
+    double t_s; /* simulated time since reset */
     double q_rad[PLANT_NJ];
     double qd_rad_s[PLANT_NJ];
-    double tau_msr_nm[PLANT_NJ];      /* joint torque sensors: link-side torque (motor torque
+    double tau_msr_nm[PLANT_NJ]; /* joint torque sensors: link-side torque (motor torque
                                          minus joint friction and damping), with noise */
-    double tau_ext_nm[PLANT_NJ];      /* true external joint torque, J^T of the contact forces */
+    double tau_ext_nm[PLANT_NJ]; /* true external joint torque, J^T of the contact forces */
 } plant_state;
 
 typedef struct {
-    uint32_t n_points;                /* robot-world contact points in the last physics step */
-    double force_n;                   /* sum of their force magnitudes (last physics step) */
-    double peak_force_n;              /* largest force_n since reset */
-    double impulse_ns;                /* integral of force_n dt since reset */
-    double point_m[3];                /* point of the strongest contact (world), last step */
-    int32_t link;                     /* its robot link 0..7, 8 = payload; -1 none */
-    int32_t world;                    /* its obstacle slot, PLANT_WORLD_FLOOR, or PLANT_WORLD_NONE */
+    uint32_t n_points;   /* robot-world contact points in the last physics step */
+    double force_n;      /* sum of their force magnitudes (last physics step) */
+    double peak_force_n; /* largest force_n since reset */
+    double impulse_ns;   /* integral of force_n dt since reset */
+    double point_m[3];   /* point of the strongest contact (world), last step */
+    int32_t link;        /* its robot link 0..7, 8 = payload; -1 none */
+    int32_t world;       /* its obstacle slot, PLANT_WORLD_FLOOR, or PLANT_WORLD_NONE */
 } plant_contact;
 
 typedef struct {
-    uint64_t steps;                   /* control steps since reset */
-    uint64_t saturations[PLANT_NJ];   /* commands clipped at the torque limit, per joint */
-    uint64_t bad_commands;            /* non-finite torque commands (replaced by 0 Nm) */
-    uint64_t physics_warnings;        /* MuJoCo warnings (instability, contact overflow) */
-    uint64_t collision_skips;         /* steps whose collision pass was skipped: no contact was
+    uint64_t steps;                 /* control steps since reset */
+    uint64_t saturations[PLANT_NJ]; /* commands clipped at the torque limit, per joint */
+    uint64_t bad_commands;          /* non-finite torque commands (replaced by 0 Nm) */
+    uint64_t physics_warnings;      /* MuJoCo warnings (instability, contact overflow) */
+    uint64_t collision_skips;       /* steps whose collision pass was skipped: no contact was
                                          possible (plant_set_contact_cull) */
 } plant_stats;
 

@@ -22,27 +22,27 @@
 
 #include <mujoco/mujoco.h>
 
-#define PC_PAIRS_MAX 256u     /* the model has 12 arm geoms x (floor + used obstacles) */
+#define PC_PAIRS_MAX 256u /* the model has 12 arm geoms x (floor + used obstacles) */
 #define PC_GEOMS_MAX 64u
-#define PC_NJ 7u
+#define PC_NJ        7u
 /* Bound on the distance of any arm geom centre from any joint axis (m): the iiwa 7 with its
  * flange and payload stays within 1.3 m of its base; 2 m leaves room for longer tools. */
 #define PC_REACH_M 2.0
-#define PC_GUARD_M 1e-3       /* clearance the cull demands beyond the margins, for rounding */
+#define PC_GUARD_M 1e-3 /* clearance the cull demands beyond the margins, for rounding */
 
 typedef struct {
-    uint8_t s1, s2;           /* slots in the pose cache; s1 moves with the arm if either does */
+    uint8_t s1, s2; /* slots in the pose cache; s1 moves with the arm if either does */
 } pc_pair;
 
 typedef struct {
     pc_pair pair[PC_PAIRS_MAX];
     uint32_t n_pair;
-    int overflow;                        /* more pairs or geoms than fit: never cull */
-    int geom[PC_GEOMS_MAX];              /* MuJoCo geom of each cache slot */
-    uint8_t on_arm[PC_GEOMS_MAX];        /* moves with the joints */
+    int overflow;                 /* more pairs or geoms than fit: never cull */
+    int geom[PC_GEOMS_MAX];       /* MuJoCo geom of each cache slot */
+    uint8_t on_arm[PC_GEOMS_MAX]; /* moves with the joints */
     uint32_t n_geom;
-    int qadr[PC_NJ];                     /* qpos address of each arm joint */
-    double q_last[PC_NJ];                /* joints at the last mj_step1 (geom_xpos's state) */
+    int qadr[PC_NJ];      /* qpos address of each arm joint */
+    double q_last[PC_NJ]; /* joints at the last mj_step1 (geom_xpos's state) */
     /* pose cache of one test: centre, rotation (row-major, geom frame to world) */
     double c[PC_GEOMS_MAX][3];
     double r[PC_GEOMS_MAX][9];

@@ -1,4 +1,5 @@
-/* The plant on MuJoCo 2.2.2: see sim/plant/plant.h for the interface, docs/plant.md for the model. */
+/* The plant on MuJoCo 2.2.2: see sim/plant/plant.h for the interface, docs/plant.md for the
+ * model. */
 #include "sim/plant/plant_mujoco.h"
 
 #include <assert.h>
@@ -10,20 +11,20 @@
 #include "common/xrng.h"
 #include "sim/plant/plant_cull.h"
 
-#define PLANT_LINKS 9u        /* link0..link7 and the payload */
-#define RNG_STREAM_TAU 3u     /* sens uses 1 and 2 */
+#define PLANT_LINKS    9u /* link0..link7 and the payload */
+#define RNG_STREAM_TAU 3u /* sens uses 1 and 2 */
 
 struct plant {
     mjModel *m;
     mjData *d;
     int qadr[PLANT_NJ], dofadr[PLANT_NJ], act[PLANT_NJ];
-    int body[PLANT_LINKS];                 /* MuJoCo body of link 0..7, [8] payload */
+    int body[PLANT_LINKS]; /* MuJoCo body of link 0..7, [8] payload */
     int flange_site;
     int obs_body[SCEN_OBST_MAX], obs_geom[SCEN_OBST_MAX], obs_mocap[SCEN_OBST_MAX];
     double payload_mass0, payload_inertia0[3];
     double tau_max[PLANT_NJ];
 
-    scen_scenario sc;                      /* the scenario of the last reset */
+    scen_scenario sc; /* the scenario of the last reset */
     sens_model sm;
     sens_data sd;
     stim_enc enc;
@@ -33,16 +34,19 @@ struct plant {
     plant_contact ct;
     plant_stats stats;
 
-    plant_cull cull;                       /* sim/plant/plant_cull.h */
-    int cull_on;                           /* plant_set_contact_cull */
+    plant_cull cull; /* sim/plant/plant_cull.h */
+    int cull_on;     /* plant_set_contact_cull */
 };
 
 static int find_id(const mjModel *m, int type, const char *name, char *err, size_t err_len)
 {
     const int id = mj_name2id(m, type, name);
     if (id < 0)
-        snprintf(err, err_len, "model has no %s '%s'", type == mjOBJ_BODY ? "body" : type == mjOBJ_SITE
-                                                    ? "site" : type == mjOBJ_GEOM ? "geom" : "element",
+        snprintf(err, err_len, "model has no %s '%s'",
+                 type == mjOBJ_BODY   ? "body"
+                 : type == mjOBJ_SITE ? "site"
+                 : type == mjOBJ_GEOM ? "geom"
+                                      : "element",
                  name);
     return id;
 }
@@ -73,7 +77,8 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
         const int jid = mj_name2id(m, mjOBJ_JOINT, name);
         const int aid = mj_name2id(m, mjOBJ_ACTUATOR, name);
         if (jid < 0 || aid < 0 || m->actuator_trnid[2 * aid] != jid) {
-            snprintf(err, err_len, "%s: joint and motor '%s' missing or not paired", model_path, name);
+            snprintf(err, err_len, "%s: joint and motor '%s' missing or not paired", model_path,
+                     name);
             goto fail;
         }
         p->qadr[j] = m->jnt_qposadr[jid];
@@ -86,11 +91,9 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
             snprintf(name, sizeof name, "link%u", (unsigned)l);
         else
             snprintf(name, sizeof name, "payload");
-        if ((p->body[l] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0)
-            goto fail;
+        if ((p->body[l] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0) goto fail;
     }
-    if ((p->flange_site = find_id(m, mjOBJ_SITE, "flange", err, err_len)) < 0)
-        goto fail;
+    if ((p->flange_site = find_id(m, mjOBJ_SITE, "flange", err, err_len)) < 0) goto fail;
     for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
         snprintf(name, sizeof name, "obs%u", (unsigned)k);
         if ((p->obs_body[k] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0 ||
@@ -104,10 +107,8 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
     }
     const int pb = p->body[8];
     p->payload_mass0 = m->body_mass[pb];
-    for (int i = 0; i < 3; i++)
-        p->payload_inertia0[i] = m->body_inertia[3 * pb + i];
-    if (sens_model_init(&p->sm, m, err, (uint32_t)err_len))
-        goto fail;
+    for (int i = 0; i < 3; i++) p->payload_inertia0[i] = m->body_inertia[3 * pb + i];
+    if (sens_model_init(&p->sm, m, err, (uint32_t)err_len)) goto fail;
     p->d = mj_makeData(m);
     if (!p->d) {
         snprintf(err, err_len, "mj_makeData failed");
@@ -124,8 +125,7 @@ fail:
 
 void plant_close(plant *p)
 {
-    if (!p)
-        return;
+    if (!p) return;
     mj_deleteData(p->d);
     mj_deleteModel(p->m);
     free(p);
@@ -174,8 +174,7 @@ static void obstacle_pos(const scen_obstacle *o, double t_s, double pos[3])
         const scen_path_point *b = &o->path[i];
         if (t_s < b->t_s) {
             const double s = (t_s - a->t_s) / (b->t_s - a->t_s);
-            for (int k = 0; k < 3; k++)
-                pos[k] = a->pos_m[k] + s * (b->pos_m[k] - a->pos_m[k]);
+            for (int k = 0; k < 3; k++) pos[k] = a->pos_m[k] + s * (b->pos_m[k] - a->pos_m[k]);
             return;
         }
         a = b;
@@ -211,7 +210,8 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     for (int i = 0; i < 3; i++) {
         m->body_ipos[3 * pb + i] = sc->payload_com_m[i];
         m->body_inertia[3 * pb + i] = p->payload_mass0 > 0.0
-                                          ? p->payload_inertia0[i] * sc->payload_mass_kg / p->payload_mass0
+                                          ? p->payload_inertia0[i] * sc->payload_mass_kg /
+                                                p->payload_mass0
                                           : 0.0;
     }
 
@@ -228,8 +228,7 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
         m->geom_group[g] = used ? 1 : 5;
         if (used) {
             m->geom_type[g] = o->shape;
-            for (int i = 0; i < 3; i++)
-                m->geom_size[3 * g + i] = o->size_m[i];
+            for (int i = 0; i < 3; i++) m->geom_size[3 * g + i] = o->size_m[i];
             m->geom_rbound[g] = geom_rbound(o->shape, o->size_m);
             /* the obstacle alone sets the contact's softness: MuJoCo mixes the two geoms'
              * solref by solmix weight, and the robot's geoms weigh 1 */
@@ -245,7 +244,7 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     plant_cull_build(&p->cull, m, p->qadr);
 
     mjData *d = p->d;
-    mj_setConst(m, d);   /* derived model constants after the payload change (uses d as scratch) */
+    mj_setConst(m, d); /* derived model constants after the payload change (uses d as scratch) */
     mj_resetData(m, d);
     for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
         const bool used = k < sc->n_obst && sc->obst[k].shape != SCEN_SHAPE_NONE;
@@ -254,11 +253,10 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
             obstacle_pos(&sc->obst[k], 0.0, mp);
             euler_xyz_to_quat(sc->obst[k].euler_deg, d->mocap_quat + 4 * p->obs_mocap[k]);
         } else {
-            mp[0] = 0.0, mp[1] = 0.0, mp[2] = -10.0;   /* parked below the floor, out of reach */
+            mp[0] = 0.0, mp[1] = 0.0, mp[2] = -10.0; /* parked below the floor, out of reach */
         }
     }
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        d->qpos[p->qadr[j]] = sc->q0_rad[j];
+    for (uint32_t j = 0; j < PLANT_NJ; j++) d->qpos[p->qadr[j]] = sc->q0_rad[j];
     m->opt.disableflags &= ~mjDSBL_CONTACT;
     mj_forward(m, d);
     plant_cull_mark(&p->cull, d);
@@ -298,17 +296,15 @@ void plant_apply_torque(plant *p, const double tau_cmd_nm[PLANT_NJ])
 static int32_t robot_link(const plant *p, int body)
 {
     for (uint32_t l = 0; l < PLANT_LINKS; l++)
-        if (p->body[l] == body)
-            return (int32_t)l;
+        if (p->body[l] == body) return (int32_t)l;
     return -1;
 }
 
 static int32_t world_of(const plant *p, int geom)
 {
     for (uint32_t k = 0; k < SCEN_OBST_MAX; k++)
-        if (p->obs_geom[k] == geom)
-            return (int32_t)k;
-    return PLANT_WORLD_FLOOR;   /* the only other world geom */
+        if (p->obs_geom[k] == geom) return (int32_t)k;
+    return PLANT_WORLD_FLOOR; /* the only other world geom */
 }
 
 /* After one physics step: contact summary and external torques, from the contacts and
@@ -325,13 +321,12 @@ static void measure_contacts(plant *p, double dt_s)
         const int b1 = m->geom_bodyid[c->geom1], b2 = m->geom_bodyid[c->geom2];
         const int32_t l1 = robot_link(p, b1), l2 = robot_link(p, b2);
         if ((l1 >= 0) == (l2 >= 0))
-            continue;   /* world-world (never, by contype) or robot-robot (never) */
+            continue; /* world-world (never, by contype) or robot-robot (never) */
         mjtNum f6[6], fw[3];
         mj_contactForce(m, d, i, f6);
         /* contact frame rows: normal, tangent 1, tangent 2; f6 acts on geom2, from geom1 */
         mju_mulMatTVec(fw, c->frame, f6, 3, 3);
-        if (l1 >= 0)
-            mju_scl3(fw, fw, -1.0);   /* the robot is geom1: it feels the opposite force */
+        if (l1 >= 0) mju_scl3(fw, fw, -1.0); /* the robot is geom1: it feels the opposite force */
         const int rbody = l1 >= 0 ? b1 : b2;
         const mjtNum zero3[3] = {0, 0, 0};
         mjtNum pos[3];
@@ -354,10 +349,8 @@ static void measure_contacts(plant *p, double dt_s)
     p->ct.n_points = n;
     p->ct.force_n = fsum;
     p->ct.impulse_ns += fsum * dt_s;
-    if (fsum > p->ct.peak_force_n)
-        p->ct.peak_force_n = fsum;
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        p->st.tau_ext_nm[j] = qfrc_ext[p->dofadr[j]];
+    if (fsum > p->ct.peak_force_n) p->ct.peak_force_n = fsum;
+    for (uint32_t j = 0; j < PLANT_NJ; j++) p->st.tau_ext_nm[j] = qfrc_ext[p->dofadr[j]];
 }
 
 /* Joint torque sensors sit between gearbox and link: they read the motor torque less what
@@ -368,8 +361,7 @@ static void measure_torques(plant *p)
     const mjData *d = p->d;
     mjtNum fric[PLANT_NJ] = {0};
     for (int i = 0; i < d->nefc; i++)
-        if (d->efc_type[i] == mjCNSTR_FRICTION_DOF)
-            fric[d->efc_id[i]] += d->efc_force[i];
+        if (d->efc_type[i] == mjCNSTR_FRICTION_DOF) fric[d->efc_id[i]] += d->efc_force[i];
     for (uint32_t j = 0; j < PLANT_NJ; j++) {
         const int v = p->dofadr[j];
         p->st.tau_msr_nm[j] = d->qfrc_actuator[v] + d->qfrc_passive[v] + fric[v] -
@@ -411,26 +403,48 @@ void plant_step(plant *p)
         p->st.qd_rad_s[j] = d->qvel[p->dofadr[j]];
     }
     uint64_t w = 0;
-    for (int i = 0; i < mjNWARNING; i++)
-        w += (uint64_t)d->warning[i].number;
+    for (int i = 0; i < mjNWARNING; i++) w += (uint64_t)d->warning[i].number;
     p->stats.physics_warnings = w;
 }
 
-void plant_set_contact_cull(plant *p, int on) { p->cull_on = on != 0; }
-void plant_get_state(const plant *p, plant_state *st) { *st = p->st; }
-void plant_get_contact(const plant *p, plant_contact *c) { *c = p->ct; }
-void plant_get_stats(const plant *p, plant_stats *s) { *s = p->stats; }
+void plant_set_contact_cull(plant *p, int on)
+{
+    p->cull_on = on != 0;
+}
+void plant_get_state(const plant *p, plant_state *st)
+{
+    *st = p->st;
+}
+void plant_get_contact(const plant *p, plant_contact *c)
+{
+    *c = p->ct;
+}
+void plant_get_stats(const plant *p, plant_stats *s)
+{
+    *s = p->stats;
+}
 
 void plant_torque_limits(const plant *p, double tau_max_nm[PLANT_NJ])
 {
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        tau_max_nm[j] = p->tau_max[j];
+    for (uint32_t j = 0; j < PLANT_NJ; j++) tau_max_nm[j] = p->tau_max[j];
 }
 
-const mjModel *plant_mj_model(const plant *p) { return p->m; }
-const mjData *plant_mj_data(const plant *p) { return p->d; }
-const sens_data *plant_sensors(const plant *p) { return &p->sd; }
-const sens_model *plant_sensor_model(const plant *p) { return &p->sm; }
+const mjModel *plant_mj_model(const plant *p)
+{
+    return p->m;
+}
+const mjData *plant_mj_data(const plant *p)
+{
+    return p->d;
+}
+const sens_data *plant_sensors(const plant *p)
+{
+    return &p->sd;
+}
+const sens_model *plant_sensor_model(const plant *p)
+{
+    return &p->sm;
+}
 
 uint32_t plant_stimulus(plant *p, stim_frame out[STIM_FRAMES_MAX])
 {
@@ -443,7 +457,10 @@ int plant_mj_link_body(const plant *p, uint32_t link)
     return p->body[link];
 }
 
-int plant_mj_flange_site(const plant *p) { return p->flange_site; }
+int plant_mj_flange_site(const plant *p)
+{
+    return p->flange_site;
+}
 
 int plant_mj_obstacle_geom(const plant *p, uint32_t slot)
 {

@@ -10,7 +10,7 @@
 #include "sim/sensors/sens.h"
 #include "sim/sensors/stim_enc.h"
 
-#define PLANT_SUBSTEPS 1u            /* 1 ms physics steps, one per control step (docs/plant.md) */
+#define PLANT_SUBSTEPS 1u /* 1 ms physics steps, one per control step (docs/plant.md) */
 
 const mjModel *plant_mj_model(const plant *p);
 const mjData *plant_mj_data(const plant *p);

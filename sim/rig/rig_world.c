@@ -13,7 +13,7 @@ typedef struct {
     plant *p;
     stim_sink sink;
     int has_sink;
-    int pending;     /* a step's readings not yet handed to the sink */
+    int pending; /* a step's readings not yet handed to the sink */
 } rig_world_ctx;
 
 static rig_world_ctx g_rig;
@@ -37,8 +37,9 @@ static world_status get_state(void *ctx, world_state *st)
     plant_stats pst;
     plant_get_stats(r->p, &pst);
     const uint64_t t_us = pst.steps * PLANT_DT_US;
-    return r->sink.put(r->sink.ctx, plant_sensors(r->p), plant_sensor_model(r->p), t_us) == 0 ? WORLD_OK
-                                                                                             : WORLD_ERROR;
+    return r->sink.put(r->sink.ctx, plant_sensors(r->p), plant_sensor_model(r->p), t_us) == 0
+               ? WORLD_OK
+               : WORLD_ERROR;
 }
 
 static void apply_torque(void *ctx, const double tau_nm[WORLD_NJ])
@@ -51,7 +52,7 @@ static world_status step(void *ctx)
 {
     rig_world_ctx *r = ctx;
     plant_step(r->p);
-    r->pending = 1;   /* its readings go out with the next get_state */
+    r->pending = 1; /* its readings go out with the next get_state */
     return WORLD_OK;
 }
 
@@ -81,7 +82,10 @@ static void get_stats(void *ctx, world_stats *s)
     s->collision_skips = ps.collision_skips;
 }
 
-static void close_world(void *ctx) { (void)ctx; }
+static void close_world(void *ctx)
+{
+    (void)ctx;
+}
 
 void rig_world_open(world *w, plant *p, const stim_sink *sink)
 {
@@ -91,6 +95,11 @@ void rig_world_open(world *w, plant *p, const stim_sink *sink)
         g_rig.sink = *sink;
         g_rig.has_sink = 1;
     }
-    *w = (world){.ctx = &g_rig, .get_state = get_state, .apply_torque = apply_torque, .step = step,
-                 .get_truth = get_truth, .get_stats = get_stats, .close = close_world};
+    *w = (world){.ctx = &g_rig,
+                 .get_state = get_state,
+                 .apply_torque = apply_torque,
+                 .step = step,
+                 .get_truth = get_truth,
+                 .get_stats = get_stats,
+                 .close = close_world};
 }

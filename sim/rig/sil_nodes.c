@@ -9,13 +9,13 @@
 #include "firmware/node/fw_app.h"
 #include "sim/sensors/stim_enc.h"
 
-#define SIL_Q_LEN 256u      /* frames; > a cycle's traffic of all nodes */
+#define SIL_Q_LEN       256u /* frames; > a cycle's traffic of all nodes */
 #define SIL_SAMPLES_LEN 256u
 
 typedef struct {
     fw_can_frame f[SIL_Q_LEN];
-    uint32_t head, tail;     /* head: next to pop; tail: next free */
-    uint32_t overruns;       /* pushes refused since the last pop that reported them */
+    uint32_t head, tail; /* head: next to pop; tail: next free */
+    uint32_t overruns;   /* pushes refused since the last pop that reported them */
 } sil_frame_q;
 
 typedef struct {
@@ -27,13 +27,13 @@ typedef struct {
     uint8_t cuff;
     fw_hal hal;
     fw_app app;
-    sil_frame_q rx;          /* host -> node */
-    sil_sample_q samples;    /* plant -> node */
+    sil_frame_q rx;       /* host -> node */
+    sil_sample_q samples; /* plant -> node */
 } sil_node;
 
 typedef struct {
     sil_node node[CUFF_COUNT];
-    sil_frame_q host_rx;     /* nodes -> host */
+    sil_frame_q host_rx; /* nodes -> host */
     uint64_t now_us;
     uint64_t dropped;
 } sil_bus_ctx;
@@ -111,7 +111,8 @@ static cuffbus_status stimulate(void *ctx, const sens_data *sd, const sens_model
         fw_sensor_sample s = {.module = sm->module[k]};
         if (o->tof_new && o->tof_status != SENS_TOF_DROPOUT) {
             s.kind = FW_SENSOR_TOF;
-            s.tof_status = o->tof_status == SENS_TOF_NO_TARGET ? STIM_TOF_DEV_SIGNAL_FAIL : STIM_TOF_DEV_OK;
+            s.tof_status = o->tof_status == SENS_TOF_NO_TARGET ? STIM_TOF_DEV_SIGNAL_FAIL
+                                                               : STIM_TOF_DEV_OK;
             s.tof_mm = o->tof_status == SENS_TOF_NO_TARGET ? 0 : o->tof_mm;
             if (push_sample(b, sm->cuff[k], &s) != CUFFBUS_OK) st = CUFFBUS_ERROR;
         }
@@ -170,9 +171,15 @@ static void bus_wait(void *ctx, uint32_t timeout_us)
     (void)timeout_us;
 }
 
-static uint64_t bus_dropped(void *ctx) { return ((sil_bus_ctx *)ctx)->dropped; }
+static uint64_t bus_dropped(void *ctx)
+{
+    return ((sil_bus_ctx *)ctx)->dropped;
+}
 
-static void bus_close(void *ctx) { (void)ctx; }
+static void bus_close(void *ctx)
+{
+    (void)ctx;
+}
 
 void sil_nodes_open(cuffbus *bus, stim_sink *sink)
 {
@@ -180,12 +187,20 @@ void sil_nodes_open(cuffbus *bus, stim_sink *sink)
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         sil_node *n = &g_sil.node[i];
         n->cuff = CUFF_DESC[i].cuff;
-        n->hal = (fw_hal){.ctx = n, .can_send = hal_can_send, .can_recv = hal_can_recv,
-                          .sensor_recv = hal_sensor_recv, .sensor_set_rates = NULL};
+        n->hal = (fw_hal){.ctx = n,
+                          .can_send = hal_can_send,
+                          .can_recv = hal_can_recv,
+                          .sensor_recv = hal_sensor_recv,
+                          .sensor_set_rates = NULL};
         fw_app_init(&n->app, &n->hal, n->cuff);
         fw_node_set_time_base(&n->app.node, FW_TIME_PLANT); /* stepped by the plant's dt */
     }
     *sink = (stim_sink){.ctx = &g_sil, .put = sink_put, .close = bus_close};
-    *bus = (cuffbus){.ctx = &g_sil, .send = bus_send, .advance = bus_advance, .recv = bus_recv, .wait = bus_wait,
-                     .dropped = bus_dropped, .close = bus_close};
+    *bus = (cuffbus){.ctx = &g_sil,
+                     .send = bus_send,
+                     .advance = bus_advance,
+                     .recv = bus_recv,
+                     .wait = bus_wait,
+                     .dropped = bus_dropped,
+                     .close = bus_close};
 }

@@ -9,7 +9,7 @@
 typedef struct {
     int fd;
     stim_enc enc;
-    uint64_t failed;   /* frames not written */
+    uint64_t failed; /* frames not written */
 } stim_socketcan_ctx;
 
 static stim_socketcan_ctx g_stim;

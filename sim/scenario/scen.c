@@ -56,11 +56,13 @@ static const struct {
     bool required;
     uint8_t only_kind;
 } SF_RULES[SF_N] = {
-    {true, SENS_FAULT_NONE}, {true, SENS_FAULT_NONE}, {false, SENS_FAULT_NONE}, {true, SENS_FAULT_NONE},
-    {true, SENS_FAULT_NONE}, {false, SENS_FAULT_STUCK_TOF}, {false, SENS_FAULT_STUCK_CAP},
+    {true, SENS_FAULT_NONE},       {true, SENS_FAULT_NONE}, {false, SENS_FAULT_NONE},
+    {true, SENS_FAULT_NONE},       {true, SENS_FAULT_NONE}, {false, SENS_FAULT_STUCK_TOF},
+    {false, SENS_FAULT_STUCK_CAP},
 };
 
-static const char *const SHAPE_NAMES[] = {"none", "", "sphere", "capsule", "", "cylinder", "box", NULL};
+static const char *const SHAPE_NAMES[] = {"none", "",         "sphere", "capsule",
+                                          "",     "cylinder", "box",    NULL};
 #define SO(f) offsetof(scen_obstacle, f)
 static const ini_keys_def KEYS_OBSTACLE[] = {
     {"shape", IK_ENUM, SO(shape), 1, 0, 0, 0, SHAPE_NAMES},
@@ -79,7 +81,7 @@ void scen_defaults(scen_scenario *sc)
     sc->duration_s = 10.0;
     sc->seed = 1u;
     sc->payload_mass_kg = 0.25;
-    sc->payload_com_m[0] = 0.02;   /* as in sim/models/iiwa7.xml */
+    sc->payload_com_m[0] = 0.02; /* as in sim/models/iiwa7.xml */
     sc->payload_com_m[1] = -0.015;
     sc->payload_com_m[2] = 0.09;
     sc->tau_noise_nm = 0.05;
@@ -87,13 +89,13 @@ void scen_defaults(scen_scenario *sc)
     for (uint32_t i = 0; i < SCEN_OBST_MAX; i++) {
         sc->obst[i].shape = SCEN_SHAPE_NONE;
         sc->obst[i].material = 1.0;
-        sc->obst[i].solref[0] = 0.02;   /* MuJoCo's default */
+        sc->obst[i].solref[0] = 0.02; /* MuJoCo's default */
         sc->obst[i].solref[1] = 1.0;
     }
 }
 
-int scen_set_key(scen_scenario *sc, const char *section, const char *name, const char *value, char *why,
-                 size_t why_len)
+int scen_set_key(scen_scenario *sc, const char *section, const char *name, const char *value,
+                 char *why, size_t why_len)
 {
     const ini_keys_def *table = NULL;
     void *base = sc;
@@ -108,44 +110,43 @@ int scen_set_key(scen_scenario *sc, const char *section, const char *name, const
     else if (oi >= 0) {
         table = KEYS_OBSTACLE;
         base = &sc->obst[oi];
-        if ((uint32_t)oi + 1u > sc->n_obst)
-            sc->n_obst = (uint32_t)oi + 1u;
+        if ((uint32_t)oi + 1u > sc->n_obst) sc->n_obst = (uint32_t)oi + 1u;
     } else if (fi >= 0) {
         table = KEYS_SENSOR_FAULT;
         base = &sc->sens.fault[fi];
-        if ((uint32_t)fi + 1u > sc->sens.n_faults)
-            sc->sens.n_faults = (uint32_t)fi + 1u;
+        if ((uint32_t)fi + 1u > sc->sens.n_faults) sc->sens.n_faults = (uint32_t)fi + 1u;
     } else if (oi == -2 || fi == -2) {
         const bool o = oi == -2;
-        snprintf(why, why_len, "unknown section [%s] (%s0..%s%u)", section, o ? "obstacle" : "sensor_fault",
-                 o ? "obstacle" : "sensor_fault", (unsigned)(o ? SCEN_OBST_MAX : SENS_FAULTS_MAX) - 1u);
+        snprintf(why, why_len, "unknown section [%s] (%s0..%s%u)", section,
+                 o ? "obstacle" : "sensor_fault", o ? "obstacle" : "sensor_fault",
+                 (unsigned)(o ? SCEN_OBST_MAX : SENS_FAULTS_MAX) - 1u);
         return -1;
     } else {
         return SCEN_NOT_MINE;
     }
 
     const int pi = oi >= 0 ? ini_keys_prefixed_index(name, "wp", SCEN_PATH_MAX) : -1;
-    if (pi >= 0) {   /* [obstacleN] wpK = t_s x y z */
+    if (pi >= 0) { /* [obstacleN] wpK = t_s x y z */
         double v[4];
         uint32_t n;
-        if (ini_keys_parse_numbers(value, v, 4, &n, why, why_len))
-            return -1;
+        if (ini_keys_parse_numbers(value, v, 4, &n, why, why_len)) return -1;
         if (n != 4) {
-            snprintf(why, why_len, "%s: expected 't_s x y z' (4 values), got %u", name, (unsigned)n);
+            snprintf(why, why_len, "%s: expected 't_s x y z' (4 values), got %u", name,
+                     (unsigned)n);
             return -1;
         }
         scen_obstacle *o = &sc->obst[oi];
         o->path[pi] = (scen_path_point){v[0], {v[1], v[2], v[3]}};
         o->path_set_mask |= 1u << pi;
-        if ((uint32_t)pi + 1u > o->n_path)
-            o->n_path = (uint32_t)pi + 1u;
+        if ((uint32_t)pi + 1u > o->n_path) o->n_path = (uint32_t)pi + 1u;
         return 0;
     }
     const ini_keys_def *k = ini_keys_find(table, name);
     if (!k && fi >= 0) {
-        snprintf(why, why_len,
-                 "unknown key '%s' in [%s] (kind, cuff, module, start_s, end_s, tof_mm, cap_counts)", name,
-                 section);
+        snprintf(
+            why, why_len,
+            "unknown key '%s' in [%s] (kind, cuff, module, start_s, end_s, tof_mm, cap_counts)",
+            name, section);
         return -1;
     }
     if (!k) {
@@ -153,8 +154,8 @@ int scen_set_key(scen_scenario *sc, const char *section, const char *name, const
         return -1;
     }
     uint32_t n_given;
-    if (fi >= 0) {   /* these messages name the section and the key */
-        char reason[112];   /* section and key are known (short) names here */
+    if (fi >= 0) {        /* these messages name the section and the key */
+        char reason[112]; /* section and key are known (short) names here */
         if (ini_keys_set(base, k, value, &n_given, reason, sizeof reason)) {
             snprintf(why, why_len, "[%.16s] %.16s: %s", section, name, reason);
             return -1;
@@ -162,10 +163,8 @@ int scen_set_key(scen_scenario *sc, const char *section, const char *name, const
         sc->fault_given[fi] |= 1u << (uint32_t)(k - KEYS_SENSOR_FAULT);
         return 0;
     }
-    if (ini_keys_set(base, k, value, &n_given, why, why_len))
-        return -1;
-    if (table == KEYS_OBSTACLE && k->off == SO(size_m))
-        sc->obst[oi].n_size = n_given;
+    if (ini_keys_set(base, k, value, &n_given, why, why_len)) return -1;
+    if (table == KEYS_OBSTACLE && k->off == SO(size_m)) sc->obst[oi].n_size = n_given;
     /* "none" is index 0 of the shape names but SCEN_SHAPE_NONE (-1) as a value */
     if (table == KEYS_OBSTACLE && k->off == SO(shape) && sc->obst[oi].shape == 0)
         sc->obst[oi].shape = SCEN_SHAPE_NONE;
@@ -174,7 +173,8 @@ int scen_set_key(scen_scenario *sc, const char *section, const char *name, const
 
 void scen_sections(char *buf, size_t len)
 {
-    snprintf(buf, len, "scenario, robot, sensors, obstacle0..obstacle%u, sensor_fault0..sensor_fault%u",
+    snprintf(buf, len,
+             "scenario, robot, sensors, obstacle0..obstacle%u, sensor_fault0..sensor_fault%u",
              (unsigned)SCEN_OBST_MAX - 1u, (unsigned)SENS_FAULTS_MAX - 1u);
 }
 
@@ -189,14 +189,14 @@ static uint32_t shape_sizes(int32_t shape)
     }
 }
 
-/* [sensor_faultN]: required keys, keys of the other kind, the module within its cuff, the window. */
+/* [sensor_faultN]: required keys, keys of the other kind, the module within its cuff, the
+ * window. */
 static int validate_faults(const scen_scenario *sc, char *err, size_t err_len)
 {
     for (uint32_t i = 0; i < sc->sens.n_faults && i < SENS_FAULTS_MAX; i++) {
         const sens_fault *f = &sc->sens.fault[i];
         const uint32_t given = sc->fault_given[i];
-        if (given == 0u)
-            continue;   /* slot unused (a higher one is) */
+        if (given == 0u) continue; /* slot unused (a higher one is) */
         for (uint32_t k = 0; k < SF_N; k++) {
             const char *key = KEYS_SENSOR_FAULT[k].name;
             if (SF_RULES[k].required && !(given & (1u << k))) {
@@ -208,25 +208,28 @@ static int validate_faults(const scen_scenario *sc, char *err, size_t err_len)
                     snprintf(takes, sizeof takes, "plant time, s, %g..%g", d->lo, d->hi);
                 else
                     snprintf(takes, sizeof takes, "%.0f..%.0f", d->lo, d->hi);
-                snprintf(err, err_len, "[sensor_fault%u] missing required key '%s' (%s)", (unsigned)i, key, takes);
+                snprintf(err, err_len, "[sensor_fault%u] missing required key '%s' (%s)",
+                         (unsigned)i, key, takes);
                 return -1;
             }
             const uint8_t only = SF_RULES[k].only_kind;
             if (only != SENS_FAULT_NONE && (given & (1u << k)) && f->kind != only) {
-                snprintf(err, err_len, "[sensor_fault%u] key '%s' is for kind %s only (this one is %s)",
+                snprintf(err, err_len,
+                         "[sensor_fault%u] key '%s' is for kind %s only (this one is %s)",
                          (unsigned)i, key, FAULT_KIND_NAMES[only], FAULT_KIND_NAMES[f->kind]);
                 return -1;
             }
         }
         const uint32_t n_mod = CUFF_DESC[f->cuff - 1u].module_count;
         if (f->module >= 0 && (uint32_t)f->module >= n_mod) {
-            snprintf(err, err_len, "[sensor_fault%u] module: cuff %u has modules 0..%u (or all), got %d",
+            snprintf(err, err_len,
+                     "[sensor_fault%u] module: cuff %u has modules 0..%u (or all), got %d",
                      (unsigned)i, (unsigned)f->cuff, (unsigned)n_mod - 1u, (int)f->module);
             return -1;
         }
         if (f->end_us <= f->start_us) {
-            snprintf(err, err_len, "[sensor_fault%u] end_s: %g s must be after start_s (%g s)", (unsigned)i,
-                     (double)f->end_us * 1e-6, (double)f->start_us * 1e-6);
+            snprintf(err, err_len, "[sensor_fault%u] end_s: %g s must be after start_s (%g s)",
+                     (unsigned)i, (double)f->end_us * 1e-6, (double)f->start_us * 1e-6);
             return -1;
         }
     }
@@ -239,8 +242,7 @@ int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
         snprintf(err, err_len, "[sensors] tof_blind_m must be below tof_max_m");
         return -1;
     }
-    if (validate_faults(sc, err, err_len))
-        return -1;
+    if (validate_faults(sc, err, err_len)) return -1;
     for (uint32_t i = 0; i < sc->n_obst; i++) {
         const scen_obstacle *o = &sc->obst[i];
         if (o->shape == SCEN_SHAPE_NONE) {
@@ -251,8 +253,9 @@ int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
             continue;
         }
         if (o->n_size != shape_sizes(o->shape)) {
-            snprintf(err, err_len, "[obstacle%u] size_m: a %s takes %u value(s), got %u", (unsigned)i,
-                     SHAPE_NAMES[o->shape], (unsigned)shape_sizes(o->shape), (unsigned)o->n_size);
+            snprintf(err, err_len, "[obstacle%u] size_m: a %s takes %u value(s), got %u",
+                     (unsigned)i, SHAPE_NAMES[o->shape], (unsigned)shape_sizes(o->shape),
+                     (unsigned)o->n_size);
             return -1;
         }
         for (uint32_t k = 0; k < o->n_size; k++) {
@@ -262,7 +265,8 @@ int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
             }
         }
         for (uint32_t k = 0; k < o->n_path; k++) {
-            if (!(o->path_set_mask & (1u << k)) || (k > 0 && !(o->path[k].t_s > o->path[k - 1].t_s))) {
+            if (!(o->path_set_mask & (1u << k)) ||
+                (k > 0 && !(o->path[k].t_s > o->path[k - 1].t_s))) {
                 snprintf(err, err_len, "[obstacle%u] wp%u: missing, or time not after wp%u's",
                          (unsigned)i, (unsigned)k, (unsigned)(k - 1));
                 return -1;

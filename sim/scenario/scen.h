@@ -15,16 +15,19 @@
 
 #include "sim/sensors/sens.h"
 
-#define SCEN_NJ 7u
+#define SCEN_NJ       7u
 #define SCEN_OBST_MAX SENS_OBST_MAX
-#define SCEN_PATH_MAX 16u    /* waypoints of one obstacle's path */
+#define SCEN_PATH_MAX 16u /* waypoints of one obstacle's path */
 #define SCEN_NAME_MAX 48u
-#define SCEN_NOT_MINE 1      /* scen_set_key: a section the world does not own */
+#define SCEN_NOT_MINE 1 /* scen_set_key: a section the world does not own */
 
 /* Values are MuJoCo's mjtGeom numbers, so the plant can use them directly. */
 typedef enum {
-    SCEN_SHAPE_NONE = -1, SCEN_SHAPE_SPHERE = 2, SCEN_SHAPE_CAPSULE = 3,
-    SCEN_SHAPE_CYLINDER = 5, SCEN_SHAPE_BOX = 6
+    SCEN_SHAPE_NONE = -1,
+    SCEN_SHAPE_SPHERE = 2,
+    SCEN_SHAPE_CAPSULE = 3,
+    SCEN_SHAPE_CYLINDER = 5,
+    SCEN_SHAPE_BOX = 6
 } scen_shape;
 
 typedef struct {
@@ -33,16 +36,17 @@ typedef struct {
 } scen_path_point;
 
 typedef struct {
-    int32_t shape;            /* scen_shape; NONE = slot unused */
-    uint32_t n_size;          /* values given in size_m */
-    double size_m[3];         /* MuJoCo geom size: sphere r; capsule/cylinder r, half-length; box half-extents */
-    double pos_m[3];          /* world position (of a static obstacle, or before its path starts) */
-    double euler_deg[3];      /* orientation, intrinsic x-y-z */
-    double material;          /* capacitive material factor: 1 = human skin, ~0.3 plastic */
-    double solref[2];         /* contact softness: MuJoCo solref (time constant s, damping ratio);
+    int32_t shape;   /* scen_shape; NONE = slot unused */
+    uint32_t n_size; /* values given in size_m */
+    double size_m
+        [3]; /* MuJoCo geom size: sphere r; capsule/cylinder r, half-length; box half-extents */
+    double pos_m[3];        /* world position (of a static obstacle, or before its path starts) */
+    double euler_deg[3];    /* orientation, intrinsic x-y-z */
+    double material;        /* capacitive material factor: 1 = human skin, ~0.3 plastic */
+    double solref[2];       /* contact softness: MuJoCo solref (time constant s, damping ratio);
                                  MuJoCo's default 0.02 1 is a hard object, ~0.05 1 a forearm */
-    uint32_t n_path;          /* 0: static; else piecewise-linear path, held after the last point */
-    uint32_t path_set_mask;   /* bit k: wp<k> given */
+    uint32_t n_path;        /* 0: static; else piecewise-linear path, held after the last point */
+    uint32_t path_set_mask; /* bit k: wp<k> given */
     scen_path_point path[SCEN_PATH_MAX];
 } scen_obstacle;
 
@@ -54,14 +58,14 @@ typedef struct {
     /* [robot] */
     double q0_rad[SCEN_NJ];
     double payload_mass_kg;
-    double payload_com_m[3];      /* in the flange frame */
-    double tau_noise_nm;          /* measured joint torque noise (1 sigma) */
+    double payload_com_m[3]; /* in the flange frame */
+    double tau_noise_nm;     /* measured joint torque noise (1 sigma) */
 
     /* [sensors], and [sensor_faultN] in sens.fault[N] (sens.n_faults: 1 + highest N used) */
     sens_settings sens;
-    uint32_t fault_given[SENS_FAULTS_MAX];   /* [sensor_faultN]: bit per key given (scen.c) */
+    uint32_t fault_given[SENS_FAULTS_MAX]; /* [sensor_faultN]: bit per key given (scen.c) */
 
-    uint32_t n_obst;              /* 1 + highest obstacle slot used */
+    uint32_t n_obst; /* 1 + highest obstacle slot used */
     scen_obstacle obst[SCEN_OBST_MAX];
 } scen_scenario;
 
@@ -69,8 +73,8 @@ void scen_defaults(scen_scenario *sc);
 /* One key of one section. 0; -1 with the reason in why (unknown key, malformed or out-of-range
  * value, a section number beyond the slots); SCEN_NOT_MINE if the section is not one of the
  * world's (why untouched). */
-int scen_set_key(scen_scenario *sc, const char *section, const char *key, const char *value, char *why,
-                 size_t why_len);
+int scen_set_key(scen_scenario *sc, const char *section, const char *key, const char *value,
+                 char *why, size_t why_len);
 /* Cross-key checks of the world (ToF range, sensor faults complete, obstacles complete). 0, or
  * -1 with "[section] reason" in why. */
 int scen_validate(const scen_scenario *sc, char *why, size_t why_len);

@@ -7,12 +7,11 @@
 #include <string.h>
 
 /* One key to its owner: the controller's sections, else the world's, else neither. */
-static int set_value(scen_file *f, const char *section, const char *key, const char *value, char *why,
-                     size_t why_len)
+static int set_value(scen_file *f, const char *section, const char *key, const char *value,
+                     char *why, size_t why_len)
 {
     int rc = host_config_set_key(&f->ctrl, section, key, value, why, why_len);
-    if (rc == HOST_CONFIG_NOT_MINE)
-        rc = scen_set_key(&f->world, section, key, value, why, why_len);
+    if (rc == HOST_CONFIG_NOT_MINE) rc = scen_set_key(&f->world, section, key, value, why, why_len);
     if (rc == SCEN_NOT_MINE) {
         char world[128];
         scen_sections(world, sizeof world);
@@ -54,7 +53,7 @@ static int on_ini_value(void *user, const char *section, const char *name, const
         snprintf(c->seen[c->n_seen++], sizeof c->seen[0], "%s", id);
         rc = set_value(c->f, section, name, value, why, sizeof why);
     }
-    if (rc != 0 && !c->failed) {   /* keep the first reason: inih reports the first line */
+    if (rc != 0 && !c->failed) { /* keep the first reason: inih reports the first line */
         c->failed = true;
         snprintf(c->why, sizeof c->why, "%s", why);
     }
@@ -88,21 +87,22 @@ int scen_file_set(scen_file *f, const char *assignment, char *err, size_t err_le
 int scen_file_validate(const scen_file *f, char *err, size_t err_len)
 {
     char why[200];
-    if (host_config_validate(&f->ctrl, why, sizeof why) || scen_validate(&f->world, why, sizeof why)) {
+    if (host_config_validate(&f->ctrl, why, sizeof why) ||
+        scen_validate(&f->world, why, sizeof why)) {
         snprintf(err, err_len, "%s: %s", f->path, why);
         return -1;
     }
     return 0;
 }
 
-int scen_file_load(scen_file *f, const char *path, const char *const *sets, uint32_t n_sets, char *err,
-                   size_t err_len)
+int scen_file_load(scen_file *f, const char *path, const char *const *sets, uint32_t n_sets,
+                   char *err, size_t err_len)
 {
     memset(f, 0, sizeof *f);
     host_config_defaults(&f->ctrl);
     scen_defaults(&f->world);
     snprintf(f->path, sizeof f->path, "%s", path);
-    static load_ctx ctx;   /* 16 kB of seen-keys: not on the stack; loading is not reentrant */
+    static load_ctx ctx; /* 16 kB of seen-keys: not on the stack; loading is not reentrant */
     memset(&ctx, 0, sizeof ctx);
     ctx.f = f;
     const int line = ini_parse(path, on_ini_value, &ctx);
@@ -116,8 +116,7 @@ int scen_file_load(scen_file *f, const char *path, const char *const *sets, uint
         return -1;
     }
     for (uint32_t i = 0; i < n_sets; i++) {
-        if (scen_file_set(f, sets[i], err, err_len))
-            return -1;
+        if (scen_file_set(f, sets[i], err, err_len)) return -1;
     }
     return scen_file_validate(f, err, err_len);
 }

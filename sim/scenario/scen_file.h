@@ -20,15 +20,15 @@
 #include "sim/scenario/scen.h"
 
 typedef struct {
-    scen_scenario world;   /* the plant's */
-    host_config ctrl;      /* the controller's */
-    char path[256];        /* the file */
+    scen_scenario world; /* the plant's */
+    host_config ctrl;    /* the controller's */
+    char path[256];      /* the file */
 } scen_file;
 
 /* Defaults of both owners, then the file, then the overrides sets[0..n_sets-1] in order, then
  * both owners' cross-key checks. 0, or -1 with the reason in err. */
-int scen_file_load(scen_file *f, const char *path, const char *const *sets, uint32_t n_sets, char *err,
-                   size_t err_len);
+int scen_file_load(scen_file *f, const char *path, const char *const *sets, uint32_t n_sets,
+                   char *err, size_t err_len);
 /* One override "section.key=value" (no cross-key checks: scen_file_validate). 0, or -1 with
  * "--set 'section.key=value': reason" in err. */
 int scen_file_set(scen_file *f, const char *assignment, char *err, size_t err_len);

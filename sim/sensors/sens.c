@@ -18,8 +18,8 @@ static const mjtByte SENS_RAY_GROUPS_FLOOR[mjNGROUP] = {0, 1, 1, 0, 0, 0};
 void sens_default_settings(sens_settings *s)
 {
     *s = (sens_settings){
-        .tof_period_us = 20000u,   /* 50 Hz, docs/can-bus.md and the firmware's default */
-        .cap_period_us = 5000u,    /* 200 S/s */
+        .tof_period_us = 20000u, /* 50 Hz, docs/can-bus.md and the firmware's default */
+        .cap_period_us = 5000u,  /* 200 S/s */
         .tof_blind_m = 0.040,
         .tof_max_m = 1.0,
         .tof_sigma_m = 0.003,
@@ -33,12 +33,12 @@ void sens_default_settings(sens_settings *s)
         .cap_gain_counts = 4.2e5,
         .cap_d0_m = 0.02,
         .cap_sigma_counts = 300.0,
-        .cap_drift_sigma = 200.0,    /* stationary spread sigma sqrt(tau/2): about 1100 counts */
+        .cap_drift_sigma = 200.0, /* stationary spread sigma sqrt(tau/2): about 1100 counts */
         .cap_drift_tau_s = 60.0,
         .n_faults = 0u,
     };
     for (uint32_t i = 0; i < SENS_FAULTS_MAX; i++)
-        s->fault[i].module = -1;   /* a fault's default: every module of its cuff */
+        s->fault[i].module = -1; /* a fault's default: every module of its cuff */
 }
 
 int sens_model_init(sens_model *sm, const mjModel *m, char *err, uint32_t err_len)
@@ -51,8 +51,8 @@ int sens_model_init(sens_model *sm, const mjModel *m, char *err, uint32_t err_le
             snprintf(name, sizeof name, "cuff%u_m%u", (unsigned)CUFF_DESC[c].cuff, (unsigned)k);
             const int id = mj_name2id(m, mjOBJ_SITE, name);
             if (id < 0) {
-                snprintf(err, err_len, "model has no site '%s' (was it built from proto/cuffs.json?)",
-                         name);
+                snprintf(err, err_len,
+                         "model has no site '%s' (was it built from proto/cuffs.json?)", name);
                 return -1;
             }
             assert(n < SENS_MODULES);
@@ -94,12 +94,14 @@ static uint32_t clamp_u32(double v, double hi)
 }
 
 /* The first fault of that kind whose window holds t_us and that covers the module, or -1. */
-static int32_t fault_for(const sens_settings *s, uint8_t kind, uint8_t cuff, uint8_t module, uint64_t t_us)
+static int32_t fault_for(const sens_settings *s, uint8_t kind, uint8_t cuff, uint8_t module,
+                         uint64_t t_us)
 {
     for (uint32_t f = 0; f < s->n_faults && f < SENS_FAULTS_MAX; f++) {
         const sens_fault *fl = &s->fault[f];
-        if (fl->kind == kind && fl->cuff == cuff && (fl->module < 0 || fl->module == (int16_t)module) &&
-            t_us >= fl->start_us && t_us < fl->end_us)
+        if (fl->kind == kind && fl->cuff == cuff &&
+            (fl->module < 0 || fl->module == (int16_t)module) && t_us >= fl->start_us &&
+            t_us < fl->end_us)
             return (int32_t)f;
     }
     return -1;
@@ -108,7 +110,8 @@ static int32_t fault_for(const sens_settings *s, uint8_t kind, uint8_t cuff, uin
 /* A module's reading of one kind as one number: ToF (status << 16) | mm, capacitive counts. */
 static uint32_t reading_get(const sens_module_out *o, uint8_t kind)
 {
-    return kind == SENS_FAULT_STUCK_TOF ? ((uint32_t)o->tof_status << 16) | o->tof_mm : o->cap_counts;
+    return kind == SENS_FAULT_STUCK_TOF ? ((uint32_t)o->tof_status << 16) | o->tof_mm
+                                        : o->cap_counts;
 }
 
 static void reading_put(sens_module_out *o, uint8_t kind, uint32_t v)
@@ -125,14 +128,15 @@ static void reading_put(sens_module_out *o, uint8_t kind, uint32_t v)
  * sens.h). The truth of this sample is kept for a fault that freezes later. */
 static void apply_faults(sens_data *sd, const sens_model *sm, const sens_settings *s, uint8_t kind)
 {
-    if (s->n_faults == 0u)   /* constant during a run: no state to keep either */
+    if (s->n_faults == 0u) /* constant during a run: no state to keep either */
         return;
     for (uint32_t i = 0; i < sm->n_modules; i++) {
         sens_module_out *o = &sd->out[i];
         sens_fault_state *fs = &sd->fault[i][kind - 1u];
         const int32_t f = fault_for(s, kind, sm->cuff[i], sm->module[i], sd->t_us);
         const uint8_t tag = (uint8_t)(f + 1);
-        if (tag != fs->active) {   /* a fault begins (or another takes over): freeze the last reading */
+        if (tag !=
+            fs->active) { /* a fault begins (or another takes over): freeze the last reading */
             fs->active = tag;
             fs->frozen_set = fs->seen;
             fs->frozen = fs->last;
@@ -143,8 +147,7 @@ static void apply_faults(sens_data *sd, const sens_model *sm, const sens_setting
             fs->seen = true;
             fs->last = truth;
         }
-        if (f < 0)
-            continue;
+        if (f < 0) continue;
         const sens_fault *fl = &s->fault[f];
         /* the stuck value; 0: frozen (a set ToF range has status OK = 0 in the upper half) */
         const uint32_t stuck = kind == SENS_FAULT_STUCK_TOF ? fl->tof_mm : fl->cap_counts;
@@ -152,7 +155,7 @@ static void apply_faults(sens_data *sd, const sens_model *sm, const sens_setting
             reading_put(o, kind, stuck);
         } else if (fs->frozen_set) {
             reading_put(o, kind, fs->frozen);
-        } else {   /* nothing read before the window: this reading (if it is one) is frozen */
+        } else { /* nothing read before the window: this reading (if it is one) is frozen */
             fs->frozen_set = reading;
             fs->frozen = truth;
             continue;
@@ -168,10 +171,11 @@ static void sample_tof(sens_data *sd, const sens_model *sm, const sens_settings 
         const int32_t site = sm->site[i];
         const mjtNum *p = d->site_xpos + 3 * site;
         const mjtNum *R = d->site_xmat + 9 * site;
-        const mjtNum dir[3] = {R[2], R[5], R[8]};   /* the site's z axis: the viewing direction */
+        const mjtNum dir[3] = {R[2], R[5], R[8]}; /* the site's z axis: the viewing direction */
         int geomid = -1;
-        const double r = s->tof_see_floor ? mj_ray(m, d, p, dir, SENS_RAY_GROUPS_FLOOR, 1, -1, &geomid)
-                                          : mj_ray(m, d, p, dir, SENS_RAY_GROUPS, 1, 0, &geomid);
+        const double r = s->tof_see_floor
+                             ? mj_ray(m, d, p, dir, SENS_RAY_GROUPS_FLOOR, 1, -1, &geomid)
+                             : mj_ray(m, d, p, dir, SENS_RAY_GROUPS, 1, 0, &geomid);
         /* Fixed number of draws per module, whatever the branch: the stream stays aligned. */
         const double u = xrng_uniform(&sd->rng_tof);
         const double n = xrng_gauss(&sd->rng_tof);
@@ -236,15 +240,15 @@ static void sample_cap(sens_data *sd, const sens_model *sm, const sens_settings 
     sd->n_cap_samples++;
 }
 
-void sens_process(sens_data *sd, const sens_model *sm, const sens_settings *s,
-                  const mjModel *m, const mjData *d, uint32_t dt_us)
+void sens_process(sens_data *sd, const sens_model *sm, const sens_settings *s, const mjModel *m,
+                  const mjData *d, uint32_t dt_us)
 {
     assert(s->tof_period_us > 0u && s->cap_period_us > 0u);
     for (uint32_t i = 0; i < sm->n_modules; i++) {
         sd->out[i].tof_new = false;
         sd->out[i].cap_new = false;
     }
-    if (sd->t_us == 0u) {   /* first call after reset: first samples one period in */
+    if (sd->t_us == 0u) { /* first call after reset: first samples one period in */
         sd->next_tof_us = s->tof_period_us;
         sd->next_cap_us = s->cap_period_us;
     }
@@ -252,19 +256,18 @@ void sens_process(sens_data *sd, const sens_model *sm, const sens_settings *s,
     if (sd->t_us >= sd->next_tof_us) {
         sample_tof(sd, sm, s, m, d);
         sd->next_tof_us += s->tof_period_us;
-        if (sd->next_tof_us <= sd->t_us)   /* dt longer than the period: keep the grid, skip */
+        if (sd->next_tof_us <= sd->t_us) /* dt longer than the period: keep the grid, skip */
             sd->next_tof_us = sd->t_us + s->tof_period_us;
     }
     if (sd->t_us >= sd->next_cap_us) {
         sample_cap(sd, sm, s, m, d);
         sd->next_cap_us += s->cap_period_us;
-        if (sd->next_cap_us <= sd->t_us)
-            sd->next_cap_us = sd->t_us + s->cap_period_us;
+        if (sd->next_cap_us <= sd->t_us) sd->next_cap_us = sd->t_us + s->cap_period_us;
     }
 }
 
-void sens_sample_all(sens_data *sd, const sens_model *sm, const sens_settings *s,
-                     const mjModel *m, const mjData *d)
+void sens_sample_all(sens_data *sd, const sens_model *sm, const sens_settings *s, const mjModel *m,
+                     const mjData *d)
 {
     sample_tof(sd, sm, s, m, d);
     sample_cap(sd, sm, s, m, d);

@@ -9,12 +9,10 @@ double sens_dist_geom(const mjtNum p_m[3], const mjtNum pos_m[3], const mjtNum m
     /* The point in the geom frame: l = R^T (p - pos). */
     const double w[3] = {p_m[0] - pos_m[0], p_m[1] - pos_m[1], p_m[2] - pos_m[2]};
     double l[3];
-    for (int i = 0; i < 3; i++)
-        l[i] = mat[i] * w[0] + mat[3 + i] * w[1] + mat[6 + i] * w[2];
+    for (int i = 0; i < 3; i++) l[i] = mat[i] * w[0] + mat[3 + i] * w[1] + mat[6 + i] * w[2];
 
     switch (type) {
-    case mjGEOM_SPHERE:
-        return sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) - size[0];
+    case mjGEOM_SPHERE: return sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) - size[0];
     case mjGEOM_CAPSULE: {
         const double zc = fmin(fmax(l[2], -size[1]), size[1]);
         const double dz = l[2] - zc;
@@ -23,8 +21,7 @@ double sens_dist_geom(const mjtNum p_m[3], const mjtNum pos_m[3], const mjtNum m
     case mjGEOM_CYLINDER: {
         const double dr = sqrt(l[0] * l[0] + l[1] * l[1]) - size[0];
         const double dz = fabs(l[2]) - size[1];
-        if (dr <= 0.0 && dz <= 0.0)
-            return fmax(dr, dz);
+        if (dr <= 0.0 && dz <= 0.0) return fmax(dr, dz);
         const double a = fmax(dr, 0.0), b = fmax(dz, 0.0);
         return sqrt(a * a + b * b);
     }
@@ -37,8 +34,6 @@ double sens_dist_geom(const mjtNum p_m[3], const mjtNum pos_m[3], const mjtNum m
         }
         return out2 > 0.0 ? sqrt(out2) : inmax;
     }
-    default:
-        assert(0 && "sens_dist_geom: unsupported geom type");
-        return INFINITY;
+    default: assert(0 && "sens_dist_geom: unsupported geom type"); return INFINITY;
     }
 }

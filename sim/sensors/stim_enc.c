@@ -14,19 +14,19 @@ void stim_enc_reset(stim_enc *e)
 static int pack_module(uint8_t node_id, uint8_t module, uint8_t tof_new, uint8_t cap_new,
                        uint8_t tof_status, uint16_t tof_mm, uint32_t cap, uint8_t seq, uint8_t *dst)
 {
-#define PACK_NODE(N)                                                                           \
-    do {                                                                                       \
-        struct stimulus_stim_n##N##_t m = {                                                    \
-            .module = stimulus_stim_n##N##_module_encode(module),                              \
-            .tof_new = stimulus_stim_n##N##_tof_new_encode(tof_new),                           \
-            .cap_new = stimulus_stim_n##N##_cap_new_encode(cap_new),                           \
-            .tof_status = stimulus_stim_n##N##_tof_status_encode(tof_status),                  \
-            .tof_mm = stimulus_stim_n##N##_tof_mm_encode(tof_mm),                              \
-            .cap_counts = stimulus_stim_n##N##_cap_counts_encode(cap),                         \
-            .seq = stimulus_stim_n##N##_seq_encode(seq),                                       \
-        };                                                                                     \
-        assert(stimulus_stim_n##N##_module_is_in_range(m.module));                             \
-        return stimulus_stim_n##N##_pack(dst, &m, 8);                                          \
+#define PACK_NODE(N)                                                          \
+    do {                                                                      \
+        struct stimulus_stim_n##N##_t m = {                                   \
+            .module = stimulus_stim_n##N##_module_encode(module),             \
+            .tof_new = stimulus_stim_n##N##_tof_new_encode(tof_new),          \
+            .cap_new = stimulus_stim_n##N##_cap_new_encode(cap_new),          \
+            .tof_status = stimulus_stim_n##N##_tof_status_encode(tof_status), \
+            .tof_mm = stimulus_stim_n##N##_tof_mm_encode(tof_mm),             \
+            .cap_counts = stimulus_stim_n##N##_cap_counts_encode(cap),        \
+            .seq = stimulus_stim_n##N##_seq_encode(seq),                      \
+        };                                                                    \
+        assert(stimulus_stim_n##N##_module_is_in_range(m.module));            \
+        return stimulus_stim_n##N##_pack(dst, &m, 8);                         \
     } while (0)
     switch (node_id) {
     case 1: PACK_NODE(1);
@@ -38,7 +38,7 @@ static int pack_module(uint8_t node_id, uint8_t module, uint8_t tof_new, uint8_t
     return -1;
 }
 
-#define CAP_COUNTS_MAX 16777215u   /* 24-bit signal */
+#define CAP_COUNTS_MAX 16777215u /* 24-bit signal */
 
 uint32_t stim_enc_frames(stim_enc *e, const sens_data *sd, const sens_model *sm, uint64_t t_us,
                          stim_frame out[STIM_FRAMES_MAX])
@@ -48,8 +48,7 @@ uint32_t stim_enc_frames(stim_enc *e, const sens_data *sd, const sens_model *sm,
         const sens_module_out *o = &sd->out[i];
         const uint8_t tof_new = o->tof_new && o->tof_status != SENS_TOF_DROPOUT;
         const uint8_t cap_new = o->cap_new;
-        if (!tof_new && !cap_new)
-            continue;
+        if (!tof_new && !cap_new) continue;
         if (n == 0) {
             /* scale 1, offset 0: the raw value is the time; no trip through a double */
             const struct stimulus_stim_time_t t = {.time = t_us};

@@ -16,20 +16,20 @@
 
 #include "sim/sensors/sens.h"
 
-#define STIM_FRAMES_MAX (1u + SENS_MODULES)
-#define STIM_TOF_DEV_OK 0u
+#define STIM_FRAMES_MAX          (1u + SENS_MODULES)
+#define STIM_TOF_DEV_OK          0u
 #define STIM_TOF_DEV_SIGNAL_FAIL 2u
 
 typedef struct {
-    uint32_t id;        /* 11-bit CAN id */
+    uint32_t id; /* 11-bit CAN id */
     uint8_t len;
     uint8_t data[8];
 } stim_frame;
 
 typedef struct {
-    uint8_t seq[CUFF_COUNT];    /* per-node sequence number of STIM_Nn frames, wraps */
+    uint8_t seq[CUFF_COUNT]; /* per-node sequence number of STIM_Nn frames, wraps */
     uint64_t frames;
-    uint64_t clamped;           /* values clamped into a signal's range */
+    uint64_t clamped; /* values clamped into a signal's range */
 } stim_enc;
 
 void stim_enc_reset(stim_enc *e);

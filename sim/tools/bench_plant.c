@@ -23,16 +23,23 @@ static double clock_us(clockid_t id)
     return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
 }
 
-static double now_us(void) { return clock_us(CLOCK_MONOTONIC); }
+static double now_us(void)
+{
+    return clock_us(CLOCK_MONOTONIC);
+}
 /* CPU time of this thread: what the step costs, without the time other processes on a
  * shared machine take the core away (which the wall-clock p99 does include). */
-static double cpu_us(void) { return clock_us(CLOCK_THREAD_CPUTIME_ID); }
+static double cpu_us(void)
+{
+    return clock_us(CLOCK_THREAD_CPUTIME_ID);
+}
 
 static double sample_us[STEPS_MAX];
 
 int main(int argc, char **argv)
 {
-    const char *model = "build/gen/sim/iiwa7_cuffs.xml", *scen_path = "sim/scenarios/moving_obstacle.ini";
+    const char *model = "build/gen/sim/iiwa7_cuffs.xml",
+               *scen_path = "sim/scenarios/moving_obstacle.ini";
     unsigned long steps = 5000;
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--model"))
@@ -47,7 +54,8 @@ int main(int argc, char **argv)
         }
     }
     if (argc % 2 == 0 || steps < 100 || steps > STEPS_MAX) {
-        fprintf(stderr, "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u]\n", STEPS_MAX);
+        fprintf(stderr, "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u]\n",
+                STEPS_MAX);
         return 2;
     }
     static scen_file sf;
@@ -81,7 +89,8 @@ int main(int argc, char **argv)
         cpu_full_us += cpu_us() - c0;
     }
     pctl_sort_f64(sample_us, steps);
-    const double med = sample_us[pctl_index(steps, PCTL_MEDIAN)], p99 = sample_us[pctl_index(steps, PCTL_P99)];
+    const double med = sample_us[pctl_index(steps, PCTL_MEDIAN)],
+                 p99 = sample_us[pctl_index(steps, PCTL_P99)];
 
     if (plant_reset(p, &sf.world, err, sizeof err)) {
         fprintf(stderr, "bench-plant: %s\n", err);
@@ -98,10 +107,13 @@ int main(int argc, char **argv)
         plant_us += now_us() - t0;
         plant_cpu_us += cpu_us() - c0;
     }
-    printf("bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u modules\n",
-           steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sf.world.name, (unsigned)sm->n_modules);
-    printf("step + %u rays + capacitive model: median %.2f us, p99 %.2f us (wall); mean %.2f us CPU\n",
-           (unsigned)sm->n_modules, med, p99, cpu_full_us / (double)steps);
+    printf(
+        "bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u modules\n",
+        steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sf.world.name,
+        (unsigned)sm->n_modules);
+    printf(
+        "step + %u rays + capacitive model: median %.2f us, p99 %.2f us (wall); mean %.2f us CPU\n",
+        (unsigned)sm->n_modules, med, p99, cpu_full_us / (double)steps);
     printf("plant alone (sensors at their rates): %.2f us/step wall, real-time factor %.0f "
            "(CPU %.2f us/step, factor %.0f)\n",
            plant_us / (double)steps, (double)steps * PLANT_DT_US / plant_us,

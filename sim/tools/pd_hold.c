@@ -7,8 +7,11 @@
 
 void pd_default_settings(pd_settings *s)
 {
-    *s = (pd_settings){.kq_nm_rad = 800.0, .dq_nm_s_rad = 40.0,
-                       .kx_n_m = 3000.0, .dx_n_s_m = 150.0, .kn_nm_rad = 30.0};
+    *s = (pd_settings){.kq_nm_rad = 800.0,
+                       .dq_nm_s_rad = 40.0,
+                       .kx_n_m = 3000.0,
+                       .dx_n_s_m = 150.0,
+                       .kn_nm_rad = 30.0};
 }
 
 void pd_reset(pd_data *pd, const plant *p, const scen_file *sf)
@@ -26,8 +29,7 @@ void pd_reset(pd_data *pd, const plant *p, const scen_file *sf)
 static void wp_value(const scen_file *sf, uint32_t k, double out[PLANT_NJ])
 {
     const double scale = sf->ctrl.space == HOST_CONFIG_SPACE_JOINT ? DEG2RAD : 1.0;
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        out[j] = sf->ctrl.wp[k].v[j] * scale;
+    for (uint32_t j = 0; j < PLANT_NJ; j++) out[j] = sf->ctrl.wp[k].v[j] * scale;
 }
 
 void pd_reference(const pd_data *pd, const scen_file *sf, double t_s, double ref[PLANT_NJ])
@@ -40,8 +42,7 @@ void pd_reference(const pd_data *pd, const scen_file *sf, double t_s, double ref
         const double tb = sf->ctrl.wp[k].t_s;
         if (t_s < tb) {
             const double s = tb > ta ? (t_s - ta) / (tb - ta) : 1.0;
-            for (uint32_t j = 0; j < PLANT_NJ; j++)
-                ref[j] = a[j] + s * (b[j] - a[j]);
+            for (uint32_t j = 0; j < PLANT_NJ; j++) ref[j] = a[j] + s * (b[j] - a[j]);
             return;
         }
         memcpy(a, b, sizeof a);
@@ -77,15 +78,13 @@ void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_fil
     double f[3], e2 = 0.0;
     for (int i = 0; i < 3; i++) {
         double xd = 0.0;
-        for (uint32_t j = 0; j < PLANT_NJ; j++)
-            xd += jp[i * PLANT_NJ + j] * st.qd_rad_s[j];
+        for (uint32_t j = 0; j < PLANT_NJ; j++) xd += jp[i * PLANT_NJ + j] * st.qd_rad_s[j];
         f[i] = s->kx_n_m * (ref[i] - x[i]) - s->dx_n_s_m * xd;
         e2 += (ref[i] - x[i]) * (ref[i] - x[i]);
     }
     pd->err_max = fmax(pd->err_max, sqrt(e2));
     for (uint32_t j = 0; j < PLANT_NJ; j++) {
-        for (int i = 0; i < 3; i++)
-            tau_nm[j] += jp[i * PLANT_NJ + j] * f[i];
+        for (int i = 0; i < 3; i++) tau_nm[j] += jp[i * PLANT_NJ + j] * f[i];
         tau_nm[j] += s->kn_nm_rad * (sf->world.q0_rad[j] - st.q_rad[j]);
     }
 }

@@ -12,14 +12,14 @@
 #include "sim/scenario/scen_file.h"
 
 typedef struct {
-    double kq_nm_rad, dq_nm_s_rad;   /* joint PD */
-    double kx_n_m, dx_n_s_m;         /* Cartesian PD on the flange position */
-    double kn_nm_rad;                /* joint-space hold in Cartesian mode (null space, loosely) */
+    double kq_nm_rad, dq_nm_s_rad; /* joint PD */
+    double kx_n_m, dx_n_s_m;       /* Cartesian PD on the flange position */
+    double kn_nm_rad;              /* joint-space hold in Cartesian mode (null space, loosely) */
 } pd_settings;
 
 typedef struct {
-    double start[PLANT_NJ];          /* start pose: q0 (rad) or flange position (m) */
-    double err_max;                  /* largest tracking error so far: rad (joint) or m (flange) */
+    double start[PLANT_NJ]; /* start pose: q0 (rad) or flange position (m) */
+    double err_max;         /* largest tracking error so far: rad (joint) or m (flange) */
 } pd_data;
 
 void pd_default_settings(pd_settings *s);

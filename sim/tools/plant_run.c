@@ -15,12 +15,14 @@
 #include "sim/tools/pd_hold.h"
 
 #define DEFAULT_MODEL "build/gen/sim/iiwa7_cuffs.xml"
-#define SETS_MAX 64
+#define SETS_MAX      64
 
 static int usage(const char *why)
 {
-    fprintf(stderr, "plant-run: %s\nusage: plant-run --scenario FILE [--set section.key=value]... "
-                    "[--duration S] [--model XML] [--stim-log FILE]\n", why);
+    fprintf(stderr,
+            "plant-run: %s\nusage: plant-run --scenario FILE [--set section.key=value]... "
+            "[--duration S] [--model XML] [--stim-log FILE]\n",
+            why);
     return 2;
 }
 
@@ -31,8 +33,7 @@ int main(int argc, char **argv)
     double duration = -1.0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (i + 1 >= argc)
-            return usage("every option takes a value");
+        if (i + 1 >= argc) return usage("every option takes a value");
         if (!strcmp(a, "--scenario"))
             scen_path = argv[++i];
         else if (!strcmp(a, "--model"))
@@ -40,8 +41,7 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--stim-log"))
             stim_path = argv[++i];
         else if (!strcmp(a, "--set")) {
-            if (n_sets == SETS_MAX)
-                return usage("too many --set");
+            if (n_sets == SETS_MAX) return usage("too many --set");
             sets[n_sets++] = argv[++i];
         } else if (!strcmp(a, "--duration")) {
             char *end;
@@ -51,8 +51,7 @@ int main(int argc, char **argv)
         } else
             return usage("unknown option");
     }
-    if (!scen_path)
-        return usage("--scenario is required");
+    if (!scen_path) return usage("--scenario is required");
 
     static scen_file sf;
     char err[512];
@@ -62,8 +61,7 @@ int main(int argc, char **argv)
     }
     scen_scenario *sc = &sf.world;
     const host_config *hc = &sf.ctrl;
-    if (duration > 0.0)
-        sc->duration_s = duration;
+    if (duration > 0.0) sc->duration_s = duration;
 
     plant *p = plant_open(model, err, sizeof err);
     if (!p) {
@@ -103,10 +101,10 @@ int main(int argc, char **argv)
             const uint32_t n = plant_stimulus(p, fr);
             for (uint32_t f = 0; f < n; f++) {
                 const uint64_t t_us = (k + 1u) * PLANT_DT_US;
-                fprintf(stim_log, "(%llu.%06llu) vcan1 %03X#", (unsigned long long)(t_us / 1000000u),
+                fprintf(stim_log, "(%llu.%06llu) vcan1 %03X#",
+                        (unsigned long long)(t_us / 1000000u),
                         (unsigned long long)(t_us % 1000000u), (unsigned)fr[f].id);
-                for (uint8_t b = 0; b < fr[f].len; b++)
-                    fprintf(stim_log, "%02X", fr[f].data[b]);
+                for (uint8_t b = 0; b < fr[f].len; b++) fprintf(stim_log, "%02X", fr[f].data[b]);
                 fputc('\n', stim_log);
             }
             stim_frames += n;
@@ -126,10 +124,8 @@ int main(int argc, char **argv)
                 tof_valid++;
                 tof_min_m = fmin(tof_min_m, o->tof_mm * 1e-3);
             }
-            if (o->tof_new && o->tof_status == SENS_TOF_BLIND)
-                tof_blind++;
-            if (o->cap_new && o->cap_counts > cap_max)
-                cap_max = o->cap_counts;
+            if (o->tof_new && o->tof_status == SENS_TOF_BLIND) tof_blind++;
+            if (o->cap_new && o->cap_counts > cap_max) cap_max = o->cap_counts;
             dist_min_m = fmin(dist_min_m, o->truth_dist_m);
         }
     }
@@ -143,7 +139,8 @@ int main(int argc, char **argv)
     plant_get_contact(p, &c);
     plant_get_stats(p, &s);
     const sens_data *sd = plant_sensors(p);
-    printf("scenario        %s (%s), seed %llu\n", sc->name, scen_path, (unsigned long long)sc->seed);
+    printf("scenario        %s (%s), seed %llu\n", sc->name, scen_path,
+           (unsigned long long)sc->seed);
     printf("controller      impedance %s, collision_avoidance %s, safecfg %s\n",
            hc->impedance_mode == HOST_CONFIG_IMP_VARIABLE        ? "variable"
            : hc->impedance_mode == HOST_CONFIG_IMP_CONSTANT_HIGH ? "constant_high"
@@ -152,18 +149,15 @@ int main(int argc, char **argv)
     printf("simulated       %.3f s in %llu steps, wall %.3f s, real-time factor %.1f\n", st.t_s,
            (unsigned long long)s.steps, wall, wall > 0.0 ? st.t_s / wall : 0.0);
     printf("q_end_deg      ");
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        printf(" %8.3f", st.q_rad[j] * 57.29577951308232);
+    for (uint32_t j = 0; j < PLANT_NJ; j++) printf(" %8.3f", st.q_rad[j] * 57.29577951308232);
     printf("\ntau_msr_end_nm ");
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        printf(" %8.3f", st.tau_msr_nm[j]);
+    for (uint32_t j = 0; j < PLANT_NJ; j++) printf(" %8.3f", st.tau_msr_nm[j]);
     printf("\ntracking        max error %.5f %s (PD stand-in)\n", pd.err_max,
            hc->space == HOST_CONFIG_SPACE_JOINT ? "rad (sum over joints)" : "m (flange)");
     printf("contact         first at %.3f s, peak %.2f N, impulse %.4f N s, points now %u\n",
            t_first_contact, c.peak_force_n, c.impulse_ns, (unsigned)c.n_points);
     printf("saturations    ");
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        printf(" %llu", (unsigned long long)s.saturations[j]);
+    for (uint32_t j = 0; j < PLANT_NJ; j++) printf(" %llu", (unsigned long long)s.saturations[j]);
     printf("\nsensors         tof samples %llu (valid readings %llu, blind %llu, dropouts %llu), "
            "closest valid %.3f m; cap samples %llu, max counts %u; closest surface %.3f m\n",
            (unsigned long long)sd->n_tof_samples, (unsigned long long)tof_valid,

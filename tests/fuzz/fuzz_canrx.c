@@ -3,8 +3,9 @@
  *
  * op % 4 == 0..2: a received frame (id & 0x7FF, or any 29-bit id with flag EXT), arriving
  *                 arg x 10 µs after the previous event; op % 4 == 3: arg x 10 µs later the
- *                 host sends SYNC, cycle = the record's id field. After every event the module's invariants are checked: a
- *                 violation is a finding (abort), as is any ASan/UBSan report or assert. */
+ *                 host sends SYNC, cycle = the record's id field.
+ * After every event the module's invariants are checked: a violation is a finding (abort), as is
+ * any ASan/UBSan report or assert. */
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -13,13 +14,12 @@
 
 const char fuzz_harness_name[] = "canrx";
 
-#define CHECK(c)                                                                            \
-    do {                                                                                    \
-        if (!(c)) {                                                                         \
-            fprintf(stderr, "fuzz_canrx: invariant broken: %s (%s:%d)\n", #c, __FILE__,     \
-                    __LINE__);                                                              \
-            abort();                                                                        \
-        }                                                                                   \
+#define CHECK(c)                                                                                   \
+    do {                                                                                           \
+        if (!(c)) {                                                                                \
+            fprintf(stderr, "fuzz_canrx: invariant broken: %s (%s:%d)\n", #c, __FILE__, __LINE__); \
+            abort();                                                                               \
+        }                                                                                          \
     } while (0)
 
 static void check_state(const canrx_config *cfg, const canrx_state *st, uint32_t events,

@@ -14,13 +14,12 @@
 
 const char fuzz_harness_name[] = "e2e";
 
-#define CHECK(c)                                                                            \
-    do {                                                                                    \
-        if (!(c)) {                                                                         \
-            fprintf(stderr, "fuzz_e2e: invariant broken: %s (%s:%d)\n", #c, __FILE__,       \
-                    __LINE__);                                                              \
-            abort();                                                                        \
-        }                                                                                   \
+#define CHECK(c)                                                                                 \
+    do {                                                                                         \
+        if (!(c)) {                                                                              \
+            fprintf(stderr, "fuzz_e2e: invariant broken: %s (%s:%d)\n", #c, __FILE__, __LINE__); \
+            abort();                                                                             \
+        }                                                                                        \
     } while (0)
 
 int LLVMFuzzerTestOneInput(const uint8_t *buf, size_t size)

@@ -15,13 +15,12 @@
 
 const char fuzz_harness_name[] = "fw_rx";
 
-#define CHECK(c)                                                                            \
-    do {                                                                                    \
-        if (!(c)) {                                                                         \
-            fprintf(stderr, "fuzz_fw_rx: invariant broken: %s (%s:%d)\n", #c, __FILE__,     \
-                    __LINE__);                                                              \
-            abort();                                                                        \
-        }                                                                                   \
+#define CHECK(c)                                                                                   \
+    do {                                                                                           \
+        if (!(c)) {                                                                                \
+            fprintf(stderr, "fuzz_fw_rx: invariant broken: %s (%s:%d)\n", #c, __FILE__, __LINE__); \
+            abort();                                                                               \
+        }                                                                                          \
     } while (0)
 
 static void drain(fw_node *n)
@@ -48,20 +47,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *buf, size_t size)
     fw_node_init(&n, cuff);
     for (size_t i = 0; fuzz_rec_get(buf, size, i, &r); i++) {
         switch (r.op % 8u) {
-        case 5:
-            fw_node_process(&n, 10u * (uint32_t)r.arg);
-            break;
+        case 5: fw_node_process(&n, 10u * (uint32_t)r.arg); break;
         case 6: {
-            fw_sensor_sample s = {r.spare, (uint8_t)(r.flags & 1u), r.data[0], 0,
+            fw_sensor_sample s = {r.spare,
+                                  (uint8_t)(r.flags & 1u),
+                                  r.data[0],
+                                  0,
                                   (uint16_t)(r.data[1] | (r.data[2] << 8)),
                                   (uint32_t)r.data[3] | ((uint32_t)r.data[4] << 8) |
                                       ((uint32_t)r.data[5] << 16)};
             fw_node_rx_sample(&n, &s);
             break;
         }
-        case 7:
-            fw_node_rx_overruns(&n, r.arg);
-            break;
+        case 7: fw_node_rx_overruns(&n, r.arg); break;
         default: {
             fw_can_frame f;
             f.id = r.id & 0x7FFu;

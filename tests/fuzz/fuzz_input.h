@@ -20,12 +20,12 @@
 extern const char fuzz_harness_name[];
 int LLVMFuzzerTestOneInput(const uint8_t *buf, size_t size);
 
-#define FUZZ_REC_LEN 16u
+#define FUZZ_REC_LEN  16u
 #define FUZZ_RECS_MAX 4096u /* bounds one input's work */
 
 typedef struct {
     uint8_t op;
-    uint16_t arg;   /* dt (10 µs units), or what the harness says */
+    uint16_t arg; /* dt (10 µs units), or what the harness says */
     uint16_t id;
     uint8_t flags;
     uint8_t len;

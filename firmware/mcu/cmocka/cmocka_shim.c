@@ -99,20 +99,20 @@ void _cm_in_range(uintmax_t v, uintmax_t lo, uintmax_t hi, int want_in, const ch
         return;
     }
     char bv[24], bl[24], bh[24];
-    _cm_fail(file, line, "%s = %s is %s range [%s, %s]", ev, u64s(v, bv), want_in ? "outside" : "inside",
-             u64s(lo, bl), u64s(hi, bh));
+    _cm_fail(file, line, "%s = %s is %s range [%s, %s]", ev, u64s(v, bv),
+             want_in ? "outside" : "inside", u64s(lo, bl), u64s(hi, bh));
 }
 
-void _cm_float_equal(double a, double b, double eps, int want_equal, const char *ea,
-                     const char *eb, const char *file, int line)
+void _cm_float_equal(double a, double b, double eps, int want_equal, const char *ea, const char *eb,
+                     const char *file, int line)
 {
     const double d = a > b ? a - b : b - a;
     const int eq = d <= eps;
     if (eq == (want_equal != 0)) {
         return;
     }
-    _cm_fail(file, line, "%s (%.9g) %s %s (%.9g), epsilon %.3g", ea, a, want_equal ? "!=" : "==",
-             eb, b, eps);
+    _cm_fail(file, line, "%s (%.9g) %s %s (%.9g), epsilon %.3g", ea, a,
+             want_equal ? "!=" : "==", eb, b, eps);
 }
 
 void _cm_memory_equal(const void *a, const void *b, size_t n, int want_equal, const char *ea,

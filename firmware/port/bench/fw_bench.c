@@ -30,8 +30,9 @@ static uint64_t now_ns(void)
 static void report(const char *what, uint32_t n)
 {
     pctl_sort_u32(g_ns, n);
-    printf("%-34s median %6u ns   p99 %6u ns   (n=%u)\n", what, (unsigned)g_ns[pctl_index(n, PCTL_MEDIAN)],
-           (unsigned)g_ns[pctl_index(n, PCTL_P99)], (unsigned)n);
+    printf("%-34s median %6u ns   p99 %6u ns   (n=%u)\n", what,
+           (unsigned)g_ns[pctl_index(n, PCTL_MEDIAN)], (unsigned)g_ns[pctl_index(n, PCTL_P99)],
+           (unsigned)n);
 }
 
 static fw_can_frame sync_frame(e2e_p11_protect_state *st, uint16_t cycle)
@@ -68,15 +69,19 @@ int main(int argc, char **argv)
     xrng rng; /* the samples' values (integer draws only: the fixed build has no float) */
     xrng_seed(&rng, 1, 0);
     for (uint32_t i = 0; i < reps; i++) {
-        fw_sensor_sample s = {(uint8_t)(i % n.module_count), FW_SENSOR_TOF, 0, 0,
-                              (uint16_t)(200u + xrng_below(&rng, 256u)), 0};
+        fw_sensor_sample s = {(uint8_t)(i % n.module_count),
+                              FW_SENSOR_TOF,
+                              0,
+                              0,
+                              (uint16_t)(200u + xrng_below(&rng, 256u)),
+                              0};
         uint64_t t0 = now_ns();
         fw_node_rx_sample(&n, &s);
         g_ns[i] = (uint32_t)(now_ns() - t0);
     }
     report("ToF sample (filter + diagnostics)", reps);
     for (uint32_t i = 0; i < reps; i++) {
-        fw_sensor_sample s = {(uint8_t)(i % n.module_count), FW_SENSOR_CAP, 0, 0, 0,
+        fw_sensor_sample s = {(uint8_t)(i % n.module_count),     FW_SENSOR_CAP, 0, 0, 0,
                               5000000u + xrng_below(&rng, 4096u)};
         uint64_t t0 = now_ns();
         fw_node_rx_sample(&n, &s);

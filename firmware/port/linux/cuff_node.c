@@ -17,17 +17,17 @@
 #include "firmware/port/linux/lx_hal.h"
 
 #if FW_FIXED
-#define BUILD_NAME "fixed"
+#define BUILD_NAME  "fixed"
 #define OTHER_BUILD "cuff-node-float"
-#define OTHER_FLAG "--float"
+#define OTHER_FLAG  "--float"
 #else
-#define BUILD_NAME "float"
+#define BUILD_NAME  "float"
 #define OTHER_BUILD "cuff-node"
-#define OTHER_FLAG "--fixed"
+#define OTHER_FLAG  "--fixed"
 #endif
 
-#define STEP_MS 1           /* poll timeout: the loop runs at least every millisecond */
-#define DT_MAX_US 1000000u  /* a stall (debugger, VM pause) counts as one second at most */
+#define STEP_MS   1        /* poll timeout: the loop runs at least every millisecond */
+#define DT_MAX_US 1000000u /* a stall (debugger, VM pause) counts as one second at most */
 
 static volatile sig_atomic_t g_stop;
 
@@ -112,7 +112,8 @@ int main(int argc, char **argv)
             want_other = !strcmp(a, OTHER_FLAG);
             continue;
         }
-        if (strcmp(a, "--cuff") && strcmp(a, "--bus") && strcmp(a, "--stim") && strcmp(a, "--clock")) {
+        if (strcmp(a, "--cuff") && strcmp(a, "--bus") && strcmp(a, "--stim") &&
+            strcmp(a, "--clock")) {
             return bad_args(prog, "unknown argument", a);
         }
         if (i + 1 >= argc) {
@@ -149,7 +150,7 @@ int main(int argc, char **argv)
     }
 
     const cuff_desc *d = &CUFF_DESC[cuff - 1];
-    static lx_hal lx;      /* static: the node's memory is sized up front, nothing on the heap */
+    static lx_hal lx; /* static: the node's memory is sized up front, nothing on the heap */
     static fw_app app;
     char err[256];
     if (lx_hal_open(&lx, bus, stim, d->node_id, d->module_count, err, sizeof err) != 0) {
@@ -190,7 +191,9 @@ int main(int argc, char **argv)
                 last_plant = lx.stim.plant_time_us;
                 plant_started = 1;
             }
-            dt = (plant_started && lx.stim.plant_time_us > last_plant) ? lx.stim.plant_time_us - last_plant : 0u;
+            dt = (plant_started && lx.stim.plant_time_us > last_plant)
+                     ? lx.stim.plant_time_us - last_plant
+                     : 0u;
             last_plant = plant_started ? lx.stim.plant_time_us : 0u;
         }
         fw_app_step(&app, dt > DT_MAX_US ? DT_MAX_US : (uint32_t)dt);
@@ -201,8 +204,8 @@ int main(int argc, char **argv)
             "unknown_id %u repeated %u wrong_seq %u lost %u flood %u tx_fail %u "
             "stim_frames %u stim_bad %u\n",
             prog, cuff, app.node.nmt.state, c->accepted, c->syncs, c->wrong_dlc, c->bad_crc,
-            c->unknown_id, c->repeated, c->wrong_seq, c->lost, c->flood, c->tx_fail,
-            lx.stim.frames, lx.stim.bad);
+            c->unknown_id, c->repeated, c->wrong_seq, c->lost, c->flood, c->tx_fail, lx.stim.frames,
+            lx.stim.bad);
     lx_hal_close(&lx);
     return rc;
 }

@@ -13,10 +13,10 @@
 typedef struct {
     int cuff_fd;
     int stim_fd;
-    uint32_t ovfl_seen;          /* kernel drop counter of the cuff socket, last value read */
-    fw_stim stim;                /* the stimulus bus's decoder: node id, samples, plant time, counters */
-    uint16_t tof_hz, cap_sps;    /* rates the node asked for (the plant decides here) */
-    uint32_t tx_busy;            /* sends refused by a full socket buffer */
+    uint32_t ovfl_seen; /* kernel drop counter of the cuff socket, last value read */
+    fw_stim stim;       /* the stimulus bus's decoder: node id, samples, plant time, counters */
+    uint16_t tof_hz, cap_sps; /* rates the node asked for (the plant decides here) */
+    uint32_t tx_busy;         /* sends refused by a full socket buffer */
 } lx_hal;
 
 /* Open and bind both sockets; on failure returns -1 with a message naming what failed. */

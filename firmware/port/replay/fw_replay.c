@@ -3,8 +3,10 @@
  * fixed/float equivalence test (tests/py/firmware/test_fixed_float.py). Built twice from
  * this one source: build/bin/fw-replay-fixed and build/bin/fw-replay-float.
  *
- * input, one reading per line:   T <module> <dev_status> <raw_mm>  |  C <module> <raw_counts>
- * output, one line per reading:  T <module> <status> <range_mm>    |  C <module> <flag> <delta> <strength>
+ * input, one reading per line:   T <module> <dev_status> <raw_mm>
+ *                                C <module> <raw_counts>
+ * output, one line per reading:  T <module> <status> <range_mm>
+ *                                C <module> <flag> <delta> <strength>
  * A malformed line is reported on stderr with its line number and the exit status is 1.
  */
 #include <stdio.h>
@@ -41,7 +43,8 @@ int main(int argc, char **argv)
     static fw_cap cap[CUFF_MODULES_MAX];
     fw_cfg cfg;
     fw_cfg_defaults(&cfg);
-    fw_cap_settings cs = {cfg.cap_on_counts, cfg.cap_off_counts, cfg.cap_debounce, cfg.cap_base_shift};
+    fw_cap_settings cs = {cfg.cap_on_counts, cfg.cap_off_counts, cfg.cap_debounce,
+                          cfg.cap_base_shift};
     for (unsigned m = 0; m < CUFF_MODULES_MAX; m++) {
         fw_tof_init(&tof[m]);
         fw_cap_init(&cap[m]);
@@ -59,16 +62,19 @@ int main(int argc, char **argv)
         unsigned long m, x, y;
         if (kind && !strcmp(kind, "T") && !extra && !parse_u(a, CUFF_MODULES_MAX - 1u, &m) &&
             !parse_u(b, 255u, &x) && !parse_u(c, 65535u, &y)) {
-            fw_tof_settings ts = {cfg.tof_offset_mm[m], cfg.tof_min_mm, cfg.tof_max_mm, cfg.tof_alpha_q8};
+            fw_tof_settings ts = {cfg.tof_offset_mm[m], cfg.tof_min_mm, cfg.tof_max_mm,
+                                  cfg.tof_alpha_q8};
             fw_tof_process(&tof[m], &ts, (uint8_t)x, (uint16_t)y);
-            printf("T %lu %u %u\n", m, (unsigned)fw_tof_status(&tof[m]), (unsigned)fw_tof_range_mm(&tof[m]));
+            printf("T %lu %u %u\n", m, (unsigned)fw_tof_status(&tof[m]),
+                   (unsigned)fw_tof_range_mm(&tof[m]));
         } else if (kind && !strcmp(kind, "C") && !c && !parse_u(a, CUFF_MODULES_MAX - 1u, &m) &&
                    !parse_u(b, FW_CAP_COUNTS_MAX, &x)) {
             fw_cap_process(&cap[m], &cs, (uint32_t)x);
-            printf("C %lu %u %ld %u\n", m, (unsigned)fw_cap_flag(&cap[m]), (long)cap[m].delta_counts,
-                   (unsigned)fw_cap_strength(&cap[m]));
+            printf("C %lu %u %ld %u\n", m, (unsigned)fw_cap_flag(&cap[m]),
+                   (long)cap[m].delta_counts, (unsigned)fw_cap_strength(&cap[m]));
         } else {
-            fprintf(stderr, "fw-replay: line %lu: expected 'T module status mm' or 'C module counts'\n",
+            fprintf(stderr,
+                    "fw-replay: line %lu: expected 'T module status mm' or 'C module counts'\n",
                     lineno);
             return 1;
         }

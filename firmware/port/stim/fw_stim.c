@@ -27,7 +27,8 @@ int fw_stim_frame(fw_stim *st, uint32_t id, const uint8_t *data, uint8_t dlc, fw
 {
     if (id == STIMULUS_FW_STIM_TIME_FRAME_ID) {
         struct stimulus_fw_stim_time_t t;
-        if (dlc != STIMULUS_FW_STIM_TIME_LENGTH || stimulus_fw_stim_time_unpack(&t, data, dlc) != 0) {
+        if (dlc != STIMULUS_FW_STIM_TIME_LENGTH ||
+            stimulus_fw_stim_time_unpack(&t, data, dlc) != 0) {
             st->bad++;
             return 0;
         }
@@ -55,5 +56,5 @@ int fw_stim_frame(fw_stim *st, uint32_t id, const uint8_t *data, uint8_t dlc, fw
         *s = m.tof_new ? tof : cap;
         return 1;
     }
-    return 0;   /* neither flag: a frame with no reading */
+    return 0; /* neither flag: a frame with no reading */
 }

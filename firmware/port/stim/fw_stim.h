@@ -13,12 +13,12 @@
 typedef struct {
     uint8_t node_id;
     uint8_t module_count;
-    uint8_t has_pending;          /* a STIM frame carried both readings: the CAP one waits */
+    uint8_t has_pending; /* a STIM frame carried both readings: the CAP one waits */
     uint8_t plant_time_seen;
     fw_sensor_sample pending;
-    uint64_t plant_time_us;       /* last STIM_TIME */
-    uint32_t frames;              /* frames that gave a reading or the plant time */
-    uint32_t bad;                 /* malformed frames: wrong DLC, id or module */
+    uint64_t plant_time_us; /* last STIM_TIME */
+    uint32_t frames;        /* frames that gave a reading or the plant time */
+    uint32_t bad;           /* malformed frames: wrong DLC, id or module */
 } fw_stim;
 
 /* The stimulus-bus id of node 1..3's readings (the time frame has its own, shared id). */

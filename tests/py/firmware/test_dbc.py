@@ -82,7 +82,7 @@ def test_every_cuff_message_is_e2e_protected_and_fits():
 
 def test_firmware_id_macros_match_dbc():
     h = (ROOT / "firmware" / "node" / "fw_node.h").read_text()
-    macros = dict(re.findall(r"#define (FW_ID_\w+)\(n\w*\) \((0x[0-9A-Fa-f]+)u", h))
+    macros = dict(re.findall(r"#define (FW_ID_\w+)\(n\w*\)\s+\((0x[0-9A-Fa-f]+)u", h))
     assert int(macros["FW_ID_CMD"], 16) == 0x0A0
     assert int(macros["FW_ID_CFG_REQ"], 16) == 0x300
     assert int(macros["FW_ID_CFG_RSP"], 16) == 0x380

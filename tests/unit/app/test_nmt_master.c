@@ -36,9 +36,9 @@ static void hb(uint32_t i, uint8_t st, uint8_t fault)
 static void test_command_per_state_and_retry_rate(void **state)
 {
     (void)state;
-    hb(0, 0, 0);   /* BOOT */
-    hb(1, 3, 1);   /* FAULT, SYNC_TIMEOUT: left over from an earlier run */
-    hb(2, 2, 0);   /* OPERATIONAL from an earlier run */
+    hb(0, 0, 0); /* BOOT */
+    hb(1, 3, 1); /* FAULT, SYNC_TIMEOUT: left over from an earlier run */
+    hb(2, 2, 0); /* OPERATIONAL from an earlier run */
     assert_int_equal(nmt_master_step(&nm, &rxc, &rx, 5000000, cmds), 2);
     assert_int_equal(cmds[0].node_id, CUFF_DESC[0].node_id);
     assert_int_equal(cmds[0].cmd, CANTX_CMD_START);
@@ -75,14 +75,17 @@ static void test_silent_node_is_reset_at_the_poke_rate(void **state)
     assert_int_equal(nmt_master_step(&nm, &rxc, &rx, 1000 + NMT_POKE_AFTER_US, cmds), 1);
     assert_int_equal(cmds[0].node_id, CUFF_DESC[2].node_id);
     assert_int_equal(cmds[0].cmd, CANTX_CMD_RESET);
-    assert_int_equal(nmt_master_step(&nm, &rxc, &rx, 1000 + NMT_POKE_AFTER_US + NMT_POKE_PERIOD_US - 1, cmds), 0);
-    assert_int_equal(nmt_master_step(&nm, &rxc, &rx, 1000 + NMT_POKE_AFTER_US + NMT_POKE_PERIOD_US, cmds), 1);
+    assert_int_equal(
+        nmt_master_step(&nm, &rxc, &rx, 1000 + NMT_POKE_AFTER_US + NMT_POKE_PERIOD_US - 1, cmds),
+        0);
+    assert_int_equal(
+        nmt_master_step(&nm, &rxc, &rx, 1000 + NMT_POKE_AFTER_US + NMT_POKE_PERIOD_US, cmds), 1);
 }
 
 static void test_time_base_mismatch_names_the_node(void **state)
 {
     (void)state;
-    assert_int_equal(nmt_time_base_mismatch(&rxc, &rx, 1), -1);   /* nobody heard yet */
+    assert_int_equal(nmt_time_base_mismatch(&rxc, &rx, 1), -1); /* nobody heard yet */
     hb(0, 1, 0);
     rx.node[0].time_base = 1;
     hb(1, 1, 0);
@@ -99,7 +102,8 @@ static void test_describe_names_state_and_fault(void **state)
     nmt_master_step(&nm, &rxc, &rx, 0, cmds);
     char out[512];
     nmt_describe(&nm, &rxc, &rx, out, sizeof out);
-    assert_non_null(strstr(out, "cuff 1 (node 1): FAULT, fault ALL_SENSORS_FAILED, own clock, 1 command sent (last CLEAR_FAULT)"));
+    assert_non_null(strstr(out, "cuff 1 (node 1): FAULT, fault ALL_SENSORS_FAILED, own clock, 1 "
+                                "command sent (last CLEAR_FAULT)"));
     assert_non_null(strstr(out, "cuff 2 (node 2): OPERATIONAL, fault NONE"));
     assert_non_null(strstr(out, "cuff 3 (node 3): no heartbeat"));
     /* a short buffer is cut, never overrun */

@@ -2,7 +2,7 @@
  * the slot's start minus the spin margin, the spin ends exactly at the slot's start, a margin of
  * 0 is a pure sleep, a wake more than a period late counts the lost slots and re-anchors the
  * schedule, and a clock that never advances cannot hold the spin forever. Pinning to a CPU. */
-#define _GNU_SOURCE   /* sched_getcpu, CPU_SET */
+#define _GNU_SOURCE /* sched_getcpu, CPU_SET */
 #include <sched.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -57,7 +57,10 @@ static void rig_init(rig *r, fake_clock f, uint64_t spin_ns)
     rt_pace_init(&r->p, f.t_ns);
 }
 
-static rt_wake rig_wait(rig *r) { return rt_pace_wait(&r->p, &r->s, &r->clk); }
+static rt_wake rig_wait(rig *r)
+{
+    return rt_pace_wait(&r->p, &r->s, &r->clk);
+}
 
 static void test_spin_ends_exactly_at_the_slot(void **state)
 {
@@ -67,12 +70,12 @@ static void test_spin_ends_exactly_at_the_slot(void **state)
     for (uint64_t k = 1; k <= 5; k++) {
         const rt_wake w = rig_wait(&r);
         assert_int_equal(w.sched_ns, 5 * MS + k * MS);
-        assert_int_equal(w.wake_ns, w.sched_ns);       /* the first read at the slot's start */
+        assert_int_equal(w.wake_ns, w.sched_ns); /* the first read at the slot's start */
         assert_true(w.jitter_us == 0.0);
         assert_int_equal(w.missed_slots, 0);
         assert_false(w.spin_cut);
-        assert_int_equal(w.spin_reads, 150 * US + 1);  /* woke 150 us early, one read per ns */
-        r.f.t_ns += 300 * US;                          /* the cycle's work */
+        assert_int_equal(w.spin_reads, 150 * US + 1); /* woke 150 us early, one read per ns */
+        r.f.t_ns += 300 * US;                         /* the cycle's work */
     }
     /* A clock whose reads land between nanoseconds of the slot: the first read at or after it. */
     r.f.step_ns = 7;
@@ -149,7 +152,7 @@ static void test_missed_slots_counted_and_schedule_reanchored(void **state)
     assert_int_equal(w.wake_ns, 7400 * US);
     assert_int_equal(w.missed_slots, 0);
     r.f.wake_late_ns = 0;
-    r.f.t_ns = 7 * MS + 450 * US;   /* this cycle's work ran into the next slot: no sleep, no spin */
+    r.f.t_ns = 7 * MS + 450 * US; /* this cycle's work ran into the next slot: no sleep, no spin */
     w = rig_wait(&r);
     assert_int_equal(w.sched_ns, 7400 * US);
     assert_int_equal(w.wake_ns, 7450 * US);
@@ -163,7 +166,8 @@ static void test_missed_slots_counted_and_schedule_reanchored(void **state)
 static void test_early_wake_is_spun_to_the_slot(void **state)
 {
     (void)state;
-    /* A signal ends the sleep 250 us before its target; margin 0: the spin still ends at the slot. */
+    /* A signal ends the sleep 250 us before its target; margin 0: the spin still ends at the
+     * slot. */
     rig r;
     rig_init(&r, (fake_clock){.t_ns = 0, .step_ns = 1, .early_ns = 250 * US}, 0);
     const rt_wake w = rig_wait(&r);
@@ -178,7 +182,7 @@ static void test_a_clock_that_never_advances_ends_the_spin(void **state)
     rig_init(&r, (fake_clock){.t_ns = 0, .step_ns = 0}, 200 * US);
     assert_int_equal(r.s.max_spin_reads, RT_PACE_SPIN_READS_MAX);
     r.s.max_spin_reads = 5000;
-    r.f.early_ns = 800 * US;   /* the sleep "ends" at 0: the clock stays where it was */
+    r.f.early_ns = 800 * US; /* the sleep "ends" at 0: the clock stays where it was */
     const rt_wake w = rig_wait(&r);
     assert_true(w.spin_cut);
     assert_int_equal(w.spin_reads, 5000);
@@ -194,7 +198,7 @@ static void test_margin_of_a_period_or_more_is_clamped(void **state)
     rig r;
     rig_init(&r, (fake_clock){.t_ns = 0, .step_ns = 1}, 5 * MS);
     const rt_wake w = rig_wait(&r);
-    assert_int_equal(r.f.slept_to[0], 0);   /* no earlier than the previous slot */
+    assert_int_equal(r.f.slept_to[0], 0); /* no earlier than the previous slot */
     assert_int_equal(w.wake_ns, 1 * MS);
 }
 
@@ -231,7 +235,7 @@ static void test_pin_to_the_highest_cpu_or_a_named_one(void **state)
     assert_int_equal(rt_pin_cpu(-1, err, sizeof err), hi);
     assert_int_equal(sched_getcpu(), hi);
     assert_int_equal(rt_cpus_allowed(), 1);
-    assert_false(rt_cpu_usable(hi));   /* its only CPU now */
+    assert_false(rt_cpu_usable(hi)); /* its only CPU now */
 }
 
 int main(void)

@@ -2,7 +2,7 @@
  * message, in order and unchanged, through many wrap-arounds of the ring, variable sizes
  * mixed; flush returns only once all of it is with LCM; a bad URL is an error, not a crash; the
  * writer thread can be kept off a CPU (robot-host's control thread's). */
-#define _GNU_SOURCE   /* sched_getaffinity of another thread, CPU_SET */
+#define _GNU_SOURCE /* sched_getaffinity of another thread, CPU_SET */
 #include <dirent.h>
 #include <errno.h>
 #include <sched.h>
@@ -20,7 +20,7 @@
 
 #include "host/app/telem.h"
 
-#define N_MSG 30000   /* ~1 KB each with the proximity ones: several times the 4 MiB ring */
+#define N_MSG 30000 /* ~1 KB each with the proximity ones: several times the 4 MiB ring */
 
 static char path[64];
 
@@ -33,15 +33,19 @@ static void test_lossless_in_order_through_wraps(void **state)
     telem *t = telem_open(url, 1, err, sizeof err);
     assert_non_null(t);
     static double pts[64][3];
-    static double *rows[64];   /* LCM's C type: a variable-length 2-D array is row pointers */
+    static double *rows[64]; /* LCM's C type: a variable-length 2-D array is row pointers */
     static int8_t cuff[64], kind[64];
     for (int k = 0; k < 64; k++) rows[k] = pts[k];
     for (int i = 0; i < N_MSG; i++) {
-        if (i % 3 == 2) {   /* proximity, its size varying with the point count */
+        if (i % 3 == 2) { /* proximity, its size varying with the point count */
             const int16_t n = (int16_t)(i % 64);
             for (int k = 0; k < n; k++) pts[k][0] = pts[k][1] = pts[k][2] = (double)i;
-            cuffsafe_proximity_t m = {.utime = i, .n_points = n, .points_m = rows, .point_cuff = cuff,
-                                      .point_kind = kind, .min_distance_m = (double)i};
+            cuffsafe_proximity_t m = {.utime = i,
+                                      .n_points = n,
+                                      .points_m = rows,
+                                      .point_cuff = cuff,
+                                      .point_kind = kind,
+                                      .min_distance_m = (double)i};
             telem_proximity(t, &m);
         } else {
             cuffsafe_robot_state_t m = {.utime = i, .e_sum_rad = (double)i};
@@ -92,7 +96,7 @@ static void test_writer_kept_off_a_cpu(void **state)
     (void)state;
     cpu_set_t mine;
     assert_int_equal(sched_getaffinity(0, sizeof mine, &mine), 0);
-    if (CPU_COUNT(&mine) < 2) skip();   /* nowhere else to put it */
+    if (CPU_COUNT(&mine) < 2) skip(); /* nowhere else to put it */
     int cpu = CPU_SETSIZE - 1;
     while (!CPU_ISSET(cpu, &mine)) cpu--;
     char err[256] = "";
@@ -115,7 +119,8 @@ static void test_writer_kept_off_a_cpu(void **state)
     }
     closedir(d);
     assert_true(others >= 1);
-    assert_true(sched_getaffinity(0, sizeof mine, &mine) == 0 && CPU_ISSET(cpu, &mine));   /* the caller keeps it */
+    assert_true(sched_getaffinity(0, sizeof mine, &mine) == 0 &&
+                CPU_ISSET(cpu, &mine)); /* the caller keeps it */
     telem_close(t);
 }
 

@@ -169,18 +169,18 @@ static void test_counter_gap_repeat_and_jump(void **s)
     (void)s;
     all_operational(T0);
     canrx_sync(&cfg, &st, 0u, T0);
-    canrx_frame a = prox(1, 0, 0);                 /* counter 0 */
+    canrx_frame a = prox(1, 0, 0); /* counter 0 */
     assert_int_equal(rx(&a, T0 + 100u), CANRX_OK);
     assert_int_equal(rx(&a, T0 + 200u), CANRX_REPEATED); /* replay of the same frame */
-    (void)prox(1, 0, 0);                           /* counter 1: never arrives */
-    canrx_frame b = prox(1, 0, 0);                 /* counter 2: one lost */
+    (void)prox(1, 0, 0);                                 /* counter 1: never arrives */
+    canrx_frame b = prox(1, 0, 0);                       /* counter 2: one lost */
     assert_int_equal(rx(&b, T0 + 300u), CANRX_OK);
     for (int k = 0; k < 5; k++) {
-        (void)prox(1, 0, 0);                       /* counters 3..7 lost */
+        (void)prox(1, 0, 0); /* counters 3..7 lost */
     }
-    canrx_frame c = prox(1, 0, 0);                 /* counter 8: jump of 6 > 3 */
+    canrx_frame c = prox(1, 0, 0); /* counter 8: jump of 6 > 3 */
     assert_int_equal(rx(&c, T0 + 400u), CANRX_WRONG_SEQ);
-    canrx_frame d = prox(1, 0, 0);                 /* counter 9: resynchronised */
+    canrx_frame d = prox(1, 0, 0); /* counter 9: resynchronised */
     assert_int_equal(rx(&d, T0 + 500u), CANRX_OK);
     assert_int_equal(rx(&b, T0 + 600u), CANRX_WRONG_SEQ); /* old frame replayed: goes back */
     const canrx_counters *k = &st.node[0].cnt;
@@ -202,13 +202,13 @@ static void test_bad_crc_leaves_data(void **s)
     full_cycle(5u, T0 + 10000u);
     canrx_sync(&cfg, &st, 6u, T0 + 20000u);
     canrx_frame f = prox(2, 3, 6u);
-    f.data[2] ^= 0x04u;                           /* one bit of module 6's range */
+    f.data[2] ^= 0x04u; /* one bit of module 6's range */
     assert_int_equal(rx(&f, T0 + 20100u), CANRX_BAD_CRC);
     f.data[2] ^= 0x04u;
-    f.data[0] ^= 0x80u;                           /* the CRC byte itself */
+    f.data[0] ^= 0x80u; /* the CRC byte itself */
     assert_int_equal(rx(&f, T0 + 20200u), CANRX_BAD_CRC);
     canrx_frame g = hb(3, 2u);
-    g.id = 0x702u;                                /* node 3's heartbeat at node 2's id */
+    g.id = 0x702u; /* node 3's heartbeat at node 2's id */
     assert_int_equal(rx(&g, T0 + 20300u), CANRX_BAD_CRC);
     assert_int_equal(st.node[1].cnt.bad_crc, 3);
     assert_int_equal(st.node[1].module[6].cycle, 5u); /* still cycle 5's reading */
@@ -224,7 +224,7 @@ static void test_bad_dlc_and_rtr(void **s)
     canrx_frame f = prox(1, 0, 0);
     f.len = 7;
     assert_int_equal(rx(&f, T0), CANRX_BAD_DLC);
-    f.len = 9;                                    /* malformed: above classical CAN */
+    f.len = 9; /* malformed: above classical CAN */
     assert_int_equal(rx(&f, T0), CANRX_BAD_DLC);
     f.len = 255;
     assert_int_equal(rx(&f, T0), CANRX_BAD_DLC);
@@ -235,7 +235,7 @@ static void test_bad_dlc_and_rtr(void **s)
     f.len = 0;
     assert_int_equal(rx(&f, T0), CANRX_BAD_DLC);
     f.len = 8;
-    assert_int_equal(rx(&f, T0), CANRX_OK);       /* the frame itself was good */
+    assert_int_equal(rx(&f, T0), CANRX_OK); /* the frame itself was good */
     assert_int_equal(st.node[0].cnt.bad_dlc, 5);
     assert_int_equal(st.node[0].cnt.frames_ok, 1);
 }
@@ -250,7 +250,7 @@ static void test_unknown_and_host_ids(void **s)
         assert_int_equal(rx(&f, T0), CANRX_UNKNOWN_ID);
     }
     f.id = 0x210u;
-    f.flags = CANRX_FLAG_EXT;                     /* node 1's PROX id, but 29-bit */
+    f.flags = CANRX_FLAG_EXT; /* node 1's PROX id, but 29-bit */
     assert_int_equal(rx(&f, T0), CANRX_UNKNOWN_ID);
     f.flags = 0;
     const uint32_t node_unknown[] = {0x234u, 0x235u, 0x23Fu, 0x216u, 0x21Fu};
@@ -264,8 +264,8 @@ static void test_unknown_and_host_ids(void **s)
         assert_int_equal(rx(&f, T0), CANRX_HOST_ID);
     }
     assert_int_equal(st.unknown_id, 9);
-    assert_int_equal(st.node[2].cnt.unknown_id, 3);  /* 0x234, 0x235, 0x23F */
-    assert_int_equal(st.node[0].cnt.unknown_id, 2);  /* 0x216, 0x21F */
+    assert_int_equal(st.node[2].cnt.unknown_id, 3); /* 0x234, 0x235, 0x23F */
+    assert_int_equal(st.node[0].cnt.unknown_id, 2); /* 0x216, 0x21F */
     assert_int_equal(st.node[1].cnt.unknown_id, 0);
     assert_int_equal(st.host_id, 4);
     assert_int_equal(st.frames_total, 18);
@@ -298,13 +298,13 @@ static void test_node_flood(void **s)
     all_operational(T0);
     /* A spoofer repeats node 2's heartbeat at a high rate: 30 frames in 3 ms. */
     canrx_frame g = hb(2, 3u);
-    g.data[3] ^= 0xFFu;                          /* not even a good CRC */
+    g.data[3] ^= 0xFFu; /* not even a good CRC */
     for (uint32_t i = 0; i < 30u; i++) {
         (void)rx(&g, T0 + 20000u + 100u * i);
     }
     assert_int_equal(st.node[1].cnt.bad_crc, 18);
     assert_int_equal(st.node[1].cnt.flood, 12);
-    assert_int_equal(st.node[1].state, 2);       /* still what the real heartbeat said */
+    assert_int_equal(st.node[1].state, 2); /* still what the real heartbeat said */
     assert_int_equal(st.node[0].cnt.flood + st.node[2].cnt.flood + st.flood, 0);
 }
 
@@ -343,7 +343,7 @@ static void test_late_stale_and_missing(void **s)
     assert_int_equal(st.node[2].module[7].cycle, 40u);
     assert_int_equal(st.node[1].cnt.late, 1);
     assert_int_equal(st.node[2].cnt.late, 1);
-    canrx_sync(&cfg, &st, 42u, T0 + 30000u);     /* closes cycle 41 */
+    canrx_sync(&cfg, &st, 42u, T0 + 30000u); /* closes cycle 41 */
     assert_int_equal(st.node[0].cnt.missing, 0);
     assert_int_equal(st.node[1].cnt.missing, 1);
     assert_int_equal(st.node[2].cnt.missing, 2);
@@ -365,7 +365,7 @@ static void test_frames_only_expected_from_operational(void **s)
     assert_int_equal(st.node[0].cnt.missing, 0);
     canrx_frame o = hb(1, 2u);
     assert_int_equal(rx(&o, T0 + 35000u), CANRX_OK);
-    canrx_sync(&cfg, &st, 5u, T0 + 40000u);      /* now expected */
+    canrx_sync(&cfg, &st, 5u, T0 + 40000u); /* now expected */
     canrx_sync(&cfg, &st, 6u, T0 + 50000u);
     assert_int_equal(st.node[0].cnt.missing, 6);
     assert_int_equal(st.node[0].cnt.cycles_incomplete, 1);
@@ -381,11 +381,11 @@ static void test_bad_values_are_dropped(void **s)
     (void)s;
     canrx_frame good = hb(2, 2u);
     assert_int_equal(rx(&good, T0), CANRX_OK);
-    canrx_frame f = hb(2, 5u);                   /* state 5 fits the 4 bits, not the DBC 0..3 */
+    canrx_frame f = hb(2, 5u); /* state 5 fits the 4 bits, not the DBC 0..3 */
     assert_int_equal(rx(&f, T0 + 100000u), CANRX_BAD_VALUE);
     struct cuff_fw_cfg_rsp_n1_t r;
     cuff_fw_cfg_rsp_n1_init(&r);
-    r.result = 9;                                /* DBC: 0..5 */
+    r.result = 9; /* DBC: 0..5 */
     canrx_frame c = {0x382u, 0, 8u, {0}};
     assert_int_equal(cuff_fw_cfg_rsp_n1_pack(c.data, &r, 8), 8);
     protect(&c);
@@ -555,8 +555,8 @@ static void test_random_frames_counted_once(void **s)
         }
         canrx_frame f;
         x = x * 1664525u + 1013904223u;
-        const uint32_t ids[] = {0x210u, 0x215u, 0x223u, 0x233u, 0x234u, 0x701u, 0x493u, 0x383u,
-                                0x080u, 0x000u};
+        const uint32_t ids[] = {0x210u, 0x215u, 0x223u, 0x233u, 0x234u,
+                                0x701u, 0x493u, 0x383u, 0x080u, 0x000u};
         f.id = (x >> 28) < 10u ? ids[x >> 28] : (x >> 8) & 0x7FFu;
         x = x * 1664525u + 1013904223u;
         f.len = (uint8_t)((x >> 29) < 6u ? 8u : (x >> 24) & 0x0Fu);

@@ -24,7 +24,8 @@ static size_t by_definition(size_t n, uint32_t p_x100)
 static void test_index_is_the_definition(void **st)
 {
     (void)st;
-    static const uint32_t ps[] = {0u, 1u, 100u, 2500u, 3333u, 5000u, 5001u, 9000u, 9900u, 9950u, 9999u, 10000u};
+    static const uint32_t ps[] = {0u,    1u,    100u,  2500u, 3333u, 5000u,
+                                  5001u, 9000u, 9900u, 9950u, 9999u, 10000u};
     for (size_t n = 1; n <= 1000u; ++n)
         for (size_t k = 0; k < sizeof ps / sizeof ps[0]; ++k) {
             const size_t i = pctl_index(n, ps[k]);
@@ -37,7 +38,7 @@ static void test_index_matches_numpy_inverted_cdf(void **st)
 {
     (void)st;
     /* np.percentile(np.arange(1, n + 1), p, method="inverted_cdf") - 1 */
-    assert_int_equal(pctl_index(4, PCTL_MEDIAN), 1);      /* lower middle of an even count */
+    assert_int_equal(pctl_index(4, PCTL_MEDIAN), 1); /* lower middle of an even count */
     assert_int_equal(pctl_index(5, PCTL_MEDIAN), 2);
     assert_int_equal(pctl_index(100, PCTL_P99), 98);
     assert_int_equal(pctl_index(101, PCTL_P99), 99);
@@ -60,7 +61,7 @@ static void test_sorts(void **st)
     for (size_t i = 0; i < 257u; ++i) {
         d[i] = xrng_range(&r, -5.0, 5.0);
         u[i] = xrng_next(&r);
-        w[i] = xrng_below(&r, 1000u);   /* with repeats */
+        w[i] = xrng_below(&r, 1000u); /* with repeats */
     }
     pctl_sort_f64(d, 257u);
     pctl_sort_u64(u, 257u);

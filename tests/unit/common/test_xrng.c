@@ -48,7 +48,8 @@ static void test_bounded_draws(void **st)
         const double u = xrng_range(&r, -2.0, 3.0);
         assert_true(u >= -2.0 && u < 3.0);
     }
-    for (int k = 0; k < 7; ++k) assert_true(seen[k] > 9400u && seen[k] < 10600u);   /* 10000 +- 6 sigma */
+    for (int k = 0; k < 7; ++k)
+        assert_true(seen[k] > 9400u && seen[k] < 10600u); /* 10000 +- 6 sigma */
     assert_int_equal(xrng_below(&r, 1u), 0);
 }
 

@@ -31,10 +31,10 @@ static void set_ok(const char *section, const char *key, const char *value)
 /* Every [controller] key, in the order of CONTROLLER_KEYS. */
 static void set_controller(const char *const values[7])
 {
-    static const char *const CONTROLLER_KEYS[7] = {"collision_avoidance", "safecfg", "safecfg_gain",
-                                                   "k_max_nm_rad", "k_min_nm_rad", "d_far_m", "d_near_m"};
-    for (uint32_t i = 0; i < 7u; i++)
-        set_ok("controller", CONTROLLER_KEYS[i], values[i]);
+    static const char *const CONTROLLER_KEYS[7] = {
+        "collision_avoidance", "safecfg", "safecfg_gain", "k_max_nm_rad",
+        "k_min_nm_rad",        "d_far_m", "d_near_m"};
+    for (uint32_t i = 0; i < 7u; i++) set_ok("controller", CONTROLLER_KEYS[i], values[i]);
 }
 
 /* Refused (-1) with reason in why. */
@@ -48,8 +48,7 @@ static void set_bad(const char *section, const char *key, const char *value, con
 static void expect_invalid(const char *reason)
 {
     assert_int_equal(host_config_validate(&hc, why, sizeof why), -1);
-    if (strcmp(why, reason))
-        fail_msg("got '%s', want '%s'", why, reason);
+    if (strcmp(why, reason)) fail_msg("got '%s', want '%s'", why, reason);
 }
 
 static void test_defaults(void **state)
@@ -61,9 +60,9 @@ static void test_defaults(void **state)
     assert_false(hc.collision_avoidance);
     assert_false(hc.safecfg);
     assert_true(hc.safecfg_gain == 0.05);
-    assert_true(hc.k_max_nm_rad == 1000.0 && hc.k_min_nm_rad == 25.0);   /* Fig. 4 */
+    assert_true(hc.k_max_nm_rad == 1000.0 && hc.k_min_nm_rad == 25.0); /* Fig. 4 */
     assert_true(hc.d_far_m == 0.30 && hc.d_near_m == 0.15);
-    assert_int_equal(hc.qp_max_iter, 50);   /* host/reactive's default */
+    assert_int_equal(hc.qp_max_iter, 50); /* host/reactive's default */
     assert_int_equal(hc.space, HOST_CONFIG_SPACE_JOINT);
     assert_int_equal(hc.n_wp, 0);
 }
@@ -87,8 +86,9 @@ static void test_other_sections_are_not_mine(void **state)
     (void)state;
     host_config_defaults(&hc);
     const host_config before = hc;
-    static const char *const world[] = {"scenario", "robot", "sensors", "obstacle0", "sensor_fault3",
-                                        "robto", "", "Controller", "trajectory0"};
+    static const char *const world[] = {"scenario",  "robot",         "sensors",
+                                        "obstacle0", "sensor_fault3", "robto",
+                                        "",          "Controller",    "trajectory0"};
     for (size_t i = 0; i < sizeof world / sizeof world[0]; i++) {
         snprintf(why, sizeof why, "untouched");
         assert_int_equal(host_config_set_key(&hc, world[i], "mode", "variable", why, sizeof why),
@@ -116,7 +116,7 @@ static void test_keys_reach_their_fields(void **state)
     set_ok("trajectory", "space", "cartesian");
     assert_int_equal(hc.space, HOST_CONFIG_SPACE_CART);
     set_ok("trajectory", "wp1", "2, 0.5 0 0.3");
-    assert_int_equal(hc.n_wp, 2);   /* wp0 still missing: validate says so */
+    assert_int_equal(hc.n_wp, 2); /* wp0 still missing: validate says so */
     assert_int_equal(hc.wp[1].nv, 3);
     assert_true(hc.wp[1].t_s == 2.0 && hc.wp[1].v[0] == 0.5 && hc.wp[1].v[2] == 0.3);
     set_ok("trajectory", "wp0", "1 0.4 0 0.3");
@@ -124,7 +124,7 @@ static void test_keys_reach_their_fields(void **state)
     assert_int_equal(hc.n_wp, 16);
     assert_int_equal(hc.wp[15].nv, 7);
     assert_true(hc.wp[15].v[6] == 40.0);
-    set_ok("trajectory", "wp15", "9 1 2 3");   /* given again: replaced, not merged */
+    set_ok("trajectory", "wp15", "9 1 2 3"); /* given again: replaced, not merged */
     assert_int_equal(hc.wp[15].nv, 3);
     assert_true(hc.wp[15].v[3] == 0.0);
 }
@@ -145,16 +145,19 @@ static void test_bad_keys_and_values(void **state)
         {"controller", "safecfg_gain", "0.1 0.2", "more than 1 values"},
         {"controller", "safecfg_gain", "0.1x", "junk after number: 'x'"},
         {"controller", "space", "joint", "unknown key 'space' in [controller]"},
-        {"trajectory", "space", "polar", "'polar' is not one of the admitted names (joint, cartesian)"},
-        {"trajectory", "wp0", "1 2", "wp0: expected 't_s x y z' (4 values) or 't_s q1..q7' (8), got 2"},
-        {"trajectory", "wp3", "1 2 3 4 5", "wp3: expected 't_s x y z' (4 values) or 't_s q1..q7' (8), got 5"},
+        {"trajectory", "space", "polar",
+         "'polar' is not one of the admitted names (joint, cartesian)"},
+        {"trajectory", "wp0", "1 2",
+         "wp0: expected 't_s x y z' (4 values) or 't_s q1..q7' (8), got 2"},
+        {"trajectory", "wp3", "1 2 3 4 5",
+         "wp3: expected 't_s x y z' (4 values) or 't_s q1..q7' (8), got 5"},
         {"trajectory", "wp0", "1 2 3 nan", "'nan' is not a finite number"},
         {"trajectory", "wp16", "1 2 3 4", "unknown key 'wp16' in [trajectory]"},
         {"trajectory", "wpx", "1 2 3 4", "unknown key 'wpx' in [trajectory]"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
         set_bad(cases[i].section, cases[i].key, cases[i].value, cases[i].reason);
-    assert_int_equal(hc.n_wp, 0);   /* nothing refused was kept */
+    assert_int_equal(hc.n_wp, 0); /* nothing refused was kept */
     assert_int_equal(hc.impedance_mode, HOST_CONFIG_IMP_VARIABLE);
 }
 
@@ -177,10 +180,11 @@ static void test_validate(void **state)
     set_ok("trajectory", "wp1", "2 0 0 0 0 0 0 0");
     assert_int_equal(host_config_validate(&hc, why, sizeof why), 0);
 
-    const char *const k_d = "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m";
+    const char *const k_d =
+        "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m";
     set_ok("controller", "k_min_nm_rad", "1001");
     expect_invalid(k_d);
-    set_ok("controller", "k_min_nm_rad", "1000");   /* equal: a constant map, admitted */
+    set_ok("controller", "k_min_nm_rad", "1000"); /* equal: a constant map, admitted */
     assert_int_equal(host_config_validate(&hc, why, sizeof why), 0);
     set_ok("controller", "d_near_m", "0.3");
     expect_invalid(k_d);
@@ -235,7 +239,8 @@ static void test_ctrl_settings_mapping(void **state)
     /* what the file admits but the impedance controller does not: k_min = 0 */
     set_ok("controller", "k_min_nm_rad", "0");
     assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), -1);
-    assert_string_equal(why, "controller settings: impedance settings: kmap.k_low_nm_rad must be finite and > 0");
+    assert_string_equal(
+        why, "controller settings: impedance settings: kmap.k_low_nm_rad must be finite and > 0");
 }
 
 static void test_plan(void **state)
@@ -256,7 +261,8 @@ static void test_plan(void **state)
     assert_true(plan.t_s[0] == 0.0 && plan.t_s[1] == 1.0 && plan.t_s[2] == 2.5);
     assert_memory_equal(plan.q_rad[0], q0, sizeof q0);
     for (uint32_t j = 0; j < KIN_NJ; j++) {
-        assert_true(fabs(plan.q_rad[1][j] - (j == 3 ? -40.0 : 10.0 * (j + 1)) * (M_PI / 180.0)) < 1e-15);
+        assert_true(fabs(plan.q_rad[1][j] - (j == 3 ? -40.0 : 10.0 * (j + 1)) * (M_PI / 180.0)) <
+                    1e-15);
         assert_true(plan.q_rad[2][j] == 0.0);
     }
 

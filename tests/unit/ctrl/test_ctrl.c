@@ -25,7 +25,7 @@
 #endif
 
 #define DT_US 1000u
-#define DT_S 1e-3
+#define DT_S  1e-3
 
 /* The approach scenario's start (sim/scenarios/approach.ini): tool down, flange at
  * (0.546, 0, 0.360) m. */
@@ -178,7 +178,8 @@ static void test_traj_velocity_continuity_joint(void **state)
         const double w_x_col[3] = {r.w_rad_s[1] * col[2] - r.w_rad_s[2] * col[1],
                                    r.w_rad_s[2] * col[0] - r.w_rad_s[0] * col[2],
                                    r.w_rad_s[0] * col[1] - r.w_rad_s[1] * col[0]};
-        for (int i = 0; i < 3; i++) assert_near(w_x_col[i], (b.rot[i][c] - a.rot[i][c]) / (2.0 * h), 1e-6);
+        for (int i = 0; i < 3; i++)
+            assert_near(w_x_col[i], (b.rot[i][c] - a.rot[i][c]) / (2.0 * h), 1e-6);
     }
     assert_true(norm3(r.w_rad_s) > 0.05);
 }
@@ -226,13 +227,13 @@ static void test_traj_add_refuses(void **state)
     traj_plan tp;
     traj_begin(&tp, TRAJ_CART, &kin_iiwa7, q0);
     const double w[3] = {0.5, 0.0, 0.4};
-    assert_int_equal(traj_add(&tp, 0.0, w), -1);       /* not after the start */
+    assert_int_equal(traj_add(&tp, 0.0, w), -1); /* not after the start */
     assert_int_equal(traj_add(&tp, 1.0, w), 0);
-    assert_int_equal(traj_add(&tp, 1.0, w), -1);       /* time does not increase */
+    assert_int_equal(traj_add(&tp, 1.0, w), -1); /* time does not increase */
     assert_int_equal(traj_add(&tp, NAN, w), -1);
     for (uint32_t k = 2; k < TRAJ_WP_MAX; k++) assert_int_equal(traj_add(&tp, (double)k, w), 0);
     assert_int_equal(tp.n, TRAJ_WP_MAX);
-    assert_int_equal(traj_add(&tp, 100.0, w), -1);     /* full */
+    assert_int_equal(traj_add(&tp, 100.0, w), -1); /* full */
 }
 
 /* ---------------------------------------------------------------- ctrl_step */
@@ -245,7 +246,7 @@ typedef struct {
     ctrl_out out;
 } rig;
 
-static rig g_rig;   /* large: kept out of the test's stack */
+static rig g_rig; /* large: kept out of the test's stack */
 
 /* Robot at q0, nothing seen, plan = hold the start pose. */
 static rig *rig_at(const double q0[KIN_NJ])
@@ -259,7 +260,7 @@ static rig *rig_at(const double q0[KIN_NJ])
     assert_int_equal(ctrl_init(&r->cm, &r->cs, &r->cd, q0, err, sizeof err), 0);
     memcpy(r->in.q_rad, q0, sizeof r->in.q_rad);
     r->in.speed = 1.0;
-    for (uint32_t k = 0; k < PERC_NMOD; k++) r->in.rd[k].tof_valid = 0;   /* no target anywhere */
+    for (uint32_t k = 0; k < PERC_NMOD; k++) r->in.rd[k].tof_valid = 0; /* no target anywhere */
     return r;
 }
 
@@ -280,7 +281,7 @@ static void test_ctrl_static_free_space(void **state)
     kin_data d;
     kin_forward(&kin_iiwa7, q0, &d);
     kin_gravity(&kin_iiwa7, &d, g);
-    assert_true(fabs(g[1]) > 10.0);   /* A2 carries the arm: the comparison below is not 0 == 0 */
+    assert_true(fabs(g[1]) > 10.0); /* A2 carries the arm: the comparison below is not 0 == 0 */
     for (uint32_t c = 0; c < 500; c++) {
         r->in.t_us = (uint64_t)c * DT_US;
         ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
@@ -301,7 +302,8 @@ static void test_ctrl_static_free_space(void **state)
  * (bisection on perc_point_to_link along the module's viewing direction). Of the link's modules,
  * the one whose point is farthest from the links beyond `link` (so that the point drives `link`
  * and not a distal one); *distal_m is that clearance (INFINITY for link 7). */
-static uint32_t reading_at(const rig *r, uint32_t link, double dist_m, double *range_m, double *distal_m)
+static uint32_t reading_at(const rig *r, uint32_t link, double dist_m, double *range_m,
+                           double *distal_m)
 {
     kin_data d;
     kin_forward(r->cm.km, r->in.q_rad, &d);
@@ -321,8 +323,10 @@ static uint32_t reading_at(const rig *r, uint32_t link, double dist_m, double *r
             const double mid = 0.5 * (lo + hi);
             for (int i = 0; i < 3; i++) pt[i] = p[i] + mid * dir[i];
             perc_point_to_link(&r->cm.pm, &d, link, pt, dir, &c);
-            if (c.dist_m < dist_m) lo = mid;
-            else hi = mid;
+            if (c.dist_m < dist_m)
+                lo = mid;
+            else
+                hi = mid;
         }
         const double range = 0.5 * (lo + hi);
         for (int i = 0; i < 3; i++) pt[i] = p[i] + range * dir[i];
@@ -346,7 +350,7 @@ static void test_ctrl_obstacle_near_link7_softens(void **state)
 {
     (void)state;
     rig *r = rig_start();
-    r->cs.rx.collision_avoidance = false;   /* as in the paper's experiments: the robot holds still */
+    r->cs.rx.collision_avoidance = false; /* as in the paper's experiments: the robot holds still */
     double range, distal;
     const uint32_t k = reading_at(r, 7u, 0.1, &range, &distal);
     r->in.rd[k].tof_valid = 1;
@@ -361,7 +365,8 @@ static void test_ctrl_obstacle_near_link7_softens(void **state)
         assert_near(r->cd.impout.k_target_nm_rad[j], k_low, 1e-9);
     }
     /* Enough cycles for the full fall (k_high - k_low) / k_fall, plus margin. */
-    const uint32_t n_fall = (uint32_t)ceil((k_high - k_low) / (r->cs.imp.k_fall_nm_rad_s * DT_S)) + 2u;
+    const uint32_t n_fall = (uint32_t)ceil((k_high - k_low) / (r->cs.imp.k_fall_nm_rad_s * DT_S)) +
+                            2u;
     for (uint32_t c = 1; c < n_fall; c++) ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
     /* Link 7 is beyond every joint, so it drives all seven (imp_kmap_joint_dist). */
     for (uint32_t j = 0; j < KIN_NJ; j++) {
@@ -384,7 +389,7 @@ static void test_ctrl_obstacle_near_link3_spares_distal_joints(void **state)
     r->cs.rx.collision_avoidance = false;
     double range, distal;
     const uint32_t k = reading_at(r, 3u, 0.1, &range, &distal);
-    assert_true(distal > 0.12);   /* the geometry this test needs: links 4..7 are not as near */
+    assert_true(distal > 0.12); /* the geometry this test needs: links 4..7 are not as near */
     r->in.rd[k].tof_valid = 1;
     r->in.rd[k].tof_range_m = range;
     for (uint32_t c = 0; c < 20; c++) ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
@@ -412,13 +417,14 @@ static void test_ctrl_forced_near_link(void **state)
 {
     (void)state;
     rig *r = rig_start();
-    r->in.link_forced_near[4] = true;   /* link 5 (the middle cuff's link) */
+    r->in.link_forced_near[4] = true; /* link 5 (the middle cuff's link) */
     for (uint32_t c = 0; c < 20; c++) ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
     assert_int_equal(r->cd.cloud.n_pts, 0);
     assert_near(r->out.dist_link_m[4], r->cs.forced_dist_m, 0.0);
     assert_near(r->out.min_dist_m, r->cs.forced_dist_m, 0.0);
     /* Joints 1..5 move link 5: soft. Joints 6, 7 move only links 6, 7, where nothing is: stiff. */
-    for (uint32_t j = 0; j < 5; j++) assert_near(r->cd.impout.k_nm_rad[j], r->cs.imp.kmap.k_low_nm_rad, 1e-9);
+    for (uint32_t j = 0; j < 5; j++)
+        assert_near(r->cd.impout.k_nm_rad[j], r->cs.imp.kmap.k_low_nm_rad, 1e-9);
     for (uint32_t j = 5; j < KIN_NJ; j++) {
         assert_true(isinf(r->out.dist_link_m[j]));
         assert_near(r->cd.impout.k_nm_rad[j], r->cs.imp.kmap.k_high_nm_rad, 0.0);
@@ -428,7 +434,8 @@ static void test_ctrl_forced_near_link(void **state)
     ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
     assert_true(isinf(r->out.dist_link_m[4]));
     for (uint32_t j = 0; j < 5; j++) {
-        assert_true(r->cd.impout.k_nm_rad[j] <= r->cs.imp.kmap.k_low_nm_rad + r->cs.imp.k_rise_nm_rad_s * DT_S + 1e-9);
+        assert_true(r->cd.impout.k_nm_rad[j] <=
+                    r->cs.imp.kmap.k_low_nm_rad + r->cs.imp.k_rise_nm_rad_s * DT_S + 1e-9);
         assert_near(r->cd.impout.k_target_nm_rad[j], r->cs.imp.kmap.k_high_nm_rad, 0.0);
     }
 }
@@ -522,7 +529,7 @@ static void test_ctrl_qp_timed_through_the_settings_clock(void **state)
 {
     (void)state;
     rig *r = rig_start();
-    assert_null(r->cs.rx.qp.clock.now_ns);   /* the default: not timed */
+    assert_null(r->cs.rx.qp.clock.now_ns); /* the default: not timed */
     const double w1[3] = {r->cd.plan.p_m[0][0] + 0.2, r->cd.plan.p_m[0][1], r->cd.plan.p_m[0][2]};
     assert_int_equal(traj_add(&r->cd.plan, 1.0, w1), 0);
     static rig untimed;
@@ -543,7 +550,7 @@ static void test_ctrl_qp_timed_through_the_settings_clock(void **state)
     assert_int_equal(f.reads, 600);
     double q0[KIN_NJ];
     q_start(q0);
-    assert_true(flange_dist(untimed.out.q_des_rad, q0) > 0.02);   /* it did move (0.033 m by 0.3 s) */
+    assert_true(flange_dist(untimed.out.q_des_rad, q0) > 0.02); /* it did move (0.033 m by 0.3 s) */
 }
 
 int main(void)

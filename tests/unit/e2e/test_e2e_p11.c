@@ -50,7 +50,8 @@ static void test_cross_check_autosar_e2e(void **s)
     (void)s;
     for (uint32_t i = 0; i < E2E_VECTOR_COUNT; i++) {
         const e2e_vector *v = &E2E_VECTORS[i];
-        e2e_p11_config cfg = {v->data_id, v->nibble ? E2E_P11_DATAID_NIBBLE : E2E_P11_DATAID_BOTH, 1u};
+        e2e_p11_config cfg = {v->data_id, v->nibble ? E2E_P11_DATAID_NIBBLE : E2E_P11_DATAID_BOTH,
+                              1u};
         e2e_p11_protect_state st = {v->counter};
         uint8_t d[8];
         memcpy(d, v->in, sizeof d);

@@ -17,8 +17,8 @@
 
 typedef struct {
     fw_node n;
-    e2e_p11_protect_state host_tx[0x800];   /* host counters per id */
-    e2e_p11_check_state host_rx[0x800];     /* host checks of node frames per id */
+    e2e_p11_protect_state host_tx[0x800]; /* host counters per id */
+    e2e_p11_check_state host_rx[0x800];   /* host checks of node frames per id */
     fw_can_frame out[MAXF];
     int n_out;
 } rig;
@@ -522,7 +522,7 @@ typedef struct {
     int n_rx, i_rx;
     fw_can_frame tx[64];
     int n_tx;
-    int busy_after;     /* refuse sends after this many */
+    int busy_after; /* refuse sends after this many */
     uint16_t tof_hz, cap_sps;
 } fake;
 

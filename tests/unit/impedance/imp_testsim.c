@@ -4,8 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-void ts_random_mass(xrng *r, double diag_lo, double diag_hi, double coupling,
-                    double m[TS_N * TS_N])
+void ts_random_mass(xrng *r, double diag_lo, double diag_hi, double coupling, double m[TS_N * TS_N])
 {
     /* M = S C S with C a correlation-like matrix (unit diagonal, off-diagonal from a random
      * Gram matrix scaled by `coupling`) and S = diag(sqrt(m_ii)). */
@@ -22,12 +21,13 @@ void ts_random_mass(xrng *r, double diag_lo, double diag_hi, double coupling,
     for (int i = 0; i < TS_N; ++i) sd[i] = sqrt(xrng_range(r, diag_lo, diag_hi));
     for (int i = 0; i < TS_N; ++i)
         for (int j = 0; j < TS_N; ++j) {
-            double c = (i == j) ? 1.0
-                                : coupling * g[i * TS_N + j] /
-                                      sqrt(g[i * TS_N + i] * g[j * TS_N + j]);
+            double c = (i == j)
+                           ? 1.0
+                           : coupling * g[i * TS_N + j] / sqrt(g[i * TS_N + i] * g[j * TS_N + j]);
             m[i * TS_N + j] = sd[i] * c * sd[j];
         }
-    /* C = (1 - coupling) I + coupling * (normalised Gram, PSD): positive definite for coupling < 1. */
+    /* C = (1 - coupling) I + coupling * (normalised Gram, PSD): positive definite for
+     * coupling < 1. */
 }
 
 int ts_plant_init(ts_plant *p, const double m[TS_N * TS_N], const double q0[TS_N],

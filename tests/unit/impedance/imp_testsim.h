@@ -16,10 +16,10 @@
 #define TS_N IMP_NJ
 
 typedef struct {
-    double m[TS_N * TS_N];  /* mass matrix (7 x 7) */
-    double l[TS_N * TS_N];  /* its Cholesky factor */
-    double q[TS_N];         /* rad */
-    double v[TS_N];         /* rad/s */
+    double m[TS_N * TS_N]; /* mass matrix (7 x 7) */
+    double l[TS_N * TS_N]; /* its Cholesky factor */
+    double q[TS_N];        /* rad */
+    double v[TS_N];        /* rad/s */
 } ts_plant;
 
 /* Random SPD mass matrix: diagonal entries within [diag_lo, diag_hi] times a coupling of up to

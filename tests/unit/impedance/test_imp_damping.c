@@ -24,15 +24,25 @@ static void inv(const double a_in[N * N], double out[N * N])
         for (int r = c + 1; r < N; ++r)
             if (fabs(a[r * N + c]) > fabs(a[p * N + c])) p = r;
         for (int k = 0; k < N; ++k) {
-            double t = a[c * N + k]; a[c * N + k] = a[p * N + k]; a[p * N + k] = t;
-            t = out[c * N + k]; out[c * N + k] = out[p * N + k]; out[p * N + k] = t;
+            double t = a[c * N + k];
+            a[c * N + k] = a[p * N + k];
+            a[p * N + k] = t;
+            t = out[c * N + k];
+            out[c * N + k] = out[p * N + k];
+            out[p * N + k] = t;
         }
         double piv = a[c * N + c];
-        for (int k = 0; k < N; ++k) { a[c * N + k] /= piv; out[c * N + k] /= piv; }
+        for (int k = 0; k < N; ++k) {
+            a[c * N + k] /= piv;
+            out[c * N + k] /= piv;
+        }
         for (int r = 0; r < N; ++r) {
             if (r == c) continue;
             double f = a[r * N + c];
-            for (int k = 0; k < N; ++k) { a[r * N + k] -= f * a[c * N + k]; out[r * N + k] -= f * out[c * N + k]; }
+            for (int k = 0; k < N; ++k) {
+                a[r * N + k] -= f * a[c * N + k];
+                out[r * N + k] -= f * out[c * N + k];
+            }
         }
     }
 }
@@ -172,7 +182,7 @@ static void test_warm_start_same_result_fewer_sweeps(void **st)
     for (int n = 0; n < steps; ++n) {
         const double u = (double)n / steps, w = 0.5 - 0.5 * cos(6.283185307179586 * u);
         double m[N * N], k[N], dw[N * N], dc[N * N];
-        for (int i = 0; i < N * N; ++i) m[i] = (1.0 - u) * m0[i] + u * m1[i];   /* stays PD */
+        for (int i = 0; i < N * N; ++i) m[i] = (1.0 - u) * m0[i] + u * m1[i]; /* stays PD */
         for (int i = 0; i < N; ++i) k[i] = 1000.0 - 975.0 * w * (i + 1) / N;
         assert_int_equal(imp_damping(IMP_DAMP_MODAL, 0.7, k, m, dw, &warm), IMP_DAMP_OK);
         imp_damp_ws_init(&cold);
@@ -187,7 +197,7 @@ static void test_warm_start_same_result_fewer_sweeps(void **st)
     }
     print_message("  sweeps per call: warm %.2f, cold %.2f\n", (double)sw_warm / (steps - 1),
                   (double)sw_cold / (steps - 1));
-    assert_true(2 * sw_warm < sw_cold + sw_cold / 4);   /* well under two thirds */
+    assert_true(2 * sw_warm < sw_cold + sw_cold / 4); /* well under two thirds */
 }
 
 int main(void)

@@ -37,20 +37,20 @@
 #include "host/impedance/imp.h"
 #include "imp_testsim.h"
 
-#define N IMP_NJ
+#define N     IMP_NJ
 #define DT_US 1000u
-#define DT_S 1e-3
+#define DT_S  1e-3
 
 typedef struct {
-    double max_resid_rel;   /* max |residual| / scale over the run */
-    double max_env_excess;  /* max over n of -W_ext(n) - E0 - S(n) (<= 0: passive) */
-    double max_env_j;       /* max over n of -W_ext(n) */
+    double max_resid_rel;  /* max |residual| / scale over the run */
+    double max_env_excess; /* max over n of -W_ext(n) - E0 - S(n) (<= 0: passive) */
+    double max_env_j;      /* max over n of -W_ext(n) */
     double e0_j;
-    double s_abs_max_rel;   /* max |S(n)| / scale */
-    double pumped_j;        /* P at the end */
+    double s_abs_max_rel; /* max |S(n)| / scale */
+    double pumped_j;      /* P at the end */
     double t_min_seen, t_max_seen;
     uint64_t refused;
-    bool realistic;         /* zeta >= 0.5 and every M_ii >= 0.1 kg m^2 */
+    bool realistic; /* zeta >= 0.5 and every M_ii >= 0.1 kg m^2 */
 } run_result;
 
 /* The environment: a constant torque (piecewise), or a spring-damper hand pulling the joint to
@@ -85,8 +85,8 @@ static double spring_energy(const double k[N], const double q_des[N], const doub
     return v;
 }
 
-static void loop_init(loop_run *L, const imp_settings *s, const double m[N * N],
-                      const double q0[N], const double v0[N], const double q_des[N])
+static void loop_init(loop_run *L, const imp_settings *s, const double m[N * N], const double q0[N],
+                      const double v0[N], const double q_des[N])
 {
     memset(L, 0, sizeof *L);
     char err[128];
@@ -133,15 +133,15 @@ static void loop_step(loop_run *L, const test_env *env, const double dist_link_m
     double te[N], f[N], dq[N], v[N];
     env_torque(env, &L->pl, te);
     memcpy(v, L->pl.v, sizeof v);
-    for (int i = 0; i < N; ++i) f[i] = o->tau_nm[i] - L->in.g_nm[i] + te[i]; /* plant g == model g */
+    for (int i = 0; i < N; ++i)
+        f[i] = o->tau_nm[i] - L->in.g_nm[i] + te[i]; /* plant g == model g */
     ts_plant_step(&L->pl, f, DT_S, dq);
 
     double s_k = 0.0, s_d = 0.0, dw = 0.0;
     for (int i = 0; i < N; ++i) {
         s_k += 0.5 * o->k_nm_rad[i] * dq[i] * dq[i];
         dw += te[i] * dq[i];
-        for (int j = 0; j < N; ++j)
-            s_d += v[i] * o->d_nms_rad[i * N + j] * (DT_S * v[j] - dq[j]);
+        for (int j = 0; j < N; ++j) s_d += v[i] * o->d_nms_rad[i * N + j] * (DT_S * v[j] - dq[j]);
     }
     L->w_ext += dw;
     L->w_abs += fabs(dw);
@@ -165,7 +165,7 @@ static void loop_step(loop_run *L, const test_env *env, const double dist_link_m
 /* ---- random trials ---- */
 
 typedef struct {
-    int n_active;  /* 1: only joint 1 moves (M diagonal); 7: all joints, coupled M */
+    int n_active; /* 1: only joint 1 moves (M diagonal); 7: all joints, coupled M */
     int steps;
 } trial_cfg;
 
@@ -219,11 +219,14 @@ static run_result random_trial(uint64_t seed, const trial_cfg *cfg, bool tank_on
     for (int n = 0; n < cfg->steps; ++n) {
         for (int i = 0; i < N; ++i) {
             uint32_t ev = i < n_obst ? xrng_below(&rsched, 200) : 200;
-            if (ev == 0) dist[i] = xrng_range(&rsched, 0.0, 0.5); /* jump: obstacle appears/goes */
-            else if (ev < 100) dist[i] += xrng_range(&rsched, -0.004, 0.004); /* drift */
+            if (ev == 0)
+                dist[i] = xrng_range(&rsched, 0.0, 0.5); /* jump: obstacle appears/goes */
+            else if (ev < 100)
+                dist[i] += xrng_range(&rsched, -0.004, 0.004); /* drift */
             if (xrng_below(&rsched, 100) == 0)
                 env.tau_nm[i] = (i < cfg->n_active && xrng_below(&rsched, 3))
-                                    ? xrng_range(&rsched, -tau_max, tau_max) : 0.0;
+                                    ? xrng_range(&rsched, -tau_max, tau_max)
+                                    : 0.0;
         }
         loop_step(&L, &env, dist);
     }
@@ -256,13 +259,13 @@ static void check_random(const trial_cfg *cfg, int trials, uint64_t seed0, const
         if (a.pumped_j > 0.0) ++nontrivial;
         if (b.max_env_excess > 1e-6) ++pumped_without;
     }
-    printf("  %s: %d trials x 2 (tank on/off): worst balance residual %.2e (rel), worst "
-           "(E_env - E0 - S) with tank %.3e J, max |S|/scale %.2e, %d trials raised K, %llu "
-           "increases refused, %d schedules non-passive without the tank, %d runs with |S| > 1%% of "
-           "scale; in the %d runs with zeta >= 0.5 and M_ii >= 0.1 max |S|/scale %.2e\n",
-           name, trials, worst_resid, worst_excess, worst_s, nontrivial,
-           (unsigned long long)refused, pumped_without, s_over_1pc, n_real,
-           worst_s_real);
+    printf(
+        "  %s: %d trials x 2 (tank on/off): worst balance residual %.2e (rel), worst "
+        "(E_env - E0 - S) with tank %.3e J, max |S|/scale %.2e, %d trials raised K, %llu "
+        "increases refused, %d schedules non-passive without the tank, %d runs with |S| > 1%% of "
+        "scale; in the %d runs with zeta >= 0.5 and M_ii >= 0.1 max |S|/scale %.2e\n",
+        name, trials, worst_resid, worst_excess, worst_s, nontrivial, (unsigned long long)refused,
+        pumped_without, s_over_1pc, n_real, worst_s_real);
     assert_true(nontrivial > trials / 2); /* the schedules do exercise stiffness increases */
     assert_true(refused > 0);             /* and the tank does refuse some */
 }
@@ -319,12 +322,12 @@ static void test_pumping_schedule(void **st)
         printf("  pump: without tank E0 %.4f J, delivered to the hand %.2f J, "
                "injected by K increases %.2f J; with tank E0 %.4f J, delivered %.4f J, "
                "excess over E0+S %.2e J, %llu increases refused\n",
-               off.e0_j, off.max_env_j, off.pumped_j, on.e0_j,
-               on.max_env_j, on.max_env_excess, (unsigned long long)on.refused);
+               off.e0_j, off.max_env_j, off.pumped_j, on.e0_j, on.max_env_j, on.max_env_excess,
+               (unsigned long long)on.refused);
         assert_true(off.max_resid_rel <= 1e-9 && on.max_resid_rel <= 1e-9);
-        assert_true(off.max_env_j > 50.0);         /* ~24 J per cycle out of nothing */
-        assert_true(off.max_env_excess > 50.0);    /* not explained by E0 or by sampling */
-        assert_true(on.max_env_excess <= 1e-9);    /* passive */
+        assert_true(off.max_env_j > 50.0);      /* ~24 J per cycle out of nothing */
+        assert_true(off.max_env_excess > 50.0); /* not explained by E0 or by sampling */
+        assert_true(on.max_env_excess <= 1e-9); /* passive */
         assert_true(on.max_env_j <= on.e0_j + 0.01);
         assert_true(on.refused > 0);
     }

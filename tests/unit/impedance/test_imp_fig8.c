@@ -21,10 +21,10 @@
 #include "host/impedance/imp.h"
 #include "imp_testsim.h"
 
-#define N IMP_NJ
+#define N     IMP_NJ
 #define STEPS 6000 /* 6 s at 1 kHz */
 
-static const double MII[N] = {2.8, 2.4, 1.0, 0.9, 0.2, 0.1, 0.02};  /* kg m^2 */
+static const double MII[N] = {2.8, 2.4, 1.0, 0.9, 0.2, 0.1, 0.02}; /* kg m^2 */
 /* The 0.25 kg payload's gravity torque with the arm stretched out horizontally (levers 0.93,
  * 0.53 and 0.13 m from A2, A4, A6): the largest it gets, and unknown to the controller's model. */
 static const double LOAD[N] = {0, 2.28, 0, -1.30, 0, 0.32, 0}; /* Nm */
@@ -145,16 +145,17 @@ static void test_fig8_variable_with_tank(void **st)
     float t_lo = min_in(TR.tank, 1800, STEPS);
     printf("  fig8 with tank: e stiff %.4f rad, e soft %.4f rad, tank min %.4f J, %d plateaus "
            "(longest %d ms), %llu refusals, all joints back at 1000 Nm/rad at t = %.3f s, final e "
-           "%.4f rad\n", e_stiff, e_soft, t_lo, np, longest, (unsigned long long)TR.refused,
-           t_back * 1e-3, TR.err[STEPS - 1]);
-    assert_true(e_stiff < 0.0045);                         /* stiff: sum |LOAD| / 1000 = 3.9 mrad */
-    assert_true(e_soft > 20.0f * e_stiff);                 /* soft under the unknown payload */
+           "%.4f rad\n",
+           e_stiff, e_soft, t_lo, np, longest, (unsigned long long)TR.refused, t_back * 1e-3,
+           TR.err[STEPS - 1]);
+    assert_true(e_stiff < 0.0045);         /* stiff: sum |LOAD| / 1000 = 3.9 mrad */
+    assert_true(e_soft > 20.0f * e_stiff); /* soft under the unknown payload */
     assert_float_equal(TR.k2[1700], 25.0, 1e-6);
-    assert_true(t_lo < s.tank.t_min_j + 0.001);            /* the tank runs dry ... */
+    assert_true(t_lo < s.tank.t_min_j + 0.001);                      /* the tank runs dry ... */
     assert_true(min_in(TR.tank, 0, STEPS) >= s.tank.t_min_j - 1e-9); /* ... but never below eps */
     assert_true(TR.refused > 0);
-    assert_true(np >= 1 && longest >= 100);                /* stepwise: K held >= 0.1 s */
-    assert_true(t_back > 0 && t_back < 5000);              /* and it does recover */
+    assert_true(np >= 1 && longest >= 100);   /* stepwise: K held >= 0.1 s */
+    assert_true(t_back > 0 && t_back < 5000); /* and it does recover */
     assert_true(TR.err[STEPS - 1] < 0.0045);
 }
 
@@ -167,8 +168,9 @@ static void test_fig8_without_tank_is_smooth(void **st)
     run(IMP_MODE_VARIABLE, false, tr);
     int longest, np = plateaus(tr, 1800, STEPS, &longest);
     int t_free = first_at_high(tr, 1800);
-    printf("  fig8 without tank: %d plateaus, back at 1000 Nm/rad at t = %.3f s (with tank %.3f s)\n",
-           np, t_free * 1e-3, t_tank * 1e-3);
+    printf(
+        "  fig8 without tank: %d plateaus, back at 1000 Nm/rad at t = %.3f s (with tank %.3f s)\n",
+        np, t_free * 1e-3, t_tank * 1e-3);
     assert_int_equal(np, 0);
     assert_int_equal(tr->refused, 0);
     assert_true(t_free > 0 && t_free < t_tank - 200); /* the tank is what slows the recovery */
@@ -196,7 +198,8 @@ static void test_tank_sizing_rule(void **st)
 {
     (void)st;
     double need = 0.0;
-    for (int i = 0; i < N; ++i) need += 0.5 * (1.6 * LOAD[i]) * (1.6 * LOAD[i]) * (1 / 25.0 - 1 / 1000.0);
+    for (int i = 0; i < N; ++i)
+        need += 0.5 * (1.6 * LOAD[i]) * (1.6 * LOAD[i]) * (1 / 25.0 - 1 / 1000.0);
     assert_true(need > 0.2 - 0.002);
     run_ex(IMP_MODE_VARIABLE, true, 1.6, 0.0, &TR);
     uint64_t ref = TR.refused;
@@ -205,9 +208,10 @@ static void test_tank_sizing_rule(void **st)
     assert_true(TR.k2[STEPS - 1] < 100.0f && TR.k2[STEPS - 1] == TR.k2[STEPS - 500]); /* stalled */
     run_ex(IMP_MODE_VARIABLE, true, 1.6, 1.3 * need + 0.002, &TR);
     int back = first_at_high(&TR, 1800);
-    printf("  sizing: 1.6 x payload needs %.3f J: T_max 0.2 J stalls (K_2 held at %.1f Nm/rad, %llu "
-           "refusals); T_max %.3f J recovers at t = %.3f s\n", need, k_stall,
-           (unsigned long long)ref, 1.3 * need + 0.002, back * 1e-3);
+    printf(
+        "  sizing: 1.6 x payload needs %.3f J: T_max 0.2 J stalls (K_2 held at %.1f Nm/rad, %llu "
+        "refusals); T_max %.3f J recovers at t = %.3f s\n",
+        need, k_stall, (unsigned long long)ref, 1.3 * need + 0.002, back * 1e-3);
     assert_true(back > 0);
 }
 
@@ -225,7 +229,8 @@ static void test_tank_size_sweep(void **st)
     for (size_t k = 0; k < sizeof t_max / sizeof t_max[0]; ++k) {
         run_ex(IMP_MODE_VARIABLE, true, 0.6, t_max[k], &TR);
         int back = first_at_high(&TR, 1800);
-        printf("  approach-pose payload, T_max %.2f J: %5llu refusals, back at 1000 Nm/rad at t = %.3f s\n",
+        printf("  approach-pose payload, T_max %.2f J: %5llu refusals, back at 1000 Nm/rad at t = "
+               "%.3f s\n",
                t_max[k], (unsigned long long)TR.refused, back * 1e-3);
         assert_true(back > 0);
         assert_true(TR.refused <= prev_ref && back <= prev_back);

@@ -9,8 +9,8 @@
 
 #include "host/impedance/imp_kmap.h"
 
-static const imp_kmap MAP = {.k_high_nm_rad = 1000.0, .k_low_nm_rad = 25.0, .d_far_m = 0.30,
-                               .d_near_m = 0.15};
+static const imp_kmap MAP = {
+    .k_high_nm_rad = 1000.0, .k_low_nm_rad = 25.0, .d_far_m = 0.30, .d_near_m = 0.15};
 
 static void test_endpoints_and_saturation(void **st)
 {

@@ -12,7 +12,7 @@
 #include "host/impedance/imp.h"
 #include "imp_testsim.h"
 
-#define N IMP_NJ
+#define N     IMP_NJ
 #define DT_US 1000u
 
 static imp_in rest_input(void)
@@ -65,19 +65,45 @@ static void test_settings_errors_name_the_field(void **st)
     (void)st;
     imp_settings d, s;
     imp_settings_default(&d);
-    s = d; s.kmap.k_low_nm_rad = 0.0; expect_bad(s, "k_low_nm_rad");
-    s = d; s.kmap.k_high_nm_rad = 10.0; expect_bad(s, "k_high_nm_rad");
-    s = d; s.kmap.d_far_m = 0.1; expect_bad(s, "d_far_m");
-    s = d; s.kmap.d_near_m = NAN; expect_bad(s, "d_near_m");
-    s = d; s.k_rise_nm_rad_s = 0.0; expect_bad(s, "k_rise_nm_rad_s");
-    s = d; s.k_fall_nm_rad_s = -1.0; expect_bad(s, "k_fall_nm_rad_s");
-    s = d; s.zeta = -0.1; expect_bad(s, "zeta");
-    s = d; s.tank.t_min_j = 0.0; expect_bad(s, "t_min_j");
-    s = d; s.tank.t_max_j = s.tank.t_min_j; expect_bad(s, "t_max_j");
-    s = d; s.tank.t_init_j = 1.0; expect_bad(s, "t_init_j");
-    s = d; s.mode = (imp_mode)7; expect_bad(s, "mode");
-    s = d; s.damping = (imp_damp_method)9; expect_bad(s, "damping");
-    s = d; s.armature_kgm2[6] = -0.01; expect_bad(s, "armature_kgm2");
+    s = d;
+    s.kmap.k_low_nm_rad = 0.0;
+    expect_bad(s, "k_low_nm_rad");
+    s = d;
+    s.kmap.k_high_nm_rad = 10.0;
+    expect_bad(s, "k_high_nm_rad");
+    s = d;
+    s.kmap.d_far_m = 0.1;
+    expect_bad(s, "d_far_m");
+    s = d;
+    s.kmap.d_near_m = NAN;
+    expect_bad(s, "d_near_m");
+    s = d;
+    s.k_rise_nm_rad_s = 0.0;
+    expect_bad(s, "k_rise_nm_rad_s");
+    s = d;
+    s.k_fall_nm_rad_s = -1.0;
+    expect_bad(s, "k_fall_nm_rad_s");
+    s = d;
+    s.zeta = -0.1;
+    expect_bad(s, "zeta");
+    s = d;
+    s.tank.t_min_j = 0.0;
+    expect_bad(s, "t_min_j");
+    s = d;
+    s.tank.t_max_j = s.tank.t_min_j;
+    expect_bad(s, "t_max_j");
+    s = d;
+    s.tank.t_init_j = 1.0;
+    expect_bad(s, "t_init_j");
+    s = d;
+    s.mode = (imp_mode)7;
+    expect_bad(s, "mode");
+    s = d;
+    s.damping = (imp_damp_method)9;
+    expect_bad(s, "damping");
+    s = d;
+    s.armature_kgm2[6] = -0.01;
+    expect_bad(s, "armature_kgm2");
 }
 
 /* tau = g + K (q_des - q) + D (qd_des - qd), checked against an independent evaluation with the
@@ -190,7 +216,8 @@ static void test_increase_refused_without_energy(void **st)
     imp_settings s;
     imp_settings_default(&s);
     s.mode = IMP_MODE_CONSTANT_LOW;
-    s.tank = (imp_tank_settings){.t_max_j = 0.05, .t_min_j = 0.002, .t_init_j = 0.01, .refund = true};
+    s.tank = (imp_tank_settings){
+        .t_max_j = 0.05, .t_min_j = 0.002, .t_init_j = 0.01, .refund = true};
     imp_ws ws;
     init_or_fail(&ws, &s);
     imp_in in = rest_input();
@@ -204,7 +231,8 @@ static void test_increase_refused_without_energy(void **st)
         assert_int_equal(out.refused_mask, 1u << 1);
         assert_float_equal(out.tank_j, 0.01, 0.0);
         for (int i = 0; i < N; ++i)
-            if (i != 1) assert_float_equal(out.k_nm_rad[i], fmin(1000.0, 25.0 + 1.0 * (c + 1)), 1e-9);
+            if (i != 1)
+                assert_float_equal(out.k_nm_rad[i], fmin(1000.0, 25.0 + 1.0 * (c + 1)), 1e-9);
     }
     assert_int_equal(ws.n_refused[1], 50);
     assert_int_equal(ws.tank.n_refused, 50);
@@ -223,7 +251,8 @@ static void test_decrease_free_and_refunded(void **st)
     (void)st;
     imp_settings s;
     imp_settings_default(&s);
-    s.tank = (imp_tank_settings){.t_max_j = 1.0, .t_min_j = 0.002, .t_init_j = 0.002, .refund = true};
+    s.tank = (imp_tank_settings){
+        .t_max_j = 1.0, .t_min_j = 0.002, .t_init_j = 0.002, .refund = true};
     s.k_fall_nm_rad_s = 1e6;
     imp_ws ws;
     init_or_fail(&ws, &s);

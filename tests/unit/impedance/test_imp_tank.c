@@ -10,8 +10,8 @@
 #include "host/impedance/imp_tank.h"
 #include "imp_testsim.h"
 
-static const imp_tank_settings SET = {.t_max_j = 1.0, .t_min_j = 0.1, .t_init_j = 0.5,
-                                        .refund = true};
+static const imp_tank_settings SET = {
+    .t_max_j = 1.0, .t_min_j = 0.1, .t_init_j = 0.5, .refund = true};
 
 static void test_fill_clips_at_max(void **st)
 {
@@ -22,7 +22,7 @@ static void test_fill_clips_at_max(void **st)
     assert_float_equal(t.t_j, 0.8, 1e-15);
     assert_float_equal(imp_tank_fill(&t, &SET, 0.5), 0.3, 1e-15); /* 0.2 fits, 0.3 is heat */
     assert_float_equal(t.t_j, 1.0, 0.0);
-    assert_float_equal(imp_tank_fill(&t, &SET, 0.25), 0.25, 0.0);  /* full: sigma = 0 */
+    assert_float_equal(imp_tank_fill(&t, &SET, 0.25), 0.25, 0.0); /* full: sigma = 0 */
     assert_float_equal(t.t_j, 1.0, 0.0);
     assert_float_equal(t.heat_j, 0.55, 1e-15);
     assert_float_equal(imp_tank_x(&t), sqrt(2.0), 1e-15); /* T = x^2 / 2 */
@@ -78,8 +78,14 @@ static void test_random_ledger_and_bounds(void **st)
         for (int k = 0; k < 500; ++k) {
             double e = xrng_range(&r, 0.0, 0.3 * (s.t_max_j - s.t_min_j));
             switch (xrng_below(&r, 3)) {
-            case 0: imp_tank_fill(&t, &s, e); in_total += e; break;
-            case 1: imp_tank_release(&t, &s, e); in_total += e; break;
+            case 0:
+                imp_tank_fill(&t, &s, e);
+                in_total += e;
+                break;
+            case 1:
+                imp_tank_release(&t, &s, e);
+                in_total += e;
+                break;
             default: {
                 double before = t.t_j;
                 bool ok = imp_tank_pay(&t, &s, e);
@@ -90,7 +96,8 @@ static void test_random_ledger_and_bounds(void **st)
             double ledger = s.t_init_j + t.filled_j + t.refunded_j - t.paid_j;
             assert_float_equal(t.t_j, ledger, 1e-12 * (1 + in_total));
             /* offered = stored + heat */
-            assert_float_equal(in_total, t.filled_j + t.refunded_j + t.heat_j, 1e-12 * (1 + in_total));
+            assert_float_equal(in_total, t.filled_j + t.refunded_j + t.heat_j,
+                               1e-12 * (1 + in_total));
         }
     }
 }

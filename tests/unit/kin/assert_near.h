@@ -5,12 +5,12 @@
 
 #include <math.h>
 
-#define assert_near(a, b, tol)                                                                  \
-    do {                                                                                        \
-        const double an_a = (a), an_b = (b), an_t = (tol);                                      \
-        if (!(fabs(an_a - an_b) <= an_t)) {                                                     \
-            fail_msg("%s = %.17g, expected %s = %.17g (tol %.3g)", #a, an_a, #b, an_b, an_t);   \
-        }                                                                                       \
+#define assert_near(a, b, tol)                                                                \
+    do {                                                                                      \
+        const double an_a = (a), an_b = (b), an_t = (tol);                                    \
+        if (!(fabs(an_a - an_b) <= an_t)) {                                                   \
+            fail_msg("%s = %.17g, expected %s = %.17g (tol %.3g)", #a, an_a, #b, an_b, an_t); \
+        }                                                                                     \
     } while (0)
 
 #endif

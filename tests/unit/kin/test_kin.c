@@ -16,11 +16,15 @@
 #define PI 3.14159265358979323846
 
 static xrng rng; /* the tests' one stream, seeded in main() */
-static double urand(void) { return xrng_uniform(&rng); }
+static double urand(void)
+{
+    return xrng_uniform(&rng);
+}
 
 static void random_q(double q[KIN_NJ])
 {
-    for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
+    for (uint32_t j = 0; j < KIN_NJ; ++j)
+        q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
 }
 
 static void test_q0_pose(void **state)
@@ -154,7 +158,8 @@ static void test_gravity_is_gradient_of_potential(void **state)
             kin_data dp, dm;
             kin_forward(&kin_iiwa7, qp, &dp);
             kin_forward(&kin_iiwa7, qm, &dm);
-            const double num = (kin_potential(&kin_iiwa7, &dp) - kin_potential(&kin_iiwa7, &dm)) / (2 * h);
+            const double num = (kin_potential(&kin_iiwa7, &dp) - kin_potential(&kin_iiwa7, &dm)) /
+                               (2 * h);
             assert_near(g[j], num, 1e-6);
         }
     }

@@ -52,10 +52,8 @@ static void test_pass_after_failures(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_pass_ints),
-        cmocka_unit_test(test_fail_int),
-        cmocka_unit_test(test_fail_memory),
-        cmocka_unit_test(test_fail_float),
+        cmocka_unit_test(test_pass_ints),           cmocka_unit_test(test_fail_int),
+        cmocka_unit_test(test_fail_memory),         cmocka_unit_test(test_fail_float),
         cmocka_unit_test(test_pass_after_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -20,7 +20,8 @@ static fdcan_dev dev;
 
 static fdcan_settings settings_1mbit(void)
 {
-    fdcan_settings s = {.kernel_clock_hz = 16000000u, .bitrate_bps = 1000000u, .sample_point_pm = 875u};
+    fdcan_settings s = {
+        .kernel_clock_hz = 16000000u, .bitrate_bps = 1000000u, .sample_point_pm = 875u};
     return s;
 }
 
@@ -68,7 +69,7 @@ static void test_timing_impossible(void **state)
 {
     (void)state;
     fdcan_timing t;
-    assert_false(fdcan_timing_calc(7000000u, 1000000u, 875u, &t));  /* < 8 tq per bit */
+    assert_false(fdcan_timing_calc(7000000u, 1000000u, 875u, &t)); /* < 8 tq per bit */
     assert_false(fdcan_timing_calc(16000000u, 0u, 875u, &t));
     assert_false(fdcan_timing_calc(16000000u, 1000000u, 990u, &t)); /* absurd sample point */
     assert_false(fdcan_timing_calc(16000000u, 1000000u, 875u, NULL));
@@ -79,7 +80,9 @@ static void test_init_registers(void **state)
     (void)state;
     /* NBTP: NSJW-1 at 25, NBRP-1 at 16, NTSEG1-1 at 8, NTSEG2-1 at 0. */
     assert_int_equal(REG(FDCAN_NBTP), (1u << 25) | (0u << 16) | (12u << 8) | 1u);
-    assert_int_equal(REG(FDCAN_CCCR) & (FDCAN_CCCR_INIT | FDCAN_CCCR_FDOE | FDCAN_CCCR_BRSE | FDCAN_CCCR_DAR), 0);
+    assert_int_equal(REG(FDCAN_CCCR) &
+                         (FDCAN_CCCR_INIT | FDCAN_CCCR_FDOE | FDCAN_CCCR_BRSE | FDCAN_CCCR_DAR),
+                     0);
     assert_int_equal(REG(FDCAN_ILE), FDCAN_ILE_EINT0);
     assert_int_equal(REG(FDCAN_IE) & (FDCAN_IR_RF0N | FDCAN_IR_RF0L | FDCAN_IR_TC | FDCAN_IR_BO),
                      FDCAN_IR_RF0N | FDCAN_IR_RF0L | FDCAN_IR_TC | FDCAN_IR_BO);
@@ -124,8 +127,10 @@ static void check_tx_element(uint32_t idx, const fw_can_frame *f)
     const uint32_t *e = &mram[FDCAN_MRAM_TXBUF + idx * FDCAN_ELEM_WORDS];
     assert_int_equal(e[0], f->id << 18);
     assert_int_equal(e[1], (uint32_t)f->dlc << 16);
-    assert_int_equal(e[2], f->data[0] | f->data[1] << 8 | f->data[2] << 16 | (uint32_t)f->data[3] << 24);
-    assert_int_equal(e[3], f->data[4] | f->data[5] << 8 | f->data[6] << 16 | (uint32_t)f->data[7] << 24);
+    assert_int_equal(e[2],
+                     f->data[0] | f->data[1] << 8 | f->data[2] << 16 | (uint32_t)f->data[3] << 24);
+    assert_int_equal(e[3],
+                     f->data[4] | f->data[5] << 8 | f->data[6] << 16 | (uint32_t)f->data[7] << 24);
 }
 
 static void test_tx_fills_fifo_in_order(void **state)
@@ -240,8 +245,8 @@ static void test_rx_wraps_fifo_and_acks_last(void **state)
 static void test_rx_rejects_foreign_elements(void **state)
 {
     (void)state;
-    put_rx(0, (1u << 30) | 0x123u, 8u << 16, 0, 0);   /* extended id */
-    put_rx(1, (1u << 29) | (0x100u << 18), 0, 0, 0);  /* remote frame */
+    put_rx(0, (1u << 30) | 0x123u, 8u << 16, 0, 0);         /* extended id */
+    put_rx(1, (1u << 29) | (0x100u << 18), 0, 0, 0);        /* remote frame */
     put_rx(2, 0x100u << 18, (1u << 21) | (8u << 16), 0, 0); /* FD frame */
     REG(FDCAN_RXF0S) = 3u;
     REG(FDCAN_IR) = FDCAN_IR_RF0N;

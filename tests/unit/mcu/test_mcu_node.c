@@ -96,7 +96,8 @@ static void controller_tx(void)
                 f.data[b] = (uint8_t)(e[2u + b / 4u] >> (8u * (b % 4u)));
             }
             e2e_p11_config cfg = {(uint16_t)f.id, E2E_P11_DATAID_BOTH, 1};
-            assert_int_equal(e2e_p11_check(&cfg, &R.host_rx[f.id], f.data, f.dlc, NULL), E2E_P11_OK);
+            assert_int_equal(e2e_p11_check(&cfg, &R.host_rx[f.id], f.data, f.dlc, NULL),
+                             E2E_P11_OK);
             assert_true(R.n_wire < WIRE_MAX);
             R.wire[R.n_wire++] = f;
         }
@@ -167,11 +168,15 @@ static void test_filters_programmed(void **state)
 {
     (void)state;
     /* Cuff bus: SYNC/CMD range and CFG_REQ range, classic id/mask into FIFO 0. */
-    assert_int_equal(R.mram[0][0], (2u << 30) | (1u << 27) | (FW_RX_RANGE_A << 16) | FW_RX_RANGE_MASK);
-    assert_int_equal(R.mram[0][1], (2u << 30) | (1u << 27) | (FW_RX_RANGE_B << 16) | FW_RX_RANGE_MASK);
+    assert_int_equal(R.mram[0][0],
+                     (2u << 30) | (1u << 27) | (FW_RX_RANGE_A << 16) | FW_RX_RANGE_MASK);
+    assert_int_equal(R.mram[0][1],
+                     (2u << 30) | (1u << 27) | (FW_RX_RANGE_B << 16) | FW_RX_RANGE_MASK);
     /* Stimulus bus: plant time and this node's readings, exact ids. */
-    assert_int_equal(R.mram[1][0], (2u << 30) | (1u << 27) | (STIMULUS_STIM_TIME_FRAME_ID << 16) | 0x7FFu);
-    assert_int_equal(R.mram[1][1], (2u << 30) | (1u << 27) | (STIMULUS_STIM_N1_FRAME_ID << 16) | 0x7FFu);
+    assert_int_equal(R.mram[1][0],
+                     (2u << 30) | (1u << 27) | (STIMULUS_STIM_TIME_FRAME_ID << 16) | 0x7FFu);
+    assert_int_equal(R.mram[1][1],
+                     (2u << 30) | (1u << 27) | (STIMULUS_STIM_N1_FRAME_ID << 16) | 0x7FFu);
 }
 
 static void test_boot_start_sync_prox(void **state)
@@ -251,8 +256,9 @@ static void test_rx_flood_overruns_reach_the_node(void **state)
 #if defined(__arm__)
 /* Target only: how deep one main-loop step goes into the stack, by painting the unused stack
  * below this frame and looking for the lowest word the step overwrote. The product images
- * reserve 1.5 KiB (the linker scripts of firmware/mcu/ld) for this plus one exception frame and fdcan_isr. */
-#define STACK_PAINT 0xDEADBEEFu
+ * reserve 1.5 KiB (the linker scripts of firmware/mcu/ld) for this plus one exception frame
+ * and fdcan_isr. */
+#define STACK_PAINT       0xDEADBEEFu
 #define STACK_PAINT_WORDS 2048u /* 8 KiB below this frame: free RAM on the MPS2 map */
 
 __attribute__((noinline)) static uint32_t stack_bytes_of_step(uint32_t dt_us)

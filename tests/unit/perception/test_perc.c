@@ -1,6 +1,7 @@
 /* host/perception: module poses from the cuff description, readings to points (incl. malformed
  * ones), closest points to the link capsules against brute force, degenerate cases (no points,
- * point on the axis, inside a capsule, behind the sensor), J_c and J_a against finite differences. */
+ * point on the axis, inside a capsule, behind the sensor), J_c and J_a against finite
+ * differences. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -15,11 +16,15 @@
 #include "tests/unit/kin/assert_near.h"
 
 static xrng rng; /* the tests' one stream, seeded in main() */
-static double urand(void) { return xrng_uniform(&rng); }
+static double urand(void)
+{
+    return xrng_uniform(&rng);
+}
 
 static void random_q(double q[KIN_NJ])
 {
-    for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
+    for (uint32_t j = 0; j < KIN_NJ; ++j)
+        q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
 }
 
 static perc_model pm;
@@ -108,13 +113,14 @@ static void test_readings_to_points(void **state)
     perc_reading rd[PERC_NMOD];
     memset(rd, 0, sizeof rd);
     rd[0] = (perc_reading){.tof_range_m = 0.4, .tof_valid = 1};
-    rd[1] = (perc_reading){.tof_range_m = 0.4, .tof_valid = 0};      /* firmware: not valid: no point */
-    rd[2] = (perc_reading){.tof_range_m = 0.01, .tof_valid = 1};     /* blind zone */
-    rd[3] = (perc_reading){.tof_range_m = 1.5, .tof_valid = 1};      /* nothing within 1 m */
-    rd[4] = (perc_reading){.tof_range_m = -0.2, .tof_valid = 1};     /* behind the sensor: malformed */
-    rd[5] = (perc_reading){.tof_range_m = NAN, .tof_valid = 1};      /* malformed */
+    rd[1] = (perc_reading){.tof_range_m = 0.4, .tof_valid = 0};  /* firmware: not valid: no point */
+    rd[2] = (perc_reading){.tof_range_m = 0.01, .tof_valid = 1}; /* blind zone */
+    rd[3] = (perc_reading){.tof_range_m = 1.5, .tof_valid = 1};  /* nothing within 1 m */
+    rd[4] = (perc_reading){.tof_range_m = -0.2, .tof_valid = 1}; /* behind the sensor: malformed */
+    rd[5] = (perc_reading){.tof_range_m = NAN, .tof_valid = 1};  /* malformed */
     rd[6] = (perc_reading){.tof_range_m = INFINITY, .tof_valid = 1}; /* malformed */
-    rd[30] = (perc_reading){.tof_range_m = 0.01, .tof_valid = 1, .cap_active = 1}; /* blind, but capacitive */
+    rd[30] = (perc_reading){
+        .tof_range_m = 0.01, .tof_valid = 1, .cap_active = 1}; /* blind, but capacitive */
     const uint32_t bad = perc_cloud_add_readings(&ps, rd, &pc);
     assert_int_equal(bad, 3);
     assert_int_equal(pc.n_bad, 3);
@@ -127,7 +133,8 @@ static void test_readings_to_points(void **state)
     assert_int_equal(pc.pt_module[1], 30);
     for (uint32_t r = 0; r < 3; ++r) {
         assert_near(pc.pt_w[0][r], pc.mod_pos_w[0][r] + 0.4 * pc.mod_dir_w[0][r], 1e-12);
-        assert_near(pc.pt_w[1][r], pc.mod_pos_w[30][r] + ps.cap_range_m * pc.mod_dir_w[30][r], 1e-12);
+        assert_near(pc.pt_w[1][r], pc.mod_pos_w[30][r] + ps.cap_range_m * pc.mod_dir_w[30][r],
+                    1e-12);
     }
 }
 
@@ -339,7 +346,8 @@ static void test_jc_and_distance_gradient(void **state)
             rc[r] = o.c_w[r] - d.pos_m[link][r];
         }
         for (uint32_t r = 0; r < 3; ++r) { /* R^T (c - p_link) */
-            c_loc[r] = d.rot[link][0][r] * rc[0] + d.rot[link][1][r] * rc[1] + d.rot[link][2][r] * rc[2];
+            c_loc[r] = d.rot[link][0][r] * rc[0] + d.rot[link][1][r] * rc[1] +
+                       d.rot[link][2][r] * rc[2];
         }
         for (uint32_t j = 0; j < KIN_NJ; ++j) {
             double qp[KIN_NJ], qm[KIN_NJ];

@@ -8,7 +8,8 @@
 
 #include "cuff_geom.h"
 
-static void test_counts_match_paper(void **state) {
+static void test_counts_match_paper(void **state)
+{
     (void)state;
     assert_int_equal(CUFF_COUNT, 3);
     assert_int_equal(CUFF_DESC[0].module_count, 12);
@@ -18,7 +19,8 @@ static void test_counts_match_paper(void **state) {
     assert_int_equal(CUFF_MODULES_MAX, 12);
 }
 
-static void test_node_ids_unique_and_links_valid(void **state) {
+static void test_node_ids_unique_and_links_valid(void **state)
+{
     (void)state;
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         assert_int_equal(CUFF_DESC[i].cuff, i + 1);
@@ -28,12 +30,14 @@ static void test_node_ids_unique_and_links_valid(void **state) {
     }
 }
 
-static void test_modules_look_outward_from_the_surface(void **state) {
+static void test_modules_look_outward_from_the_surface(void **state)
+{
     (void)state;
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         for (uint32_t k = 0; k < CUFF_DESC[i].module_count; k++) {
             const cuff_module_geom *m = &CUFF_GEOM[i].modules[k];
-            const double n = sqrt(m->dir[0] * m->dir[0] + m->dir[1] * m->dir[1] + m->dir[2] * m->dir[2]);
+            const double n = sqrt(m->dir[0] * m->dir[0] + m->dir[1] * m->dir[1] +
+                                  m->dir[2] * m->dir[2]);
             assert_true(fabs(n - 1.0) < 1e-12);
             const double r = sqrt(m->pos_m[0] * m->pos_m[0] + m->pos_m[1] * m->pos_m[1]);
             assert_true(fabs(r - CUFF_GEOM[i].radius_m) < 1e-12);
@@ -44,7 +48,8 @@ static void test_modules_look_outward_from_the_surface(void **state) {
     }
 }
 
-int main(void) {
+int main(void)
+{
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_counts_match_paper),
         cmocka_unit_test(test_node_ids_unique_and_links_valid),

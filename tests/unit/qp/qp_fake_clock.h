@@ -8,8 +8,8 @@
 #include "host/qp/qp.h"
 
 typedef struct {
-    uint64_t t_ns;      /* what the next read returns */
-    uint64_t step_ns;   /* added after each read */
+    uint64_t t_ns;    /* what the next read returns */
+    uint64_t step_ns; /* added after each read */
     uint32_t reads;
 } qp_fake_clock;
 

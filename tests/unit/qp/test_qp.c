@@ -34,8 +34,14 @@ static void reset(int32_t n, int32_t m)
 
 /* Reproducible random data: the tests' one stream (stream 0, seeded in main()). */
 static xrng rng;
-static double urand(void) { return xrng_uniform(&rng); }
-static double nrand(void) { return xrng_range(&rng, -1.0, 1.0); }
+static double urand(void)
+{
+    return xrng_uniform(&rng);
+}
+static double nrand(void)
+{
+    return xrng_range(&rng, -1.0, 1.0);
+}
 
 static void random_problem(int32_t n, int32_t m)
 {
@@ -56,7 +62,7 @@ static void random_problem(int32_t n, int32_t m)
     }
     for (int32_t k = 0; k < m; ++k) {
         for (int32_t j = 0; j < n; ++j) P.A[k][j] = nrand();
-        P.b[k] = 0.3 * urand() - 0.1;   /* x = 0 near-feasible: both kinds of problem */
+        P.b[k] = 0.3 * urand() - 0.1; /* x = 0 near-feasible: both kinds of problem */
     }
 }
 
@@ -96,8 +102,12 @@ static void test_unconstrained(void **st)
 {
     (void)st;
     reset(2, 0);
-    P.H[0][0] = 4.0; P.H[0][1] = 1.0; P.H[1][0] = 1.0; P.H[1][1] = 3.0;
-    P.f[0] = 1.0; P.f[1] = 2.0;
+    P.H[0][0] = 4.0;
+    P.H[0][1] = 1.0;
+    P.H[1][0] = 1.0;
+    P.H[1][1] = 3.0;
+    P.f[0] = 1.0;
+    P.f[1] = 2.0;
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
     /* H x = -f: x = (-1/11, -7/11) */
     assert_true(fabs(R.x[0] + 1.0 / 11.0) < 1e-14);
@@ -129,13 +139,14 @@ static void test_bounds(void **st)
     /* min 1/2 |x|^2 - 3 x1 + 3 x2, -1 <= x <= 2 -> x = (2, -1), lambda_ub1 = 1, lambda_lb2 = 2 */
     reset(2, 0);
     P.H[0][0] = P.H[1][1] = 1.0;
-    P.f[0] = -3.0; P.f[1] = 3.0;
+    P.f[0] = -3.0;
+    P.f[1] = 3.0;
     P.lb[0] = P.lb[1] = -1.0;
     P.ub[0] = P.ub[1] = 2.0;
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
     assert_true(fabs(R.x[0] - 2.0) < 1e-14 && fabs(R.x[1] + 1.0) < 1e-14);
-    assert_true(fabs(R.lambda[0] - 1.0) < 1e-14);       /* slot m + 0: ub of x1 */
-    assert_true(fabs(R.lambda[2 + 1] - 2.0) < 1e-14);   /* slot m + n + 1: lb of x2 */
+    assert_true(fabs(R.lambda[0] - 1.0) < 1e-14);     /* slot m + 0: ub of x1 */
+    assert_true(fabs(R.lambda[2 + 1] - 2.0) < 1e-14); /* slot m + n + 1: lb of x2 */
     assert_true(R.lambda[1] == 0.0 && R.lambda[2] == 0.0);
 }
 
@@ -148,7 +159,8 @@ static void test_equal_bounds_and_duplicates(void **st)
     P.f[0] = P.f[1] = P.f[2] = -1.0;
     P.lb[0] = P.ub[0] = 0.25;
     for (int32_t k = 0; k < 3; ++k) {
-        P.A[k][1] = 1.0; P.A[k][2] = 1.0;
+        P.A[k][1] = 1.0;
+        P.A[k][2] = 1.0;
         P.b[k] = 1.0;
     }
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
@@ -163,20 +175,24 @@ static void test_infeasible(void **st)
     reset(2, 2);
     P.H[0][0] = P.H[1][1] = 1.0;
     /* x1 + x2 <= -1 and -(x1 + x2) <= -1 */
-    P.A[0][0] = P.A[0][1] = 1.0; P.b[0] = -1.0;
-    P.A[1][0] = P.A[1][1] = -1.0; P.b[1] = -1.0;
+    P.A[0][0] = P.A[0][1] = 1.0;
+    P.b[0] = -1.0;
+    P.A[1][0] = P.A[1][1] = -1.0;
+    P.b[1] = -1.0;
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INFEASIBLE);
     assert_int_equal(R.status, QP_INFEASIBLE);
     /* a row against bounds: x1 <= -2 with x1 >= -1 */
     reset(2, 1);
     P.H[0][0] = P.H[1][1] = 1.0;
-    P.A[0][0] = 1.0; P.b[0] = -2.0;
+    P.A[0][0] = 1.0;
+    P.b[0] = -2.0;
     P.lb[0] = -1.0;
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INFEASIBLE);
     /* crossed bounds */
     reset(1, 0);
     P.H[0][0] = 1.0;
-    P.lb[0] = 1.0; P.ub[0] = 0.0;
+    P.lb[0] = 1.0;
+    P.ub[0] = 0.0;
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INFEASIBLE);
     /* a zero row with a negative right-hand side: 0 <= -1 */
     reset(2, 1);
@@ -192,11 +208,15 @@ static void test_not_convex_and_invalid(void **st)
 {
     (void)st;
     reset(2, 0);
-    P.H[0][0] = 1.0; P.H[1][0] = 2.0; P.H[0][1] = 2.0; P.H[1][1] = 1.0;   /* indefinite */
+    P.H[0][0] = 1.0;
+    P.H[1][0] = 2.0;
+    P.H[0][1] = 2.0;
+    P.H[1][1] = 1.0; /* indefinite */
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_NOT_CONVEX);
-    P.H[1][0] = P.H[0][1] = 1.0;                                          /* singular */
+    P.H[1][0] = P.H[0][1] = 1.0; /* singular */
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_NOT_CONVEX);
-    P.H[0][0] = P.H[1][1] = 0.0; P.H[1][0] = P.H[0][1] = 0.0;
+    P.H[0][0] = P.H[1][1] = 0.0;
+    P.H[1][0] = P.H[0][1] = 0.0;
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_NOT_CONVEX);
     reset(2, 0);
     P.H[0][0] = P.H[1][1] = 1.0;
@@ -226,21 +246,41 @@ static void test_invalid_entries(void **st)
         const int32_t n = sizes[z], m = 5;
         random_problem(n, m);
         const qp_problem good = P;
-        P.H[0][n - 1] = NAN;   /* upper triangle: not read */
+        P.H[0][n - 1] = NAN; /* upper triangle: not read */
         assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
         for (uint32_t k = 0; k < 3; ++k) {
             const double v = bad[k];
-            P = good; P.H[n - 1][1] = v;     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-            P = good; P.H[2][2] = v;         assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-            P = good; P.f[n - 1] = v;        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-            P = good; P.A[m - 1][n - 1] = v; assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-            P = good; P.A[0][0] = v;         assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-            P = good; P.b[m - 1] = v;        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good;
+            P.H[n - 1][1] = v;
+            assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good;
+            P.H[2][2] = v;
+            assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good;
+            P.f[n - 1] = v;
+            assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good;
+            P.A[m - 1][n - 1] = v;
+            assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good;
+            P.A[0][0] = v;
+            assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+            P = good;
+            P.b[m - 1] = v;
+            assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
         }
-        P = good; P.lb[n - 1] = NAN;      assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-        P = good; P.ub[0] = NAN;          assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-        P = good; P.ub[1] = -INFINITY;    assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
-        P = good; P.lb[1] = -INFINITY; P.ub[1] = INFINITY;
+        P = good;
+        P.lb[n - 1] = NAN;
+        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+        P = good;
+        P.ub[0] = NAN;
+        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+        P = good;
+        P.ub[1] = -INFINITY;
+        assert_int_equal(qp_solve(&P, &S, &W, &R), QP_INVALID);
+        P = good;
+        P.lb[1] = -INFINITY;
+        P.ub[1] = INFINITY;
         assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
     }
 }
@@ -294,7 +334,7 @@ static void test_max_iter(void **st)
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_MAX_ITER);
     assert_int_equal(R.iterations, 2);
     S.max_iter = 3;
-    qp_workspace_init(&W);  /* cold again: a warm start would need fewer steps */
+    qp_workspace_init(&W); /* cold again: a warm start would need fewer steps */
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
     assert_int_equal(R.iterations, 3);
 }
@@ -307,7 +347,7 @@ static void test_random_kkt(void **st)
         int32_t n = 1 + (int32_t)(urand() * QP_N_MAX);
         int32_t m = (int32_t)(urand() * 40.0);
         random_problem(n, m);
-        if (m > 2 && t % 4 == 0) {      /* nearly parallel pair */
+        if (m > 2 && t % 4 == 0) { /* nearly parallel pair */
             for (int32_t j = 0; j < n; ++j) P.A[1][j] = P.A[0][j] + 1e-7 * nrand();
             P.b[1] = P.b[0];
         }
@@ -335,7 +375,7 @@ static void test_full_size(void **st)
 {
     (void)st;
     random_problem(QP_N_MAX, QP_M_MAX);
-    for (int32_t k = 0; k < QP_M_MAX; ++k) P.b[k] = 0.3 + urand();  /* x = 0 strictly feasible */
+    for (int32_t k = 0; k < QP_M_MAX; ++k) P.b[k] = 0.3 + urand(); /* x = 0 strictly feasible */
     for (int32_t i = 0; i < QP_N_MAX; ++i) P.f[i] = 20.0 * nrand();
     assert_int_equal(qp_solve(&P, &S, &W, &R), QP_OPTIMAL);
     assert_true(R.n_active > 3);
@@ -376,10 +416,11 @@ static void test_warm_start(void **st)
         }
         assert_false(rc.warm_kept);
     }
-    print_message("warm start: %d steps cold, %d warm; %d of 200 kept the remembered set\n", it_cold, it_warm, kept);
+    print_message("warm start: %d steps cold, %d warm; %d of 200 kept the remembered set\n",
+                  it_cold, it_warm, kept);
     assert_true(it_cold > 100);
     assert_true(it_warm * 2 < it_cold);
-    assert_true(kept > 120);  /* the remembered set, factored in qp_setup, ends most of them */
+    assert_true(kept > 120); /* the remembered set, factored in qp_setup, ends most of them */
 }
 
 static void test_warm_start_bad_guess(void **st)
@@ -419,7 +460,7 @@ static void test_setup_then_solve(void **st)
     assert_int_equal(qp_solve_setup(&P, &S, &w2, &R), QP_OPTIMAL);
     assert_memory_equal(R.x, r1.x, sizeof R.x);
     assert_int_equal(R.iterations, r1.iterations);
-    assert_null(w2.ready_for);          /* the factors are used up */
+    assert_null(w2.ready_for); /* the factors are used up */
     P.H[0][0] = -1.0;
     assert_int_equal(qp_setup(&P, &S, &w2), QP_NOT_CONVEX);
     assert_null(w2.ready_for);
@@ -524,7 +565,7 @@ static void test_active_rows_hold_when_nearly_dependent(void **st)
             }
             P.b[k] = 0.2 * (NEXT_U() - 0.6);
         }
-        if (t % 3 == 0) qp_workspace_init(&w);      /* cold now and then, warm otherwise */
+        if (t % 3 == 0) qp_workspace_init(&w); /* cold now and then, warm otherwise */
         if (qp_solve(&P, &S, &w, &R) != QP_OPTIMAL) continue;
         ++n_opt;
         for (int32_t i = 0; i < R.n_active; ++i) {
@@ -540,8 +581,9 @@ static void test_active_rows_hold_when_nearly_dependent(void **st)
         }
     }
 #undef NEXT_U
-    print_message("nearly dependent rows: %d optima, worst relative residual of an active row %.3g\n",
-                  n_opt, worst);
+    print_message(
+        "nearly dependent rows: %d optima, worst relative residual of an active row %.3g\n", n_opt,
+        worst);
     assert_true(n_opt > 10000);
     assert_true(worst < 1e-7);
 }

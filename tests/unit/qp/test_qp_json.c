@@ -61,7 +61,8 @@ static void test_malformed(void **st)
     expect_error("{\"H\":[[1]],\"f\":[\"a\"]}", "f[0] is not a number");
     expect_error("{\"H\":[[1]],\"f\":[0],\"A\":[[1]]}", "A given without b");
     expect_error("{\"H\":[[1]],\"f\":[0],\"b\":[1]}", "b given without A");
-    expect_error("{\"H\":[[1]],\"f\":[0],\"A\":[[1,2]],\"b\":[1]}", "A row 0 has 2 entries, want 1");
+    expect_error("{\"H\":[[1]],\"f\":[0],\"A\":[[1,2]],\"b\":[1]}",
+                 "A row 0 has 2 entries, want 1");
     expect_error("{\"H\":[[1]],\"f\":[0],\"A\":[[1]],\"b\":[1,2]}", "b has 2 entries, want 1");
     expect_error("{\"H\":[[1]],\"f\":[0],\"lb\":[0,0]}", "lb has 2 entries");
     expect_error("{\"H\":[[1]],\"f\":[null]}", "f[0] is not a number");
@@ -72,12 +73,14 @@ static void test_malformed(void **st)
     char big[4096];
     size_t o = 0;
     o += (size_t)snprintf(big + o, sizeof big - o, "{\"H\":[");
-    for (int i = 0; i < 17; ++i) o += (size_t)snprintf(big + o, sizeof big - o, "%s[1]", i ? "," : "");
+    for (int i = 0; i < 17; ++i)
+        o += (size_t)snprintf(big + o, sizeof big - o, "%s[1]", i ? "," : "");
     snprintf(big + o, sizeof big - o, "],\"f\":[0]}");
     expect_error(big, "more than the limit n <= 16");
     o = 0;
     o += (size_t)snprintf(big + o, sizeof big - o, "{\"H\":[[1]],\"f\":[0],\"A\":[");
-    for (int i = 0; i < 65; ++i) o += (size_t)snprintf(big + o, sizeof big - o, "%s[1]", i ? "," : "");
+    for (int i = 0; i < 65; ++i)
+        o += (size_t)snprintf(big + o, sizeof big - o, "%s[1]", i ? "," : "");
     snprintf(big + o, sizeof big - o, "],\"b\":[0]}");
     expect_error(big, "more than the limit m <= 64");
 }
@@ -135,8 +138,17 @@ static void test_mutated_lines(void **st)
             size_t k = (size_t)(x % len);
             char c = alphabet[(x >> 20) % (sizeof alphabet - 1)];
             switch ((x >> 40) % 3) {
-            case 0: memmove(line + k, line + k + 1, len - k); --len; break;
-            case 1: if (len + 2 < sizeof line) { memmove(line + k + 1, line + k, len - k + 1); line[k] = c; ++len; } break;
+            case 0:
+                memmove(line + k, line + k + 1, len - k);
+                --len;
+                break;
+            case 1:
+                if (len + 2 < sizeof line) {
+                    memmove(line + k + 1, line + k, len - k + 1);
+                    line[k] = c;
+                    ++len;
+                }
+                break;
             default: line[k] = c; break;
             }
         }
@@ -161,12 +173,9 @@ static void test_mutated_lines(void **st)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_full_problem),
-        cmocka_unit_test(test_optional_parts),
-        cmocka_unit_test(test_malformed),
-        cmocka_unit_test(test_result_line),
-        cmocka_unit_test(test_problem_round_trip),
-        cmocka_unit_test(test_mutated_lines),
+        cmocka_unit_test(test_full_problem),       cmocka_unit_test(test_optional_parts),
+        cmocka_unit_test(test_malformed),          cmocka_unit_test(test_result_line),
+        cmocka_unit_test(test_problem_round_trip), cmocka_unit_test(test_mutated_lines),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

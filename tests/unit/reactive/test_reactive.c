@@ -21,7 +21,10 @@ static rx_workspace W;
 static rx_result R;
 
 static xrng rng; /* the tests' one stream, seeded in main() */
-static double nrand(void) { return xrng_range(&rng, -1.0, 1.0); }
+static double nrand(void)
+{
+    return xrng_range(&rng, -1.0, 1.0);
+}
 
 /* A random, well-conditioned 6 x 7 Jacobian and a mid-range posture. */
 static void setup_input(void)
@@ -87,7 +90,8 @@ static void test_free_motion(void **st)
     objective_gradient(R.qd_rad_s, g);
     for (int32_t j = 0; j < RX_N; ++j) assert_true(fabs(g[j]) < 1e-12);
     /* the task twist is tracked up to the small regularisation */
-    for (int32_t k = 0; k < 6; ++k) assert_true(fabs(row_dot(IN.J[k], R.qd_rad_s) - IN.xd[k]) < 2e-3);
+    for (int32_t k = 0; k < 6; ++k)
+        assert_true(fabs(row_dot(IN.J[k], R.qd_rad_s) - IN.xd[k]) < 2e-3);
 }
 
 /* Obstacle 0 straight along the direction the task pushes the robot point. */
@@ -99,7 +103,7 @@ static void one_obstacle(double d_m)
     for (int32_t k = 0; k < 3; ++k)
         for (int32_t j = 0; j < RX_N; ++j) IN.Jc[0][k][j] = IN.J[k][j];
     for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.0;
-    IN.xd[0] = 0.5;     /* 0.5 m/s towards the obstacle */
+    IN.xd[0] = 0.5; /* 0.5 m/s towards the obstacle */
 }
 
 /* Two obstacles on opposite sides of the same robot point, both inside d_s: it must retreat
@@ -123,7 +127,7 @@ static void test_obstacle_row(void **st)
     double lim = rx_approach_limit(&S, d);
     assert_true(fabs(R.xd_a_m_s[0] - lim) < 1e-15);
     assert_true(R.obs_active[0]);
-    assert_true(fabs(approach_speed(0, R.qd_rad_s) - lim) < 1e-9);   /* on the limit */
+    assert_true(fabs(approach_speed(0, R.qd_rad_s) - lim) < 1e-9); /* on the limit */
     /* switched off: the robot drives on at the commanded speed */
     S.collision_avoidance = false;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
@@ -152,7 +156,7 @@ static void test_ja_row(void **st)
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     assert_int_equal(R.n_rows, 1);
     assert_true(row_dot(IN.Ja, R.qd_rad_s) > -1e-12);
-    assert_true(fabs(row_dot(IN.Ja, R.qd_rad_s)) < 1e-9);    /* held at the boundary */
+    assert_true(fabs(row_dot(IN.Ja, R.qd_rad_s)) < 1e-9); /* held at the boundary */
     S.collision_avoidance = false;
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
     assert_true(row_dot(IN.Ja, R.qd_rad_s) < -0.2);
@@ -164,7 +168,7 @@ static void test_joint_limits(void **st)
     /* joint 3 (index 2) at its upper limit, pushed further: (4) gives b_u = 0 */
     IN.q_rad[2] = M.q_ub_rad[2];
     for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.0;
-    for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.5 * IN.J[k][2];   /* wants qd_3 > 0 */
+    for (int32_t k = 0; k < 6; ++k) IN.xd[k] = 0.5 * IN.J[k][2]; /* wants qd_3 > 0 */
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 0), RX_MODE_QP);
     assert_true(R.qd_rad_s[2] <= 1e-12);
     /* beyond the lower limit: qd may not go further down */
@@ -182,7 +186,8 @@ static void test_joint_limits(void **st)
     assert_true(fabs(R.qd_rad_s[2] - M.qd_ub_rad_s[2]) < 1e-9);
     /* velocity limits hold everywhere */
     for (int32_t j = 0; j < RX_N; ++j)
-        assert_true(R.qd_rad_s[j] <= M.qd_ub_rad_s[j] + 1e-12 && R.qd_rad_s[j] >= M.qd_lb_rad_s[j] - 1e-12);
+        assert_true(R.qd_rad_s[j] <= M.qd_ub_rad_s[j] + 1e-12 &&
+                    R.qd_rad_s[j] >= M.qd_lb_rad_s[j] - 1e-12);
 }
 
 static void test_f_extra(void **st)
@@ -194,7 +199,7 @@ static void test_f_extra(void **st)
     double g[RX_N];
     objective_gradient(R.qd_rad_s, g);
     for (int32_t j = 0; j < RX_N; ++j) assert_true(fabs(g[j]) < 1e-12);
-    assert_true(fabs(R.qd_rad_s[0]) + fabs(R.qd_rad_s[3]) > 1e-3);   /* it moved at all */
+    assert_true(fabs(R.qd_rad_s[0]) + fabs(R.qd_rad_s[3]) > 1e-3); /* it moved at all */
 }
 
 static void test_conflict_slack(void **st)
@@ -205,7 +210,7 @@ static void test_conflict_slack(void **st)
     pinch();
     assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_SLACK);
     assert_int_equal(R.qp_status, QP_INFEASIBLE);
-    double c = -rx_approach_limit(&S, 0.02);   /* both rows want retreat at c m/s */
+    double c = -rx_approach_limit(&S, 0.02); /* both rows want retreat at c m/s */
     assert_true(c > 0.0);
     /* rows a qd <= -c + sigma and -a qd <= -c + sigma: the least sigma is c, with a qd = 0 */
     assert_true(fabs(R.slack_m_s - c) < 1e-9);
@@ -300,13 +305,15 @@ static void test_random_cycles_warm(void **st)
         assert_int_equal(mw, RX_MODE_QP);
         for (int32_t j = 0; j < RX_N; ++j) assert_true(fabs(R.qd_rad_s[j] - rc.qd_rad_s[j]) < 1e-9);
         for (int32_t i = 0; i < 4; ++i)
-            if (!isnan(R.xd_a_m_s[i])) assert_true(approach_speed(i, R.qd_rad_s) <= R.xd_a_m_s[i] + 1e-9);
+            if (!isnan(R.xd_a_m_s[i]))
+                assert_true(approach_speed(i, R.qd_rad_s) <= R.xd_a_m_s[i] + 1e-9);
         it_warm += R.iterations;
         it_cold += rc.iterations;
         n_rows_seen += R.n_rows;
     }
-    print_message("reactive: %d rows over 300 cycles, steps cold %d warm %d\n", n_rows_seen, it_cold, it_warm);
-    assert_true(n_rows_seen > 300 && n_rows_seen < 1200);   /* rows come and go */
+    print_message("reactive: %d rows over 300 cycles, steps cold %d warm %d\n", n_rows_seen,
+                  it_cold, it_warm);
+    assert_true(n_rows_seen > 300 && n_rows_seen < 1200); /* rows come and go */
     assert_true(it_warm < it_cold);
 }
 
@@ -327,7 +334,7 @@ static void test_random_scenes_always_commanded(void **st)
             double v[3] = {nrand(), nrand(), nrand()};
             double nv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + 1e-12;
             for (int32_t k = 0; k < 3; ++k) IN.s_hat[i][k] = v[k] / nv;
-            int32_t link = (int32_t)(3.5 + 3.5 * nrand());   /* joints beyond the link: 0 */
+            int32_t link = (int32_t)(3.5 + 3.5 * nrand()); /* joints beyond the link: 0 */
             for (int32_t k = 0; k < 3; ++k)
                 for (int32_t j = 0; j < RX_N; ++j) IN.Jc[i][k][j] = j <= link ? 0.4 * nrand() : 0.0;
         }
@@ -340,10 +347,12 @@ static void test_random_scenes_always_commanded(void **st)
         assert_true(sig >= 0.0);
         for (int32_t j = 0; j < RX_N; ++j) {
             assert_true(isfinite(R.qd_rad_s[j]));
-            assert_true(R.qd_rad_s[j] <= M.qd_ub_rad_s[j] + 1e-9 && R.qd_rad_s[j] >= M.qd_lb_rad_s[j] - 1e-9);
+            assert_true(R.qd_rad_s[j] <= M.qd_ub_rad_s[j] + 1e-9 &&
+                        R.qd_rad_s[j] >= M.qd_lb_rad_s[j] - 1e-9);
         }
         for (int32_t i = 0; i < IN.n_obs; ++i)
-            assert_true(approach_speed(i, R.qd_rad_s) <= rx_approach_limit(&S, IN.dist_m[i]) + sig + 1e-8);
+            assert_true(approach_speed(i, R.qd_rad_s) <=
+                        rx_approach_limit(&S, IN.dist_m[i]) + sig + 1e-8);
         if (IN.has_ja) assert_true(-row_dot(IN.Ja, R.qd_rad_s) <= sig + 1e-8);
     }
     print_message("random scenes: %d exact, %d slack, %d stop\n", n_mode[0], n_mode[1], n_mode[2]);

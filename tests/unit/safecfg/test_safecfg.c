@@ -15,11 +15,15 @@
 #include "tests/unit/kin/assert_near.h"
 
 static xrng rng; /* the tests' one stream, seeded in main() */
-static double urand(void) { return xrng_uniform(&rng); }
+static double urand(void)
+{
+    return xrng_uniform(&rng);
+}
 
 static void random_q(double q[KIN_NJ])
 {
-    for (uint32_t j = 0; j < KIN_NJ; ++j) q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
+    for (uint32_t j = 0; j < KIN_NJ; ++j)
+        q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
 }
 
 static void random_unit(double u[3])
@@ -47,15 +51,16 @@ static void to_local(const kin_data *d, uint32_t f, const double p[3], double ou
 static double m_elem(const double z[3], const double p[3], const double c[3], const double s[3])
 {
     const double r[3] = {c[0] - p[0], c[1] - p[1], c[2] - p[2]};
-    const double j[3] = {z[1] * r[2] - z[2] * r[1], z[2] * r[0] - z[0] * r[2], z[0] * r[1] - z[1] * r[0]};
+    const double j[3] = {z[1] * r[2] - z[2] * r[1], z[2] * r[0] - z[0] * r[2],
+                         z[0] * r[1] - z[1] * r[0]};
     const double a = s[0] * j[0] + s[1] * j[1] + s[2] * j[2];
     return 0.5 * a * a;
 }
 
 /* m_c numerically at q: c fixed on `link` (c_loc in its frame), s fixed in the world. With
  * flange_root, all poses are first moved rigidly so the flange keeps its pose at q_ref (d_ref). */
-static void m_numeric(const double q[KIN_NJ], uint32_t link, const double c_loc[3], const double s[3],
-                      int flange_root, const kin_data *d_ref, double m[KIN_NJ])
+static void m_numeric(const double q[KIN_NJ], uint32_t link, const double c_loc[3],
+                      const double s[3], int flange_root, const kin_data *d_ref, double m[KIN_NJ])
 {
     kin_data d;
     kin_forward(&kin_iiwa7, q, &d);
@@ -116,7 +121,8 @@ static void test_jmc_vs_numerical(void **state)
     (void)state;
     const double h = 1e-6;
     for (uint32_t trial = 0; trial < 70; ++trial) {
-        double q[KIN_NJ], s[3], c_loc[3] = {0.15 * urand() - 0.075, 0.15 * urand() - 0.075, 0.2 * urand()};
+        double q[KIN_NJ], s[3],
+            c_loc[3] = {0.15 * urand() - 0.075, 0.15 * urand() - 0.075, 0.2 * urand()};
         random_q(q);
         random_unit(s);
         const uint32_t link = 1u + trial % 7u;
@@ -147,7 +153,8 @@ static void test_jmc_vs_numerical(void **state)
             m_numeric(qm, link, c_loc, s, 1, &d, mmr);
             for (uint32_t k = 0; k < KIN_NJ; ++k) {
                 /* rows 1..i: base as root; rows i+1..n: flange as root (J'') */
-                const double num = k < link ? (mpf[k] - mmf[k]) / (2 * h) : (mpr[k] - mmr[k]) / (2 * h);
+                const double num = k < link ? (mpf[k] - mmf[k]) / (2 * h)
+                                            : (mpr[k] - mmr[k]) / (2 * h);
                 assert_near(J[k][l], num, 1e-8);
                 scale += fabs(num);
             }

@@ -11,15 +11,14 @@
 #define MODEL "build/gen/sim/iiwa7_cuffs.xml"
 
 static plant *p;
-static scen_file sf;   /* sf.world: the plant's; sf.ctrl: [trajectory] for pd_hold */
+static scen_file sf; /* sf.world: the plant's; sf.ctrl: [trajectory] for pd_hold */
 static char err[512];
 
 static int setup(void **state)
 {
     (void)state;
     p = plant_open(MODEL, err, sizeof err);
-    if (!p)
-        fprintf(stderr, "%s\n", err);
+    if (!p) fprintf(stderr, "%s\n", err);
     return p ? 0 : -1;
 }
 

@@ -5,11 +5,12 @@
 
 #include <math.h>
 
-#define assert_near(a, b, tol)                                                                  \
-    do {                                                                                        \
-        const double a_ = (a), b_ = (b), t_ = (tol);                                            \
-        if (!(fabs(a_ - b_) <= t_))                                                             \
-            fail_msg("%s = %.17g, %s = %.17g: |diff| %.3g > %.3g", #a, a_, #b, b_, fabs(a_ - b_), t_); \
+#define assert_near(a, b, tol)                                                                    \
+    do {                                                                                          \
+        const double a_ = (a), b_ = (b), t_ = (tol);                                              \
+        if (!(fabs(a_ - b_) <= t_))                                                               \
+            fail_msg("%s = %.17g, %s = %.17g: |diff| %.3g > %.3g", #a, a_, #b, b_, fabs(a_ - b_), \
+                     t_);                                                                         \
     } while (0)
 
 #endif

@@ -20,7 +20,7 @@
 
 static mjModel *m;
 static mjData *d;
-static int body[KIN_NFRAME];   /* MuJoCo body of kin frames 0..7; flange via its site */
+static int body[KIN_NFRAME]; /* MuJoCo body of kin frames 0..7; flange via its site */
 static int flange, payload;
 
 static int setup(void **state)
@@ -54,15 +54,15 @@ static int teardown(void **state)
 static void random_q(xrng *r, double q[KIN_NJ])
 {
     for (uint32_t j = 0; j < KIN_NJ; j++)
-        q[j] = kin_iiwa7.q_min_rad[j] + xrng_uniform(r) * (kin_iiwa7.q_max_rad[j] - kin_iiwa7.q_min_rad[j]);
+        q[j] = kin_iiwa7.q_min_rad[j] +
+               xrng_uniform(r) * (kin_iiwa7.q_max_rad[j] - kin_iiwa7.q_min_rad[j]);
 }
 
 static void at(const double q[KIN_NJ])
 {
     mj_resetData(m, d);
-    for (uint32_t j = 0; j < KIN_NJ; j++)
-        d->qpos[j] = q[j];
-    mj_forward(m, d);   /* qvel = 0: qfrc_bias is gravity alone */
+    for (uint32_t j = 0; j < KIN_NJ; j++) d->qpos[j] = q[j];
+    mj_forward(m, d); /* qvel = 0: qfrc_bias is gravity alone */
 }
 
 static void test_forward_kinematics_matches_mujoco(void **state)
@@ -83,8 +83,7 @@ static void test_forward_kinematics_matches_mujoco(void **state)
             for (int i = 0; i < 3; i++) {
                 assert_near(kd.pos_m[f][i], p[i], 1e-6);
                 worst = fmax(worst, fabs(kd.pos_m[f][i] - p[i]));
-                for (int c = 0; c < 3; c++)
-                    assert_near(kd.rot[f][i][c], R[3 * i + c], 1e-9);
+                for (int c = 0; c < 3; c++) assert_near(kd.rot[f][i][c], R[3 * i + c], 1e-9);
             }
         }
     }
@@ -105,8 +104,7 @@ static void test_gravity_matches_mujoco_without_payload(void **state)
         at(q);
         kin_forward(&kin_iiwa7, q, &kd);
         kin_gravity(&kin_iiwa7, &kd, g);
-        for (uint32_t j = 0; j < KIN_NJ; j++)
-            assert_near(g[j], d->qfrc_bias[j], 1e-6);
+        for (uint32_t j = 0; j < KIN_NJ; j++) assert_near(g[j], d->qfrc_bias[j], 1e-6);
     }
     /* with the payload the plant needs more torque than the controller's model knows of */
     m->body_mass[payload] = mass0;
@@ -115,7 +113,7 @@ static void test_gravity_matches_mujoco_without_payload(void **state)
     at(q);
     kin_forward(&kin_iiwa7, q, &kd);
     kin_gravity(&kin_iiwa7, &kd, g);
-    assert_true(fabs(d->qfrc_bias[1] - g[1]) > 0.5);   /* 0.25 kg at ~0.5 m: ~1.2 Nm on A2 */
+    assert_true(fabs(d->qfrc_bias[1] - g[1]) > 0.5); /* 0.25 kg at ~0.5 m: ~1.2 Nm on A2 */
 }
 
 int main(void)

@@ -17,27 +17,30 @@
 #include "common/xrng.h"
 
 #define MODEL "build/gen/sim/iiwa7_cuffs.xml"
-#define D2R 0.017453292519943295
-#define PI_ 3.14159265358979323846
+#define D2R   0.017453292519943295
+#define PI_   3.14159265358979323846
 
 static mjModel *m;
 static mjData *d;
 
 /* docs/CONVENTIONS.md */
-static const double ORIGIN[8][3] = {
-    {0, 0, 0.1475}, {0, -0.0105, 0.1925}, {0, 0.0105, 0.2075}, {0, 0.0105, 0.1925},
-    {0, -0.0105, 0.2075}, {0, -0.0707, 0.1925}, {0, 0.0707, 0.091}, {0, 0, 0.035}};
+static const double ORIGIN[8][3] = {{0, 0, 0.1475},      {0, -0.0105, 0.1925}, {0, 0.0105, 0.2075},
+                                    {0, 0.0105, 0.1925}, {0, -0.0105, 0.2075}, {0, -0.0707, 0.1925},
+                                    {0, 0.0707, 0.091},  {0, 0, 0.035}};
 static const double AXIS[7][3] = {{0, 0, 1}, {0, 1, 0}, {0, 0, 1}, {0, -1, 0},
                                   {0, 0, 1}, {0, 1, 0}, {0, 0, 1}};
-static const double MASS[8] = {4.855658, 3.394011, 4.031991, 3.394011, 4.031989, 1.529239, 2.403626, 0.259474};
-static const double COM[8][3] = {{-0.012857, 0, 0.069964}, {0, -0.034819, 0.123299}, {0, 0.039793, 0.086944},
-                                 {0, 0.034819, 0.123299}, {0, -0.039793, 0.086944}, {0, -0.029824, 0.076267},
-                                 {0, 0.07102, 0.00495}, {3e-06, -2e-06, 0.013782}};
+static const double MASS[8] = {4.855658, 3.394011, 4.031991, 3.394011,
+                               4.031989, 1.529239, 2.403626, 0.259474};
+static const double COM[8][3] = {{-0.012857, 0, 0.069964}, {0, -0.034819, 0.123299},
+                                 {0, 0.039793, 0.086944},  {0, 0.034819, 0.123299},
+                                 {0, -0.039793, 0.086944}, {0, -0.029824, 0.076267},
+                                 {0, 0.07102, 0.00495},    {3e-06, -2e-06, 0.013782}};
 /* ixx iyy izz iyz (ixy = 0; ixz = 0 except link 0) */
-static const double INERTIA[8][4] = {{0.017839, 0.022294, 0.021334, 0}, {0.021383, 0.020403, 0.007563, 0.003797},
-                                     {0.031697, 0.03008, 0.009666, 0.005889}, {0.021383, 0.020403, 0.007563, -0.003797},
-                                     {0.031695, 0.030079, 0.009665, -0.005889}, {0.008485, 0.007136, 0.003848, 0.002806},
-                                     {0.007067, 0.006804, 0.004629, 0.000311}, {0.000171, 0.000171, 0.000299, 0}};
+static const double INERTIA[8][4] = {
+    {0.017839, 0.022294, 0.021334, 0},         {0.021383, 0.020403, 0.007563, 0.003797},
+    {0.031697, 0.03008, 0.009666, 0.005889},   {0.021383, 0.020403, 0.007563, -0.003797},
+    {0.031695, 0.030079, 0.009665, -0.005889}, {0.008485, 0.007136, 0.003848, 0.002806},
+    {0.007067, 0.006804, 0.004629, 0.000311},  {0.000171, 0.000171, 0.000299, 0}};
 static const double RANGE_DEG[7] = {170, 120, 170, 120, 170, 120, 175};
 static const double TORQUE_NM[7] = {176, 176, 110, 110, 110, 40, 40};
 
@@ -77,7 +80,7 @@ static void test_loads_with_7_torque_joints(void **state)
     assert_int_equal(m->nq, 7);
     assert_int_equal(m->nv, 7);
     assert_int_equal(m->nu, 7);
-    assert_int_equal(m->nsite, (int)CUFF_MODULES_TOTAL + 1);   /* + flange */
+    assert_int_equal(m->nsite, (int)CUFF_MODULES_TOTAL + 1); /* + flange */
 }
 
 static void test_link_origins_and_axes(void **state)
@@ -85,13 +88,11 @@ static void test_link_origins_and_axes(void **state)
     (void)state;
     for (int l = 1; l <= 7; l++) {
         const int b = body(l);
-        for (int i = 0; i < 3; i++)
-            assert_near(m->body_pos[3 * b + i], ORIGIN[l - 1][i], 1e-12);
-        assert_near(m->body_quat[4 * b], 1.0, 1e-12);   /* no rotation at q = 0 */
+        for (int i = 0; i < 3; i++) assert_near(m->body_pos[3 * b + i], ORIGIN[l - 1][i], 1e-12);
+        assert_near(m->body_quat[4 * b], 1.0, 1e-12); /* no rotation at q = 0 */
         const int j = m->body_jntadr[b];
         assert_int_equal(m->body_jntnum[b], 1);
-        for (int i = 0; i < 3; i++)
-            assert_near(m->jnt_axis[3 * j + i], AXIS[l - 1][i], 1e-12);
+        for (int i = 0; i < 3; i++) assert_near(m->jnt_axis[3 * j + i], AXIS[l - 1][i], 1e-12);
     }
     mj_resetData(m, d);
     mj_forward(m, d);
@@ -106,8 +107,7 @@ static void test_masses_and_inertias(void **state)
     for (int l = 0; l <= 7; l++) {
         const int b = body(l);
         assert_near(m->body_mass[b], MASS[l], 1e-9);
-        for (int i = 0; i < 3; i++)
-            assert_near(m->body_ipos[3 * b + i], COM[l][i], 1e-12);
+        for (int i = 0; i < 3; i++) assert_near(m->body_ipos[3 * b + i], COM[l][i], 1e-12);
         /* MuJoCo stores principal moments and axes: rebuild the full tensor R diag(I) R^T. */
         double R[9], I[9] = {0};
         mju_quat2Mat(R, m->body_iquat + 4 * b);
@@ -194,18 +194,16 @@ static void dh_forward(const double q[7], double T[16], double pts[7][3])
     for (int i = 0; i < 7; i++) {
         const double th = i == 3 ? -q[i] : q[i];
         const double ct = cos(th), st = sin(th), ca = cos(DH_ALPHA[i]), sa = sin(DH_ALPHA[i]);
-        const double Ti[16] = {ct, -st * ca, st * sa, 0, st, ct * ca, -ct * sa, 0, 0, sa, ca, DH_D[i], 0, 0, 0, 1};
+        const double Ti[16] = {ct, -st * ca, st * sa, 0,       st, ct * ca, -ct * sa, 0,
+                               0,  sa,       ca,      DH_D[i], 0,  0,       0,        1};
         double B[16] = {0};
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++)
-                for (int k = 0; k < 4; k++)
-                    B[4 * r + c] += A[4 * r + k] * Ti[4 * k + c];
-        for (int k = 0; k < 16; k++)
-            A[k] = B[k];
+                for (int k = 0; k < 4; k++) B[4 * r + c] += A[4 * r + k] * Ti[4 * k + c];
+        for (int k = 0; k < 16; k++) A[k] = B[k];
         pts[i][0] = A[3], pts[i][1] = A[7], pts[i][2] = A[11];
     }
-    for (int k = 0; k < 16; k++)
-        T[k] = A[k];
+    for (int k = 0; k < 16; k++) T[k] = A[k];
 }
 
 static void test_forward_kinematics_matches_dh_oracle(void **state)
@@ -216,11 +214,9 @@ static void test_forward_kinematics_matches_dh_oracle(void **state)
     const int fl = mj_name2id(m, mjOBJ_SITE, "flange");
     for (int n = 0; n < 500; n++) {
         double q[7];
-        for (int j = 0; j < 7; j++)
-            q[j] = (2.0 * xrng_uniform(&r) - 1.0) * RANGE_DEG[j] * D2R;
+        for (int j = 0; j < 7; j++) q[j] = (2.0 * xrng_uniform(&r) - 1.0) * RANGE_DEG[j] * D2R;
         mj_resetData(m, d);
-        for (int j = 0; j < 7; j++)
-            d->qpos[j] = q[j];
+        for (int j = 0; j < 7; j++) d->qpos[j] = q[j];
         mj_kinematics(m, d);
         double T[16], pts[7][3];
         dh_forward(q, T, pts);
@@ -233,10 +229,8 @@ static void test_forward_kinematics_matches_dh_oracle(void **state)
         for (int k = 1; k <= 5; k += 2) {
             const mjtNum *a = d->xanchor + 3 * k, *u = d->xaxis + 3 * k;
             double w[3], t = 0.0, dist2 = 0.0;
-            for (int i = 0; i < 3; i++)
-                w[i] = pts[k - 1][i] - a[i], t += w[i] * u[i];
-            for (int i = 0; i < 3; i++)
-                dist2 += (w[i] - t * u[i]) * (w[i] - t * u[i]);
+            for (int i = 0; i < 3; i++) w[i] = pts[k - 1][i] - a[i], t += w[i] * u[i];
+            for (int i = 0; i < 3; i++) dist2 += (w[i] - t * u[i]) * (w[i] - t * u[i]);
             assert_true(sqrt(dist2) < 1e-6);
         }
     }

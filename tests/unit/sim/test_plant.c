@@ -18,7 +18,8 @@
 
 static void load(plant *pl, const char *path)
 {
-    if (scen_file_load(&sf, path, NULL, 0, err, sizeof err) || plant_reset(pl, &sf.world, err, sizeof err))
+    if (scen_file_load(&sf, path, NULL, 0, err, sizeof err) ||
+        plant_reset(pl, &sf.world, err, sizeof err))
         fail_msg("%s", err);
 }
 
@@ -37,7 +38,7 @@ static void test_q0_outside_range_is_refused(void **state)
 {
     (void)state;
     load(p, "sim/scenarios/free_motion.ini");
-    sf.world.q0_rad[5] = 2.2;   /* A6 range is +-120 deg = 2.094 rad */
+    sf.world.q0_rad[5] = 2.2; /* A6 range is +-120 deg = 2.094 rad */
     assert_int_not_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     assert_non_null(strstr(err, "A6"));
 }
@@ -73,8 +74,7 @@ static void test_gravity_hold_and_torque_sensors(void **state)
     for (int k = 0; k < 500; k++) {
         const mjData *d = plant_mj_data(p);
         double tau[PLANT_NJ];
-        for (uint32_t j = 0; j < PLANT_NJ; j++)
-            tau[j] = d->qfrc_bias[j];
+        for (uint32_t j = 0; j < PLANT_NJ; j++) tau[j] = d->qfrc_bias[j];
         plant_apply_torque(p, tau);
         plant_step(p);
     }
@@ -99,7 +99,8 @@ static void test_payload_from_scenario(void **state)
     assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     const double g_bare = plant_mj_data(p)->qfrc_bias[1];
     sf.world.payload_mass_kg = 1.0;
-    sf.world.payload_com_m[0] = 0.05, sf.world.payload_com_m[1] = 0.0, sf.world.payload_com_m[2] = 0.1;
+    sf.world.payload_com_m[0] = 0.05, sf.world.payload_com_m[1] = 0.0,
+    sf.world.payload_com_m[2] = 0.1;
     assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
     const mjModel *m = plant_mj_model(p);
     const mjData *d = plant_mj_data(p);
@@ -117,14 +118,14 @@ static void test_payload_from_scenario(void **state)
 /* qfrc_constraint without the joint-friction rows: what the contacts alone push. */
 static void contact_joint_force(const mjModel *m, const mjData *d, double out[PLANT_NJ])
 {
-    for (uint32_t j = 0; j < PLANT_NJ; j++)
-        out[j] = d->qfrc_constraint[j];
+    for (uint32_t j = 0; j < PLANT_NJ; j++) out[j] = d->qfrc_constraint[j];
     for (int i = 0; i < d->nefc; i++) {
         if (d->efc_type[i] == mjCNSTR_FRICTION_DOF)
             out[d->efc_id[i]] -= d->efc_force[i];
         else
             assert_true(d->efc_type[i] == mjCNSTR_CONTACT_PYRAMIDAL ||
-                        d->efc_type[i] == mjCNSTR_CONTACT_ELLIPTIC || d->efc_type[i] == mjCNSTR_LIMIT_JOINT);
+                        d->efc_type[i] == mjCNSTR_CONTACT_ELLIPTIC ||
+                        d->efc_type[i] == mjCNSTR_LIMIT_JOINT);
     }
     (void)m;
 }
@@ -152,12 +153,11 @@ static void test_impact_contact_and_external_torque(void **state)
             assert_int_equal(c.link, -1);
             continue;
         }
-        if (t_first < 0.0)
-            t_first = st.t_s;
+        if (t_first < 0.0) t_first = st.t_s;
         touched++;
-        assert_int_equal(c.world, 0);                /* the block, not the floor */
-        assert_true(c.link >= 7 && c.link <= 8);     /* cuff 3 on link 7, or the payload */
-        assert_true(c.point_m[0] > 0.80 && c.point_m[0] < 0.86);   /* at the block's near face */
+        assert_int_equal(c.world, 0);            /* the block, not the floor */
+        assert_true(c.link >= 7 && c.link <= 8); /* cuff 3 on link 7, or the payload */
+        assert_true(c.point_m[0] > 0.80 && c.point_m[0] < 0.86); /* at the block's near face */
         double ref[PLANT_NJ];
         contact_joint_force(plant_mj_model(p), plant_mj_data(p), ref);
         double scale = 0.0;
@@ -171,7 +171,7 @@ static void test_impact_contact_and_external_torque(void **state)
     plant_get_contact(p, &c);
     printf("  first contact %.3f s, %d steps in contact, peak %.1f N, impulse %.3f N s\n", t_first,
            touched, c.peak_force_n, c.impulse_ns);
-    assert_true(t_first > 1.5 && t_first < 4.0);   /* on the way to the target, not before */
+    assert_true(t_first > 1.5 && t_first < 4.0); /* on the way to the target, not before */
     assert_true(touched > 100);
     assert_true(compared > 100);
     assert_true(c.peak_force_n > 10.0);
@@ -183,7 +183,8 @@ static double impact_peak_n(double timeconst_s)
     load(p, "sim/scenarios/impact.ini");
     sf.world.obst[0].solref[0] = timeconst_s;
     assert_int_equal(plant_reset(p, &sf.world, err, sizeof err), 0);
-    assert_near(plant_mj_model(p)->geom_solref[mjNREF * plant_mj_obstacle_geom(p, 0)], timeconst_s, 0.0);
+    assert_near(plant_mj_model(p)->geom_solref[mjNREF * plant_mj_obstacle_geom(p, 0)], timeconst_s,
+                0.0);
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
@@ -244,8 +245,7 @@ static void test_deterministic_bit_for_bit(void **state)
     assert_memory_equal(&sa, &sc2, sizeof sa);
     /* the obstacle came close enough to be seen */
     int seen = 0;
-    for (uint32_t i = 0; i < SENS_MODULES; i++)
-        seen += sa.out[i].tof_status == SENS_TOF_OK;
+    for (uint32_t i = 0; i < SENS_MODULES; i++) seen += sa.out[i].tof_status == SENS_TOF_OK;
     assert_true(seen > 0);
     /* another seed: other noise */
     run_scenario(q, 6, 3000, &b, &sb);

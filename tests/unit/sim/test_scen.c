@@ -28,8 +28,7 @@ static void test_shipped_scenarios_load(void **state)
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         char path[128];
         snprintf(path, sizeof path, "sim/scenarios/%s.ini", files[i]);
-        if (scen_file_load(&sf, path, NULL, 0, err, sizeof err))
-            fail_msg("%s", err);
+        if (scen_file_load(&sf, path, NULL, 0, err, sizeof err)) fail_msg("%s", err);
         assert_string_equal(sf.world.name, files[i]);
         assert_true(sf.ctrl.n_wp >= 1);
     }
@@ -38,7 +37,8 @@ static void test_shipped_scenarios_load(void **state)
 static void test_approach_is_the_paper_setup(void **state)
 {
     (void)state;
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach.ini", NULL, 0, err, sizeof err),
+                     0);
     assert_false(sf.ctrl.collision_avoidance);
     assert_false(sf.ctrl.safecfg);
     assert_int_equal(sf.ctrl.space, HOST_CONFIG_SPACE_CART);
@@ -51,7 +51,8 @@ static void test_approach_is_the_paper_setup(void **state)
     assert_near(face_x - sf.ctrl.wp[0].v[0], 0.4, 1e-9);
     assert_near(sf.world.payload_mass_kg, 0.25, 0.0);
 
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach_safecfg.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(
+        scen_file_load(&sf, "sim/scenarios/approach_safecfg.ini", NULL, 0, err, sizeof err), 0);
     assert_true(sf.ctrl.safecfg);
     assert_false(sf.ctrl.collision_avoidance);
 
@@ -59,16 +60,19 @@ static void test_approach_is_the_paper_setup(void **state)
     assert_int_equal(scen_file_load(&sf, "sim/scenarios/impact.ini", NULL, 0, err, sizeof err), 0);
     assert_true(sf.ctrl.wp[1].v[0] > sf.world.obst[0].pos_m[0] - sf.world.obst[0].size_m[0]);
 
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err),
+                     0);
     assert_int_equal(sf.world.n_obst, 0);
 
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/moving_obstacle.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(
+        scen_file_load(&sf, "sim/scenarios/moving_obstacle.ini", NULL, 0, err, sizeof err), 0);
     assert_int_equal(sf.world.obst[0].shape, SCEN_SHAPE_CAPSULE);
     assert_int_equal(sf.world.obst[0].n_path, 4);
 }
 
 /* Write text to a temp file (its name into path) and load it with the overrides sets. */
-static int load_text_sets(const char *text, char path[static 32], const char *const *sets, uint32_t n_sets)
+static int load_text_sets(const char *text, char path[static 32], const char *const *sets,
+                          uint32_t n_sets)
 {
     snprintf(path, 32, "/tmp/test_scen_XXXXXX");
     const int fd = mkstemp(path);
@@ -82,7 +86,10 @@ static int load_text_sets(const char *text, char path[static 32], const char *co
     return rc;
 }
 
-static int load_text(const char *text, char path[static 32]) { return load_text_sets(text, path, NULL, 0); }
+static int load_text(const char *text, char path[static 32])
+{
+    return load_text_sets(text, path, NULL, 0);
+}
 
 /* Load text with the overrides sets, expect failure with "FILE:LINE: " (line 0: "FILE: ") and
  * the reason. */
@@ -107,7 +114,8 @@ static void expect_error(const char *text, int line, const char *reason)
 }
 
 /* A cross-key rule broken by the overrides: "FILE: reason". */
-static void expect_error_sets(const char *text, const char *const *sets, uint32_t n_sets, const char *reason)
+static void expect_error_sets(const char *text, const char *const *sets, uint32_t n_sets,
+                              const char *reason)
 {
     expect_error_at(text, sets, n_sets, 0, reason);
 }
@@ -131,14 +139,16 @@ static void test_bad_files_name_file_line_reason(void **state)
     expect_error(GOOD "[obstacle0]\nshape = cone\n", 7, "not one of the admitted names");
     expect_error(GOOD "[obstacle9]\nshape = box\n", 7, "unknown section [obstacle9]");
     expect_error(GOOD "[obstacle0]\nwp0 = 1 2 3\n", 7, "expected 't_s x y z'");
-    expect_error("[trajectory]\nwp0 = 1 2\n", 2, "expected 't_s x y z' (4 values) or 't_s q1..q7' (8)");
+    expect_error("[trajectory]\nwp0 = 1 2\n", 2,
+                 "expected 't_s x y z' (4 values) or 't_s q1..q7' (8)");
     /* cross-key checks: no line, but the section and the reason */
     expect_error("[scenario]\nname = t\n", 0, "[trajectory] has no waypoints");
     expect_error(GOOD "wp1 = 0.5 0 0 0 0 0 0 0\n", 0, "wp1: time 0.5 s not after wp0's");
     expect_error(GOOD "wp2 = 3 0 0 0 0 0 0 0\n", 0, "wp1 is missing");
     expect_error("[trajectory]\nspace = cartesian\nwp0 = 1 0 0 0 0 0 0 0\n", 0,
                  "wp0 has 7 values after t_s, space 'cartesian' needs 3");
-    expect_error(GOOD "[obstacle0]\nshape = box\nsize_m = 0.1 0.2\n", 0, "a box takes 3 value(s), got 2");
+    expect_error(GOOD "[obstacle0]\nshape = box\nsize_m = 0.1 0.2\n", 0,
+                 "a box takes 3 value(s), got 2");
     expect_error(GOOD "[obstacle0]\nshape = sphere\nsize_m = 0.1\nwp1 = 1 0 0 0\n", 0,
                  "[obstacle0] wp0: missing");
     expect_error(GOOD "[obstacle1]\nsize_m = 0.1\n", 0, "[obstacle1] has keys but no shape");
@@ -149,11 +159,11 @@ static void test_bad_files_name_file_line_reason(void **state)
 
 static void set_ok(const char *assignment)
 {
-    if (scen_file_set(&sf, assignment, err, sizeof err))
-        fail_msg("%s", err);
+    if (scen_file_set(&sf, assignment, err, sizeof err)) fail_msg("%s", err);
 }
 
-/* scen_file_set (validate false) or, after it, scen_file_validate (true) fails with reason in err. */
+/* scen_file_set (validate false) or, after it, scen_file_validate (true) fails with reason in
+ * err. */
 static void expect_set_error(const char *assignment, bool validate, const char *reason)
 {
     if (validate) {
@@ -162,14 +172,14 @@ static void expect_set_error(const char *assignment, bool validate, const char *
     } else {
         assert_int_not_equal(scen_file_set(&sf, assignment, err, sizeof err), 0);
     }
-    if (!strstr(err, reason))
-        fail_msg("got '%s', want '...%s'", err, reason);
+    if (!strstr(err, reason)) fail_msg("got '%s', want '...%s'", err, reason);
 }
 
 static void test_set_overrides(void **state)
 {
     (void)state;
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/approach.ini", NULL, 0, err, sizeof err),
+                     0);
     assert_int_equal(scen_file_set(&sf, "controller.safecfg=on", err, sizeof err), 0);
     assert_true(sf.ctrl.safecfg);
     assert_int_equal(scen_file_set(&sf, "scenario.seed=77", err, sizeof err), 0);
@@ -199,14 +209,14 @@ static void test_sensor_fault_sections(void **state)
 {
     (void)state;
     char path[32];
-    const int rc = load_text(GOOD "[sensor_fault0]\nkind = stuck_tof\ncuff = 2\nmodule = 3\nstart_s = 2\n"
-                                  "end_s = 3.5\ntof_mm = 500\n"
-                                  "[sensor_fault2]\nkind = stuck_cap\ncuff = 3\nmodule = all\nstart_s = 0.25\n"
-                                  "end_s = 0.65\ncap_counts = 5000000\n"
-                                  "[sensor_fault3]\ncuff = 1\nkind = stuck_cap\nend_s = 3600\nstart_s = 0\n",
-                             path);
-    if (rc)
-        fail_msg("%s", err);
+    const int rc = load_text(
+        GOOD "[sensor_fault0]\nkind = stuck_tof\ncuff = 2\nmodule = 3\nstart_s = 2\n"
+             "end_s = 3.5\ntof_mm = 500\n"
+             "[sensor_fault2]\nkind = stuck_cap\ncuff = 3\nmodule = all\nstart_s = 0.25\n"
+             "end_s = 0.65\ncap_counts = 5000000\n"
+             "[sensor_fault3]\ncuff = 1\nkind = stuck_cap\nend_s = 3600\nstart_s = 0\n",
+        path);
+    if (rc) fail_msg("%s", err);
     assert_int_equal(sf.world.sens.n_faults, 4);
     const sens_fault *f = sf.world.sens.fault;
     assert_int_equal(f[0].kind, SENS_FAULT_STUCK_TOF);
@@ -216,7 +226,7 @@ static void test_sensor_fault_sections(void **state)
     assert_int_equal(f[0].end_us, 3500000u);
     assert_int_equal(f[0].tof_mm, 500);
     assert_int_equal(f[0].cap_counts, 0);
-    assert_int_equal(f[1].kind, SENS_FAULT_NONE);   /* a gap: unused */
+    assert_int_equal(f[1].kind, SENS_FAULT_NONE); /* a gap: unused */
     assert_int_equal(f[2].kind, SENS_FAULT_STUCK_CAP);
     assert_int_equal(f[2].cuff, 3);
     assert_int_equal(f[2].module, -1);
@@ -224,7 +234,7 @@ static void test_sensor_fault_sections(void **state)
     assert_int_equal(f[2].end_us, 650000u);
     assert_int_equal(f[2].cap_counts, 5000000u);
     assert_int_equal(f[3].module, -1);    /* default: all */
-    assert_int_equal(f[3].cap_counts, 0);  /* absent: frozen */
+    assert_int_equal(f[3].cap_counts, 0); /* absent: frozen */
     assert_int_equal(f[3].end_us, 3600000000u);
     /* the widest values */
     assert_int_equal(load_text(GOOD SF_TOF "tof_mm = 65535\nmodule = 11\n", path), 0);
@@ -233,7 +243,8 @@ static void test_sensor_fault_sections(void **state)
     assert_int_equal(load_text(GOOD SF_CAP "cap_counts = 4294967295\n", path), 0);
     assert_int_equal(sf.world.sens.fault[0].cap_counts, 4294967295u);
     /* none by default */
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err),
+                     0);
     assert_int_equal(sf.world.sens.n_faults, 0);
 }
 
@@ -242,37 +253,47 @@ static void test_sensor_fault_bad_input_named(void **state)
     (void)state;
     static const struct {
         const char *text;
-        int line;             /* 0: a cross-key rule, "FILE: reason" */
+        int line; /* 0: a cross-key rule, "FILE: reason" */
         const char *reason;
     } cases[] = {
         /* on the line: the section, the key, what it takes */
         {GOOD SF_TOF "kind = stuck_gyro\n", 11, "duplicate key 'kind' in [sensor_fault0]"},
         {GOOD "[sensor_fault0]\nkind = stuck_gyro\n", 7,
-         "[sensor_fault0] kind: 'stuck_gyro' is not one of the admitted names (stuck_tof, stuck_cap)"},
-        {GOOD "[sensor_fault1]\ncuff = 4\n", 7, "[sensor_fault1] cuff: '4' is not an integer in 1..3"},
-        {GOOD "[sensor_fault1]\ncuff = 0\n", 7, "[sensor_fault1] cuff: '0' is not an integer in 1..3"},
+         "[sensor_fault0] kind: 'stuck_gyro' is not one of the admitted names (stuck_tof, "
+         "stuck_cap)"},
+        {GOOD "[sensor_fault1]\ncuff = 4\n", 7,
+         "[sensor_fault1] cuff: '4' is not an integer in 1..3"},
+        {GOOD "[sensor_fault1]\ncuff = 0\n", 7,
+         "[sensor_fault1] cuff: '0' is not an integer in 1..3"},
         {GOOD "[sensor_fault0]\nmodule = 12\n", 7,
          "[sensor_fault0] module: '12' is not 'all' or an integer in 0..11"},
-        {GOOD "[sensor_fault0]\nmodule = -1\n", 7, "[sensor_fault0] module: '-1' is not 'all' or an integer"},
-        {GOOD "[sensor_fault0]\nstart_s = -1\n", 7, "[sensor_fault0] start_s: value -1 outside [0, 3600]"},
-        {GOOD "[sensor_fault0]\nend_s = 4000\n", 7, "[sensor_fault0] end_s: value 4000 outside [0, 3600]"},
-        {GOOD "[sensor_fault0]\nend_s = soon\n", 7, "[sensor_fault0] end_s: 'soon' is not a finite number"},
+        {GOOD "[sensor_fault0]\nmodule = -1\n", 7,
+         "[sensor_fault0] module: '-1' is not 'all' or an integer"},
+        {GOOD "[sensor_fault0]\nstart_s = -1\n", 7,
+         "[sensor_fault0] start_s: value -1 outside [0, 3600]"},
+        {GOOD "[sensor_fault0]\nend_s = 4000\n", 7,
+         "[sensor_fault0] end_s: value 4000 outside [0, 3600]"},
+        {GOOD "[sensor_fault0]\nend_s = soon\n", 7,
+         "[sensor_fault0] end_s: 'soon' is not a finite number"},
         {GOOD "[sensor_fault0]\ntof_mm = 0\n", 7,
          "[sensor_fault0] tof_mm: '0' is not an integer in 1..65535"},
-        {GOOD "[sensor_fault0]\ntof_mm = 65536\n", 7, "tof_mm: '65536' is not an integer in 1..65535"},
+        {GOOD "[sensor_fault0]\ntof_mm = 65536\n", 7,
+         "tof_mm: '65536' is not an integer in 1..65535"},
         {GOOD "[sensor_fault0]\ntof_mm = 5e2\n", 7, "tof_mm: '5e2' is not an integer in 1..65535"},
         {GOOD "[sensor_fault0]\ncap_counts = 0\n", 7,
          "[sensor_fault0] cap_counts: '0' is not an integer in 1..4294967295"},
         {GOOD "[sensor_fault0]\ncap_counts = 4294967296\n", 7,
          "cap_counts: '4294967296' is not an integer in 1..4294967295"},
         {GOOD "[sensor_fault0]\nstuck_for = 1\n", 7,
-         "unknown key 'stuck_for' in [sensor_fault0] (kind, cuff, module, start_s, end_s, tof_mm, cap_counts)"},
+         "unknown key 'stuck_for' in [sensor_fault0] (kind, cuff, module, start_s, end_s, tof_mm, "
+         "cap_counts)"},
         {GOOD "[sensor_fault4]\nkind = stuck_tof\n", 7,
          "unknown section [sensor_fault4] (sensor_fault0..sensor_fault3)"},
         {GOOD "[sensor_fault99999999999999999999]\nkind = stuck_tof\n", 7,
          "unknown section [sensor_fault99999999999999999999] (sensor_fault0..sensor_fault3)"},
         {GOOD "[sensor_faultX]\nkind = stuck_tof\n", 7, "unknown section [sensor_faultX]"},
-        {GOOD "[obstacle8]\nshape = box\n", 7, "unknown section [obstacle8] (obstacle0..obstacle7)"},
+        {GOOD "[obstacle8]\nshape = box\n", 7,
+         "unknown section [obstacle8] (obstacle0..obstacle7)"},
         /* cross-key: the section, the key, what is allowed */
         {GOOD "[sensor_fault0]\ncuff = 2\nstart_s = 1\nend_s = 2\n", 0,
          "[sensor_fault0] missing required key 'kind' (stuck_tof or stuck_cap)"},
@@ -287,8 +308,8 @@ static void test_sensor_fault_bad_input_named(void **state)
          "[sensor_fault0] key 'tof_mm' is for kind stuck_tof only (this one is stuck_cap)"},
         {GOOD SF_TOF "cap_counts = 5000000\n", 0,
          "[sensor_fault0] key 'cap_counts' is for kind stuck_cap only (this one is stuck_tof)"},
-        {GOOD "[sensor_fault0]\nkind = stuck_tof\ncuff = 3\nmodule = 8\nstart_s = 1\nend_s = 2\n", 0,
-         "[sensor_fault0] module: cuff 3 has modules 0..7 (or all), got 8"},
+        {GOOD "[sensor_fault0]\nkind = stuck_tof\ncuff = 3\nmodule = 8\nstart_s = 1\nend_s = 2\n",
+         0, "[sensor_fault0] module: cuff 3 has modules 0..7 (or all), got 8"},
         {GOOD "[sensor_fault0]\nkind = stuck_tof\ncuff = 2\nstart_s = 3\nend_s = 3\n", 0,
          "[sensor_fault0] end_s: 3 s must be after start_s (3 s)"},
         {GOOD "[sensor_fault0]\nkind = stuck_tof\ncuff = 2\nstart_s = 3\nend_s = 2.5\n", 0,
@@ -301,17 +322,21 @@ static void test_sensor_fault_bad_input_named(void **state)
 static void test_sensor_fault_by_set(void **state)
 {
     (void)state;
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
-    static const char *const sets[] = {"sensor_fault0.kind=stuck_tof", "sensor_fault0.cuff=2",
-                                       "sensor_fault0.start_s=2", "sensor_fault0.end_s=3",
-                                       "sensor_fault0.tof_mm=500", "sensor_fault1.kind=stuck_cap",
-                                       "sensor_fault1.cuff=1", "sensor_fault1.module=all",
-                                       "sensor_fault1.start_s=5", "sensor_fault1.end_s=5.4",
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err),
+                     0);
+    static const char *const sets[] = {"sensor_fault0.kind=stuck_tof",
+                                       "sensor_fault0.cuff=2",
+                                       "sensor_fault0.start_s=2",
+                                       "sensor_fault0.end_s=3",
+                                       "sensor_fault0.tof_mm=500",
+                                       "sensor_fault1.kind=stuck_cap",
+                                       "sensor_fault1.cuff=1",
+                                       "sensor_fault1.module=all",
+                                       "sensor_fault1.start_s=5",
+                                       "sensor_fault1.end_s=5.4",
                                        "sensor_fault1.cap_counts=5000000"};
-    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
-        set_ok(sets[i]);
-    if (scen_file_validate(&sf, err, sizeof err))
-        fail_msg("%s", err);
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++) set_ok(sets[i]);
+    if (scen_file_validate(&sf, err, sizeof err)) fail_msg("%s", err);
     assert_int_equal(sf.world.sens.n_faults, 2);
     assert_int_equal(sf.world.sens.fault[0].kind, SENS_FAULT_STUCK_TOF);
     assert_int_equal(sf.world.sens.fault[0].module, -1);
@@ -324,12 +349,14 @@ static void test_sensor_fault_by_set(void **state)
     set_ok("sensor_fault0.module=4");
     assert_int_equal(sf.world.sens.fault[0].module, 4);
 
-    expect_set_error("sensor_fault0.cuff=9", false,
-                     "--set 'sensor_fault0.cuff=9': [sensor_fault0] cuff: '9' is not an integer in 1..3");
+    expect_set_error(
+        "sensor_fault0.cuff=9", false,
+        "--set 'sensor_fault0.cuff=9': [sensor_fault0] cuff: '9' is not an integer in 1..3");
     expect_set_error("sensor_fault4.kind=stuck_tof", false,
                      "unknown section [sensor_fault4] (sensor_fault0..sensor_fault3)");
     /* what only the whole section can tell: after the --set, scen_file_validate */
-    expect_set_error("sensor_fault2.kind=stuck_tof", true, "[sensor_fault2] missing required key 'cuff'");
+    expect_set_error("sensor_fault2.kind=stuck_tof", true,
+                     "[sensor_fault2] missing required key 'cuff'");
     set_ok("sensor_fault2.cuff=3");
     set_ok("sensor_fault2.start_s=1");
     set_ok("sensor_fault2.end_s=1.5");
@@ -339,8 +366,8 @@ static void test_sensor_fault_by_set(void **state)
 }
 
 /* The sections of both owners, as an unknown section's message lists them. */
-#define ALL_SECTIONS                                                                                    \
-    "(controller: impedance, controller, trajectory; world: scenario, robot, sensors, "                 \
+#define ALL_SECTIONS                                                                    \
+    "(controller: impedance, controller, trajectory; world: scenario, robot, sensors, " \
     "obstacle0..obstacle7, sensor_fault0..sensor_fault3)"
 
 static void test_set_reaches_each_owner(void **state)
@@ -349,15 +376,17 @@ static void test_set_reaches_each_owner(void **state)
     char path[32];
     /* the file's values, then the overrides in order: a controller key lands in sf.ctrl
      * (host_config), a world key in sf.world (scen); neither touches the other */
-    static const char *const sets[] = {"controller.safecfg=on", "impedance.mode=constant_low",
-                                       "controller.k_min_nm_rad=40", "trajectory.wp1=3 0 0 0 10 0 0 0",
-                                       "robot.payload_mass_kg=1.5", "scenario.seed=9", "controller.k_min_nm_rad=50"};
-    if (load_text_sets(GOOD "[controller]\nsafecfg = off\n[robot]\npayload_mass_kg = 0.5\n", path, sets,
-                       sizeof sets / sizeof sets[0]))
+    static const char *const sets[] = {
+        "controller.safecfg=on",      "impedance.mode=constant_low",
+        "controller.k_min_nm_rad=40", "trajectory.wp1=3 0 0 0 10 0 0 0",
+        "robot.payload_mass_kg=1.5",  "scenario.seed=9",
+        "controller.k_min_nm_rad=50"};
+    if (load_text_sets(GOOD "[controller]\nsafecfg = off\n[robot]\npayload_mass_kg = 0.5\n", path,
+                       sets, sizeof sets / sizeof sets[0]))
         fail_msg("%s", err);
     assert_true(sf.ctrl.safecfg);
     assert_int_equal(sf.ctrl.impedance_mode, HOST_CONFIG_IMP_CONSTANT_LOW);
-    assert_near(sf.ctrl.k_min_nm_rad, 50.0, 0.0);   /* the later --set wins */
+    assert_near(sf.ctrl.k_min_nm_rad, 50.0, 0.0); /* the later --set wins */
     assert_int_equal(sf.ctrl.n_wp, 2);
     assert_near(sf.ctrl.wp[1].v[3], 10.0, 0.0);
     assert_near(sf.world.payload_mass_kg, 1.5, 0.0);
@@ -373,8 +402,10 @@ static void test_set_reaches_each_owner(void **state)
     assert_string_equal(why, "untouched");
     static scen_scenario w;
     scen_defaults(&w);
-    assert_int_equal(scen_set_key(&w, "controller", "safecfg", "on", why, sizeof why), SCEN_NOT_MINE);
-    assert_int_equal(scen_set_key(&w, "trajectory", "wp0", "1 0 0 0", why, sizeof why), SCEN_NOT_MINE);
+    assert_int_equal(scen_set_key(&w, "controller", "safecfg", "on", why, sizeof why),
+                     SCEN_NOT_MINE);
+    assert_int_equal(scen_set_key(&w, "trajectory", "wp0", "1 0 0 0", why, sizeof why),
+                     SCEN_NOT_MINE);
     assert_string_equal(why, "untouched");
     assert_int_equal(scen_set_key(&w, "robot", "payload_mass_kg", "1", why, sizeof why), 0);
     assert_near(w.payload_mass_kg, 1.0, 0.0);
@@ -383,8 +414,7 @@ static void test_set_reaches_each_owner(void **state)
 
     /* the overrides come before the cross-key checks: a file without waypoints, given one */
     static const char *const wp0[] = {"trajectory.wp0=1 0 0 0 0 0 0 0"};
-    if (load_text_sets("[scenario]\nname = t\n", path, wp0, 1))
-        fail_msg("%s", err);
+    if (load_text_sets("[scenario]\nname = t\n", path, wp0, 1)) fail_msg("%s", err);
     assert_int_equal(sf.ctrl.n_wp, 1);
     /* a bad override: "--set 'a.b=c': reason", whichever owner */
     static const char *const bad_ctrl[] = {"scenario.seed=3", "controller.d_far_m=9"};
@@ -397,20 +427,24 @@ static void test_set_reaches_each_owner(void **state)
     static const char *const cross[] = {"sensors.tof_blind_m=0.4", "sensors.tof_max_m=0.3"};
     expect_error_sets(GOOD, cross, 2, "[sensors] tof_blind_m must be below tof_max_m");
     static const char *const cross_ctrl[] = {"controller.d_near_m=0.3"};
-    expect_error_sets(GOOD, cross_ctrl, 1, "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m");
+    expect_error_sets(GOOD, cross_ctrl, 1,
+                      "[controller] needs k_min_nm_rad <= k_max_nm_rad and d_near_m < d_far_m");
 }
 
 static void test_unknown_section_names_both_owners(void **state)
 {
     (void)state;
-    expect_error(GOOD "[robto]\nq0_deg = 0 0 0 0 0 0 0\n", 7, "unknown section [robto] " ALL_SECTIONS);
+    expect_error(GOOD "[robto]\nq0_deg = 0 0 0 0 0 0 0\n", 7,
+                 "unknown section [robto] " ALL_SECTIONS);
     expect_error("[Controller]\nsafecfg = on\n", 2, "unknown section [Controller] " ALL_SECTIONS);
     expect_error(GOOD "[obstacle]\nshape = box\n", 7, "unknown section [obstacle] " ALL_SECTIONS);
-    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err), 0);
+    assert_int_equal(scen_file_load(&sf, "sim/scenarios/free_motion.ini", NULL, 0, err, sizeof err),
+                     0);
     expect_set_error("trajectroy.wp0=1 0 0 0", false,
                      "--set 'trajectroy.wp0=1 0 0 0': unknown section [trajectroy] " ALL_SECTIONS);
     /* a numbered world section out of range is the world's: it names its own range */
-    expect_set_error("obstacle8.shape=box", false, "unknown section [obstacle8] (obstacle0..obstacle7)");
+    expect_set_error("obstacle8.shape=box", false,
+                     "unknown section [obstacle8] (obstacle0..obstacle7)");
 }
 
 /* A bad key stops the load at its line, whichever owner's section it is in. */
@@ -420,19 +454,23 @@ static void test_file_line_in_either_owner(void **state)
     /* controller sections (host_config) */
     expect_error(GOOD "[robot]\npayload_mass_kg = 1\n[controller]\nsafecfg = on\nd_far_m = 3\n", 10,
                  "value 3 outside [0, 2]");
-    expect_error(GOOD "[impedance]\nmode = variable\nstiffness = 3\n", 8, "unknown key 'stiffness' in [impedance]");
+    expect_error(GOOD "[impedance]\nmode = variable\nstiffness = 3\n", 8,
+                 "unknown key 'stiffness' in [impedance]");
     expect_error(GOOD "wp1 = 2 0 0 0 0 0 0 0\nwp2 = 3 0 0 x\n", 7, "'x' is not a finite number");
     expect_error(GOOD "speed = 3\n", 6, "unknown key 'speed' in [trajectory]");
     expect_error(GOOD "wp16 = 3 0 0 0\n", 6, "unknown key 'wp16' in [trajectory]");
     /* world sections (scen), after controller ones */
-    expect_error(GOOD "[controller]\nsafecfg = on\n[sensors]\ntof_rate_hz = 50\ntof_max_m = 20\n", 10,
-                 "value 20 outside [0.05, 10]");
-    expect_error(GOOD "[controller]\nsafecfg = on\n[scenario]\nname = u\n", 9, "duplicate key 'name' in [scenario]");
+    expect_error(GOOD "[controller]\nsafecfg = on\n[sensors]\ntof_rate_hz = 50\ntof_max_m = 20\n",
+                 10, "value 20 outside [0.05, 10]");
+    expect_error(GOOD "[controller]\nsafecfg = on\n[scenario]\nname = u\n", 9,
+                 "duplicate key 'name' in [scenario]");
     /* a duplicate across a reopened section, in either owner's */
-    expect_error(GOOD "[controller]\nsafecfg = on\n[robot]\ntau_noise_nm = 0\n[controller]\nsafecfg = off\n", 11,
-                 "duplicate key 'safecfg' in [controller]");
-    expect_error(GOOD "[robot]\ntau_noise_nm = 0\n[impedance]\nmode = variable\n[robot]\ntau_noise_nm = 1\n", 11,
-                 "duplicate key 'tau_noise_nm' in [robot]");
+    expect_error(
+        GOOD "[controller]\nsafecfg = on\n[robot]\ntau_noise_nm = 0\n[controller]\nsafecfg = off\n",
+        11, "duplicate key 'safecfg' in [controller]");
+    expect_error(
+        GOOD "[robot]\ntau_noise_nm = 0\n[impedance]\nmode = variable\n[robot]\ntau_noise_nm = 1\n",
+        11, "duplicate key 'tau_noise_nm' in [robot]");
     /* cross-key rules: "FILE: reason", the controller's checked first */
     expect_error("[scenario]\nname = t\n[sensors]\ntof_blind_m = 0.5\ntof_max_m = 0.3\n", 0,
                  "[trajectory] has no waypoints");

@@ -42,14 +42,18 @@ static void test_frames_carry_the_readings(void **state)
 {
     (void)state;
     modules();
-    const uint32_t last = sm.n_modules - 1u;   /* cuff 3, module 7 */
-    sd.out[0] = (sens_module_out){.tof_mm = 421, .tof_status = SENS_TOF_OK, .tof_new = true,
-                                  .cap_counts = 2001234, .cap_new = true};
+    const uint32_t last = sm.n_modules - 1u; /* cuff 3, module 7 */
+    sd.out[0] = (sens_module_out){.tof_mm = 421,
+                                  .tof_status = SENS_TOF_OK,
+                                  .tof_new = true,
+                                  .cap_counts = 2001234,
+                                  .cap_new = true};
     sd.out[5] = (sens_module_out){.tof_status = SENS_TOF_NO_TARGET, .tof_new = true};
-    sd.out[13] = (sens_module_out){.tof_status = SENS_TOF_DROPOUT, .tof_new = true};   /* lost: no frame */
-    sd.out[last] = (sens_module_out){.cap_counts = 30000000u, .cap_new = true};        /* beyond 24 bit */
+    sd.out[13] = (sens_module_out){.tof_status = SENS_TOF_DROPOUT,
+                                   .tof_new = true};                            /* lost: no frame */
+    sd.out[last] = (sens_module_out){.cap_counts = 30000000u, .cap_new = true}; /* beyond 24 bit */
     const uint32_t n = stim_enc_frames(&enc, &sd, &sm, 123456789012ull, fr);
-    assert_int_equal(n, 4);   /* time + modules 0, 5, last */
+    assert_int_equal(n, 4); /* time + modules 0, 5, last */
 
     struct stimulus_fw_stim_time_t t;
     assert_int_equal(fr[0].id, STIMULUS_STIM_TIME_FRAME_ID);
@@ -72,7 +76,7 @@ static void test_frames_carry_the_readings(void **state)
     assert_int_equal(a.tof_status, STIM_TOF_DEV_SIGNAL_FAIL);
     assert_int_equal(a.tof_mm, 0);
     assert_int_equal(a.cap_new, 0);
-    assert_int_equal(a.seq, 1);   /* per node */
+    assert_int_equal(a.seq, 1); /* per node */
 
     struct stimulus_fw_stim_n1_t c;
     assert_int_equal(fr[3].id, STIMULUS_STIM_N3_FRAME_ID);

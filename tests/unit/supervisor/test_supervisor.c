@@ -1,5 +1,6 @@
 /* The supervisor's decisions from the receive side's state: which cuffs are trusted, which links
- * count as touching, how fast the task may go, when a fault clears (node re-starts: test_nmt_master.c). */
+ * count as touching, how fast the task may go, when a fault clears (node re-starts:
+ * test_nmt_master.c). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -13,7 +14,7 @@ static canrx_config rxc;
 static canrx_state rx;
 static supervisor sv;
 static bool near[7];
-static sup_event seen[256];   /* every event the steps returned, in order */
+static sup_event seen[256]; /* every event the steps returned, in order */
 static uint32_t n_seen;
 
 static int setup(void **state)
@@ -27,7 +28,7 @@ static int setup(void **state)
     sup_init(&sv, &s);
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         rx.node[i].hb_seen = 1;
-        rx.node[i].state = 2;     /* OPERATIONAL */
+        rx.node[i].state = 2; /* OPERATIONAL */
         rx.node[i].hb_rx_us = 0;
     }
     return 0;
@@ -59,7 +60,7 @@ static void test_bad_crc_makes_its_cuff_untrusted_then_recovers(void **state)
 {
     (void)state;
     step(0);
-    rx.node[0].cnt.bad_crc += 1;                 /* cuff 1, on link 3 */
+    rx.node[0].cnt.bad_crc += 1; /* cuff 1, on link 3 */
     step(1000);
     assert_true(sv.node[0].active[SUP_CRC]);
     assert_true(sv.node[0].untrusted);
@@ -95,12 +96,13 @@ static void test_heartbeat_timeout_bound(void **state)
     (void)state;
     step(0);
     const uint64_t last_hb = 100000;
-    rx.node[1].hb_rx_us = last_hb;             /* cuff 2's last heartbeat; the others stay fresh */
+    rx.node[1].hb_rx_us = last_hb; /* cuff 2's last heartbeat; the others stay fresh */
     const uint64_t t_late = last_hb + sv.set.hb_timeout_us + 1000;
     rx.node[0].hb_rx_us = rx.node[2].hb_rx_us = t_late - 50000;
     memset(near, 0, sizeof near);
     /* exactly at the bound: not yet */
-    sup_step(&sv, &rxc, &rx, 0, last_hb + sv.set.hb_timeout_us, last_hb + sv.set.hb_timeout_us, near);
+    sup_step(&sv, &rxc, &rx, 0, last_hb + sv.set.hb_timeout_us, last_hb + sv.set.hb_timeout_us,
+             near);
     assert_false(sv.node[1].active[SUP_HEARTBEAT_TIMEOUT]);
     sup_step(&sv, &rxc, &rx, 0, t_late, t_late, near);
     assert_true(sv.node[1].active[SUP_HEARTBEAT_TIMEOUT]);
@@ -119,7 +121,7 @@ static void test_missing_frames_and_bus_errors(void **state)
     step(1000);
     assert_true(sv.node[2].active[SUP_FRAME_TIMEOUT]);
     memset(near, 0, sizeof near);
-    sup_step(&sv, &rxc, &rx, 5, 2000, 2000, near);      /* the bus layer dropped 5 frames */
+    sup_step(&sv, &rxc, &rx, 5, 2000, 2000, near); /* the bus layer dropped 5 frames */
     for (uint32_t i = 0; i < CUFF_COUNT; i++) assert_true(sv.node[i].active[SUP_BUS_ERROR]);
     assert_true(sv.stop);
 }
@@ -130,8 +132,8 @@ static void test_events_are_returned_in_order(void **state)
     (void)state;
     step(0);
     assert_int_equal(n_seen, 0);
-    rx.node[0].cnt.bad_crc += 2;                 /* cuff 1 */
-    rx.node[1].cnt.bad_dlc += 1;                 /* cuff 2: two untrusted, a soft stop */
+    rx.node[0].cnt.bad_crc += 2; /* cuff 1 */
+    rx.node[1].cnt.bad_dlc += 1; /* cuff 2: two untrusted, a soft stop */
     step(1000);
     assert_int_equal(n_seen, 3);
     assert_string_equal(seen[0].kind, "crc");
