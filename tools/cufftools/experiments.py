@@ -1,25 +1,29 @@
 """tools/experiments: the paper's experiments, measured, into one directory.
 
-usage: tools/experiments --out DIR [--hil native|canvm|skip] [--sil-only-sweep] [--duration S]
+usage: tools/experiments --out DIR [--hil native|canvm|skip] [--hil-runs LIST] [--duration S]
 
-  1. HIL: approach, approach_safecfg and impact (variable impedance) as real processes on
-     SocketCAN: three cuff-node processes and robot-host in lockstep (tools/hil-run), natively
-     where this kernel has vcan, else all in one tools/canvm boot (--hil canvm, the default where
-     AF_CAN is missing). Logs: DIR/hil/*.lcmlog.
-  2. SIL lockstep sweep: every scenario x impedance mode (variable, constant_high, constant_low),
-     robot-host --sil; the comparison table is made from these. Logs: DIR/sil/*.lcmlog.
+  1. HIL: the --hil-runs scenarios (default approach,approach_safecfg,impact; variable
+     impedance) as real processes on SocketCAN: three cuff-node processes and robot-host in
+     lockstep (tools/hil-run), natively where this kernel has vcan, else all in one tools/canvm
+     boot (--hil canvm, the default where AF_CAN is missing). Logs: DIR/hil/*.lcmlog, the
+     runs' output in DIR/hil/hil.log (printed when they end).
+  2. SIL lockstep sweep, while the HIL runs go on: every scenario x impedance mode (variable,
+     constant_high, constant_low), robot-host --sil; the comparison table is made from these.
+     Logs: DIR/sil/*.lcmlog.
   3. tools/report on every log -> DIR/report.json; tools/plot -> DIR/figures/*.png;
-     DIR/summary.md with the table and the paper's claims checked one by one.
-Prints the table and where the files are. Exit status 0 when every run and tool succeeded
+     DIR/summary.md with the table, the paper's claims checked one by one and where the time went.
+Prints the table, the time of each part and where the files are. Exit status 0 when every run and tool succeeded
 (a claim that does not hold is reported in the table and summary, not as a failure), 1 otherwise.
 """
 import argparse
 import json
 import pathlib
+import re
 import shutil
 import socket
 import subprocess
 import sys
+import time
 
 from . import ROOT
 
@@ -43,23 +47,23 @@ def run(cmd, **kw):
     return subprocess.run([str(c) for c in cmd], cwd=ROOT, **kw)
 
 
-def hil_script(out, duration):
+def hil_script(out, runs, duration):
     """One shell script for all HIL runs, so the CAN VM boots once."""
     lines = ["set -e", "tools/vcan-up --check >/dev/null || { echo 'no SocketCAN' >&2; exit 1; }"]
-    for i, s in enumerate(HIL_RUNS):
+    for i, s in enumerate(runs):
         log = out / "hil" / f"{s}.lcmlog"
         dur = f" --duration {duration}" if duration else ""
-        lines.append(f"echo 'experiments: HIL run {i + 1}/{len(HIL_RUNS)}: {s} (3 cuff-node processes + robot-host, lockstep)'")
+        lines.append(f"echo 'experiments: HIL run {i + 1}/{len(runs)}: {s} (3 cuff-node processes + robot-host, lockstep)'")
         lines.append(f"tools/hil-run --logdir {out / 'hil' / s} -- --scenario {SCEN / (s + '.ini')}"
                      f" --lcm 'file://{log}?mode=w'{dur}")
     return "\n".join(lines) + "\n"
 
 
 def report(log):
-    r = subprocess.run([str(ROOT / "tools" / "report"), str(log)], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(r.stderr.strip())
-    return json.loads(r.stdout)
+    """tools/report's dictionary of one log, made in this process (a tools/report process per
+    log costs a Python start-up each)."""
+    from telemetry.report import build_report, read_log
+    return json.loads(json.dumps(build_report(read_log(str(log))), allow_nan=False))
 
 
 def near_m_c(log, d_max=0.1):
@@ -92,8 +96,14 @@ def main(argv=None):
     ap.add_argument("--out", required=True, type=pathlib.Path)
     ap.add_argument("--hil", choices=("native", "canvm", "skip"), default=None,
                     help="where the HIL runs go (default: native if this kernel has SocketCAN, else canvm)")
+    ap.add_argument("--hil-runs", default=",".join(HIL_RUNS), metavar="LIST",
+                    help=f"comma-separated scenarios for the HIL runs, of {', '.join(HIL_RUNS)} (default: all)")
     ap.add_argument("--duration", type=float, default=None, help="override every scenario's duration (s)")
     a = ap.parse_args(argv)
+    hil_runs = [s for s in a.hil_runs.split(",") if s]
+    bad = [s for s in hil_runs if s not in HIL_RUNS]
+    if bad or not hil_runs:
+        ap.error(f"--hil-runs: {', '.join(bad) or 'empty'}: choose from {', '.join(HIL_RUNS)}")
     for b in ("robot-host", "cuff-node", "cuff-node-float"):
         if not (BIN / b).exists():
             ap.error(f"{BIN / b} is missing; run 'make' first")
@@ -104,17 +114,19 @@ def main(argv=None):
         (out / d).mkdir(parents=True, exist_ok=True)
     ok = True
 
-    # 1. HIL
+    # 1. HIL, in the background: the CAN VM emulates its CPU and takes most of the time, and
+    # the SIL sweep needs none of it. Lockstep runs give the same logs however slow they go.
+    t0 = time.monotonic()
+    times = {}
     hil_logs = {}
+    hil_proc = None
     if hil != "skip":
         script = out / "hil" / "run-hil.sh"
-        script.write_text(hil_script(out, a.duration))
+        script.write_text(hil_script(out, hil_runs, a.duration))
         cmd = ["bash", script] if hil == "native" else [ROOT / "tools" / "canvm", "--timeout", "3000", "--", "bash", script]
-        r = run(cmd)
-        if r.returncode != 0:
-            print(f"experiments: the HIL runs failed (exit {r.returncode}); node logs under {out / 'hil'}", file=sys.stderr)
-            ok = False
-        hil_logs = {s: out / "hil" / f"{s}.lcmlog" for s in HIL_RUNS if (out / "hil" / f"{s}.lcmlog").exists()}
+        hil_out = (out / "hil" / "hil.log").open("w")
+        print("+", " ".join(str(c) for c in cmd), f"> {out / 'hil' / 'hil.log'} (in the background)", flush=True)
+        hil_proc = subprocess.Popen([str(c) for c in cmd], cwd=ROOT, stdout=hil_out, stderr=subprocess.STDOUT)
 
     # 2. SIL sweep
     sil_logs = {}
@@ -131,13 +143,26 @@ def main(argv=None):
                 ok = False
                 continue
             sil_logs[s, m] = log
-
-    # 3. reports, figures, table
     reports = {"hil": {}, "sil": {}}
-    for s, log in hil_logs.items():
-        reports["hil"][s] = report(log)
     for (s, m), log in sil_logs.items():
         reports["sil"][f"{s}/{m}"] = report(log)
+    times["SIL sweep and its reports"] = time.monotonic() - t0
+
+    if hil_proc is not None:
+        rc = hil_proc.wait()
+        hil_out.close()
+        times["HIL runs"] = time.monotonic() - t0
+        print((out / "hil" / "hil.log").read_text(), end="", flush=True)
+        if rc != 0:
+            print(f"experiments: the HIL runs failed (exit {rc}); their output in {out / 'hil' / 'hil.log'}, "
+                  f"node logs under {out / 'hil'}", file=sys.stderr)
+            ok = False
+        hil_logs = {s: out / "hil" / f"{s}.lcmlog" for s in hil_runs if (out / "hil" / f"{s}.lcmlog").exists()}
+    t_reports = time.monotonic()
+
+    # 3. reports, figures, table
+    for s, log in hil_logs.items():
+        reports["hil"][s] = report(log)
     (out / "report.json").write_text(json.dumps(reports, indent=1) + "\n")
 
     fig_logs = [sil_logs[k] for k in (("approach", "variable"), ("approach_safecfg", "variable"),
@@ -208,6 +233,14 @@ def main(argv=None):
             md.append(f"- {s}: K_min {fmt(rp['stiffness_min_nm_per_rad'])} Nm/rad, min distance {fmt(rp['min_distance_m'])} m, "
                       f"peak force {fmt(rp['peak_contact_force_n'])} N, tank min {fmt(rp['tank_energy_min_j'])} J, "
                       f"faults {len(rp['faults'])}, cycle compute p99 {fmt(rp['cycle_time_us']['p99'])} us (emulated CPU in the VM)")
+    times["HIL reports, figures"] = time.monotonic() - t_reports
+    times["total"] = time.monotonic() - t0
+    timing = [f"- {k}: {v:.0f} s" for k, v in times.items()]
+    if hil_proc is not None:
+        boot = re.search(r"boot took ([0-9.]+) s", (out / "hil" / "hil.log").read_text())
+        timing[-1] += (f" (the HIL runs, in {'the CAN VM, booted in ' + boot.group(1) + ' s,' if boot else 'the background'}"
+                       " overlap the SIL sweep)")
+    md += ["", "## Where the time went", "", *timing]
     (out / "summary.md").write_text("\n".join(md) + "\n")
 
     print()
@@ -215,6 +248,7 @@ def main(argv=None):
     print()
     print("\n".join(claim_lines))
     print()
+    print("experiments: time: " + ", ".join(f"{k} {v:.0f} s" for k, v in times.items()))
     print(f"experiments: summary {out / 'summary.md'}, reports {out / 'report.json'}, figures {out / 'figures'}/, "
           f"logs {out / 'hil'}/ and {out / 'sil'}/")
     return 0 if ok else 1
