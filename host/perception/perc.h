@@ -19,11 +19,11 @@
 #define PERC_NO_MODULE 0xFFu              /* pt_module of a point not from a cuff module */
 
 typedef struct {
-    double
-        tof_min_m; /* ToF blind zone: shorter ranges are dropped (the capacitive part covers it) */
+    /* ToF blind zone: shorter ranges are dropped (the capacitive part covers it) */
+    double tof_min_m;
     double tof_max_m; /* ToF far limit (1 m): longer ranges mean "no target" */
-    double
-        cap_range_m; /* range of the virtual point a capacitive detection makes (section III-A) */
+    /* range of the virtual point a capacitive detection makes (section III-A) */
+    double cap_range_m;
     double influence_m; /* J_a weights fall linearly from 1 at |s| = 0 to 0 at this distance */
 } perc_settings;
 

@@ -79,8 +79,8 @@ typedef struct {
 /* One event: a fault raised, a cuff recovered, the soft stop begun or ended. */
 typedef struct {
     uint64_t t_us; /* plant time */
-    const char
-        *kind; /* a fault kind's name (sup_kind_name), "recovered", "soft_stop", "soft_stop_end" */
+    /* a fault kind's name (sup_kind_name), "recovered", "soft_stop", "soft_stop_end" */
+    const char *kind;
     int8_t node;       /* cuff 1..3, 0: none in particular */
     double latency_ms; /* from the cause, where known; else -1 */
     char detail[96];
