@@ -38,8 +38,8 @@ typedef struct {
 typedef struct {
     int32_t shape;   /* scen_shape; NONE = slot unused */
     uint32_t n_size; /* values given in size_m */
-    double size_m
-        [3]; /* MuJoCo geom size: sphere r; capsule/cylinder r, half-length; box half-extents */
+    /* MuJoCo geom size: sphere r; capsule/cylinder r, half-length; box half-extents */
+    double size_m[3];
     double pos_m[3];        /* world position (of a static obstacle, or before its path starts) */
     double euler_deg[3];    /* orientation, intrinsic x-y-z */
     double material;        /* capacitive material factor: 1 = human skin, ~0.3 plastic */
