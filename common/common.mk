@@ -17,5 +17,9 @@ XRNG_SRCS      := $(XRNG_CORE_SRCS) common/xrng_real.c
 # doubles, so the fixed-point firmware's bench links it too).
 PCTL_SRCS := common/pctl.c
 
+# The one Cholesky factorisation and solve (M(q): the modal damping, the effective mass).
+CHOL_SRCS := common/chol.c
+
+$(eval $(call c_unit_test,test_chol,tests/unit/common/test_chol.c $(CHOL_SRCS) $(XRNG_SRCS),))
 $(eval $(call c_unit_test,test_xrng,tests/unit/common/test_xrng.c $(XRNG_SRCS),))
 $(eval $(call c_unit_test,test_pctl,tests/unit/common/test_pctl.c $(PCTL_SRCS) $(XRNG_SRCS),))

@@ -135,7 +135,8 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
                            .m_c = cd->m_c_sum,
                            .distance_m = finite_dist(cd->closest.min_dist_m),
                            .link = (int8_t)cd->sc.link,
-                           .safecfg_on = cs->sc.enabled ? 1 : 0};
+                           .safecfg_on = cs->sc.enabled ? 1 : 0,
+                           .effective_mass_kg = cd->m_u_kg};
     telem_manip(tm, &mc);
     telem_cycle(tm, cy);
 

@@ -111,6 +111,11 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     double mass[KIN_NJ][KIN_NJ];
     kin_mass_matrix(cm->km, &cd->d, mass);
     memcpy(ii->m_kgm2, mass, sizeof ii->m_kgm2);
+    cd->m_u_kg = NAN;
+    if (cd->closest.nearest_link != 0) {
+        const perc_link_closest *c = &cd->closest.link[cd->closest.nearest_link - 1u];
+        cd->m_u_kg = kin_effective_mass(cm->km, mass, (const double(*)[KIN_NJ])c->jc, c->s_hat);
+    }
     imp_process(&cd->imp, ii, &cd->impout, dt_us);
 
     out->e_sum_rad = 0.0;

@@ -82,6 +82,10 @@ typedef struct {
     traj_ref ref;
     sc_result sc;   /* m_c at the anticipated contact (computed even when off) */
     double m_c_sum; /* sum of m_c: the scalar of Fig. 7 */
+    /* effective mass m_u (kg) at the closest point of the nearest obstacle along s_hat
+     * (kin_effective_mass: the controller's own model, links and drives, no payload); NAN when
+     * nothing is sensed, INFINITY where the robot cannot push toward it */
+    double m_u_kg;
     double xd[6];
     uint64_t n_cycles;
     uint64_t n_perc_soft_errors;

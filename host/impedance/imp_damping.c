@@ -1,6 +1,8 @@
 /* Damping from damping ratio and mass matrix (see imp_damping.h). */
 #include "host/impedance/imp_damping.h"
 
+#include "common/chol.h"
+
 #include <assert.h>
 #include <math.h>
 #include <string.h>
@@ -12,25 +14,6 @@ static void damp_diag(double zeta, const double k[N], const double m[N * N], dou
 {
     memset(d, 0, sizeof(double) * N * N);
     for (int i = 0; i < N; ++i) AT(d, i, i) = 2.0 * zeta * sqrt(k[i] * AT(m, i, i));
-}
-
-/* Cholesky M = L L^T; false when M is not (numerically) positive definite. */
-static int chol(const double m[N * N], double l[N * N])
-{
-    memset(l, 0, sizeof(double) * N * N);
-    for (int j = 0; j < N; ++j) {
-        double s = AT(m, j, j);
-        for (int p = 0; p < j; ++p) s -= AT(l, j, p) * AT(l, j, p);
-        if (!(s > 1e-12 * AT(m, j, j)) || !(s > 0.0)) return 0;
-        double ljj = sqrt(s);
-        AT(l, j, j) = ljj;
-        for (int i = j + 1; i < N; ++i) {
-            double t = AT(m, i, j);
-            for (int p = 0; p < j; ++p) t -= AT(l, i, p) * AT(l, j, p);
-            AT(l, i, j) = t / ljj;
-        }
-    }
-    return 1;
 }
 
 /* a <- L^-1 diag(k) L^-T, by forward substitution on the columns of diag(sqrt k). */
@@ -160,7 +143,7 @@ imp_damp_status imp_damping(imp_damp_method method, double zeta, const double k_
         return IMP_DAMP_OK;
     }
     assert(method == IMP_DAMP_MODAL);
-    if (!chol(m_kgm2, ws->l)) {
+    if (!chol_factor(N, m_kgm2, ws->l)) {
         ws->have_v = 0;
         damp_diag(zeta, k_nm_rad, m_kgm2, d_nms_rad);
         return IMP_DAMP_FELL_BACK;

@@ -3,7 +3,7 @@
 # (sources: $(IMP_SRCS)).
 
 IMP_SRCS := host/impedance/imp.c host/impedance/imp_kmap.c host/impedance/imp_damping.c \
-            host/impedance/imp_tank.c
+            host/impedance/imp_tank.c $(CHOL_SRCS)
 
 # Unit tests share a small exact-ZOH mass-spring-damper plant, and draw from common/xrng.
 IMP_TEST_SIM := tests/unit/impedance/imp_testsim.c $(XRNG_SRCS)

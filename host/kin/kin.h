@@ -42,6 +42,14 @@ void kin_gravity(const kin_model *m, const kin_data *d, double g_nm[KIN_NJ]);
  * rigid body algorithm in base coordinates; uses d from kin_forward. */
 void kin_mass_matrix(const kin_model *m, const kin_data *d, double mass[KIN_NJ][KIN_NJ]);
 
+/* Effective (reduced) mass of the robot at a point c along the unit direction s_hat (kg):
+ * m_u = 1 / (s_hat^T J_c (M + diag(armature))^-1 J_c^T s_hat), ISO/TS 15066 Annex A's m_R for
+ * an impact at c moving along s_hat. mass: kin_mass_matrix at this q; jc: translational Jacobian
+ * (3 x 7) of c as a point fixed on its link. INFINITY when no joint moves c along s_hat (the
+ * robot cannot push that way: nothing to limit). */
+double kin_effective_mass(const kin_model *m, const double mass[KIN_NJ][KIN_NJ],
+                          const double jc[3][KIN_NJ], const double s_hat[3]);
+
 /* Potential energy of the links in gravity (J), zero at the base origin height; for tests of
  * g = dV/dq and for the energy bookkeeping of the impedance controller. */
 double kin_potential(const kin_model *m, const kin_data *d);

@@ -3,7 +3,10 @@
 #include "host/kin/kin.h"
 
 #include <assert.h>
+#include <math.h>
 #include <string.h>
+
+#include "common/chol.h"
 
 #include "host/kin/kin_vec.h"
 
@@ -117,4 +120,26 @@ double kin_potential(const kin_model *m, const kin_data *d)
         v -= m->link[k].mass_kg * kv_dot(m->gravity_m_s2, d->com_m[k]);
     }
     return v;
+}
+
+double kin_effective_mass(const kin_model *m, const double mass[KIN_NJ][KIN_NJ],
+                          const double jc[3][KIN_NJ], const double s_hat[3])
+{
+    double a[KIN_NJ * KIN_NJ], l[KIN_NJ * KIN_NJ], u[KIN_NJ], x[KIN_NJ];
+    double unorm = 0.0;
+    for (uint32_t i = 0; i < KIN_NJ; i++) {
+        for (uint32_t j = 0; j < KIN_NJ; j++) a[i * KIN_NJ + j] = mass[i][j];
+        a[i * KIN_NJ + i] += m->armature_kgm2[i];
+        u[i] = jc[0][i] * s_hat[0] + jc[1][i] * s_hat[1] + jc[2][i] * s_hat[2]; /* J_c^T s */
+        unorm += u[i] * u[i];
+    }
+    if (!(unorm > 1e-24)) return INFINITY;
+    /* M(q) of our own model is positive definite at every q: a failure is our bug */
+    const int ok = chol_factor(KIN_NJ, a, l);
+    assert(ok);
+    (void)ok;
+    chol_solve(KIN_NJ, l, u, x);
+    double inv = 0.0; /* s^T J M^-1 J^T s, 1/kg */
+    for (uint32_t i = 0; i < KIN_NJ; i++) inv += u[i] * x[i];
+    return 1.0 / inv;
 }

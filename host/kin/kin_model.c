@@ -33,6 +33,7 @@ const kin_model kin_iiwa7 = {
     .q_max_rad = {170 * DEG, 120 * DEG, 170 * DEG, 120 * DEG, 170 * DEG, 120 * DEG, 175 * DEG},
     .qd_max_rad_s = {98 * DEG, 98 * DEG, 100 * DEG, 130 * DEG, 140 * DEG, 180 * DEG, 180 * DEG},
     .tau_max_nm = {176, 176, 110, 110, 110, 40, 40},
+    .armature_kgm2 = {0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05},
     .link =
         {
             /* mass, COM, ixx iyy izz ixy ixz iyz */

@@ -30,8 +30,12 @@ typedef struct {
     double axis[KIN_NJ][3]; /* unit joint axis in the child frame */
     double q_min_rad[KIN_NJ];
     double q_max_rad[KIN_NJ];
-    double qd_max_rad_s[KIN_NJ];  /* symmetric velocity limit */
-    double tau_max_nm[KIN_NJ];    /* symmetric torque limit */
+    double qd_max_rad_s[KIN_NJ]; /* symmetric velocity limit */
+    double tau_max_nm[KIN_NJ];   /* symmetric torque limit */
+    /* reflected rotor inertia of each drive (the plant's MuJoCo armature): not part of M(q)
+     * (kin_mass_matrix is the links' alone, as the impedance law uses it); the effective mass
+     * at a contact counts it (kin_effective_mass), since the rotors move with the links */
+    double armature_kgm2[KIN_NJ];
     kin_inertial link[KIN_NLINK]; /* link 0 (fixed base) .. link 7 */
     double gravity_m_s2[3];       /* in the base frame; MuJoCo's default (0, 0, -9.81) */
 } kin_model;

@@ -109,6 +109,26 @@ def _faults(log, t0):
     return out
 
 
+def _effective_mass(log, states):
+    """min: the smallest finite effective mass at the anticipated contact over the run;
+    at_first_contact: the newest finite one at or before the first sample in contact (plant
+    force above iso15066.CONTACT_THRESHOLD_N); None where there is none."""
+    manip = log.of("CUFF_MANIP")
+    if not manip:
+        return {"min": None, "at_first_contact": None}
+    m_u = series.field(manip, "effective_mass_kg")
+    finite = np.isfinite(m_u)
+    out = {"min": _f(m_u[finite].min()) if finite.any() else None, "at_first_contact": None}
+    if states:
+        touching = np.flatnonzero(series.field(states, "contact_force_n") > iso15066.CONTACT_THRESHOLD_N)
+        if touching.size:
+            t_first = states[touching[0]].utime
+            before = np.flatnonzero(finite & (series.field(manip, "utime", np.int64) <= t_first))
+            if before.size:
+                out["at_first_contact"] = _f(m_u[before[-1]])
+    return out
+
+
 def build_report(log, body_region=iso15066.DEFAULT_REGION, transient_window_s=iso15066.TRANSIENT_WINDOW_S):
     """The summary dictionary of one decoded log."""
     t0, t1 = series.start_utime(log), series.end_utime(log)
@@ -142,6 +162,7 @@ def build_report(log, body_region=iso15066.DEFAULT_REGION, transient_window_s=is
         "refused_increases": int(imp[-1].refused_increases) if imp else None,
         "peak_contact_force_n": _f(force.max()) if force.size else None,
         "contact_impulse_ns": _f(states[-1].contact_impulse_ns) if states else None,
+        "effective_mass_kg": _effective_mass(log, states),
         "faults": _faults(log, t0),
         "cycle_time_us": _cycle_time(log, run["mode"]),
         "qp": _qp(log),

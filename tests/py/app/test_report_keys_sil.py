@@ -28,7 +28,7 @@ import math
 import lcm
 import numpy as np
 import pytest
-from cuffsafe import cycle_t, event_t, impedance_t, proximity_t, qp_t, robot_state_t, run_t
+from cuffsafe import cycle_t, event_t, impedance_t, manip_t, proximity_t, qp_t, robot_state_t, run_t
 
 from hostrun import ROBOT_HOST, report, run_sil
 
@@ -40,13 +40,21 @@ RUNS = {
     "stop": ("moving_obstacle", 3.5, ("controller.qp_max_iter=0",), dict(seed=5, contact=False, rows=True, stop=True)),
 }
 DECODE = {"CUFF_ROBOT_STATE": robot_state_t, "CUFF_PROXIMITY": proximity_t, "CUFF_IMPEDANCE": impedance_t,
-          "CUFF_QP": qp_t, "CUFF_CYCLE": cycle_t, "CUFF_EVENT": event_t, "CUFF_RUN": run_t}
+          "CUFF_QP": qp_t, "CUFF_CYCLE": cycle_t, "CUFF_EVENT": event_t, "CUFF_RUN": run_t,
+          "CUFF_MANIP": manip_t}
 PER_CYCLE = ("CUFF_ROBOT_STATE", "CUFF_PROXIMITY", "CUFF_IMPEDANCE", "CUFF_QP", "CUFF_MANIP", "CUFF_CYCLE")
 K_MIN, K_MAX = 25.0, 1000.0      # the scenarios' k_min_nm_rad, k_max_nm_rad
 FREE_M = 0.3                     # free motion: every link farther than this (docs/telemetry.md)
 HAND = dict(quasi_static_force_n=140.0, transient_force_n=280.0, effective_mass_kg=0.6,
             spring_constant_n_per_mm=75.0, transferred_energy_j=280.0 ** 2 / (2 * 75e3))
 CONTACT_N = 0.5                  # iso15066: contact above this force
+
+
+def m_u_at_first_contact(r):
+    """The newest finite manip_t.effective_mass_kg at or before the first state in contact."""
+    t_first = r.msgs["CUFF_ROBOT_STATE"][int(np.flatnonzero(r.force > CONTACT_N)[0])].utime
+    return [m.effective_mass_kg for m in r.msgs["CUFF_MANIP"]
+            if m.utime <= t_first and math.isfinite(m.effective_mass_kg)][-1]
 
 
 class Run:
@@ -256,6 +264,12 @@ CHECKS = {
     "peak_contact_force_n": lambda v, r: flt(v) and eq(v, r.force.max()) and ((v > CONTACT_N) if r.contact else v == 0.0),
     "contact_impulse_ns": lambda v, r: flt(v) and eq(v, r.msgs["CUFF_ROBOT_STATE"][-1].contact_impulse_ns)
     and ((v > 0.0) if r.contact else v == 0.0),
+    # m_u at the anticipated contact: every run senses its obstacle, so a finite minimum; an
+    # iiwa 7 at its tool or links weighs in at between about half a kilo and a few tens of kilos
+    "effective_mass_kg.min": lambda v, r: flt(v) and 0.3 < v < 50.0 and eq(v, min(
+        m.effective_mass_kg for m in r.msgs["CUFF_MANIP"] if math.isfinite(m.effective_mass_kg))),
+    "effective_mass_kg.at_first_contact": lambda v, r: (v is None) if not r.contact else (
+        flt(v) and r.rep["effective_mass_kg"]["min"] <= v < 50.0 and eq(v, m_u_at_first_contact(r))),
     "faults": lambda v, r: v == [],  # nothing injected: a fault here would be a false detection
     # lockstep: the controller's compute time, well inside the 1 ms cycle
     **stat_checks("cycle_time_us", lambda r: r.compute_us, 0.5, 1000.0, lambda r: r.n),

@@ -380,6 +380,32 @@ static void test_ctrl_obstacle_near_link7_softens(void **state)
     for (uint32_t j = 0; j < KIN_NJ; j++) assert_near(r->out.tau_nm[j], g[j], 1e-9);
 }
 
+/* m_u at the nearest obstacle's closest point: NAN with nothing sensed; with a point near link
+ * 7, the effective mass of kin_effective_mass at that point along s_hat (computed here
+ * independently from the same geometry), of a plausible size for the iiwa's tool. */
+static void test_ctrl_effective_mass_at_the_nearest_obstacle(void **state)
+{
+    (void)state;
+    rig *r = rig_start();
+    ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
+    assert_true(isnan(r->cd.m_u_kg));
+    double range, distal;
+    const uint32_t k = reading_at(r, 7u, 0.1, &range, &distal);
+    r->in.rd[k].tof_valid = 1;
+    r->in.rd[k].tof_range_m = range;
+    ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
+    assert_int_equal(r->cd.closest.nearest_link, 7);
+    const perc_link_closest *c = &r->cd.closest.link[6];
+    kin_data d;
+    double mass[KIN_NJ][KIN_NJ], jac[6][KIN_NJ];
+    kin_forward(r->cm.km, r->in.q_rad, &d);
+    kin_mass_matrix(r->cm.km, &d, mass);
+    kin_jac_point(&d, 7u, c->c_w, jac);
+    const double want = kin_effective_mass(r->cm.km, mass, (const double(*)[KIN_NJ])jac, c->s_hat);
+    assert_near(r->cd.m_u_kg, want, 1e-9 * want);
+    assert_true(want > 0.3 && want < 20.0);
+}
+
 static void test_ctrl_obstacle_near_link3_spares_distal_joints(void **state)
 {
     (void)state;
@@ -564,6 +590,7 @@ int main(void)
         cmocka_unit_test(test_traj_add_refuses),
         cmocka_unit_test(test_ctrl_static_free_space),
         cmocka_unit_test(test_ctrl_obstacle_near_link7_softens),
+        cmocka_unit_test(test_ctrl_effective_mass_at_the_nearest_obstacle),
         cmocka_unit_test(test_ctrl_obstacle_near_link3_spares_distal_joints),
         cmocka_unit_test(test_ctrl_forced_near_link),
         cmocka_unit_test(test_ctrl_speed_zero_freezes_reference),
