@@ -30,15 +30,16 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         "{\"scenario_file\":\"%s\",\"name\":\"%s\",\"duration_s\":%g,\"seed\":%llu,"
         "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"qp_max_iter\":%d,\"safecfg\":%s,"
         "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
-        "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,\"tank_floor_"
-        "j\":%g,"
+        "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,"
+        "\"tank_floor_j\":%g,\"pfl\":%s,\"pfl_margin\":%g,"
         "\"payload_mass_kg\":%g,\"sensor_faults\":[",
         cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed,
         imp_mode_name(cs->imp.mode), cs->rx.collision_avoidance ? "true" : "false",
         (int)cs->rx.qp.max_iter, cs->sc.enabled ? "true" : "false", cs->imp.kmap.k_high_nm_rad,
         cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
         cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
-        cs->imp.tank.t_min_j, sc->payload_mass_kg);
+        cs->imp.tank.t_min_j, cs->pfl.enabled ? "true" : "false", cs->pfl.margin,
+        sc->payload_mass_kg);
     /* [sensor_faultN] in use: plant-side sensor faults of this run */
     static const char *const KIND[] = {"none", "stuck_tof", "stuck_cap"};
     const char *sep = "";

@@ -136,7 +136,9 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
                            .distance_m = finite_dist(cd->closest.min_dist_m),
                            .link = (int8_t)cd->sc.link,
                            .safecfg_on = cs->sc.enabled ? 1 : 0,
-                           .effective_mass_kg = cd->m_u_kg};
+                           .effective_mass_kg = cd->m_u_kg,
+                           .pfl_v_max_m_s = cd->v_pfl_m_s,
+                           .approach_speed_m_s = cd->approach_speed_m_s};
     telem_manip(tm, &mc);
     telem_cycle(tm, cy);
 

@@ -22,6 +22,8 @@ static const ini_keys_def KEYS_CONTROLLER[] = {
     {"d_far_m", IK_DBL, HC(d_far_m), 1, 0, 0.0, 2.0, NULL},
     {"d_near_m", IK_DBL, HC(d_near_m), 1, 0, 0.0, 2.0, NULL},
     {"qp_max_iter", IK_U32, HC(qp_max_iter), 1, 0, 0.0, 1000.0, NULL},
+    {"pfl", IK_BOOL, HC(pfl), 1, 0, 0, 0, NULL},
+    {"pfl_margin", IK_DBL, HC(pfl_margin), 1, 0, 0.01, 1.0, NULL},
     {NULL, IK_DBL, 0, 0, 0, 0, 0, NULL},
 };
 static const ini_keys_def KEYS_TRAJECTORY[] = {
@@ -39,6 +41,7 @@ void host_config_defaults(host_config *c)
     c->d_far_m = 0.30;
     c->d_near_m = 0.15;
     c->qp_max_iter = 50u; /* host/reactive's default */
+    c->pfl_margin = 0.8;  /* host/pfl's default */
     c->space = HOST_CONFIG_SPACE_JOINT;
 }
 

@@ -48,6 +48,8 @@ typedef struct {
     double k_max_nm_rad, k_min_nm_rad; /* Fig. 4 stiffness range */
     double d_far_m, d_near_m; /* Fig. 4 distances: k_max beyond d_far, k_min below d_near */
     uint32_t qp_max_iter;     /* step bound of each reactive QP (host/reactive) */
+    bool pfl;                 /* power and force limiting: approach speed limits (host/pfl) */
+    double pfl_margin;        /* fraction of the body region's transient force limit */
 
     /* [trajectory] */
     int32_t space; /* host_config_space */

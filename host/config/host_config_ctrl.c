@@ -14,6 +14,8 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     cs->rx.qp.max_iter = (int32_t)c->qp_max_iter;
     cs->sc.enabled = c->safecfg ? 1u : 0u;
     cs->sc.w2_gain = c->safecfg_gain;
+    cs->pfl.enabled = c->pfl;
+    cs->pfl.margin = c->pfl_margin;
     cs->imp.kmap.k_high_nm_rad = c->k_max_nm_rad;
     cs->imp.kmap.k_low_nm_rad = c->k_min_nm_rad;
     cs->imp.kmap.d_far_m = c->d_far_m;

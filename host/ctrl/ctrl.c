@@ -18,6 +18,7 @@ void ctrl_settings_default(ctrl_settings *cs)
     traj_settings_default(&cs->traj);
     sc_settings_default(&cs->sc);
     cs->sc.enabled = 0;
+    pfl_settings_default(&cs->pfl);
     cs->forced_dist_m = 0.0;
 }
 
@@ -33,10 +34,14 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
     return (int)imp_init(&cd->imp, &cs->imp, err, err_len);
 }
 
-/* Rows of (3): one per link whose closest obstacle is inside the influence distance. */
-static void fill_obstacles(const ctrl_settings *cs, const perc_result *pr, rx_input *in)
+/* Rows of (3): one per link whose closest obstacle is inside the influence distance, each with
+ * its PFL speed limit from the effective mass at that point (M: the mass matrix at the measured
+ * q, where perception found the point). */
+static void fill_obstacles(const ctrl_model *cm, const ctrl_settings *cs, const perc_result *pr,
+                           const double mass[KIN_NJ][KIN_NJ], rx_input *in)
 {
     in->n_obs = 0;
+    in->has_v_limit = cs->pfl.enabled;
     for (uint32_t l = 0; l < KIN_NJ && in->n_obs < RX_OBS_MAX; l++) {
         const perc_link_closest *c = &pr->link[l];
         if (!c->valid || !(c->dist_m < cs->rx.d_influence_m)) continue;
@@ -44,6 +49,10 @@ static void fill_obstacles(const ctrl_settings *cs, const perc_result *pr, rx_in
         in->dist_m[k] = c->dist_m;
         memcpy(in->s_hat[k], c->s_hat, sizeof in->s_hat[k]);
         memcpy(in->Jc[k], c->jc, sizeof in->Jc[k]);
+        in->v_limit_m_s[k] = cs->pfl.enabled
+                                 ? pfl_speed_limit(
+                                       &cs->pfl, kin_effective_mass(cm->km, mass, c->jc, c->s_hat))
+                                 : INFINITY;
     }
     in->has_ja = pr->nearest_link != 0;
     memcpy(in->Ja, pr->ja, sizeof in->Ja);
@@ -75,7 +84,11 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     kin_jac_flange(&cd->d_des, rx->J);
     memcpy(rx->xd, cd->xd, sizeof rx->xd);
     memcpy(rx->q_rad, cd->q_des_rad, sizeof rx->q_rad);
-    fill_obstacles(cs, &cd->closest, rx);
+    /* The controller's own (payload-free) M(q) at the measured configuration: the PFL limits
+     * of the QP rows, the effective mass, and the impedance law's damping. */
+    double mass[KIN_NJ][KIN_NJ];
+    kin_mass_matrix(cm->km, &cd->d, mass);
+    fill_obstacles(cm, cs, &cd->closest, (const double(*)[KIN_NJ])mass, rx);
     /* Safe configuration (12): m_c and J_mc at the nearest link's anticipated contact. */
     sc_settings on = cs->sc;
     on.enabled = 1;
@@ -108,13 +121,17 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     memcpy(ii->qd_des_rad_s, out->qd_des_rad_s, sizeof ii->qd_des_rad_s);
     memcpy(ii->dist_link_m, out->dist_link_m, sizeof ii->dist_link_m);
     kin_gravity(cm->km, &cd->d, ii->g_nm);
-    double mass[KIN_NJ][KIN_NJ];
-    kin_mass_matrix(cm->km, &cd->d, mass);
     memcpy(ii->m_kgm2, mass, sizeof ii->m_kgm2);
-    cd->m_u_kg = NAN;
+    cd->m_u_kg = cd->v_pfl_m_s = cd->approach_speed_m_s = NAN;
     if (cd->closest.nearest_link != 0) {
         const perc_link_closest *c = &cd->closest.link[cd->closest.nearest_link - 1u];
-        cd->m_u_kg = kin_effective_mass(cm->km, mass, (const double(*)[KIN_NJ])c->jc, c->s_hat);
+        cd->m_u_kg = kin_effective_mass(cm->km, (const double(*)[KIN_NJ])mass, c->jc, c->s_hat);
+        cd->v_pfl_m_s = pfl_speed_limit(&cs->pfl, cd->m_u_kg);
+        double v = 0.0;
+        for (uint32_t i = 0; i < 3; i++)
+            for (uint32_t j = 0; j < KIN_NJ; j++)
+                v += c->s_hat[i] * c->jc[i][j] * out->qd_des_rad_s[j];
+        cd->approach_speed_m_s = v;
     }
     imp_process(&cd->imp, ii, &cd->impout, dt_us);
 

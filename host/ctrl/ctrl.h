@@ -29,6 +29,7 @@
 #include "host/impedance/imp.h"
 #include "host/kin/kin.h"
 #include "host/perception/perc.h"
+#include "host/pfl/pfl.h"
 #include "host/reactive/reactive.h"
 #include "host/safecfg/sc.h"
 
@@ -44,6 +45,7 @@ typedef struct {
     imp_settings imp;
     traj_settings traj;
     sc_settings sc;       /* safe configuration term (12); sc.enabled switches it */
+    pfl_settings pfl;     /* power and force limiting: a speed limit per closest point */
     double forced_dist_m; /* distance a fail-safe link is treated as having (0.0 m) */
 } ctrl_settings;
 
@@ -86,6 +88,11 @@ typedef struct {
      * (kin_effective_mass: the controller's own model, links and drives, no payload); NAN when
      * nothing is sensed, INFINITY where the robot cannot push toward it */
     double m_u_kg;
+    /* the nearest obstacle's closest point: its PFL speed limit (m/s; INFINITY with PFL off,
+     * NAN when nothing is sensed) and the speed the command moves it toward the obstacle,
+     * s_hat^T J_c qd_des (m/s; NAN when nothing is sensed) */
+    double v_pfl_m_s;
+    double approach_speed_m_s;
     double xd[6];
     uint64_t n_cycles;
     uint64_t n_perc_soft_errors;

@@ -71,6 +71,9 @@ static bool input_finite(const rx_input *in)
             return false;
     if (in->has_ja && !finite_n(in->Ja, RX_N)) return false;
     if (in->has_f_extra && !finite_n(in->f_extra, RX_N)) return false;
+    if (in->has_v_limit)
+        for (int32_t i = 0; i < in->n_obs; ++i)
+            if (!(in->v_limit_m_s[i] > 0.0)) return false; /* NaN or not positive */
     return true;
 }
 
@@ -159,19 +162,23 @@ rx_mode rx_process(const rx_model *m, const rx_settings *s, const rx_input *in, 
     }
     /* (3) */
     int32_t rows = 0;
-    if (s->collision_avoidance) {
-        for (int32_t i = 0; i < in->n_obs; ++i) {
-            if (in->dist_m[i] >= s->d_influence_m) continue;
-            for (int32_t j = 0; j < RX_N; ++j) {
-                double a = 0.0;
-                for (int32_t k = 0; k < 3; ++k) a += in->s_hat[i][k] * in->Jc[i][k][j];
-                p->A[rows][j] = a;
-            }
-            p->b[rows] = rx_approach_limit(s, in->dist_m[i]);
-            res->xd_a_m_s[i] = p->b[rows];
-            w->row_key[rows] = i;
-            rows += 1;
+    for (int32_t i = 0; i < in->n_obs; ++i) {
+        const bool damper = s->collision_avoidance && in->dist_m[i] < s->d_influence_m;
+        const bool limit = in->has_v_limit && isfinite(in->v_limit_m_s[i]);
+        if (!damper && !limit) continue;
+        for (int32_t j = 0; j < RX_N; ++j) {
+            double a = 0.0;
+            for (int32_t k = 0; k < 3; ++k) a += in->s_hat[i][k] * in->Jc[i][k][j];
+            p->A[rows][j] = a;
         }
+        double b = damper ? rx_approach_limit(s, in->dist_m[i]) : INFINITY;
+        if (limit && in->v_limit_m_s[i] < b) b = in->v_limit_m_s[i];
+        p->b[rows] = b;
+        res->xd_a_m_s[i] = b;
+        w->row_key[rows] = i;
+        rows += 1;
+    }
+    if (s->collision_avoidance) {
         if (in->has_ja) {
             for (int32_t j = 0; j < RX_N; ++j) p->A[rows][j] = -in->Ja[j];
             p->b[rows] = 0.0;

@@ -8,6 +8,10 @@
  *
  * f_extra is the optional linear term of (12) (f_2 = f_1 - w2' J_mc: pass -J_mc' w2).
  *
+ * Speed limit per obstacle (power and force limiting, host/pfl): with has_v_limit, each
+ * obstacle i also gets s_i' J_c,i qd <= v_limit_i, collision avoidance on or off; with both
+ * the row's bound is the smaller. The task slows toward the obstacle; it is not stopped.
+ *
  * Approach-velocity limit (a velocity damper, Faverjon & Tournassoud 1987):
  *     xd_a(d) = xi * (d - d_s) / (d_i - d_s)           for d < d_i (no row for d >= d_i)
  * i.e. approach at up to xi at the edge of the influence zone, not at all at d_s, and a
@@ -73,6 +77,8 @@ typedef struct {
     double Ja[RX_N]; /* (1 x 7) Jacobian of the weighted summed distance */
     bool has_f_extra;
     double f_extra[RX_N]; /* extra linear term, e.g. -J_mc' w2 of (12) */
+    bool has_v_limit;
+    double v_limit_m_s[RX_OBS_MAX]; /* approach speed limit per obstacle (> 0; INFINITY: none) */
 } rx_input;
 
 typedef struct {
@@ -103,7 +109,8 @@ typedef struct {
     int32_t iterations;          /* QP steps in this cycle (both QPs) */
     uint64_t solve_ns;           /* qp_solve() wall time of this cycle's QPs, summed
                                        (s->qp.clock; 0 without a clock or without a QP) */
-    double xd_a_m_s[RX_OBS_MAX]; /* approach limit per obstacle (NAN: no row) */
+    double xd_a_m_s[RX_OBS_MAX]; /* approach limit per obstacle row, the damper's or the speed
+                                     limit's, the smaller (NAN: no row) */
     bool obs_active[RX_OBS_MAX]; /* obstacle row active at the solution */
 } rx_result;
 

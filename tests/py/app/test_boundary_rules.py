@@ -1,7 +1,7 @@
 """The boundary between the controller and the world, checked on the sources and on the
 compiled objects (as tests/py/firmware/test_firmware_rules.py does for the firmware):
 
-1. The control modules (host/kin, perception, qp, reactive, safecfg, impedance, ctrl, canrx,
+1. The control modules (host/kin, perception, qp, reactive, safecfg, impedance, pfl, ctrl, canrx,
    supervisor) include nothing of the simulator, of LCM or of the application, and their
    objects call no MuJoCo, LCM or telemetry function. (The programs beside a module, its
    *_main.c command line tool and *_json.c file I/O, are not the module.) A module folder
@@ -20,7 +20,7 @@ import subprocess
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
-CONTROL = ["kin", "perception", "qp", "reactive", "safecfg", "impedance", "ctrl", "canrx", "supervisor"]
+CONTROL = ["kin", "perception", "qp", "reactive", "safecfg", "impedance", "pfl", "ctrl", "canrx", "supervisor"]
 COMPOSITION = {"host/app/robot_host_main.c", "host/app/compose.c", "host/app/compose.h",
                "host/app/compose_config.c", "host/app/compose_config.h"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^">]+)[">]', re.M)
@@ -40,9 +40,10 @@ USES = {
     "qp": set(),
     "reactive": {"qp"},
     "impedance": set(),
+    "pfl": set(),
     "canrx": set(),
     "supervisor": {"canrx"},
-    "ctrl": {"kin", "perception", "safecfg", "qp", "reactive", "impedance"},
+    "ctrl": {"kin", "perception", "safecfg", "qp", "reactive", "impedance", "pfl"},
 }
 
 

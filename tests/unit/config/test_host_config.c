@@ -81,6 +81,23 @@ static void test_qp_max_iter(void **state)
     assert_int_equal(cs.rx.qp.max_iter, 7);
 }
 
+/* [controller] pfl (off by default) and pfl_margin (0.01..1, 0.8) reach host/pfl's settings. */
+static void test_pfl_keys(void **state)
+{
+    (void)state;
+    host_config_defaults(&hc);
+    ctrl_settings cs;
+    assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
+    assert_false(cs.pfl.enabled);
+    assert_true(cs.pfl.margin == 0.8);
+    set_ok("controller", "pfl", "on");
+    set_ok("controller", "pfl_margin", "0.5");
+    set_bad("controller", "pfl_margin", "1.5", "outside [0.01, 1]");
+    set_bad("controller", "pfl", "maybe", "not a boolean");
+    assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
+    assert_true(cs.pfl.enabled && cs.pfl.margin == 0.5);
+}
+
 static void test_other_sections_are_not_mine(void **state)
 {
     (void)state;
@@ -289,6 +306,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_defaults),
         cmocka_unit_test(test_qp_max_iter),
+        cmocka_unit_test(test_pfl_keys),
         cmocka_unit_test(test_other_sections_are_not_mine),
         cmocka_unit_test(test_keys_reach_their_fields),
         cmocka_unit_test(test_bad_keys_and_values),

@@ -146,6 +146,46 @@ static void test_obstacle_row(void **st)
     assert_true(approach_speed(0, R.qd_rad_s) < 0.0);
 }
 
+/* The speed limit (PFL): with collision avoidance off, the robot point approaches at the limit,
+ * not at the task's 0.5 m/s, and the motion across it goes on; with the damper on, the smaller
+ * of the two bounds the row; without has_v_limit nothing changes. */
+static void test_speed_limit_row(void **st)
+{
+    (void)st;
+    one_obstacle(0.15);
+    IN.xd[1] = 0.2; /* and 0.2 m/s across */
+    S.collision_avoidance = false;
+    IN.has_v_limit = true;
+    IN.v_limit_m_s[0] = 0.1;
+    assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
+    assert_int_equal(R.n_rows, 1);
+    assert_true(R.xd_a_m_s[0] == 0.1 && R.obs_active[0]);
+    assert_true(fabs(approach_speed(0, R.qd_rad_s) - 0.1) < 1e-9); /* slowed, not stopped */
+    assert_true(fabs(row_dot(IN.J[1], R.qd_rad_s) - 0.2) < 5e-3);  /* across: as the task says */
+    /* the damper's limit at 0.15 m is lower than 0.3 m/s: it wins; 0.01 m/s: the speed limit */
+    S.collision_avoidance = true;
+    IN.v_limit_m_s[0] = 0.3;
+    assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
+    assert_true(R.xd_a_m_s[0] == rx_approach_limit(&S, 0.15) && R.xd_a_m_s[0] < 0.3);
+    IN.v_limit_m_s[0] = 0.01;
+    assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
+    assert_true(R.xd_a_m_s[0] == 0.01);
+    assert_true(approach_speed(0, R.qd_rad_s) <= 0.01 + 1e-9);
+    /* no limit for this obstacle (INFINITY), or none at all: the task's speed */
+    S.collision_avoidance = false;
+    IN.v_limit_m_s[0] = INFINITY;
+    assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_QP);
+    assert_int_equal(R.n_rows, 0);
+    assert_true(approach_speed(0, R.qd_rad_s) > 0.45);
+    /* a NaN limit is bad input: a stop, counted */
+    IN.v_limit_m_s[0] = NAN;
+    const uint32_t bad = W.n_bad_input;
+    assert_int_equal(rx_process(&M, &S, &IN, &W, &R, 1000), RX_MODE_STOP);
+    assert_int_equal(W.n_bad_input, bad + 1u);
+    IN.has_v_limit = false;
+    S.collision_avoidance = true;
+}
+
 static void test_ja_row(void **st)
 {
     (void)st;
@@ -367,6 +407,7 @@ int main(void)
         cmocka_unit_test_setup(test_damper, setup),
         cmocka_unit_test_setup(test_free_motion, setup),
         cmocka_unit_test_setup(test_obstacle_row, setup),
+        cmocka_unit_test_setup(test_speed_limit_row, setup),
         cmocka_unit_test_setup(test_ja_row, setup),
         cmocka_unit_test_setup(test_joint_limits, setup),
         cmocka_unit_test_setup(test_f_extra, setup),
