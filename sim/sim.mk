@@ -4,14 +4,25 @@ SIM_MODEL := $(BUILD)/gen/sim/iiwa7_cuffs.xml
 $(SIM_MODEL): sim/models/iiwa7.xml proto/cuffs.json sim/models/gen_model.py proto/cuffdesc.py | $(PY)
 	@echo "  GEN $@"
 	@$(PY) sim/models/gen_model.py sim/models/iiwa7.xml proto/cuffs.json $@
-GENERATED += $(SIM_MODEL)
+# The same with a body-region surrogate per obstacle slot, loaded by the plant only for a
+# scenario with a body-region obstacle; and the plain-mass test rig of test_sim_body_region.
+SIM_MODEL_BODY := $(BUILD)/gen/sim/iiwa7_cuffs_body.xml
+$(SIM_MODEL_BODY): sim/models/iiwa7.xml proto/cuffs.json sim/models/gen_model.py proto/cuffdesc.py | $(PY)
+	@echo "  GEN $@"
+	@$(PY) sim/models/gen_model.py --body-regions sim/models/iiwa7.xml proto/cuffs.json $@
+SIM_STRIKER := $(BUILD)/gen/sim/body_region_striker.xml
+$(SIM_STRIKER): sim/models/gen_model.py | $(PY)
+	@echo "  GEN $@"
+	@$(PY) sim/models/gen_model.py --striker $@
+GENERATED += $(SIM_MODEL) $(SIM_MODEL_BODY) $(SIM_STRIKER)
 
 # build/gen/stimulus.c: cantools' packers for proto/stimulus.dbc (proto/can.mk makes it).
 # A scenario file's controller sections are host/config's (HOST_CONFIG_SRCS: the key reader
 # alone, not the controller).
 SIM_SRCS := $(XRNG_SRCS) sim/sensors/sens_dist.c sim/sensors/sens.c sim/sensors/stim_enc.c \
             sim/scenario/scen.c sim/scenario/scen_file.c $(HOST_CONFIG_SRCS) \
-            sim/plant/plant_mujoco.c sim/plant/plant_cull.c $(BUILD)/gen/stimulus.c
+            sim/plant/plant_mujoco.c sim/plant/plant_cull.c sim/plant/plant_body.c \
+            $(BUILD)/gen/stimulus.c
 SIM_LIBS := $(MUJOCO_LIBS) -linih
 # The simulated rig around the plant (sim/rig): the plant as robot-host's world, the stimulus
 # path to the nodes (SocketCAN, or the nodes' firmware in-process). Linked by robot-host only
@@ -25,6 +36,7 @@ $(eval $(call c_unit_test,test_sim_model,tests/unit/sim/test_model.c $(SIM_SRCS)
 $(eval $(call c_unit_test,test_sim_scen,tests/unit/sim/test_scen.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_sens,tests/unit/sim/test_sens.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_stim,tests/unit/sim/test_stim.c $(BUILD)/gen/stimulus_fw.c $(SIM_SRCS),$(SIM_LIBS)))
+$(eval $(call c_unit_test,test_sim_body_region,tests/unit/sim/test_body_region.c sim/plant/plant_body.c,$(MUJOCO_LIBS)))
 $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 
 # The host's kinematics (host/kin, KIN_SRCS) against MuJoCo: FK to 1e-6 m, gravity.
@@ -39,5 +51,6 @@ bench-plant: $(BUILD)/bin/bench-plant $(SIM_MODEL)
 	@$(BUILD)/bin/bench-plant --model $(SIM_MODEL)
 
 sim: $(SIM_MODEL) $(BUILD)/bin/plant-run $(BUILD)/bin/bench-plant \
-     $(addprefix $(BUILD)/tests/,test_sim_model test_sim_scen test_sim_sens test_sim_stim test_sim_plant) \
+     $(addprefix $(BUILD)/tests/,test_sim_model test_sim_scen test_sim_sens test_sim_stim test_sim_plant \
+                                test_sim_body_region) \
      $(SIM_KIN_TEST)

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "body_regions.h"
 #include "common/ini_keys.h"
 
 #define SC(f) offsetof(scen_scenario, f)
@@ -63,6 +64,7 @@ static const struct {
 
 static const char *const SHAPE_NAMES[] = {"none", "",         "sphere", "capsule",
                                           "",     "cylinder", "box",    NULL};
+static const char *const CONTACT_NAMES[] = {"transient", "clamped", NULL};
 #define SO(f) offsetof(scen_obstacle, f)
 static const ini_keys_def KEYS_OBSTACLE[] = {
     {"shape", IK_ENUM, SO(shape), 1, 0, 0, 0, SHAPE_NAMES},
@@ -71,8 +73,13 @@ static const ini_keys_def KEYS_OBSTACLE[] = {
     {"euler_deg", IK_DBL, SO(euler_deg), 3, 0, -360.0, 360.0, NULL},
     {"material", IK_DBL, SO(material), 1, 0, 0.0, 10.0, NULL},
     {"solref", IK_DBL, SO(solref), 2, 0, 1e-3, 10.0, NULL},
+    {"body_region", IK_ENUM, SO(body_region), 1, 0, 0, 0, BODY_REGION_NAMES},
+    {"contact", IK_ENUM, SO(contact), 1, 0, 0, 0, CONTACT_NAMES},
+    {"recoil_dir", IK_DBL, SO(recoil_dir), 3, 0, -1.0, 1.0, NULL},
     {NULL, IK_DBL, 0, 0, 0, 0, 0, NULL},
 };
+#define BODY_GIVEN_CONTACT    1u
+#define BODY_GIVEN_RECOIL_DIR 2u
 
 void scen_defaults(scen_scenario *sc)
 {
@@ -165,6 +172,10 @@ int scen_set_key(scen_scenario *sc, const char *section, const char *name, const
     }
     if (ini_keys_set(base, k, value, &n_given, why, why_len)) return -1;
     if (table == KEYS_OBSTACLE && k->off == SO(size_m)) sc->obst[oi].n_size = n_given;
+    if (table == KEYS_OBSTACLE && k->off == SO(contact))
+        sc->obst[oi].body_given |= BODY_GIVEN_CONTACT;
+    if (table == KEYS_OBSTACLE && k->off == SO(recoil_dir))
+        sc->obst[oi].body_given |= BODY_GIVEN_RECOIL_DIR;
     /* "none" is index 0 of the shape names but SCEN_SHAPE_NONE (-1) as a value */
     if (table == KEYS_OBSTACLE && k->off == SO(shape) && sc->obst[oi].shape == 0)
         sc->obst[oi].shape = SCEN_SHAPE_NONE;
@@ -236,6 +247,39 @@ static int validate_faults(const scen_scenario *sc, char *err, size_t err_len)
     return 0;
 }
 
+/* [obstacleN] body_region, contact, recoil_dir: contact and recoil_dir belong to a body
+ * region, which needs a recoil direction (a unit vector is not required: the plant
+ * normalises it). */
+static int validate_body_region(const scen_obstacle *o, uint32_t i, char *err, size_t err_len)
+{
+    if (!o->body_region) {
+        if (o->body_given) {
+            snprintf(err, err_len,
+                     "[obstacle%u] %s: only for a body-region obstacle (set body_region)",
+                     (unsigned)i, o->body_given & BODY_GIVEN_CONTACT ? "contact" : "recoil_dir");
+            return -1;
+        }
+        return 0;
+    }
+    const double *r = o->recoil_dir;
+    if (!(o->body_given & BODY_GIVEN_RECOIL_DIR) ||
+        r[0] * r[0] + r[1] * r[1] + r[2] * r[2] < 1e-6) {
+        snprintf(err, err_len,
+                 "[obstacle%u] body_region %s needs recoil_dir = x y z (world direction the "
+                 "body part recoils in, away from the robot; not zero)",
+                 (unsigned)i, BODY_REGION_NAMES[o->body_region]);
+        return -1;
+    }
+    if (o->n_path) {
+        snprintf(err, err_len,
+                 "[obstacle%u] a body-region obstacle is static (pos_m): wp keys are not "
+                 "admitted",
+                 (unsigned)i);
+        return -1;
+    }
+    return 0;
+}
+
 int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
 {
     if (sc->sens.tof_blind_m >= sc->sens.tof_max_m) {
@@ -246,7 +290,7 @@ int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
     for (uint32_t i = 0; i < sc->n_obst; i++) {
         const scen_obstacle *o = &sc->obst[i];
         if (o->shape == SCEN_SHAPE_NONE) {
-            if (o->n_size || o->n_path) {
+            if (o->n_size || o->n_path || o->body_region || o->body_given) {
                 snprintf(err, err_len, "[obstacle%u] has keys but no shape", (unsigned)i);
                 return -1;
             }
@@ -264,6 +308,7 @@ int scen_validate(const scen_scenario *sc, char *err, size_t err_len)
                 return -1;
             }
         }
+        if (validate_body_region(o, i, err, err_len)) return -1;
         for (uint32_t k = 0; k < o->n_path; k++) {
             if (!(o->path_set_mask & (1u << k)) ||
                 (k > 0 && !(o->path[k].t_s > o->path[k - 1].t_s))) {

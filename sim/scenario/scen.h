@@ -30,6 +30,12 @@ typedef enum {
     SCEN_SHAPE_BOX = 6
 } scen_shape;
 
+/* [obstacleN] contact: how a body-region obstacle is backed (docs/plant.md). */
+typedef enum {
+    SCEN_CONTACT_TRANSIENT = 0, /* the body part (m_H) recoils along recoil_dir */
+    SCEN_CONTACT_CLAMPED = 1    /* the same spring backed rigidly: no recoil */
+} scen_contact;
+
 typedef struct {
     double t_s;
     double pos_m[3];
@@ -40,11 +46,18 @@ typedef struct {
     uint32_t n_size; /* values given in size_m */
     /* MuJoCo geom size: sphere r; capsule/cylinder r, half-length; box half-extents */
     double size_m[3];
-    double pos_m[3];        /* world position (of a static obstacle, or before its path starts) */
-    double euler_deg[3];    /* orientation, intrinsic x-y-z */
-    double material;        /* capacitive material factor: 1 = human skin, ~0.3 plastic */
-    double solref[2];       /* contact softness: MuJoCo solref (time constant s, damping ratio);
+    double pos_m[3];     /* world position (of a static obstacle, or before its path starts) */
+    double euler_deg[3]; /* orientation, intrinsic x-y-z */
+    double material;     /* capacitive material factor: 1 = human skin, ~0.3 plastic */
+    double solref[2];    /* contact softness: MuJoCo solref (time constant s, damping ratio);
                                  MuJoCo's default 0.02 1 is a hard object, ~0.05 1 a forearm */
+    /* ISO/TS 15066 body region (build/gen/body_regions.h): 0 none (a plain rigid obstacle),
+     * else BODY_REGIONS[body_region - 1]; its contact mode and recoil direction */
+    int32_t body_region;
+    int32_t contact;        /* scen_contact */
+    double recoil_dir[3];   /* world direction the body part recoils in (the contact normal
+                               into the body, away from the robot); normalised by the plant */
+    uint32_t body_given;    /* bit 0 contact, bit 1 recoil_dir given (scen.c) */
     uint32_t n_path;        /* 0: static; else piecewise-linear path, held after the last point */
     uint32_t path_set_mask; /* bit k: wp<k> given */
     scen_path_point path[SCEN_PATH_MAX];

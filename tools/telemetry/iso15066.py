@@ -1,8 +1,10 @@
 """Judging a run's contact against the biomechanical limits of ISO/TS 15066:2016, Annex A.
 
-Values per body region as commonly published from Table A.2 (maximum permissible quasi-static
-contact force; transient contact may reach twice that, Annex A.3.2) and Table A.3 (effective
-mass m_H and effective spring constant k of the body region). The TS models the body region as
+Values per body region from proto/body_regions.json (the one table, shared with the plant and
+the controller through build/gen/body_regions.h), as commonly published from Table A.2
+(maximum permissible quasi-static contact force; transient contact may reach twice that,
+Annex A.3.2) and Table A.3 (effective mass m_H and effective spring constant k of the body
+region). The TS models the body region as
 a linear spring, so a contact force F has transferred the energy E = F^2 / (2 k) (Annex A.3.2).
 
 What is judged (docs/telemetry.md, key iso_ts_15066):
@@ -15,18 +17,16 @@ they are not judged, and the result says so.
 """
 import numpy as np
 
-SOURCE = ("ISO/TS 15066:2016, Annex A: Table A.2 (quasi-static force; transient = 2 x quasi-static, "
-          "A.3.2) and Table A.3 (effective mass, effective spring constant), values as commonly published")
+import bodyregions  # proto/bodyregions.py: proto/body_regions.json, the one table (plant, controller, report)
+
+_TABLE = bodyregions.load()
+SOURCE = _TABLE.source
 
 # name -> (description, quasi-static force N, effective mass kg, spring constant N/mm)
-BODY_REGIONS = {
-    "hand": ("hands and fingers", 140.0, 0.6, 75.0),
-    "lower_arm": ("lower arms and wrist joints", 160.0, 2.0, 40.0),
-    "upper_arm": ("upper arms and elbow joints", 150.0, 3.0, 30.0),
-    "chest": ("chest", 140.0, 40.0, 25.0),
-}
+BODY_REGIONS = {r.name: (r.description, r.quasi_static_force_n, r.effective_mass_kg,
+                         r.spring_constant_n_per_mm) for r in _TABLE.regions}
 DEFAULT_REGION = "hand"
-TRANSIENT_FACTOR = 2.0
+TRANSIENT_FACTOR = _TABLE.transient_factor
 # The TS defines transient contact qualitatively (the body part can recoil). A force that lasts
 # longer than this within one contact episode is treated as quasi-static (our choice, settable).
 TRANSIENT_WINDOW_S = 0.5
