@@ -63,10 +63,12 @@ def add_body_region_slot(worldbody, k):
     """The surrogate bodies of obstacle slot k (see the module doc), parked and inert."""
     anchor = ET.SubElement(worldbody, "body", name=f"obs{k}_body", mocap="true", pos="0 0 -10")
     mh = ET.SubElement(anchor, "body", name=f"obs{k}_mh")
-    ET.SubElement(mh, "joint", name=f"obs{k}_recoil", type="slide", axis="1 0 0")
+    free = dict(type="slide", axis="1 0 0", limited="false", damping="0", frictionloss="0",
+                armature="0", stiffness="0")  # not the robot's joint defaults
+    ET.SubElement(mh, "joint", name=f"obs{k}_recoil", **free)
     ET.SubElement(mh, "inertial", pos="0 0 0", mass="1", diaginertia="1e-3 1e-3 1e-3")
     skin = ET.SubElement(mh, "body", name=f"obs{k}_skin")
-    ET.SubElement(skin, "joint", name=f"obs{k}_spring", type="slide", axis="1 0 0")
+    ET.SubElement(skin, "joint", name=f"obs{k}_spring", **free)
     ET.SubElement(skin, "inertial", pos="0 0 0", mass="0.1", diaginertia="1e-4 1e-4 1e-4")
     ET.SubElement(skin, "geom", name=f"obs{k}_skin", type="sphere", size="0.05", contype="0",
                   conaffinity="0", group="5", rgba="0.9 0.6 0.5 0.6")

@@ -33,13 +33,17 @@ typedef struct {
 } plant_state;
 
 typedef struct {
-    uint32_t n_points;   /* robot-world contact points in the last physics step */
-    double force_n;      /* sum of their force magnitudes (last physics step) */
-    double peak_force_n; /* largest force_n since reset */
-    double impulse_ns;   /* integral of force_n dt since reset */
-    double point_m[3];   /* point of the strongest contact (world), last step */
-    int32_t link;        /* its robot link 0..7, 8 = payload; -1 none */
-    int32_t world;       /* its obstacle slot, PLANT_WORLD_FLOOR, or PLANT_WORLD_NONE */
+    uint32_t n_points;        /* robot-world contact points in the last physics step */
+    double force_n;           /* sum of their force magnitudes (last physics step); a body-region
+                            obstacle's contribution is the force in its spring (load cell) */
+    double peak_force_n;      /* largest force_n since reset */
+    double impulse_ns;        /* integral of force_n dt since reset */
+    double point_m[3];        /* point of the strongest contact (world), last step */
+    int32_t link;             /* its robot link 0..7, 8 = payload; -1 none */
+    int32_t world;            /* its obstacle slot, PLANT_WORLD_FLOOR, or PLANT_WORLD_NONE */
+    double body_force_n;      /* force in the body-region springs (sum over such obstacles),
+                                 last step; 0 without body-region obstacles */
+    double body_peak_force_n; /* largest body_force_n since reset */
 } plant_contact;
 
 typedef struct {

@@ -9,14 +9,21 @@
 #include <string.h>
 
 #include "common/xrng.h"
+#include "sim/plant/plant_body.h"
 #include "sim/plant/plant_cull.h"
 
-#define PLANT_LINKS    9u /* link0..link7 and the payload */
-#define RNG_STREAM_TAU 3u /* sens uses 1 and 2 */
+#define PLANT_LINKS    9u  /* link0..link7 and the payload */
+#define PLANT_NV_MAX   64u /* dofs of the largest model: 7 + 2 per body-region surrogate */
+#define RNG_STREAM_TAU 3u  /* sens uses 1 and 2 */
 
 struct plant {
-    mjModel *m;
+    mjModel *m; /* the model in use: m_plain, or m_body for a scenario with a body region */
     mjData *d;
+    mjModel *m_plain, *m_body; /* m_body: loaded at the first reset that needs it */
+    mjData *d_plain, *d_body;
+    char body_path[512]; /* the model with body-region surrogates: <model>_body.xml */
+    plant_body_slot bslot[SCEN_OBST_MAX];
+    uint32_t body_mask; /* obstacle slots that are body regions in this scenario */
     int qadr[PLANT_NJ], dofadr[PLANT_NJ], act[PLANT_NJ];
     int body[PLANT_LINKS]; /* MuJoCo body of link 0..7, [8] payload */
     int flange_site;
@@ -51,6 +58,51 @@ static int find_id(const mjModel *m, int type, const char *name, char *err, size
     return id;
 }
 
+/* Every id the plant uses, from model m (the plain model or its body-region variant, whose
+ * extra bodies come after all others, so the ids are the same). 0, or -1 with err. */
+static int bind(plant *p, const mjModel *m, const char *model_path, char *err, size_t err_len)
+{
+    if (m->nu != (int)PLANT_NJ) {
+        snprintf(err, err_len, "%s: expected 7 motors, got %d", model_path, m->nu);
+        return -1;
+    }
+    char name[32];
+    for (uint32_t j = 0; j < PLANT_NJ; j++) {
+        snprintf(name, sizeof name, "A%u", (unsigned)j + 1u);
+        const int jid = mj_name2id(m, mjOBJ_JOINT, name);
+        const int aid = mj_name2id(m, mjOBJ_ACTUATOR, name);
+        if (jid < 0 || aid < 0 || m->actuator_trnid[2 * aid] != jid) {
+            snprintf(err, err_len, "%s: joint and motor '%s' missing or not paired", model_path,
+                     name);
+            return -1;
+        }
+        p->qadr[j] = m->jnt_qposadr[jid];
+        p->dofadr[j] = m->jnt_dofadr[jid];
+        p->act[j] = aid;
+        p->tau_max[j] = m->actuator_ctrlrange[2 * aid + 1];
+    }
+    for (uint32_t l = 0; l < PLANT_LINKS; l++) {
+        if (l < 8u)
+            snprintf(name, sizeof name, "link%u", (unsigned)l);
+        else
+            snprintf(name, sizeof name, "payload");
+        if ((p->body[l] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0) return -1;
+    }
+    if ((p->flange_site = find_id(m, mjOBJ_SITE, "flange", err, err_len)) < 0) return -1;
+    for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
+        snprintf(name, sizeof name, "obs%u", (unsigned)k);
+        if ((p->obs_body[k] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0 ||
+            (p->obs_geom[k] = find_id(m, mjOBJ_GEOM, name, err, err_len)) < 0)
+            return -1;
+        p->obs_mocap[k] = m->body_mocapid[p->obs_body[k]];
+        if (p->obs_mocap[k] < 0) {
+            snprintf(err, err_len, "%s: obstacle body '%s' is not a mocap body", model_path, name);
+            return -1;
+        }
+    }
+    return sens_model_init(&p->sm, m, err, (uint32_t)err_len) ? -1 : 0;
+}
+
 plant *plant_open(const char *model_path, char *err, size_t err_len)
 {
     char merr[512] = "";
@@ -65,59 +117,29 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
         snprintf(err, err_len, "out of memory");
         return NULL;
     }
-    p->m = m;
+    p->m = p->m_plain = m;
     if (m->nq != (int)PLANT_NJ || m->nv != (int)PLANT_NJ || m->nu != (int)PLANT_NJ) {
         snprintf(err, err_len, "%s: expected 7 hinge joints and 7 motors, got nq %d nv %d nu %d",
                  model_path, m->nq, m->nv, m->nu);
         goto fail;
     }
-    char name[32];
-    for (uint32_t j = 0; j < PLANT_NJ; j++) {
-        snprintf(name, sizeof name, "A%u", (unsigned)j + 1u);
-        const int jid = mj_name2id(m, mjOBJ_JOINT, name);
-        const int aid = mj_name2id(m, mjOBJ_ACTUATOR, name);
-        if (jid < 0 || aid < 0 || m->actuator_trnid[2 * aid] != jid) {
-            snprintf(err, err_len, "%s: joint and motor '%s' missing or not paired", model_path,
-                     name);
-            goto fail;
-        }
-        p->qadr[j] = m->jnt_qposadr[jid];
-        p->dofadr[j] = m->jnt_dofadr[jid];
-        p->act[j] = aid;
-        p->tau_max[j] = m->actuator_ctrlrange[2 * aid + 1];
-    }
-    for (uint32_t l = 0; l < PLANT_LINKS; l++) {
-        if (l < 8u)
-            snprintf(name, sizeof name, "link%u", (unsigned)l);
-        else
-            snprintf(name, sizeof name, "payload");
-        if ((p->body[l] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0) goto fail;
-    }
-    if ((p->flange_site = find_id(m, mjOBJ_SITE, "flange", err, err_len)) < 0) goto fail;
-    for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
-        snprintf(name, sizeof name, "obs%u", (unsigned)k);
-        if ((p->obs_body[k] = find_id(m, mjOBJ_BODY, name, err, err_len)) < 0 ||
-            (p->obs_geom[k] = find_id(m, mjOBJ_GEOM, name, err, err_len)) < 0)
-            goto fail;
-        p->obs_mocap[k] = m->body_mocapid[p->obs_body[k]];
-        if (p->obs_mocap[k] < 0) {
-            snprintf(err, err_len, "%s: obstacle body '%s' is not a mocap body", model_path, name);
-            goto fail;
-        }
-    }
+    if (bind(p, m, model_path, err, err_len)) goto fail;
     const int pb = p->body[8];
     p->payload_mass0 = m->body_mass[pb];
     for (int i = 0; i < 3; i++) p->payload_inertia0[i] = m->body_inertia[3 * pb + i];
-    if (sens_model_init(&p->sm, m, err, (uint32_t)err_len)) goto fail;
-    p->d = mj_makeData(m);
+    p->d = p->d_plain = mj_makeData(m);
     if (!p->d) {
         snprintf(err, err_len, "mj_makeData failed");
         goto fail;
     }
     scen_defaults(&p->sc);
     p->cull_on = 1;
+    const size_t n = strlen(model_path);
+    const int cut = n > 4 && !strcmp(model_path + n - 4, ".xml") ? (int)(n - 4) : (int)n;
+    snprintf(p->body_path, sizeof p->body_path, "%.*s_body.xml", cut, model_path);
     return p;
 fail:
+    mj_deleteData(p->d_plain);
     mj_deleteModel(m);
     free(p);
     return NULL;
@@ -126,9 +148,56 @@ fail:
 void plant_close(plant *p)
 {
     if (!p) return;
-    mj_deleteData(p->d);
-    mj_deleteModel(p->m);
+    mj_deleteData(p->d_plain);
+    mj_deleteModel(p->m_plain);
+    mj_deleteData(p->d_body);
+    mj_deleteModel(p->m_body);
     free(p);
+}
+
+/* The model a scenario runs on: the plain one unless an obstacle is a body region (then the
+ * variant with the surrogates, loaded on first use). Ids rebound when the model changes. */
+static int select_model(plant *p, const scen_scenario *sc, char *err, size_t err_len)
+{
+    uint32_t mask = 0;
+    for (uint32_t k = 0; k < sc->n_obst && k < SCEN_OBST_MAX; k++)
+        if (sc->obst[k].shape != SCEN_SHAPE_NONE && sc->obst[k].body_region > 0) mask |= 1u << k;
+    mjModel *want = p->m_plain;
+    if (mask) {
+        if (!p->m_body) {
+            char merr[512] = "";
+            mjModel *mb = mj_loadXML(p->body_path, NULL, merr, sizeof merr);
+            if (!mb) {
+                snprintf(err, err_len, "%s (body-region model): %s", p->body_path, merr);
+                return -1;
+            }
+            mjData *db = mj_makeData(mb);
+            if (!db) {
+                mj_deleteModel(mb);
+                snprintf(err, err_len, "mj_makeData failed");
+                return -1;
+            }
+            p->m_body = mb;
+            p->d_body = db;
+            for (uint32_t k = 0; k < SCEN_OBST_MAX; k++)
+                if (plant_body_bind(mb, k, &p->bslot[k], err, err_len)) return -1;
+        }
+        want = p->m_body;
+    }
+    if (want != p->m) {
+        if (bind(p, want, want == p->m_body ? p->body_path : "model", err, err_len)) return -1;
+        p->m = want;
+        p->d = want == p->m_body ? p->d_body : p->d_plain;
+    }
+    p->body_mask = mask;
+    return 0;
+}
+
+/* World direction r in the frame of a body at orientation q (unit quaternion): R(q)^T r. */
+static void to_local(const double q[4], const double r[3], double out[3])
+{
+    double qc[4] = {q[0], -q[1], -q[2], -q[3]};
+    mju_rotVecQuat(out, r, qc);
 }
 
 /* Bounding radius of a primitive, as MuJoCo's compiler computes geom_rbound. */
@@ -202,6 +271,8 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
             return -1;
         }
     }
+    if (select_model(p, sc, err, err_len)) return -1;
+    m = p->m;
     p->sc = *sc;
 
     /* The payload the controller does not know about. */
@@ -222,7 +293,26 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
         const int g = p->obs_geom[k];
         const scen_obstacle *o = &sc->obst[k];
-        const bool used = k < sc->n_obst && o->shape != SCEN_SHAPE_NONE;
+        const bool body = (p->body_mask >> k) & 1u;
+        const bool used = k < sc->n_obst && o->shape != SCEN_SHAPE_NONE && !body;
+        if (p->m == p->m_body && !body) plant_body_disable(m, &p->bslot[k]);
+        if (body) { /* the surrogate's skin takes the obstacle's shape; obs<k> stays off */
+            const plant_body_slot *bs = &p->bslot[k];
+            double q[4], dir[3], loc[3];
+            euler_xyz_to_quat(o->euler_deg, q);
+            mju_copy3(dir, o->recoil_dir);
+            mju_normalize3(dir);
+            to_local(q, dir, loc);
+            plant_body_configure(m, bs, &BODY_REGIONS[o->body_region - 1],
+                                 o->contact == SCEN_CONTACT_CLAMPED, loc);
+            const int sg = bs->skin_geom;
+            m->geom_type[sg] = o->shape;
+            for (int i = 0; i < 3; i++) m->geom_size[3 * sg + i] = o->size_m[i];
+            m->geom_rbound[sg] = geom_rbound(o->shape, o->size_m);
+            geoms[n_active] = sg;
+            mats[n_active] = o->material;
+            n_active++;
+        }
         m->geom_contype[g] = 0;
         m->geom_conaffinity[g] = used ? 1 : 0;
         m->geom_group[g] = used ? 1 : 5;
@@ -247,7 +337,19 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     mj_setConst(m, d); /* derived model constants after the payload change (uses d as scratch) */
     mj_resetData(m, d);
     for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
-        const bool used = k < sc->n_obst && sc->obst[k].shape != SCEN_SHAPE_NONE;
+        const bool body = (p->body_mask >> k) & 1u;
+        const bool used = k < sc->n_obst && sc->obst[k].shape != SCEN_SHAPE_NONE && !body;
+        if (p->m == p->m_body) {
+            const plant_body_slot *bs = &p->bslot[k];
+            double *ap = d->mocap_pos + 3 * bs->anchor_mocap;
+            if (body) {
+                mju_copy3(ap, sc->obst[k].pos_m);
+                euler_xyz_to_quat(sc->obst[k].euler_deg, d->mocap_quat + 4 * bs->anchor_mocap);
+                plant_body_hold_gravity(m, d, bs);
+            } else {
+                ap[0] = 0.0, ap[1] = 0.0, ap[2] = -10.0;
+            }
+        }
         double *mp = d->mocap_pos + 3 * p->obs_mocap[k];
         if (used) {
             obstacle_pos(&sc->obst[k], 0.0, mp);
@@ -303,7 +405,8 @@ static int32_t robot_link(const plant *p, int body)
 static int32_t world_of(const plant *p, int geom)
 {
     for (uint32_t k = 0; k < SCEN_OBST_MAX; k++)
-        if (p->obs_geom[k] == geom) return (int32_t)k;
+        if (p->obs_geom[k] == geom || (((p->body_mask >> k) & 1u) && p->bslot[k].skin_geom == geom))
+            return (int32_t)k;
     return PLANT_WORLD_FLOOR; /* the only other world geom */
 }
 
@@ -313,7 +416,9 @@ static void measure_contacts(plant *p, double dt_s)
 {
     const mjModel *m = p->m;
     mjData *d = p->d;
-    mjtNum qfrc_ext[PLANT_NJ] = {0};
+    /* nv: the arm's 7, and the surrogates' after them in the body-region model */
+    mjtNum qfrc_ext[PLANT_NV_MAX] = {0};
+    assert(m->nv <= (int)PLANT_NV_MAX);
     double fmax = 0.0, fsum = 0.0;
     uint32_t n = 0;
     for (int i = 0; i < d->ncon; i++) {
@@ -333,15 +438,23 @@ static void measure_contacts(plant *p, double dt_s)
         mju_copy3(pos, c->pos);
         mj_applyFT(m, d, fw, zero3, pos, rbody, qfrc_ext);
         const double f = mju_norm3(fw);
-        fsum += f;
+        const int32_t w = world_of(p, l1 >= 0 ? c->geom2 : c->geom1);
+        /* a body region's force is its spring's, added once below (the load cell) */
+        if (w < 0 || !((p->body_mask >> w) & 1u)) fsum += f;
         n++;
         if (f >= fmax) {
             fmax = f;
             mju_copy3(p->ct.point_m, c->pos);
             p->ct.link = l1 >= 0 ? l1 : l2;
-            p->ct.world = world_of(p, l1 >= 0 ? c->geom2 : c->geom1);
+            p->ct.world = w;
         }
     }
+    double fbody = 0.0;
+    for (uint32_t k = 0; k < SCEN_OBST_MAX; k++)
+        if ((p->body_mask >> k) & 1u) fbody += fabs(plant_body_spring_force(m, d, &p->bslot[k]));
+    fsum += fbody;
+    p->ct.body_force_n = fbody;
+    if (fbody > p->ct.body_peak_force_n) p->ct.body_peak_force_n = fbody;
     if (n == 0u) {
         p->ct.link = -1;
         p->ct.world = PLANT_WORLD_NONE;
@@ -385,7 +498,9 @@ void plant_step(plant *p)
         if (s + 1 == PLANT_SUBSTEPS) measure_torques(p);
         move_obstacles(p, d->time);
         /* Collision detection only where a contact is possible (sim/plant/plant_cull.h). */
-        if (!p->cull_on || plant_cull_contact_possible(&p->cull, m, d)) {
+        /* no cull while a body region is in the scene: its skin moves on its own joints,
+         * which the cull's motion bound (the arm's) does not cover */
+        if (!p->cull_on || p->body_mask || plant_cull_contact_possible(&p->cull, m, d)) {
             p->m->opt.disableflags &= ~mjDSBL_CONTACT;
         } else {
             p->m->opt.disableflags |= mjDSBL_CONTACT;

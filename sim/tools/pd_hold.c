@@ -1,5 +1,6 @@
 #include "sim/tools/pd_hold.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -51,6 +52,8 @@ void pd_reference(const pd_data *pd, const scen_file *sf, double t_s, double ref
     memcpy(ref, a, sizeof a);
 }
 
+#define PD_NV_MAX 64u /* dofs of the largest model (the arm's 7 and 8 surrogates' 2 each) */
+
 void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_file *sf,
                double tau_nm[PLANT_NJ])
 {
@@ -71,20 +74,23 @@ void pd_torque(pd_data *pd, const pd_settings *s, const plant *p, const scen_fil
         pd->err_max = fmax(pd->err_max, e);
         return;
     }
-    /* Cartesian: translational Jacobian of the flange site (3 x 7, row-major). */
-    mjtNum jp[3 * PLANT_NJ];
+    /* Cartesian: translational Jacobian of the flange site (3 x nv, row-major; the arm's dofs
+     * come first, the body-region model adds its surrogates' after them). */
+    mjtNum jp[3 * PD_NV_MAX];
+    assert(m->nv <= (int)PD_NV_MAX);
+    const uint32_t nv = (uint32_t)m->nv;
     mj_jacSite(m, d, jp, NULL, plant_mj_flange_site(p));
     const mjtNum *x = d->site_xpos + 3 * plant_mj_flange_site(p);
     double f[3], e2 = 0.0;
     for (int i = 0; i < 3; i++) {
         double xd = 0.0;
-        for (uint32_t j = 0; j < PLANT_NJ; j++) xd += jp[i * PLANT_NJ + j] * st.qd_rad_s[j];
+        for (uint32_t j = 0; j < PLANT_NJ; j++) xd += jp[i * nv + j] * st.qd_rad_s[j];
         f[i] = s->kx_n_m * (ref[i] - x[i]) - s->dx_n_s_m * xd;
         e2 += (ref[i] - x[i]) * (ref[i] - x[i]);
     }
     pd->err_max = fmax(pd->err_max, sqrt(e2));
     for (uint32_t j = 0; j < PLANT_NJ; j++) {
-        for (int i = 0; i < 3; i++) tau_nm[j] += jp[i * PLANT_NJ + j] * f[i];
+        for (int i = 0; i < 3; i++) tau_nm[j] += jp[i * nv + j] * f[i];
         tau_nm[j] += s->kn_nm_rad * (sf->world.q0_rad[j] - st.q_rad[j]);
     }
 }

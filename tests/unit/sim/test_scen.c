@@ -370,6 +370,39 @@ static void test_sensor_fault_by_set(void **state)
     "(controller: impedance, controller, trajectory; world: scenario, robot, sensors, " \
     "obstacle0..obstacle7, sensor_fault0..sensor_fault3)"
 
+/* [obstacleN] body_region, contact, recoil_dir: from the file and by --set; bad values name
+ * the file, the line and what is admitted; contact and recoil_dir need a body region. */
+static void test_body_region_keys(void **state)
+{
+    (void)state;
+    static const char base[] = GOOD
+        "[obstacle0]\nshape = sphere\nsize_m = 0.04\npos_m = 0.8 0 0.4\n";
+    char path[32], text[512];
+    snprintf(text, sizeof text,
+             "%sbody_region = lower_arm\ncontact = clamped\nrecoil_dir = 1 0 0\n", base);
+    if (load_text(text, path)) fail_msg("%s", err);
+    assert_int_equal(sf.world.obst[0].body_region, 2); /* BODY_REGION_NAMES[2] */
+    assert_int_equal(sf.world.obst[0].contact, SCEN_CONTACT_CLAMPED);
+    assert_near(sf.world.obst[0].recoil_dir[0], 1.0, 0.0);
+    /* by --set, and the default contact is transient */
+    const char *const sets[] = {"obstacle0.body_region=hand", "obstacle0.recoil_dir=0 -1 0"};
+    if (load_text_sets(base, path, sets, 2)) fail_msg("%s", err);
+    assert_int_equal(sf.world.obst[0].body_region, 1);
+    assert_int_equal(sf.world.obst[0].contact, SCEN_CONTACT_TRANSIENT);
+    assert_near(sf.world.obst[0].recoil_dir[1], -1.0, 0.0);
+    snprintf(text, sizeof text, "%sbody_region = foot\n", base);
+    expect_error_at(text, NULL, 0, 10,
+                    "'foot' is not one of the admitted names (none, hand, "
+                    "lower_arm, upper_arm, chest,");
+    snprintf(text, sizeof text, "%sbody_region = hand\nrecoil_dir = 1 0 0\ncontact = soft\n", base);
+    expect_error_at(text, NULL, 0, 12,
+                    "'soft' is not one of the admitted names (transient, clamped)");
+    snprintf(text, sizeof text, "%scontact = clamped\n", base);
+    expect_error_at(text, NULL, 0, 0, "[obstacle0] contact: only for a body-region obstacle");
+    snprintf(text, sizeof text, "%sbody_region = chest\n", base);
+    expect_error_at(text, NULL, 0, 0, "[obstacle0] body_region chest needs recoil_dir");
+}
+
 static void test_set_reaches_each_owner(void **state)
 {
     (void)state;
@@ -490,6 +523,7 @@ int main(void)
         cmocka_unit_test(test_sensor_fault_sections),
         cmocka_unit_test(test_sensor_fault_bad_input_named),
         cmocka_unit_test(test_sensor_fault_by_set),
+        cmocka_unit_test(test_body_region_keys),
         cmocka_unit_test(test_set_reaches_each_owner),
         cmocka_unit_test(test_unknown_section_names_both_owners),
         cmocka_unit_test(test_file_line_in_either_owner),
