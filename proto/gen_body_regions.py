@@ -24,7 +24,7 @@ def main(argv):
         return 1
     out = [
         "/* Generated from proto/body_regions.json by proto/gen_body_regions.py. Do not edit. */",
-        "#ifndef BODY_REGIONS_H", "#define BODY_REGIONS_H", "",
+        "#ifndef BODY_REGIONS_H", "#define BODY_REGIONS_H", "", "#include <stddef.h>", "",
         f"/* {t.source} */",
         f"#define BODY_REGION_COUNT {len(t.regions)}u",
         f"#define BODY_REGION_TRANSIENT_FACTOR {t.transient_factor!r}",

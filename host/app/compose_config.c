@@ -3,6 +3,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "body_regions.h"
+
 int app_config_load(app_config *cfg, const char *path, const char *const *sets, uint32_t n_sets,
                     char *err, size_t err_len)
 {
@@ -31,7 +33,7 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"qp_max_iter\":%d,\"safecfg\":%s,"
         "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
         "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,"
-        "\"tank_floor_j\":%g,\"pfl\":%s,\"pfl_margin\":%g,"
+        "\"tank_floor_j\":%g,\"pfl\":%s,\"pfl_margin\":%g,\"controller_body_region\":\"%s\","
         "\"payload_mass_kg\":%g,\"sensor_faults\":[",
         cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed,
         imp_mode_name(cs->imp.mode), cs->rx.collision_avoidance ? "true" : "false",
@@ -39,7 +41,7 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
         cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
         cs->imp.tank.t_min_j, cs->pfl.enabled ? "true" : "false", cs->pfl.margin,
-        sc->payload_mass_kg);
+        BODY_REGION_NAMES[cfg->sf.ctrl.body_region], sc->payload_mass_kg);
     /* [sensor_faultN] in use: plant-side sensor faults of this run */
     static const char *const KIND[] = {"none", "stuck_tof", "stuck_cap"};
     const char *sep = "";

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "body_regions.h"
 #include "common/ini_keys.h"
 
 static const char *const IMP_NAMES[] = {"variable", "constant_high", "constant_low", NULL};
@@ -24,6 +25,7 @@ static const ini_keys_def KEYS_CONTROLLER[] = {
     {"qp_max_iter", IK_U32, HC(qp_max_iter), 1, 0, 0.0, 1000.0, NULL},
     {"pfl", IK_BOOL, HC(pfl), 1, 0, 0, 0, NULL},
     {"pfl_margin", IK_DBL, HC(pfl_margin), 1, 0, 0.01, 1.0, NULL},
+    {"body_region", IK_ENUM, HC(body_region), 1, 0, 0, 0, BODY_REGION_NAMES},
     {NULL, IK_DBL, 0, 0, 0, 0, 0, NULL},
 };
 static const ini_keys_def KEYS_TRAJECTORY[] = {
@@ -42,6 +44,7 @@ void host_config_defaults(host_config *c)
     c->d_near_m = 0.15;
     c->qp_max_iter = 50u; /* host/reactive's default */
     c->pfl_margin = 0.8;  /* host/pfl's default */
+    c->body_region = 1;   /* BODY_REGION_NAMES[1]: the hand, the most sensitive of the arm's */
     c->space = HOST_CONFIG_SPACE_JOINT;
 }
 
@@ -94,6 +97,12 @@ int host_config_set_key(host_config *c, const char *section, const char *key, co
 int host_config_validate(const host_config *c, char *why, size_t why_len)
 {
     const uint32_t nv = c->space == HOST_CONFIG_SPACE_JOINT ? KIN_NJ : 3u;
+    if (c->body_region < 1 || c->body_region > (int32_t)BODY_REGION_COUNT) {
+        snprintf(why, why_len,
+                 "[controller] body_region: PFL needs a body region (hand, lower_arm, ...), "
+                 "not none");
+        return -1;
+    }
     if (c->n_wp == 0) {
         snprintf(why, why_len, "[trajectory] has no waypoints (wp0 = t_s ...)");
         return -1;

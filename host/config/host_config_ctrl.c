@@ -1,6 +1,8 @@
 /* host_config -> host/ctrl: controller settings and the task plan. */
 #include "host/config/host_config.h"
 
+#include "body_regions.h"
+
 #include <stdio.h>
 
 #ifndef M_PI
@@ -16,6 +18,11 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     cs->sc.w2_gain = c->safecfg_gain;
     cs->pfl.enabled = c->pfl;
     cs->pfl.margin = c->pfl_margin;
+    if (c->body_region >= 1 && c->body_region <= (int32_t)BODY_REGION_COUNT) {
+        const body_region *r = &BODY_REGIONS[c->body_region - 1];
+        cs->pfl.region = (pfl_region){
+            .f_transient_n = r->f_transient_n, .m_h_kg = r->m_h_kg, .k_n_m = r->k_n_m};
+    }
     cs->imp.kmap.k_high_nm_rad = c->k_max_nm_rad;
     cs->imp.kmap.k_low_nm_rad = c->k_min_nm_rad;
     cs->imp.kmap.d_far_m = c->d_far_m;

@@ -96,6 +96,18 @@ static void test_pfl_keys(void **state)
     set_bad("controller", "pfl", "maybe", "not a boolean");
     assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
     assert_true(cs.pfl.enabled && cs.pfl.margin == 0.5);
+    /* the hand by default; a region of proto/body_regions.json by name, none refused */
+    assert_true(cs.pfl.region.f_transient_n == 280.0 && cs.pfl.region.m_h_kg == 0.6 &&
+                cs.pfl.region.k_n_m == 75e3);
+    set_ok("controller", "body_region", "lower_arm");
+    assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
+    assert_true(cs.pfl.region.f_transient_n == 320.0 && cs.pfl.region.m_h_kg == 2.0 &&
+                cs.pfl.region.k_n_m == 40e3);
+    set_bad("controller", "body_region", "foot", "foot");
+    set_ok("controller", "body_region", "none");
+    set_ok("trajectory", "space", "joint");
+    assert_int_equal(host_config_validate(&hc, why, sizeof why), -1);
+    assert_non_null(strstr(why, "body_region"));
 }
 
 static void test_other_sections_are_not_mine(void **state)
