@@ -42,7 +42,9 @@ $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/p
 # The host's kinematics (host/kin, KIN_SRCS) against MuJoCo: FK to 1e-6 m, gravity.
 ifneq ($(KIN_SRCS),)
 $(eval $(call c_unit_test,test_sim_kin,tests/unit/sim/test_kin_vs_mujoco.c $(XRNG_SRCS) $(KIN_SRCS),$(MUJOCO_LIBS)))
-SIM_KIN_TEST := $(BUILD)/tests/test_sim_kin
+# The robot itself against the two-body closed form of ISO/TS 15066 Annex A (issue 13 item 2).
+$(eval $(call c_unit_test,test_sim_body_region_robot,tests/unit/sim/test_body_region_robot.c $(SIM_SRCS) $(KIN_SRCS),$(SIM_LIBS)))
+SIM_KIN_TEST := $(BUILD)/tests/test_sim_kin $(BUILD)/tests/test_sim_body_region_robot
 endif
 
 .PHONY: bench-plant sim
