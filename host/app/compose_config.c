@@ -33,14 +33,15 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         "\"impedance_mode\":\"%s\",\"collision_avoidance\":%s,\"qp_max_iter\":%d,\"safecfg\":%s,"
         "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
         "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,"
-        "\"tank_floor_j\":%g,\"pfl\":%s,\"pfl_margin\":%g,\"controller_body_region\":\"%s\","
+        "\"tank_floor_j\":%g,\"pfl\":%s,\"pfl_margin\":%g,\"pfl_distance_m\":%g,\"controller_body_"
+        "region\":\"%s\","
         "\"payload_mass_kg\":%g,\"sensor_faults\":[",
         cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed,
         imp_mode_name(cs->imp.mode), cs->rx.collision_avoidance ? "true" : "false",
         (int)cs->rx.qp.max_iter, cs->sc.enabled ? "true" : "false", cs->imp.kmap.k_high_nm_rad,
         cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
         cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
-        cs->imp.tank.t_min_j, cs->pfl.enabled ? "true" : "false", cs->pfl.margin,
+        cs->imp.tank.t_min_j, cs->pfl.enabled ? "true" : "false", cs->pfl.margin, cs->pfl.d_m,
         BODY_REGION_NAMES[cfg->sf.ctrl.body_region], sc->payload_mass_kg);
     /* [sensor_faultN] in use: plant-side sensor faults of this run */
     static const char *const KIND[] = {"none", "stuck_tof", "stuck_cap"};
@@ -58,6 +59,24 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
                  (unsigned long)f->cap_counts);
         sep = ",";
     }
-    const size_t used = strlen(buf);
+    /* [obstacleN] in use, with the ISO/TS 15066 body region each one is ("none": an object,
+     * not a person), which tools/report judges the contact against */
+    size_t used = strlen(buf);
+    if (used < len) snprintf(buf + used, len - used, "],\"obstacles\":[");
+    sep = "";
+    for (uint32_t k = 0; k < sc->n_obst && k < SCEN_OBST_MAX; k++) {
+        const scen_obstacle *o = &sc->obst[k];
+        used = strlen(buf);
+        if (o->shape == SCEN_SHAPE_NONE || used >= len) continue;
+        const int32_t r = o->body_region >= 0 && o->body_region <= (int32_t)BODY_REGION_COUNT
+                              ? o->body_region
+                              : 0;
+        snprintf(buf + used, len - used,
+                 "%s{\"section\":\"obstacle%u\",\"body_region\":\"%s\",\"contact\":\"%s\"}", sep,
+                 (unsigned)k, BODY_REGION_NAMES[r],
+                 o->contact == SCEN_CONTACT_CLAMPED ? "clamped" : "transient");
+        sep = ",";
+    }
+    used = strlen(buf);
     if (used < len) snprintf(buf + used, len - used, "]}");
 }

@@ -401,7 +401,7 @@ int main(int argc, char **argv)
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
 
-    static char settings_json[2048];
+    static char settings_json[4096]; /* every key, 8 obstacles and 4 sensor faults: < 3 KiB */
     app_config_json(&cfg, settings_json, sizeof settings_json);
     const publish_run_info ri = {
         .scenario = cfg.sf.world.name, .seed = cfg.sf.world.seed, .settings_json = settings_json};

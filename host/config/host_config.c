@@ -25,6 +25,7 @@ static const ini_keys_def KEYS_CONTROLLER[] = {
     {"qp_max_iter", IK_U32, HC(qp_max_iter), 1, 0, 0.0, 1000.0, NULL},
     {"pfl", IK_BOOL, HC(pfl), 1, 0, 0, 0, NULL},
     {"pfl_margin", IK_DBL, HC(pfl_margin), 1, 0, 0.01, 1.0, NULL},
+    {"pfl_distance_m", IK_DBL, HC(pfl_distance_m), 1, 0, 0.0, 1.0, NULL},
     {"body_region", IK_ENUM, HC(body_region), 1, 0, 0, 0, BODY_REGION_NAMES},
     {NULL, IK_DBL, 0, 0, 0, 0, 0, NULL},
 };
@@ -43,8 +44,9 @@ void host_config_defaults(host_config *c)
     c->d_far_m = 0.30;
     c->d_near_m = 0.15;
     c->qp_max_iter = 50u; /* host/reactive's default */
-    c->pfl_margin = 0.8;  /* host/pfl's default */
-    c->body_region = 1;   /* BODY_REGION_NAMES[1]: the hand, the most sensitive of the arm's */
+    c->pfl_margin = 0.8;  /* host/pfl's defaults */
+    c->pfl_distance_m = 0.6;
+    c->body_region = 1; /* BODY_REGION_NAMES[1]: the hand, the most sensitive of the arm's */
     c->space = HOST_CONFIG_SPACE_JOINT;
 }
 

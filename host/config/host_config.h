@@ -50,6 +50,7 @@ typedef struct {
     uint32_t qp_max_iter;     /* step bound of each reactive QP (host/reactive) */
     bool pfl;                 /* power and force limiting: approach speed limits (host/pfl) */
     double pfl_margin;        /* fraction of the body region's transient force limit */
+    double pfl_distance_m;    /* PFL limits closest points nearer than this */
     int32_t body_region;      /* the region PFL sizes speeds for: index of BODY_REGION_NAMES
                                  (proto/body_regions.json; 0 "none" is refused) */
 

@@ -18,6 +18,7 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     cs->sc.w2_gain = c->safecfg_gain;
     cs->pfl.enabled = c->pfl;
     cs->pfl.margin = c->pfl_margin;
+    cs->pfl.d_m = c->pfl_distance_m;
     if (c->body_region >= 1 && c->body_region <= (int32_t)BODY_REGION_COUNT) {
         const body_region *r = &BODY_REGIONS[c->body_region - 1];
         cs->pfl.region = (pfl_region){

@@ -34,25 +34,33 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
     return (int)imp_init(&cd->imp, &cs->imp, err, err_len);
 }
 
-/* Rows of (3): one per link whose closest obstacle is inside the influence distance, each with
- * its PFL speed limit from the effective mass at that point (M: the mass matrix at the measured
- * q, where perception found the point). */
+/* Rows of (3): one per link whose closest obstacle is inside the influence distance (or, with
+ * PFL, inside pfl.d_m), each with its PFL speed limit from the effective mass at that point
+ * (M: the mass matrix at the measured q, where perception found the point) and the point's
+ * measured approach speed (qd_rad_s). */
 static void fill_obstacles(const ctrl_model *cm, const ctrl_settings *cs, const perc_result *pr,
-                           const double mass[KIN_NJ][KIN_NJ], rx_input *in)
+                           const double mass[KIN_NJ][KIN_NJ], const double qd_rad_s[KIN_NJ],
+                           rx_input *in)
 {
     in->n_obs = 0;
     in->has_v_limit = cs->pfl.enabled;
     for (uint32_t l = 0; l < KIN_NJ && in->n_obs < RX_OBS_MAX; l++) {
         const perc_link_closest *c = &pr->link[l];
-        if (!c->valid || !(c->dist_m < cs->rx.d_influence_m)) continue;
+        const bool near_pfl = cs->pfl.enabled && c->dist_m < cs->pfl.d_m;
+        if (!c->valid || !(c->dist_m < cs->rx.d_influence_m || near_pfl)) continue;
         const int32_t k = in->n_obs++;
         in->dist_m[k] = c->dist_m;
         memcpy(in->s_hat[k], c->s_hat, sizeof in->s_hat[k]);
         memcpy(in->Jc[k], c->jc, sizeof in->Jc[k]);
-        in->v_limit_m_s[k] = cs->pfl.enabled
-                                 ? pfl_speed_limit(
-                                       &cs->pfl, kin_effective_mass(cm->km, mass, c->jc, c->s_hat))
-                                 : INFINITY;
+        in->v_limit_m_s[k] = INFINITY;
+        if (near_pfl) {
+            const double v_max = pfl_speed_limit(&cs->pfl,
+                                                 kin_effective_mass(cm->km, mass, c->jc, c->s_hat));
+            double v = 0.0; /* measured approach speed of the point */
+            for (uint32_t i = 0; i < 3; i++)
+                for (uint32_t j = 0; j < KIN_NJ; j++) v += c->s_hat[i] * c->jc[i][j] * qd_rad_s[j];
+            in->v_limit_m_s[k] = pfl_command_limit(v_max, v);
+        }
     }
     in->has_ja = pr->nearest_link != 0;
     memcpy(in->Ja, pr->ja, sizeof in->Ja);
@@ -88,7 +96,7 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
      * of the QP rows, the effective mass, and the impedance law's damping. */
     double mass[KIN_NJ][KIN_NJ];
     kin_mass_matrix(cm->km, &cd->d, mass);
-    fill_obstacles(cm, cs, &cd->closest, (const double(*)[KIN_NJ])mass, rx);
+    fill_obstacles(cm, cs, &cd->closest, (const double(*)[KIN_NJ])mass, in->qd_rad_s, rx);
     /* Safe configuration (12): m_c and J_mc at the nearest link's anticipated contact. */
     sc_settings on = cs->sc;
     on.enabled = 1;

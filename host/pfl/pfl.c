@@ -8,7 +8,8 @@ void pfl_settings_default(pfl_settings *s)
 {
     *s = (pfl_settings){.enabled = false,
                         .region = {.f_transient_n = 280.0, .m_h_kg = 0.6, .k_n_m = 75e3},
-                        .margin = 0.8};
+                        .margin = 0.8,
+                        .d_m = 0.6};
 }
 
 double pfl_reduced_mass(double m_r_kg, double m_h_kg)
@@ -29,4 +30,10 @@ double pfl_speed_limit(const pfl_settings *s, double m_r_kg)
     assert(s->margin > 0.0 && s->margin <= 1.0 && s->region.k_n_m > 0.0);
     const double mu = pfl_reduced_mass(isfinite(m_r_kg) ? m_r_kg : INFINITY, s->region.m_h_kg);
     return s->margin * s->region.f_transient_n / sqrt(mu * s->region.k_n_m);
+}
+
+double pfl_command_limit(double v_max_m_s, double v_meas_m_s)
+{
+    const double excess = v_meas_m_s - v_max_m_s;
+    return excess > 0.0 ? v_max_m_s - excess : v_max_m_s;
 }

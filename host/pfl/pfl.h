@@ -30,9 +30,13 @@ typedef struct {
     bool enabled;      /* off: no speed limit (INFINITY) */
     pfl_region region; /* the body region the robot may meet */
     double margin;     /* fraction of the transient limit the speed is sized for, (0, 1] */
+    double d_m;        /* the limit applies to closest points nearer than this; beyond the
+                          impedance map's d_far, so that the robot slows while it is still
+                          stiff enough to be slowed (a softened robot coasts) */
 } pfl_settings;
 
-/* Off; the hand of ISO/TS 15066 Table A.2 / A.3 (280 N transient, 0.6 kg, 75 N/mm); margin 0.8. */
+/* Off; the hand of ISO/TS 15066 Table A.2 / A.3 (280 N transient, 0.6 kg, 75 N/mm); margin 0.8;
+ * within 0.6 m. */
 void pfl_settings_default(pfl_settings *s);
 
 /* mu = (1/m_h + 1/m_r)^-1 (kg); m_r = INFINITY gives m_h. */
@@ -45,5 +49,11 @@ double pfl_peak_force(double v_m_s, double mu_kg, double k_n_m);
  * INFINITY when s is off. A non-finite or non-positive m_r_kg is taken as INFINITY (the
  * heaviest robot: the lowest speed). */
 double pfl_speed_limit(const pfl_settings *s, double m_r_kg);
+
+/* The bound for the commanded approach speed, given the limit v_max and the point's measured
+ * approach speed v_meas: v_max while the point is not faster than that; when it is (a compliant
+ * robot lags its command, and carries the momentum it had), v_max - (v_meas - v_max), so the
+ * impedance's damper brakes it back toward v_max. Never above v_max. */
+double pfl_command_limit(double v_max_m_s, double v_meas_m_s);
 
 #endif

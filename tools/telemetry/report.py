@@ -129,7 +129,49 @@ def _effective_mass(log, states):
     return out
 
 
-def build_report(log, body_region=iso15066.DEFAULT_REGION, transient_window_s=iso15066.TRANSIENT_WINDOW_S):
+def _scene_regions(log):
+    """The body regions of the run's obstacles, from CUFF_RUN's settings ("none" left out), or
+    None when the log does not list its obstacles (written before issue 13)."""
+    runs = log.of("CUFF_RUN")
+    if not runs:
+        return None
+    try:
+        obstacles = json.loads(runs[0].settings_json).get("obstacles")
+    except ValueError:
+        return None
+    if obstacles is None:
+        return None
+    return [o["body_region"] for o in obstacles if o.get("body_region", "none") != "none"]
+
+
+def _iso_ts_15066(log, states, t0, body_region, transient_window_s):
+    """Judge the contact against the region given (--body-region), else against the body region
+    the scenario's obstacle is; a run whose obstacles are objects is not judged."""
+    if not states:
+        return None
+    t_s, force = series.t_s(states, t0), series.field(states, "contact_force_n")
+    if body_region is not None:
+        out = iso15066.judge(t_s, force, body_region, transient_window_s)
+        out["body_region_source"] = "command line"
+        return out
+    regions = _scene_regions(log)
+    if regions is None:  # an older log: the region it was judged against then
+        out = iso15066.judge(t_s, force, iso15066.DEFAULT_REGION, transient_window_s)
+        out["body_region_source"] = "default (the log does not list its obstacles)"
+        return out
+    if not regions:
+        return {"body_region": None, "body_region_source": "scenario", "pass": None,
+                "not_judged": ["not a body region: the run's obstacles are objects, not a person "
+                               "(give --body-region to judge the contact as one)"]}
+    out = iso15066.judge(t_s, force, regions[0], transient_window_s)
+    out["body_region_source"] = "scenario"
+    if len(set(regions)) > 1:
+        out["not_judged"].append(f"the other body regions of the scene ({', '.join(sorted(set(regions[1:])))}): "
+                                 "the contact force is not told apart per obstacle")
+    return out
+
+
+def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WINDOW_S):
     """The summary dictionary of one decoded log."""
     t0, t1 = series.start_utime(log), series.end_utime(log)
     run = _run_info(log)
@@ -166,8 +208,7 @@ def build_report(log, body_region=iso15066.DEFAULT_REGION, transient_window_s=is
         "faults": _faults(log, t0),
         "cycle_time_us": _cycle_time(log, run["mode"]),
         "qp": _qp(log),
-        "iso_ts_15066": (iso15066.judge(series.t_s(states, t0), force, body_region, transient_window_s)
-                         if states else None),
+        "iso_ts_15066": _iso_ts_15066(log, states, t0, body_region, transient_window_s),
     }
 
 
@@ -176,8 +217,9 @@ def main(argv=None):
                                  epilog="\n\n".join(__doc__.split("\n\n")[2:]),
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("logs", nargs="+", metavar="LOG", help="LCM log written by robot-host (--lcm file://...)")
-    ap.add_argument("--body-region", default=iso15066.DEFAULT_REGION, choices=sorted(iso15066.BODY_REGIONS),
-                    help="ISO/TS 15066 Annex A body region for the contact judgement (default: hand)")
+    ap.add_argument("--body-region", default=None, choices=sorted(iso15066.BODY_REGIONS),
+                    help="ISO/TS 15066 Annex A body region to judge the contact against (default: the "
+                         "body region the scenario's obstacle is; obstacles that are objects are not judged)")
     ap.add_argument("--transient-window-s", type=float, default=iso15066.TRANSIENT_WINDOW_S,
                     help="contact longer than this counts as quasi-static (default: %(default)s s)")
     ap.add_argument("--pretty", action="store_true", help="indent the JSON (only with a single LOG)")

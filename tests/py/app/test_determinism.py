@@ -10,7 +10,9 @@ matched the 3b24839 digests, and CUFF_QP's unchanged fields (utime, n_constraint
 active_set, iterations, slack) were equal message for message, old status 0 being mode
 exact / exact_status optimal throughout. Re-recorded for CUFF_MANIP and CUFF_RUN when issue 13
 gave manip_t its effective_mass_kg, pfl_v_max_m_s and approach_speed_m_s fields and the
-settings JSON its pfl keys and controller_body_region (PFL off by default); every other
+settings JSON its pfl keys, controller_body_region and obstacles (PFL off by default: the
+behaviour of the scenarios before it is unchanged; the five body-region scenarios recorded
+new); every other
 channel of every scenario matched before.
 
 To re-record after an intended change of behaviour (and say so in the commit):

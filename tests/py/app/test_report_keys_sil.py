@@ -11,7 +11,13 @@ report gives a key that has no check here, or a check names a key the report no 
 
 The runs (plant time; each takes well under 2 s of wall time):
   approach         2 s  towards the box, collision avoidance off: no QP rows, no contact
-  impact           4 s  runs into the box at 3.16 s: contact (ISO/TS 15066 keys all non-null)
+  impact           4 s  runs into the box at 3.16 s: contact with an object, not a person, so
+                        ISO/TS 15066 is not judged (iso_ts_15066 says "not a body region")
+  clamped_hand     4.5 s  impact's box made a hand backed rigidly (--set obstacle0.body_region=hand
+                        contact=clamped): contact held past the transient window, ISO/TS 15066
+                        judged for the scenario's hand. (Not clamp_hand.ini: its hand-sized box
+                        lies beside cuff 3's ToF rays, and the supervisor reports an implausible
+                        capacitive/ToF pair there, a false detection noted in issue 13's note.)
   moving_obstacle  3.5 s  collision avoidance on, a forearm comes to 0.124 m: QP rows bind
   stop             3.5 s  moving_obstacle with controller.qp_max_iter=0: a QP that needs a single
                         step fails, so each cycle with a binding row ends in the stop fallback
@@ -34,10 +40,15 @@ from hostrun import ROBOT_HOST, report, run_sil
 
 # name: (scenario file, plant seconds, --set overrides, what the run makes true)
 RUNS = {
-    "approach": ("approach", 2.0, (), dict(seed=1, contact=False, rows=False, stop=False)),
-    "impact": ("impact", 4.0, (), dict(seed=3, contact=True, rows=False, stop=False)),
-    "moving_obstacle": ("moving_obstacle", 3.5, (), dict(seed=5, contact=False, rows=True, stop=False)),
-    "stop": ("moving_obstacle", 3.5, ("controller.qp_max_iter=0",), dict(seed=5, contact=False, rows=True, stop=True)),
+    "approach": ("approach", 2.0, (), dict(seed=1, contact=False, rows=False, stop=False, judged=False)),
+    "impact": ("impact", 4.0, (), dict(seed=3, contact=True, rows=False, stop=False, judged=False)),
+    "clamped_hand": ("impact", 4.5, ("obstacle0.body_region=hand", "obstacle0.contact=clamped",
+                                     "obstacle0.recoil_dir=1,0,0"),
+                     dict(seed=3, contact=True, rows=False, stop=False, judged=True)),
+    "moving_obstacle": ("moving_obstacle", 3.5, (), dict(seed=5, contact=False, rows=True, stop=False,
+                                                        judged=False)),
+    "stop": ("moving_obstacle", 3.5, ("controller.qp_max_iter=0",), dict(seed=5, contact=False, rows=True, stop=True,
+                                                                        judged=False)),
 }
 DECODE = {"CUFF_ROBOT_STATE": robot_state_t, "CUFF_PROXIMITY": proximity_t, "CUFF_IMPEDANCE": impedance_t,
           "CUFF_QP": qp_t, "CUFF_CYCLE": cycle_t, "CUFF_EVENT": event_t, "CUFF_RUN": run_t,
@@ -307,8 +318,10 @@ CHECKS = {
     "qp.solve_us.max": solve_us_max_ok,
     "qp.solve_us.n": lambda v, r: v == r.n and bool((r.solve_us > 0.0).all()),  # every cycle solved and timed
     "qp.solve_us_p99": lambda v, r: v == r.rep["qp"]["solve_us"]["p99"],
-    # ISO/TS 15066 for the default body region, the hand
-    "iso_ts_15066.body_region": lambda v, r: v == "hand",
+    # ISO/TS 15066 for the body region of the scenario's obstacle (clamp_hand: the hand); the
+    # others' obstacles are objects: not judged, and the report says so
+    "iso_ts_15066.body_region": lambda v, r: v == "hand" if r.judged else v is None,
+    "iso_ts_15066.body_region_source": lambda v, r: v == "scenario",
     "iso_ts_15066.body_region_description": lambda v, r: v == "hands and fingers",
     "iso_ts_15066.source": lambda v, r: type(v) is str and v.startswith("ISO/TS 15066:2016, Annex A: Table A.2")
     and v.endswith("values as commonly published"),
@@ -329,16 +342,24 @@ CHECKS = {
     **crit("transient_force", "limit_n", HAND["transient_force_n"], "peak_force_n"),
     **crit("quasi_static_force", "limit_n", HAND["quasi_static_force_n"], "sustained_force_n"),
     **crit("transferred_energy", "limit_j", HAND["transferred_energy_j"], "transferred_energy_j"),
-    "iso_ts_15066.pass": iso_pass_ok,
-    "iso_ts_15066.not_judged": lambda v, r: type(v) is list and len(v) == 1 and v[0].startswith("pressure"),
+    "iso_ts_15066.pass": lambda v, r: iso_pass_ok(v, r) if r.judged else v is None,
+    "iso_ts_15066.not_judged": lambda v, r: type(v) is list and len(v) == 1
+    and v[0].startswith("pressure" if r.judged else "not a body region"),
 }
+# Keys of a judged contact only; the four of ISO_BOTH are in either report.
+ISO_BOTH = {f"iso_ts_15066.{k}" for k in ("body_region", "body_region_source", "pass", "not_judged")}
+JUDGED_ONLY = {k for k in CHECKS if k.startswith("iso_ts_15066.")} - ISO_BOTH
+
+
+def checked_keys(r):
+    return set(CHECKS) - (set() if r.judged else JUDGED_ONLY)
 
 
 @pytest.mark.parametrize("name", RUNS)
 def test_every_key_has_a_check(runs, name):
-    keys = set(flatten(runs[name].rep))
-    assert not keys - set(CHECKS), f"report keys without a check here: {sorted(keys - set(CHECKS))}"
-    assert not set(CHECKS) - keys, f"checks of keys the report does not give: {sorted(set(CHECKS) - keys)}"
+    keys, want = set(flatten(runs[name].rep)), checked_keys(runs[name])
+    assert not keys - want, f"report keys without a check here: {sorted(keys - want)}"
+    assert not want - keys, f"checks of keys the report does not give: {sorted(want - keys)}"
 
 
 @pytest.mark.parametrize("name", RUNS)

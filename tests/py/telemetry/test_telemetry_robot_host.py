@@ -55,7 +55,15 @@ def test_report_agrees_with_the_log(recorded):
     assert rep["peak_contact_force_n"] == pytest.approx(max(s.contact_force_n for s in d["CUFF_ROBOT_STATE"]))
     assert rep["cycle_time_us"]["source"] == "compute_us" and rep["cycle_time_us"]["n"] > 0
     assert rep["qp"]["solves"] > 0
-    assert rep["iso_ts_15066"]["body_region"] == "hand"
+    # approach's obstacle is a box, not a person: not judged against ISO/TS 15066 (issue 13)
+    assert rep["iso_ts_15066"]["body_region"] is None and rep["iso_ts_15066"]["pass"] is None
+    assert rep["iso_ts_15066"]["not_judged"][0].startswith("not a body region")
+    # asked for a region, the report judges the contact against it
+    r = subprocess.run([str(ROOT / "tools/report"), "--body-region", "lower_arm", str(recorded)],
+                       capture_output=True, text=True, timeout=120)
+    iso = json.loads(r.stdout)["iso_ts_15066"]
+    assert iso["body_region"] == "lower_arm" and iso["body_region_source"] == "command line"
+    assert iso["limits"]["transient_force_n"] == 320.0 and iso["pass"] is True
 
 
 def test_plot_draws_the_recorded_run(recorded, tmp_path):

@@ -96,6 +96,11 @@ static void test_pfl_keys(void **state)
     set_bad("controller", "pfl", "maybe", "not a boolean");
     assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
     assert_true(cs.pfl.enabled && cs.pfl.margin == 0.5);
+    assert_true(cs.pfl.d_m == 0.6);
+    set_ok("controller", "pfl_distance_m", "0.8");
+    set_bad("controller", "pfl_distance_m", "1.5", "outside [0, 1]");
+    assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
+    assert_true(cs.pfl.d_m == 0.8);
     /* the hand by default; a region of proto/body_regions.json by name, none refused */
     assert_true(cs.pfl.region.f_transient_n == 280.0 && cs.pfl.region.m_h_kg == 0.6 &&
                 cs.pfl.region.k_n_m == 75e3);

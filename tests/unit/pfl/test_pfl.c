@@ -42,11 +42,24 @@ static void test_peak_force_and_speed_limit_are_inverse(void **state)
     assert_true(pfl_speed_limit(&s, INFINITY) < pfl_speed_limit(&s, 10.0));
 }
 
+/* The command's bound: the limit while the point is not faster; below it by the excess when
+ * the compliant robot overruns its command, so its damper brakes it back. */
+static void test_command_limit(void **state)
+{
+    (void)state;
+    assert_true(pfl_command_limit(0.3, 0.1) == 0.3);
+    assert_true(pfl_command_limit(0.3, 0.3) == 0.3);
+    near(pfl_command_limit(0.3, 0.4), 0.2, 1e-15);
+    near(pfl_command_limit(0.3, 0.7), -0.1, 1e-15);   /* far too fast: back off */
+    assert_true(pfl_command_limit(0.3, -0.5) == 0.3); /* moving away: the limit */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_reduced_mass),
         cmocka_unit_test(test_peak_force_and_speed_limit_are_inverse),
+        cmocka_unit_test(test_command_limit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
