@@ -25,7 +25,7 @@ import subprocess
 import sys
 import time
 
-from . import ROOT
+from . import ROOT, pfl_table
 
 BIN = ROOT / "build" / "bin"
 SCEN = ROOT / "sim" / "scenarios"
@@ -143,10 +143,26 @@ def main(argv=None):
                 ok = False
                 continue
             sil_logs[s, m] = log
-    reports = {"hil": {}, "sil": {}}
+    reports = {"hil": {}, "sil": {}, "body_region": {}}
     for (s, m), log in sil_logs.items():
         reports["sil"][f"{s}/{m}"] = report(log)
     times["SIL sweep and its reports"] = time.monotonic() - t0
+
+    # 2b. the ISO/TS 15066 body-region scenarios x impedance mode x PFL on/off (issue 13)
+    t_body = time.monotonic()
+    (out / "sil-body").mkdir(parents=True, exist_ok=True)
+    body_rows = []
+    for s, m, p in pfl_table.runs(MODES):
+        log = out / "sil-body" / f"{s}-{m}-pfl_{p}.lcmlog"
+        r = run(pfl_table.command(BIN, SCEN, s, m, p, log, a.duration), capture_output=True, text=True)
+        if r.returncode != 0:
+            print(f"experiments: {s} {m} pfl {p}: {r.stderr.strip()}", file=sys.stderr)
+            ok = False
+            continue
+        rep = report(log)
+        reports["body_region"][f"{s}/{m}/pfl_{p}"] = rep
+        body_rows.append(pfl_table.row(s, m, p, rep, pfl_table.speeds_at_first_contact(log)))
+    times["body-region sweep and its reports"] = time.monotonic() - t_body
 
     if hil_proc is not None:
         rc = hil_proc.wait()
@@ -181,7 +197,7 @@ def main(argv=None):
                      rp["stiffness_min_nm_per_rad"], rp["tank_energy_min_j"], rp["peak_contact_force_n"],
                      rp.get("iso_ts_15066", {}).get("pass")))
     head = ("scenario", "impedance", "e_rms_free_rad", "e_max_free_rad", "min_dist_m", "K_min_Nm/rad",
-            "tank_min_J", "peak_force_N", "ISO/TS 15066 hand")
+            "tank_min_J", "peak_force_N", "ISO/TS 15066 (body region)")
     table = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     table += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in rows]
 
@@ -218,15 +234,21 @@ def main(argv=None):
                        f"mean m_c while approaching at |s| < 0.1 m: {m_on:.4f} on vs {m_off:.4f} off "
                        f"({100 * (m_on / m_off - 1):+.1f} %)"))
     claim_lines = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in claims]
+    body_table = pfl_table.table(body_rows)
+    body_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in pfl_table.claims(body_rows)]
 
     md = ["# Experiments: Ding & Thomas (ICRA 2021), measured", "",
           f"HIL runs ({', '.join(reports['hil']) or 'none'}): real cuff-node processes and robot-host on "
           f"SocketCAN, lockstep, {'natively' if hil == 'native' else 'inside the CAN VM (tools/canvm)' if hil == 'canvm' else 'skipped'}.",
           "The comparison table is the SIL lockstep sweep (robot-host --sil: the same firmware code in-process).", "",
           "## Comparison (SIL lockstep)", ""] + table + ["", "## The paper's claims", ""] + claim_lines + [
+          "", "## Contact with a human body region (ISO/TS 15066, SIL lockstep)", "",
+          "Each run judged for the body region its obstacle is; v_max and the commanded speed of the nearest "
+          "closest point and m_u just before the first contact (docs/qp.md, docs/plant.md).", ""] + body_table + [
+          ""] + body_claims + [
           "", "## Files", "", "- `report.json`: tools/report of every log (keys: docs/telemetry.md)",
           "- `figures/`: Fig. 7 (m_c vs distance, safe configuration off/on), Fig. 8 (distance, e, stiffness, tank), "
-          "free-motion accuracy", "- `hil/`, `sil/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
+          "free-motion accuracy", "- `hil/`, `sil/`, `sil-body/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
     if reports["hil"]:
         md += ["", "## HIL runs", ""]
         for s, rp in reports["hil"].items():
@@ -247,6 +269,10 @@ def main(argv=None):
     print("\n".join(table))
     print()
     print("\n".join(claim_lines))
+    print()
+    print("\n".join(body_table))
+    print()
+    print("\n".join(body_claims))
     print()
     print("experiments: time: " + ", ".join(f"{k} {v:.0f} s" for k, v in times.items()))
     print(f"experiments: summary {out / 'summary.md'}, reports {out / 'report.json'}, figures {out / 'figures'}/, "
