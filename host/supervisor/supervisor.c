@@ -11,6 +11,7 @@
 #define TOF_VALID        CUFF_PROX_N1_P0_M0_STATUS_VALID_CHOICE
 #define TOF_NO_TARGET    CUFF_PROX_N1_P0_M0_STATUS_NO_TARGET_CHOICE
 #define TOF_STUCK        CUFF_PROX_N1_P0_M0_STATUS_STUCK_CHOICE
+#define TOF_TOO_CLOSE    CUFF_PROX_N1_P0_M0_STATUS_TOO_CLOSE_CHOICE
 
 static const char *const KIND_NAMES[SUP_KIND_COUNT] = {
     "heartbeat_timeout", "frame_timeout", "crc",          "counter",     "dlc",
@@ -101,6 +102,18 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
                           uint64_t t_us)
 {
     sup_node *n = &sv->node[i];
+    /* A ToF of this cuff that sees something within cap_tof_far_mm, or something too close to
+     * range, corroborates a capacitive "near" of the other modules: an electrode senses all
+     * round, a ToF only in its narrow cone, so an object beside a module (or the body a cuff
+     * touches, which its other modules' electrodes feel) is near for one and unseen by the
+     * other. A stuck electrode with nothing around stays uncorroborated. */
+    bool corroborated = false;
+    for (uint32_t m = 0; m < modules; m++) {
+        const canrx_module *md = &cn->module[m];
+        if (md->seen && (md->tof_status == TOF_TOO_CLOSE ||
+                         (md->tof_status == TOF_VALID && md->range_mm <= sv->set.cap_tof_far_mm)))
+            corroborated = true;
+    }
     for (uint32_t m = 0; m < modules; m++) {
         const canrx_module *md = &cn->module[m];
         if (!md->seen || md->cycle == n->prev_cycle[m]) continue;
@@ -137,10 +150,12 @@ static void check_modules(supervisor *sv, uint32_t i, const canrx_node *cn, uint
             raise_fault(sv, i, SUP_STUCK_SENSOR, t_us, -1.0, d);
         }
         /* Capacitive near means something within a few cm; a ToF that sees nothing in its
-         * whole range (NO_TARGET) or something beyond cap_tof_far_mm contradicts it. */
-        const bool contradict = md->cap && ((md->tof_status == TOF_VALID &&
-                                             md->range_mm > sv->set.cap_tof_far_mm) ||
-                                            md->tof_status == TOF_NO_TARGET);
+         * whole range (NO_TARGET) or something beyond cap_tof_far_mm contradicts it, unless a
+         * ToF of the same cuff corroborates it (above). */
+        const bool contradict = md->cap && !corroborated &&
+                                ((md->tof_status == TOF_VALID &&
+                                  md->range_mm > sv->set.cap_tof_far_mm) ||
+                                 md->tof_status == TOF_NO_TARGET);
         n->contradict_cycles[m] = contradict ? n->contradict_cycles[m] + 1 : 0;
         if (n->contradict_cycles[m] >= sv->set.implausible_cycles) {
             snprintf(d, sizeof d, "module %u capacitive near while ToF reads %u mm", (unsigned)m,

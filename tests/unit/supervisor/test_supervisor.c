@@ -56,6 +56,55 @@ static void test_healthy_bus_is_trusted(void **state)
     assert_int_equal(sv.faults_total, 0);
 }
 
+/* Cuff 1's modules at SYNC cycle k: module 0 capacitive near with its ToF seeing nothing
+ * (NO_TARGET), module 1's ToF as given, the rest valid at 800 mm. */
+static void modules_at(uint32_t k, uint8_t m1_status, uint16_t m1_range_mm)
+{
+    canrx_node *n = &rx.node[0];
+    for (uint32_t m = 0; m < 8; m++) {
+        n->module[m] = (canrx_module){
+            .range_mm = 800, .tof_status = 0, .cycle = k, .rx_us = 10000ull * k, .seen = 1};
+        n->module[m].range_mm = (uint16_t)(800 + (k % 7)); /* moving: not stuck */
+    }
+    n->module[0] = (canrx_module){
+        .range_mm = 1023, .tof_status = 2, .cap = 1, .cycle = k, .rx_us = 10000ull * k, .seen = 1};
+    n->module[1].tof_status = m1_status;
+    n->module[1].range_mm = (uint16_t)(m1_range_mm + (k % 7));
+}
+
+static uint32_t implausible_after(uint8_t m1_status, uint16_t m1_range_mm)
+{
+    for (uint32_t k = 1; k <= 20; k++) {
+        modules_at(k, m1_status, m1_range_mm);
+        step(10000ull * k);
+    }
+    uint32_t n = 0;
+    for (uint32_t e = 0; e < n_seen; e++) n += !strcmp(seen[e].kind, "implausible");
+    return n;
+}
+
+/* A capacitive "near" with its own ToF seeing nothing is implausible (a stuck electrode, no
+ * object around) ... */
+static void test_capacitive_near_without_any_tof_is_implausible(void **state)
+{
+    (void)state;
+    assert_true(implausible_after(0, 800) >= 1);
+}
+
+/* ... but not when another ToF of the cuff sees something within 300 mm or too close to range:
+ * an electrode senses all round, a ToF only in its cone (a hand beside a module, the body a cuff
+ * touches). */
+static void test_capacitive_near_corroborated_by_a_neighbour_tof(void **state)
+{
+    (void)state;
+    assert_int_equal(implausible_after(1 /* TOO_CLOSE */, 0), 0);
+    assert_int_equal(n_seen, 0);
+    setup(NULL);
+    assert_int_equal(implausible_after(0, 120), 0); /* valid, 120 mm */
+    setup(NULL);
+    assert_true(implausible_after(0, 400) >= 1); /* 400 mm is too far to explain it */
+}
+
 static void test_bad_crc_makes_its_cuff_untrusted_then_recovers(void **state)
 {
     (void)state;
@@ -163,6 +212,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_healthy_bus_is_trusted, setup),
+        cmocka_unit_test_setup(test_capacitive_near_without_any_tof_is_implausible, setup),
+        cmocka_unit_test_setup(test_capacitive_near_corroborated_by_a_neighbour_tof, setup),
         cmocka_unit_test_setup(test_bad_crc_makes_its_cuff_untrusted_then_recovers, setup),
         cmocka_unit_test_setup(test_two_cuffs_untrusted_is_a_soft_stop, setup),
         cmocka_unit_test_setup(test_heartbeat_timeout_bound, setup),
