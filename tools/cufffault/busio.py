@@ -186,9 +186,39 @@ class Link:
         self.bus.shutdown()
 
 
+class Stop:
+    """The stop of a tool's run: set by a signal handler (SIGTERM, SIGINT) or by another thread,
+    read by the loops. Not a threading.Event: Event.set() takes the lock of a Condition, and a
+    handler that runs while the main thread holds that very lock (inside Event.wait, between
+    taking it and waiting) deadlocks the process for good; a signal arriving there under load
+    left `cuff-fault flood` hanging after SIGTERM in a fresh-clone run. A bool assignment takes
+    no lock; wait() sleeps in short steps, which a signal interrupts."""
+
+    POLL_S = 0.02
+
+    def __init__(self):
+        self._set = False
+
+    def set(self):
+        self._set = True
+
+    def is_set(self) -> bool:
+        return self._set
+
+    def wait(self, timeout_s: float) -> bool:
+        """True once set, False when timeout_s passed first."""
+        end = time.monotonic() + timeout_s
+        while not self._set:
+            left = end - time.monotonic()
+            if left <= 0.0:
+                return False
+            time.sleep(min(left, self.POLL_S))
+        return True
+
+
 class Pacer:
     """Release i-th action at start + i / rate_hz (rate 0: as fast as possible), and tell
-    when --count or --duration is exhausted or `stop` (a threading.Event) is set; a wait for
+    when --count or --duration is exhausted or `stop` (a Stop, or a threading.Event) is set; a wait for
     the next action ends as soon as `stop` is set."""
 
     def __init__(self, rate_hz: float, count: int | None, duration_s: float | None, stop):

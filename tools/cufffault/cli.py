@@ -44,7 +44,7 @@ import threading
 
 from . import additive, contract, gateway, sensor
 from .actionlog import ActionLog
-from .busio import ToolError
+from .busio import Stop, ToolError
 
 
 def _prob(s):
@@ -316,7 +316,7 @@ def parse(argv, prog="cuff-fault", description=None):
     # Every subcommand's loop ends early, with its "end" record, once this is set: by
     # SIGTERM/SIGINT in main(), or by a caller that runs the tool in a thread (signals reach
     # only the main thread).
-    args.stop = threading.Event()
+    args.stop = Stop()
     return args
 
 
@@ -341,8 +341,9 @@ def _run_gateway(args, log, rng, prog):
 
 def main(argv=None, prog="cuff-fault", description=__doc__, stop=None):
     """The command line (console script cuff-fault, tools/cuff-fault); returns the exit status.
-    stop: a threading.Event that ends the run early when set, for a caller running this in a
-    thread (in the main thread SIGTERM and SIGINT do that)."""
+    stop: an object with set/is_set/wait (a busio.Stop, or a threading.Event for a caller that
+    runs this in a thread and sets it from another one) that ends the run early when set; in the
+    main thread SIGTERM and SIGINT set args.stop, a busio.Stop (a signal must not take a lock)."""
     argv = sys.argv[1:] if argv is None else argv
     args = parse(argv, prog, description)
     if stop is not None:

@@ -201,7 +201,7 @@ def test_missing_interface_at_start_is_an_error(tmp_path, monkeypatch):
 
 def test_stop_ends_a_paced_wait_at_once():
     """A slow --rate-hz: the wait for the next action ends when stop is set, not at its due time."""
-    stop = threading.Event()
+    stop = busio.Stop()
     threading.Timer(0.2, stop.set).start()
     t0 = time.monotonic()
     assert list(busio.Pacer(0.1, None, 600.0, stop)) == [0]     # the first is due at once
@@ -230,3 +230,24 @@ def test_stop_ends_an_injector_with_its_end_record(iface, tmp_path, argv):
     sends = [r for r in recs if r["action"] == "send"]
     assert recs[-1]["action"] == "end" and recs[-1]["frames"] == len(sends) >= 9
     assert sum(len(b.sent) for b in iface.sockets) == len(sends)
+
+
+def test_stop_set_by_a_signal_ends_a_wait():
+    """SIGALRM's handler sets the stop while the main thread waits on it: the wait ends at once
+    (a threading.Event set from a handler can deadlock on its own lock, which once left
+    `cuff-fault flood` hanging after SIGTERM)."""
+    import signal
+    stop = busio.Stop()
+    before = signal.signal(signal.SIGALRM, lambda *_: stop.set())
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.1)
+        t0 = time.monotonic()
+        assert stop.wait(10.0) is True
+        assert time.monotonic() - t0 < 2.0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, before)
+    assert stop.is_set()
+    fresh = busio.Stop()
+    t0 = time.monotonic()
+    assert fresh.wait(0.05) is False and time.monotonic() - t0 >= 0.05
