@@ -181,11 +181,19 @@ def test_flood_sends_exact_frames_and_logs_each(rx0, tmp_path):
     cmd = [sys.executable, str(TOOL), "--log", str(log), "flood", "--bus", "vcan0", "--id", "0x001",
            "--dlc", "2", "--rate-hz", "500", "--duration", "600"]
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    seen = None
     try:
-        assert len(rx0.wait_for(lambda fs: len(fs) >= 300, limit_s=240)) >= 300, proc.poll()
+        seen = len(rx0.wait_for(lambda fs: len(fs) >= 300, limit_s=240))
     finally:
         proc.terminate()
-        _, err = proc.communicate(timeout=120)
+        try:
+            _, err = proc.communicate(timeout=120)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+            pytest.fail(f"cuff-fault flood still running 120 s after SIGTERM ({seen} frames seen "
+                        f"before it); its stderr: {err}")
+    assert seen >= 300, (seen, err)
     assert proc.returncode == 0, err
     recs = read_log(log)
     assert recs[0]["action"] == "start" and recs[-1]["action"] == "end"
