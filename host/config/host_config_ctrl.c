@@ -28,6 +28,9 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     cs->imp.kmap.k_low_nm_rad = c->k_min_nm_rad;
     cs->imp.kmap.d_far_m = c->d_far_m;
     cs->imp.kmap.d_near_m = c->d_near_m;
+    /* the safe-configuration term is gated by the same schedule: the pre-impact phase */
+    cs->sc.d_far_m = c->d_far_m;
+    cs->sc.d_near_m = c->d_near_m;
     switch (c->impedance_mode) {
     case HOST_CONFIG_IMP_CONSTANT_HIGH: cs->imp.mode = IMP_MODE_CONSTANT_HIGH; break;
     case HOST_CONFIG_IMP_CONSTANT_LOW: cs->imp.mode = IMP_MODE_CONSTANT_LOW; break;

@@ -31,6 +31,7 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
     cd->n_cycles = 0;
     cd->traj_t_s = 0.0;
     cd->n_perc_soft_errors = 0;
+    memset(cd->f_sc, 0, sizeof cd->f_sc);
     return (int)imp_init(&cd->imp, &cs->imp, err, err_len);
 }
 
@@ -103,8 +104,16 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     sc_from_perception(&on, &cd->d, &cd->closest, &cd->sc);
     cd->m_c_sum = 0.0;
     for (uint32_t j = 0; j < KIN_NJ; j++) cd->m_c_sum += cd->sc.m_c[j];
-    rx->has_f_extra = cs->sc.enabled && cd->sc.link != 0;
-    if (rx->has_f_extra) memcpy(rx->f_extra, cd->sc.f_lin, sizeof rx->f_extra);
+    /* Gated by the nearest obstacle's distance and rate-limited (sc_gate_step): the term acts
+     * in the pre-impact phase only and never steps q̇_des, also when points appear, vanish or
+     * the nearest link changes (sc.f_lin is zero then and the applied term ramps to it). */
+    if (cs->sc.enabled) {
+        sc_gate_step(&cs->sc, cd->closest.min_dist_m, cd->sc.f_lin, dt_s, cd->f_sc);
+        rx->has_f_extra = true;
+        memcpy(rx->f_extra, cd->f_sc, sizeof rx->f_extra);
+    } else {
+        rx->has_f_extra = false;
+    }
     rx_process(&cm->rxm, &cs->rx, rx, &cd->rxw, &cd->rxr, dt_us);
     for (uint32_t j = 0; j < KIN_NJ; j++) {
         out->qd_des_rad_s[j] = cd->rxr.qd_rad_s[j];

@@ -82,8 +82,9 @@ typedef struct {
     imp_ws imp;
     imp_out impout;
     traj_ref ref;
-    sc_result sc;   /* m_c at the anticipated contact (computed even when off) */
-    double m_c_sum; /* sum of m_c: the scalar of Fig. 7 */
+    sc_result sc;        /* m_c at the anticipated contact (computed even when off) */
+    double m_c_sum;      /* sum of m_c: the scalar of Fig. 7 */
+    double f_sc[KIN_NJ]; /* the safe-configuration term applied (gated, rate-limited) */
     /* effective mass m_u (kg) at the closest point of the nearest obstacle along s_hat
      * (kin_effective_mass: the controller's own model, links and drives, no payload); NAN when
      * nothing is sensed, INFINITY where the robot cannot push toward it */

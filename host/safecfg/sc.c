@@ -12,6 +12,28 @@ void sc_settings_default(sc_settings *s)
     s->enabled = 1;
     s->w2_gain = 0.05;
     s->w2_decay = 0.5;
+    s->d_far_m = 0.30;
+    s->d_near_m = 0.15;
+    s->f_rate_per_s = 0.005;
+}
+
+double sc_gate(const sc_settings *s, double dist_m)
+{
+    assert(s->d_far_m > s->d_near_m);
+    if (!(dist_m < s->d_far_m)) return 0.0; /* also NaN and INFINITY */
+    if (dist_m <= s->d_near_m) return 1.0;
+    const double x = (s->d_far_m - dist_m) / (s->d_far_m - s->d_near_m);
+    return x * x * (3.0 - 2.0 * x);
+}
+
+void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
+                  double f_applied[KIN_NJ])
+{
+    const double g = sc_gate(s, dist_m), step = s->f_rate_per_s * dt_s;
+    for (uint32_t j = 0; j < KIN_NJ; j++) {
+        const double d = g * f_lin[j] - f_applied[j];
+        f_applied[j] += d > step ? step : (d < -step ? -step : d);
+    }
 }
 
 /* Joint A(k+1) axis z_k and point p_k (index k = 0..6). */

@@ -26,9 +26,17 @@ typedef struct {
     uint8_t enabled; /* off: sc_* return zero terms (the paper compares on/off, Fig. 7) */
     double w2_gain;  /* weight of the two joints next to the contact link (kept low, section V) */
     double w2_decay; /* factor per joint further from the contact link, 0..1 */
+    /* Pre-impact gating (sc_gate): w2 scaled from 0 beyond d_far_m to 1 below d_near_m
+     * (smoothstep between), and the term's change per second bounded by f_rate_per_s per
+     * element, which also blends it when the nearest link changes. */
+    double d_far_m, d_near_m;
+    double f_rate_per_s;
 } sc_settings;
 
-void sc_settings_default(sc_settings *s); /* enabled, gain 0.05, decay 0.5 */
+/* enabled, gain 0.05, decay 0.5; gated from 0.3 m to 0.15 m (the stiffness map's d_far and
+ * d_near), at most 0.005 per second: the term (about 1e-3 near an obstacle at the default gain)
+ * ramps in over a fifth of a second, and q̇_des by some 1e-5 rad/s a cycle */
+void sc_settings_default(sc_settings *s);
 
 typedef struct {
     uint32_t link;               /* contact link 1..7, 0 = none (all terms zero) */
@@ -49,6 +57,16 @@ void sc_weights(const sc_settings *s, uint32_t link, double w2[KIN_NJ]);
  * settings disabled or link == 0 the result is all zeros (link stays as given). */
 void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const double c_w[3],
                 const double s_hat[3], sc_result *res);
+
+/* The distance schedule of the gating: 0 at and beyond d_far_m, 1 at and below d_near_m,
+ * smoothstep between (C1: no step in the term as an obstacle crosses either distance);
+ * INFINITY (nothing sensed) gives 0. */
+double sc_gate(const sc_settings *s, double dist_m);
+
+/* One cycle of the gated term: f_applied (7 x 1, the caller's state, zeros at start) moves
+ * toward sc_gate(dist) x f_lin by at most f_rate_per_s x dt_s per element. */
+void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
+                  double f_applied[KIN_NJ]);
 
 /* sc_compute at the nearest link of a perception result (no contact when the cloud was empty). */
 void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_result *pr,

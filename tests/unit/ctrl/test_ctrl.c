@@ -13,6 +13,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -406,6 +407,71 @@ static void test_ctrl_effective_mass_at_the_nearest_obstacle(void **state)
     assert_true(want > 0.3 && want < 20.0);
 }
 
+/* Points appear, vanish and switch links (link 7 at 0.1 m, nothing, link 5 at 0.12 m, link 7
+ * again): the safe-configuration term changes by at most f_rate_per_s dt per element and cycle,
+ * so q̇_des moves smoothly; run ungated (no distance schedule, no rate limit) the same sequence
+ * steps q̇_des. Returns the largest change of q̇_des between two cycles (rad/s). */
+static double sc_sequence_max_jump(bool gated)
+{
+    rig *r = rig_start();
+    r->cs.sc.enabled = 1;
+    r->cs.rx.collision_avoidance = false; /* q̇_des from the task and this term alone */
+    if (!gated) {
+        r->cs.sc.d_far_m = 1e3, r->cs.sc.d_near_m = 1e2; /* full weight at every distance */
+        r->cs.sc.f_rate_per_s = 1e12;
+    }
+    double range7, range5, distal;
+    const uint32_t k7 = reading_at(r, 7u, 0.10, &range7, &distal);
+    const uint32_t k5 = reading_at(r, 5u, 0.12, &range5, &distal);
+    double prev[KIN_NJ] = {0}, f_prev[KIN_NJ] = {0}, worst = 0.0;
+    for (uint32_t c = 0; c < 500; c++) {
+        for (uint32_t k = 0; k < PERC_NMOD; k++) r->in.rd[k].tof_valid = 0;
+        const uint32_t phase = c / 100u; /* none, link 7, none, link 5, link 7 */
+        if (phase == 1 || phase == 4) r->in.rd[k7] = (perc_reading){range7, 1, 0};
+        if (phase == 3) r->in.rd[k5] = (perc_reading){range5, 1, 0};
+        ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
+        for (uint32_t j = 0; j < KIN_NJ; j++) {
+            if (c > 0) worst = fmax(worst, fabs(r->out.qd_des_rad_s[j] - prev[j]));
+            if (gated)
+                assert_true(fabs(r->cd.f_sc[j] - f_prev[j]) <=
+                            r->cs.sc.f_rate_per_s * DT_S + 1e-15);
+            prev[j] = r->out.qd_des_rad_s[j];
+            f_prev[j] = r->cd.f_sc[j];
+        }
+        if (phase == 0) /* nothing sensed yet: no term */
+            for (uint32_t j = 0; j < KIN_NJ; j++) assert_true(r->cd.f_sc[j] == 0.0);
+    }
+    return worst;
+}
+
+static void test_ctrl_safecfg_gated_and_rate_limited(void **state)
+{
+    (void)state;
+    const double gated = sc_sequence_max_jump(true), ungated = sc_sequence_max_jump(false);
+    printf("  largest q̇_des step between cycles: gated %.3g rad/s, ungated %.3g rad/s\n", gated,
+           ungated);
+    assert_true(ungated > 0.0);
+    assert_true(gated < 0.1 * ungated && gated <= 5e-4);
+}
+
+static void test_ctrl_safecfg_gate_schedule(void **state)
+{
+    (void)state;
+    sc_settings s;
+    sc_settings_default(&s);
+    assert_true(sc_gate(&s, INFINITY) == 0.0 && sc_gate(&s, 0.30) == 0.0 &&
+                sc_gate(&s, 0.5) == 0.0);
+    assert_true(sc_gate(&s, 0.15) == 1.0 && sc_gate(&s, 0.0) == 1.0);
+    assert_near(sc_gate(&s, 0.225), 0.5, 1e-15); /* smoothstep's midpoint */
+    assert_true(sc_gate(&s, NAN) == 0.0);
+    double prev = 0.0; /* monotone from far to near */
+    for (double d = 0.30; d >= 0.15; d -= 0.001) {
+        const double g = sc_gate(&s, d);
+        assert_true(g >= prev - 1e-15);
+        prev = g;
+    }
+}
+
 static void test_ctrl_obstacle_near_link3_spares_distal_joints(void **state)
 {
     (void)state;
@@ -591,6 +657,8 @@ int main(void)
         cmocka_unit_test(test_ctrl_static_free_space),
         cmocka_unit_test(test_ctrl_obstacle_near_link7_softens),
         cmocka_unit_test(test_ctrl_effective_mass_at_the_nearest_obstacle),
+        cmocka_unit_test(test_ctrl_safecfg_gated_and_rate_limited),
+        cmocka_unit_test(test_ctrl_safecfg_gate_schedule),
         cmocka_unit_test(test_ctrl_obstacle_near_link3_spares_distal_joints),
         cmocka_unit_test(test_ctrl_forced_near_link),
         cmocka_unit_test(test_ctrl_speed_zero_freezes_reference),
