@@ -137,6 +137,15 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     memcpy(ii->q_des_rad, cd->q_des_rad, sizeof ii->q_des_rad);
     memcpy(ii->qd_des_rad_s, out->qd_des_rad_s, sizeof ii->qd_des_rad_s);
     memcpy(ii->dist_link_m, out->dist_link_m, sizeof ii->dist_link_m);
+    /* With safe configuration on, J'' moves the joints beyond the contact link (the flange held,
+     * they turn what lies before them) to absorb the impact: they must be compliant too, so the
+     * links beyond the contact link count as near as it (the joint map takes each joint's
+     * nearest over the links it moves). The published per-link distances stay the true ones. */
+    if (cs->sc.enabled && cd->closest.nearest_link != 0) {
+        const double d_contact = out->dist_link_m[cd->closest.nearest_link - 1u];
+        for (uint32_t l = cd->closest.nearest_link; l < KIN_NJ; l++)
+            if (d_contact < ii->dist_link_m[l]) ii->dist_link_m[l] = d_contact;
+    }
     kin_gravity(cm->km, &cd->d, ii->g_nm);
     memcpy(ii->m_kgm2, mass, sizeof ii->m_kgm2);
     cd->m_u_kg = cd->v_pfl_m_s = cd->approach_speed_m_s = NAN;

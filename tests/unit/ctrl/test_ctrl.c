@@ -472,6 +472,28 @@ static void test_ctrl_safecfg_gate_schedule(void **state)
     }
 }
 
+/* With safe configuration on, the same obstacle near link 3 softens joints 4..7 as well: J''
+ * moves exactly those to absorb an impact on link 3 (issue 14 item 2). */
+static void test_ctrl_safecfg_softens_the_joints_jpp_moves(void **state)
+{
+    (void)state;
+    const double q_up[KIN_NJ] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    rig *r = rig_at(q_up);
+    r->cs.rx.collision_avoidance = false;
+    r->cs.sc.enabled = 1;
+    double range, distal;
+    const uint32_t k = reading_at(r, 3u, 0.1, &range, &distal);
+    r->in.rd[k].tof_valid = 1;
+    r->in.rd[k].tof_range_m = range;
+    for (uint32_t c = 0; c < 20; c++) ctrl_step(&r->cm, &r->cs, &r->cd, &r->in, &r->out, DT_US);
+    assert_int_equal(r->cd.closest.nearest_link, 3);
+    assert_true(r->out.dist_link_m[6] >= distal - 1e-9); /* telemetry keeps the true distances */
+    for (uint32_t j = 0; j < KIN_NJ; j++) {
+        assert_near(r->cd.impout.dist_joint_m[j], 0.1, 1e-9);
+        assert_near(r->cd.impout.k_nm_rad[j], r->cs.imp.kmap.k_low_nm_rad, 1e-9);
+    }
+}
+
 static void test_ctrl_obstacle_near_link3_spares_distal_joints(void **state)
 {
     (void)state;
@@ -659,6 +681,7 @@ int main(void)
         cmocka_unit_test(test_ctrl_effective_mass_at_the_nearest_obstacle),
         cmocka_unit_test(test_ctrl_safecfg_gated_and_rate_limited),
         cmocka_unit_test(test_ctrl_safecfg_gate_schedule),
+        cmocka_unit_test(test_ctrl_safecfg_softens_the_joints_jpp_moves),
         cmocka_unit_test(test_ctrl_obstacle_near_link3_spares_distal_joints),
         cmocka_unit_test(test_ctrl_forced_near_link),
         cmocka_unit_test(test_ctrl_speed_zero_freezes_reference),
