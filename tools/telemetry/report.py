@@ -171,6 +171,18 @@ def _iso_ts_15066(log, states, t0, body_region, transient_window_s):
     return out
 
 
+def _m_c_near_mean(log, d_near_m=0.1):
+    """Mean m_c (manip_t) over the samples whose nearest obstacle is closer than d_near_m; None
+    when it never is (Fig. 7's scalar near the obstacle)."""
+    manip = log.of("CUFF_MANIP")
+    if not manip:
+        return None
+    d = series.field(manip, "distance_m")
+    m_c = series.field(manip, "m_c")
+    near = np.isfinite(d) & (d < d_near_m)
+    return _f(m_c[near].mean()) if near.any() else None
+
+
 def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WINDOW_S):
     """The summary dictionary of one decoded log."""
     t0, t1 = series.start_utime(log), series.end_utime(log)
@@ -205,6 +217,7 @@ def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WI
         "peak_contact_force_n": _f(force.max()) if force.size else None,
         "contact_impulse_ns": _f(states[-1].contact_impulse_ns) if states else None,
         "effective_mass_kg": _effective_mass(log, states),
+        "m_c_near_mean": _m_c_near_mean(log),
         "faults": _faults(log, t0),
         "cycle_time_us": _cycle_time(log, run["mode"]),
         "qp": _qp(log),

@@ -83,6 +83,7 @@ class Run:
                 self.msgs[ev.channel].append(DECODE[ev.channel].decode(ev.data))
         st, px, im, qp, cy = (self.msgs[c] for c in ("CUFF_ROBOT_STATE", "CUFF_PROXIMITY", "CUFF_IMPEDANCE",
                                                      "CUFF_QP", "CUFF_CYCLE"))
+        self.near_01 = any(m.distance_m < 0.1 for m in self.msgs["CUFF_MANIP"])
         self.e_sum = np.array([m.e_sum_rad for m in st])
         self.force = np.array([m.contact_force_n for m in st])
         self.t_s = np.array([m.utime for m in st]) / 1e6
@@ -281,6 +282,9 @@ CHECKS = {
         m.effective_mass_kg for m in r.msgs["CUFF_MANIP"] if math.isfinite(m.effective_mass_kg))),
     "effective_mass_kg.at_first_contact": lambda v, r: (v is None) if not r.contact else (
         flt(v) and r.rep["effective_mass_kg"]["min"] <= v < 50.0 and eq(v, m_u_at_first_contact(r))),
+    # Fig. 7's scalar near the obstacle: mean m_c while it is closer than 0.1 m (null if never)
+    "m_c_near_mean": lambda v, r: (v is None) if not r.near_01 else (
+        flt(v) and v > 0.0 and eq(v, float(np.mean([m.m_c for m in r.msgs["CUFF_MANIP"] if m.distance_m < 0.1])))),
     "faults": lambda v, r: v == [],  # nothing injected: a fault here would be a false detection
     # lockstep: the controller's compute time, well inside the 1 ms cycle
     **stat_checks("cycle_time_us", lambda r: r.compute_us, 0.5, 1000.0, lambda r: r.n),
