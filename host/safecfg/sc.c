@@ -14,7 +14,7 @@ void sc_settings_default(sc_settings *s)
     s->w2_decay = 0.5;
     s->d_far_m = 0.30;
     s->d_near_m = 0.15;
-    s->f_rate_per_s = 0.005;
+    s->f_rate_per_s = 0.1;
 }
 
 double sc_gate(const sc_settings *s, double dist_m)
@@ -29,7 +29,7 @@ double sc_gate(const sc_settings *s, double dist_m)
 void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
                   double f_applied[KIN_NJ])
 {
-    const double g = sc_gate(s, dist_m), step = s->f_rate_per_s * dt_s;
+    const double g = sc_gate(s, dist_m), step = s->f_rate_per_s * s->w2_gain * dt_s;
     for (uint32_t j = 0; j < KIN_NJ; j++) {
         const double d = g * f_lin[j] - f_applied[j];
         f_applied[j] += d > step ? step : (d < -step ? -step : d);

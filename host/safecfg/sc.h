@@ -27,15 +27,17 @@ typedef struct {
     double w2_gain;  /* weight of the two joints next to the contact link (kept low, section V) */
     double w2_decay; /* factor per joint further from the contact link, 0..1 */
     /* Pre-impact gating (sc_gate): w2 scaled from 0 beyond d_far_m to 1 below d_near_m
-     * (smoothstep between), and the term's change per second bounded by f_rate_per_s per
-     * element, which also blends it when the nearest link changes. */
+     * (smoothstep between), and the term's change per second bounded by
+     * f_rate_per_s x w2_gain per element (relative to the gain, so the ramp takes the same
+     * time at every gain), which also blends it when the nearest link changes. */
     double d_far_m, d_near_m;
-    double f_rate_per_s;
+    double f_rate_per_s; /* per unit of w2_gain */
 } sc_settings;
 
 /* enabled, gain 0.05, decay 0.5; gated from 0.3 m to 0.15 m (the stiffness map's d_far and
- * d_near), at most 0.005 per second: the term (about 1e-3 near an obstacle at the default gain)
- * ramps in over a fifth of a second, and q̇_des by some 1e-5 rad/s a cycle */
+ * d_near), at most 0.1 x w2_gain per second (0.005/s at the default gain): the term (about
+ * 0.02 x w2_gain near an obstacle) ramps in over a fifth of a second, and q̇_des by some
+ * 1e-5 rad/s a cycle at the default gain */
 void sc_settings_default(sc_settings *s);
 
 typedef struct {
@@ -64,7 +66,7 @@ void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const do
 double sc_gate(const sc_settings *s, double dist_m);
 
 /* One cycle of the gated term: f_applied (7 x 1, the caller's state, zeros at start) moves
- * toward sc_gate(dist) x f_lin by at most f_rate_per_s x dt_s per element. */
+ * toward sc_gate(dist) x f_lin by at most f_rate_per_s x w2_gain x dt_s per element. */
 void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
                   double f_applied[KIN_NJ]);
 
