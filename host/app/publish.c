@@ -63,6 +63,7 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
     }
     rs.e_sum_rad = out->e_sum_rad;
     memcpy(rs.tcp_pos_m, cd->d.pos_m[KIN_FLANGE], sizeof rs.tcp_pos_m);
+    memcpy(rs.tcp_ref_m, cd->ref.p_m, sizeof rs.tcp_ref_m);
     rs.contact_force_n = wt->force_n;
     rs.contact_impulse_ns = wt->impulse_ns;
     telem_robot_state(tm, &rs);
@@ -136,6 +137,7 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
                            .distance_m = finite_dist(cd->closest.min_dist_m),
                            .link = (int8_t)cd->sc.link,
                            .safecfg_on = cs->sc.enabled ? 1 : 0,
+                           .safecfg_objective = (char *)sc_objective_name(cs->sc.objective),
                            .effective_mass_kg = cd->m_u_kg,
                            .pfl_v_max_m_s = cd->v_pfl_m_s,
                            .approach_speed_m_s = cd->approach_speed_m_s};

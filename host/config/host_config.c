@@ -8,6 +8,8 @@
 
 static const char *const IMP_NAMES[] = {"variable", "constant_high", "constant_low", NULL};
 static const char *const SPACE_NAMES[] = {"joint", "cartesian", NULL};
+/* index = host/safecfg's sc_objective */
+static const char *const SC_OBJECTIVE_NAMES[] = {"manipulability", "effective_mass", NULL};
 
 #define HC(f) offsetof(host_config, f)
 static const ini_keys_def KEYS_IMPEDANCE[] = {
@@ -18,6 +20,8 @@ static const ini_keys_def KEYS_CONTROLLER[] = {
     {"collision_avoidance", IK_BOOL, HC(collision_avoidance), 1, 0, 0, 0, NULL},
     {"safecfg", IK_BOOL, HC(safecfg), 1, 0, 0, 0, NULL},
     {"safecfg_gain", IK_DBL, HC(safecfg_gain), 1, 0, 0.0, 100.0, NULL},
+    {"safecfg_objective", IK_ENUM, HC(safecfg_objective), 1, 0, 0, 0, SC_OBJECTIVE_NAMES},
+    {"safecfg_mass_gain", IK_DBL, HC(safecfg_mass_gain), 1, 0, 0.0, 10.0, NULL},
     {"k_max_nm_rad", IK_DBL, HC(k_max_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"k_min_nm_rad", IK_DBL, HC(k_min_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"d_far_m", IK_DBL, HC(d_far_m), 1, 0, 0.0, 2.0, NULL},
@@ -38,7 +42,8 @@ void host_config_defaults(host_config *c)
 {
     memset(c, 0, sizeof *c);
     c->impedance_mode = HOST_CONFIG_IMP_VARIABLE;
-    c->safecfg_gain = 0.05;
+    c->safecfg_gain = 0.05; /* host/safecfg's defaults */
+    c->safecfg_mass_gain = 0.002;
     c->k_max_nm_rad = 1000.0; /* Fig. 4 of the paper */
     c->k_min_nm_rad = 25.0;
     c->d_far_m = 0.30;

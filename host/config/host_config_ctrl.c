@@ -16,6 +16,8 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     cs->rx.qp.max_iter = (int32_t)c->qp_max_iter;
     cs->sc.enabled = c->safecfg ? 1u : 0u;
     cs->sc.w2_gain = c->safecfg_gain;
+    cs->sc.objective = (uint8_t)c->safecfg_objective;
+    cs->sc.mu_gain = c->safecfg_mass_gain;
     cs->pfl.enabled = c->pfl;
     cs->pfl.margin = c->pfl_margin;
     cs->pfl.d_m = c->pfl_distance_m;

@@ -7,9 +7,16 @@
 
 #include "host/kin/kin_vec.h"
 
+const char *sc_objective_name(uint8_t objective)
+{
+    return objective == SC_OBJ_EFFECTIVE_MASS ? "effective_mass" : "manipulability";
+}
+
 void sc_settings_default(sc_settings *s)
 {
     s->enabled = 1;
+    s->objective = SC_OBJ_MANIPULABILITY;
+    s->mu_gain = 0.002;
     s->w2_gain = 0.05;
     s->w2_decay = 0.5;
     s->d_far_m = 0.30;
@@ -26,10 +33,15 @@ double sc_gate(const sc_settings *s, double dist_m)
     return x * x * (3.0 - 2.0 * x);
 }
 
+double sc_gain(const sc_settings *s)
+{
+    return s->objective == SC_OBJ_EFFECTIVE_MASS ? s->mu_gain : s->w2_gain;
+}
+
 void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
                   double f_applied[KIN_NJ])
 {
-    const double g = sc_gate(s, dist_m), step = s->f_rate_per_s * s->w2_gain * dt_s;
+    const double g = sc_gate(s, dist_m), step = s->f_rate_per_s * sc_gain(s) * dt_s;
     for (uint32_t j = 0; j < KIN_NJ; j++) {
         const double d = g * f_lin[j] - f_applied[j];
         f_applied[j] += d > step ? step : (d < -step ? -step : d);
@@ -113,6 +125,7 @@ void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const do
     assert(s != NULL && d != NULL && res != NULL && link <= KIN_NJ);
     memset(res, 0, sizeof *res);
     res->link = link;
+    res->m_u_kg = NAN;
     if (!s->enabled || link == 0u) {
         return;
     }
@@ -139,4 +152,20 @@ void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_resu
     }
     const perc_link_closest *lc = &pr->link[link - 1u];
     sc_compute(s, d, link, lc->c_w, lc->s_hat, res);
+}
+
+void sc_mass_from_perception(const sc_settings *s, const kin_model *km, const kin_data *d,
+                             const kin_mass_factor *f, const perc_result *pr, sc_result *res)
+{
+    assert(s != NULL && km != NULL && d != NULL && f != NULL && pr != NULL && res != NULL);
+    memset(res->f_lin, 0, sizeof res->f_lin);
+    memset(res->dm_u_kg_rad, 0, sizeof res->dm_u_kg_rad);
+    res->m_u_kg = NAN;
+    const uint32_t link = pr->nearest_link;
+    if (!s->enabled || link == 0u) return;
+    const perc_link_closest *lc = &pr->link[link - 1u];
+    res->m_u_kg = kin_effective_mass_grad(km, d, f, link, lc->c_w, lc->s_hat, res->dm_u_kg_rad);
+    if (!isfinite(res->m_u_kg)) return; /* nothing pushes toward it: nothing to lower */
+    for (uint32_t j = 0; j < KIN_NJ; j++)
+        res->f_lin[j] = s->mu_gain * res->dm_u_kg_rad[j] / res->m_u_kg;
 }

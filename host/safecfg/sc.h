@@ -22,19 +22,32 @@
 #include "host/kin/kin.h"
 #include "host/perception/perc.h"
 
+/* What the proactive motion pursues at the anticipated contact:
+ *   SC_OBJ_MANIPULABILITY  raise the directional manipulability m_c (the paper's (10)-(12));
+ *   SC_OBJ_EFFECTIVE_MASS  lower the effective mass m_u along s_hat (the paper's future work,
+ *                          section VI): f_lin = mu_gain x d ln(m_u)/dq, from the analytic gradient
+ *                          (host/kin kin_effective_mass_grad), ln so the weight does not depend on
+ *                          the robot's or the payload's mass scale. */
+typedef enum { SC_OBJ_MANIPULABILITY = 0, SC_OBJ_EFFECTIVE_MASS = 1 } sc_objective;
+
+/* "manipulability" / "effective_mass" (telemetry and config spelling) */
+const char *sc_objective_name(uint8_t objective);
+
 typedef struct {
-    uint8_t enabled; /* off: sc_* return zero terms (the paper compares on/off, Fig. 7) */
-    double w2_gain;  /* weight of the two joints next to the contact link (kept low, section V) */
+    uint8_t enabled;   /* off: sc_* return zero terms (the paper compares on/off, Fig. 7) */
+    uint8_t objective; /* sc_objective */
+    double w2_gain;    /* weight of the two joints next to the contact link (kept low, section V) */
     double w2_decay; /* factor per joint further from the contact link, 0..1 */
+    double mu_gain;  /* SC_OBJ_EFFECTIVE_MASS: weight of d ln(m_u)/dq (1/rad) in f of (12) */
     /* Pre-impact gating (sc_gate): w2 scaled from 0 beyond d_far_m to 1 below d_near_m
      * (smoothstep between), and the term's change per second bounded by
-     * f_rate_per_s x w2_gain per element (relative to the gain, so the ramp takes the same
-     * time at every gain), which also blends it when the nearest link changes. */
+     * f_rate_per_s x the objective's gain per element (relative to the gain, so the ramp takes
+     * the same time at every gain), which also blends it when the nearest link changes. */
     double d_far_m, d_near_m;
-    double f_rate_per_s; /* per unit of w2_gain */
+    double f_rate_per_s; /* per unit of the objective's gain (w2_gain or mu_gain) */
 } sc_settings;
 
-/* enabled, gain 0.05, decay 0.5; gated from 0.3 m to 0.15 m (the stiffness map's d_far and
+/* enabled, manipulability, gain 0.05, decay 0.5, mu_gain 0.002; gated from 0.3 m to 0.15 m (the stiffness map's d_far and
  * d_near), at most 0.1 x w2_gain per second (0.005/s at the default gain): the term (about
  * 0.02 x w2_gain near an obstacle) ramps in over a fifth of a second, and q̇_des by some
  * 1e-5 rad/s a cycle at the default gain */
@@ -45,7 +58,10 @@ typedef struct {
     double m_c[KIN_NJ];          /* [m'_c (1..i); m''_c (i+1..n)] */
     double j_mc[KIN_NJ][KIN_NJ]; /* d m_c / d q (7 x 7), J' and J'' stacked */
     double w2[KIN_NJ];
-    double f_lin[KIN_NJ]; /* -J_mc^T w2, to add to f of (12) */
+    double f_lin[KIN_NJ]; /* the objective's term to add to f of (12): -J_mc^T w2, or
+                           * mu_gain d ln(m_u)/dq (sc_mass_from_perception) */
+    double m_u_kg;        /* SC_OBJ_EFFECTIVE_MASS: m_u at the contact (NAN otherwise or none) */
+    double dm_u_kg_rad[KIN_NJ]; /* and its gradient d m_u / d q (7 x 1) */
 } sc_result;
 
 /* m_c and J_mc for contact point c_w on link `link` (1..7) with unit direction s_hat. */
@@ -65,13 +81,25 @@ void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const do
  * INFINITY (nothing sensed) gives 0. */
 double sc_gate(const sc_settings *s, double dist_m);
 
+/* The gain of the selected objective: w2_gain or mu_gain. */
+double sc_gain(const sc_settings *s);
+
 /* One cycle of the gated term: f_applied (7 x 1, the caller's state, zeros at start) moves
- * toward sc_gate(dist) x f_lin by at most f_rate_per_s x w2_gain x dt_s per element. */
+ * toward sc_gate(dist) x f_lin by at most f_rate_per_s x sc_gain(s) x dt_s per element. */
 void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
                   double f_applied[KIN_NJ]);
 
 /* sc_compute at the nearest link of a perception result (no contact when the cloud was empty). */
 void sc_from_perception(const sc_settings *s, const kin_data *d, const perc_result *pr,
                         sc_result *res);
+
+/* SC_OBJ_EFFECTIVE_MASS, after sc_from_perception on the same res (which keeps m_c for
+ * telemetry): m_u and its analytic gradient at the nearest link's closest point along its s_hat
+ * (c fixed on the link, s_hat held fixed, as for J_mc), and res->f_lin replaced by
+ * mu_gain x (d m_u/dq) / m_u, so the QP's minimisation lowers m_u. f: the cycle's factor of
+ * M + diag(armature) (kin_mass_factorize). No contact, settings disabled, or m_u infinite (the
+ * robot cannot push toward the obstacle): a zero term. */
+void sc_mass_from_perception(const sc_settings *s, const kin_model *km, const kin_data *d,
+                             const kin_mass_factor *f, const perc_result *pr, sc_result *res);
 
 #endif

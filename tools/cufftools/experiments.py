@@ -25,7 +25,7 @@ import subprocess
 import sys
 import time
 
-from . import ROOT, pfl_table
+from . import ROOT, pfl_table, safecfg_table
 
 BIN = ROOT / "build" / "bin"
 SCEN = ROOT / "sim" / "scenarios"
@@ -64,20 +64,6 @@ def report(log):
     log costs a Python start-up each)."""
     from telemetry.report import build_report, read_log
     return json.loads(json.dumps(build_report(read_log(str(log))), allow_nan=False))
-
-
-def near_m_c(log, d_max=0.1):
-    """Mean m_c (manip_t) over the approach (until the closest point) where |s| < d_max."""
-    if log is None:
-        return None
-    import lcm
-    from telemetry.channels import manip_t
-    rows = [manip_t.decode(ev.data) for ev in lcm.EventLog(str(log), "r") if ev.channel == "CUFF_MANIP"]
-    if not rows:
-        return None
-    i_min = min(range(len(rows)), key=lambda i: rows[i].distance_m)
-    vals = [r.m_c for r in rows[: i_min + 1] if r.distance_m < d_max]
-    return sum(vals) / len(vals) if vals else None
 
 
 def fmt(v, nd=3):
@@ -161,8 +147,28 @@ def main(argv=None):
             continue
         rep = report(log)
         reports["body_region"][f"{s}/{m}/pfl_{p}"] = rep
-        body_rows.append(pfl_table.row(s, m, p, rep, pfl_table.speeds_at_first_contact(log)))
+        body_rows.append(pfl_table.row(s, m, p, rep))
     times["body-region sweep and its reports"] = time.monotonic() - t_body
+
+    # 2c. safe configuration: off / raising m_c / lowering m_u (issue 14)
+    t_sc = time.monotonic()
+    shutil.rmtree(out / "sil-safecfg", ignore_errors=True)
+    (out / "sil-safecfg").mkdir(parents=True, exist_ok=True)
+    sc_rows, sc_logs = [], []
+    reports["safecfg"] = {}
+    for s, v in safecfg_table.runs():
+        log = out / "sil-safecfg" / f"{s}-{v}.lcmlog"
+        r = run(safecfg_table.command(BIN, SCEN, s, v, log, a.duration), capture_output=True, text=True)
+        if r.returncode != 0:
+            print(f"experiments: {s} safecfg {v}: {r.stderr.strip()}", file=sys.stderr)
+            ok = False
+            continue
+        rep = report(log)
+        reports["safecfg"][f"{s}/{v}"] = rep
+        sc_rows.append(safecfg_table.row(s, v, rep))
+        if s == safecfg_table.FIG7:
+            sc_logs.append(log)
+    times["safe-configuration comparison and its reports"] = time.monotonic() - t_sc
 
     if hil_proc is not None:
         rc = hil_proc.wait()
@@ -181,14 +187,19 @@ def main(argv=None):
         reports["hil"][s] = report(log)
     (out / "report.json").write_text(json.dumps(reports, indent=1) + "\n")
 
-    fig_logs = [sil_logs[k] for k in (("approach", "variable"), ("approach_safecfg", "variable"),
-                                      ("free_motion", "variable"), ("free_motion", "constant_high"),
-                                      ("free_motion", "constant_low"), ("impact", "variable")) if k in sil_logs]
+    fig_logs = [sil_logs[k] for k in (("approach", "variable"), ("free_motion", "variable"),
+                                      ("free_motion", "constant_high"), ("free_motion", "constant_low"),
+                                      ("impact", "variable")) if k in sil_logs]
     fig_logs += [hil_logs[s] for s in ("approach",) if s in hil_logs]
-    r = run([ROOT / "tools" / "plot", "--out", out / "figures"] + fig_logs, capture_output=True, text=True)
-    if r.returncode != 0:
-        print(f"experiments: tools/plot: {r.stderr.strip()}", file=sys.stderr)
-        ok = False
+    # Fig. 7 from the safe-configuration comparison (off, raising m_c, lowering m_u)
+    for figs, logs in ((out / "figures", fig_logs), (out / "figures" / "safecfg", sc_logs)):
+        r = run([ROOT / "tools" / "plot", "--out", figs] + logs, capture_output=True, text=True)
+        if r.returncode != 0:
+            print(f"experiments: tools/plot: {r.stderr.strip()}", file=sys.stderr)
+            ok = False
+    fig7 = out / "figures" / "safecfg" / "fig7_manipulability.png"
+    if fig7.exists():
+        fig7.replace(out / "figures" / "fig7_manipulability.png")
 
     rows = []
     for (s, m) in sorted(sil_logs, key=lambda k: (SWEEP.index(k[0]), MODES.index(k[1]))):
@@ -228,14 +239,11 @@ def main(argv=None):
         worst = min(r["tank_energy_min_j"] - r["tank_energy_floor_j"] for r in allr)
         claims.append(("the tank never falls below epsilon (every run)", worst >= -1e-12,
                        f"smallest margin above epsilon {worst:.2e} J"))
-    m_off, m_on = near_m_c(sil_logs.get(("approach", "variable"))), near_m_c(sil_logs.get(("approach_safecfg", "variable")))
-    if m_off is not None and m_on is not None:
-        claims.append(("with safe configuration on, m_c is higher as the obstacle nears (Fig. 7)", m_on > m_off,
-                       f"mean m_c while approaching at |s| < 0.1 m: {m_on:.4f} on vs {m_off:.4f} off "
-                       f"({100 * (m_on / m_off - 1):+.1f} %)"))
     claim_lines = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in claims]
     body_table = pfl_table.table(body_rows)
     body_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in pfl_table.claims(body_rows)]
+    sc_table = safecfg_table.table(sc_rows)
+    sc_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in safecfg_table.claims(sc_rows)]
 
     md = ["# Experiments: Ding & Thomas (ICRA 2021), measured", "",
           f"HIL runs ({', '.join(reports['hil']) or 'none'}): real cuff-node processes and robot-host on "
@@ -246,9 +254,13 @@ def main(argv=None):
           "Each run judged for the body region its obstacle is; v_max and the commanded speed of the nearest "
           "closest point and m_u just before the first contact (docs/qp.md, docs/plant.md).", ""] + body_table + [
           ""] + body_claims + [
+          "", "## Safe configuration: raising m_c (the paper) or lowering m_u (SIL lockstep)", "",
+          f"{safecfg_table.FIG7}: the forearm swings to 0.06 m from a person's upper arm (no contact); "
+          f"{safecfg_table.IMPACT}: the tool hits a hand. m_c / m_u near: while the obstacle is closer than "
+          "0.1 m; Fig. 7: figures/fig7_manipulability.png.", ""] + sc_table + [""] + sc_claims + [
           "", "## Files", "", "- `report.json`: tools/report of every log (keys: docs/telemetry.md)",
-          "- `figures/`: Fig. 7 (m_c vs distance, safe configuration off/on), Fig. 8 (distance, e, stiffness, tank), "
-          "free-motion accuracy", "- `hil/`, `sil/`, `sil-body/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
+          "- `figures/`: Fig. 7 (m_c and m_u vs distance: safe configuration off, raising m_c, lowering m_u), Fig. 8 (distance, e, stiffness, tank), "
+          "free-motion accuracy", "- `hil/`, `sil/`, `sil-body/`, `sil-safecfg/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
     if reports["hil"]:
         md += ["", "## HIL runs", ""]
         for s, rp in reports["hil"].items():
@@ -273,6 +285,10 @@ def main(argv=None):
     print("\n".join(body_table))
     print()
     print("\n".join(body_claims))
+    print()
+    print("\n".join(sc_table))
+    print()
+    print("\n".join(sc_claims))
     print()
     print("experiments: time: " + ", ".join(f"{k} {v:.0f} s" for k, v in times.items()))
     print(f"experiments: summary {out / 'summary.md'}, reports {out / 'report.json'}, figures {out / 'figures'}/, "

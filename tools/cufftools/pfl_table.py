@@ -4,15 +4,12 @@ its obstacle is, and the issue's three expected outcomes checked.
 
 Columns: peak (transient) force, sustained (quasi-static) force, transferred energy, each with
 its limit and pass/fail; the PFL speed limit v_max and the commanded approach speed of the
-nearest closest point (manip_t, the newest sample before the first contact), and the
+nearest closest point (tools/report pfl_at_first_contact), and the
 controller's effective mass m_u there (tools/report effective_mass_kg.at_first_contact).
 """
-import lcm
-
 BODY = ("impact_hand", "clamp_hand", "impact_hand_fast", "impact_lower_arm", "clamp_lower_arm")
 PFL = ("on", "off")
 FAST, FAST_MARGIN = "impact_hand_fast", 0.2   # that scenario's pfl_margin
-CONTACT_N = 0.5                               # tools/report's contact threshold
 
 
 def runs(modes):
@@ -26,28 +23,6 @@ def command(bin_dir, scen_dir, s, m, p, log, duration=None):
     return cmd + (["--duration", duration] if duration else [])
 
 
-def speeds_at_first_contact(log):
-    """(v_max, commanded approach speed) of manip_t just before the first state in contact, or
-    (None, None) without contact."""
-    from cuffsafe import manip_t, robot_state_t
-    last, first_contact = None, None
-    manip = {}
-    for ev in lcm.EventLog(str(log), "r"):
-        if ev.channel == "CUFF_MANIP":
-            m = manip_t.decode(ev.data)
-            manip[m.utime] = m
-        elif ev.channel == "CUFF_ROBOT_STATE" and first_contact is None:
-            st = robot_state_t.decode(ev.data)
-            if st.contact_force_n > CONTACT_N:
-                first_contact = st.utime
-    if first_contact is None:
-        return None, None
-    before = [t for t in manip if t < first_contact]
-    if before:
-        last = manip[max(before)]
-    return (last.pfl_v_max_m_s, last.approach_speed_m_s) if last else (None, None)
-
-
 def _f(v, nd=3):
     if v is None:
         return "-"
@@ -58,8 +33,9 @@ def _f(v, nd=3):
     return f"{v:.{nd}g}"
 
 
-def row(s, m, p, rep, speeds):
+def row(s, m, p, rep):
     j = rep["iso_ts_15066"]
+    speeds = rep["pfl_at_first_contact"]
     c, me = j["criteria"], j["measured"]
     return {"scenario": s, "impedance": m, "pfl": p, "region": j["body_region"],
             "peak_n": me["peak_force_n"], "peak_limit_n": c["transient_force"]["limit_n"],
@@ -68,7 +44,7 @@ def row(s, m, p, rep, speeds):
             "sustained_pass": c["quasi_static_force"]["pass"],
             "energy_j": me["transferred_energy_j"], "energy_limit_j": c["transferred_energy"]["limit_j"],
             "energy_pass": c["transferred_energy"]["pass"], "pass": j["pass"],
-            "v_max_m_s": speeds[0], "approach_m_s": speeds[1],
+            "v_max_m_s": speeds["v_max_m_s"], "approach_m_s": speeds["approach_speed_m_s"],
             "m_u_kg": rep["effective_mass_kg"]["at_first_contact"]}
 
 

@@ -3,8 +3,10 @@
 usage: tools/plot LOG [LOG ...] --out DIR [--dpi N]
 
 Writes to DIR (created if needed), from whichever logs carry the data:
-  fig7_manipulability.png   Fig. 7: m_c against obstacle distance, (a) safe configuration off,
-                            (b) on, from manip_t (grouped by manip_t.safecfg_on; one line per log)
+  fig7_manipulability.png   Fig. 7: m_c (top) and the effective mass m_u (bottom) against obstacle
+                            distance, (a) safe configuration off, (b) on raising m_c, (c) on
+                            lowering m_u, from manip_t (grouped by safecfg_on and
+                            safecfg_objective; one series per log)
   fig8_<log>.png            Fig. 8 for each log: (a) distance to the obstacle and e over time,
                             (b) joint stiffness and energy tank level over time
   free_motion_accuracy.png  e over time for every log, labelled by run_t's impedance_mode, and the
@@ -38,35 +40,50 @@ def _label(log):
     return f"{mode} ({pathlib.Path(log.path).stem})"
 
 
+FIG7_GROUPS = (("off", "(a) safe configuration off"),
+               ("manipulability", "(b) on: raise $m_c$ (the paper)"),
+               ("effective_mass", "(c) on: lower $m_u$ (future work)"))
+
+
 def fig7(logs, path, dpi):
-    groups = {False: [], True: []}
+    """m_c (top) and the effective mass m_u (bottom) against the obstacle distance, one column per
+    setting: off, on with either objective (manip_t.safecfg_on, safecfg_objective)."""
+    groups = {g: [] for g, _ in FIG7_GROUPS}
     for log in logs:
         manip = log.of("CUFF_MANIP")
         if not manip:
             continue
         on = series.field(manip, "safecfg_on", bool)
+        objective = np.array([m.safecfg_objective for m in manip])
         d = series.field(manip, "distance_m")
-        m = series.field(manip, "m_c")
+        m_c = series.field(manip, "m_c")
+        m_u = series.field(manip, "effective_mass_kg")
         keep = (series.field(manip, "link", int) > 0) & (d < NO_OBSTACLE_M)
-        for flag in (False, True):
-            sel = keep & (on == flag)
+        for g, _ in FIG7_GROUPS:
+            sel = keep & ((~on) if g == "off" else (on & (objective == g)))
             if sel.any():
-                groups[flag].append((_label(log), d[sel], m[sel]))
-    if not groups[False] and not groups[True]:
+                groups[g].append((_label(log), d[sel], m_c[sel], m_u[sel]))
+    if not any(groups.values()):
         return False
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
-    for ax, flag, title in zip(axes, (False, True), ("(a) safe configuration off", "(b) safe configuration on")):
-        for label, d, m in groups[flag]:
-            ax.plot(d, m, ".-", ms=3, lw=1, label=label)
-        if groups[flag]:
-            ax.legend(fontsize=8)
-        else:
-            ax.text(0.5, 0.5, "no log with this setting", ha="center", va="center", transform=ax.transAxes)
-        ax.set_title(title)
-        ax.set_xlabel("obstacle distance |s| (m)")
-        ax.grid(True, alpha=0.3)
-    axes[0].set_ylabel("directional manipulability $m_c$")
-    fig.suptitle("Fig. 7: manipulability at the anticipated contact point")
+    fig, axes = plt.subplots(2, len(FIG7_GROUPS), figsize=(14, 7), sharex=True, sharey="row",
+                             constrained_layout=True)
+    for col, (g, title) in enumerate(FIG7_GROUPS):
+        for label, d, m_c, m_u in groups[g]:
+            axes[0, col].plot(d, m_c, ".", ms=2, label=label)
+            fin = np.isfinite(m_u)
+            axes[1, col].plot(d[fin], m_u[fin], ".", ms=2, label=label)
+        for row in (0, 1):
+            ax = axes[row, col]
+            if groups[g]:
+                ax.legend(fontsize=7, markerscale=4)
+            else:
+                ax.text(0.5, 0.5, "no log with this setting", ha="center", va="center", transform=ax.transAxes)
+            ax.grid(True, alpha=0.3)
+        axes[0, col].set_title(title)
+        axes[1, col].set_xlabel("obstacle distance |s| (m)")
+    axes[0, 0].set_ylabel("directional manipulability $m_c$")
+    axes[1, 0].set_ylabel("effective mass $m_u$ (kg)")
+    fig.suptitle("Fig. 7: manipulability and effective mass at the anticipated contact point")
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return True

@@ -21,6 +21,11 @@ from .logread import LogError, read_log
 
 FAULT_KINDS = ("heartbeat_timeout", "frame_timeout", "crc", "counter", "dlc", "unknown_id", "flood",
                "stuck_sensor", "implausible", "bus_error")
+# "near the obstacle" for m_c_near_mean and effective_mass_kg.near_mean (issue 14, Fig. 7)
+NEAR_M = 0.1
+# Fig. 7 read at these distances, each as the mean over a band of +- M_C_BAND_M
+M_C_DISTANCES_M = (0.3, 0.2, 0.1)
+M_C_BAND_M = 0.005
 _QP = CHANNELS["CUFF_QP"]
 # qp_t.mode: which command the cycle used; qp_t.exact_status / slack_status: each QP's own outcome.
 QP_MODES = {"exact": _QP.MODE_EXACT, "slack": _QP.MODE_SLACK, "stop": _QP.MODE_STOP}
@@ -109,23 +114,50 @@ def _faults(log, t0):
     return out
 
 
-def _effective_mass(log, states):
+def _first_contact_utime(states):
+    """utime of the first state sample in contact (force above iso15066.CONTACT_THRESHOLD_N), or
+    None without contact."""
+    if not states:
+        return None
+    touching = np.flatnonzero(series.field(states, "contact_force_n") > iso15066.CONTACT_THRESHOLD_N)
+    return int(states[touching[0]].utime) if touching.size else None
+
+
+def _effective_mass(log, states, d_near_m=NEAR_M):
     """min: the smallest finite effective mass at the anticipated contact over the run;
     at_first_contact: the newest finite one at or before the first sample in contact (plant
-    force above iso15066.CONTACT_THRESHOLD_N); None where there is none."""
+    force above iso15066.CONTACT_THRESHOLD_N); near_mean: the mean while the nearest obstacle is
+    closer than d_near_m (as m_c_near_mean); None where there is none."""
     manip = log.of("CUFF_MANIP")
     if not manip:
-        return {"min": None, "at_first_contact": None}
+        return {"min": None, "at_first_contact": None, "near_mean": None}
     m_u = series.field(manip, "effective_mass_kg")
     finite = np.isfinite(m_u)
-    out = {"min": _f(m_u[finite].min()) if finite.any() else None, "at_first_contact": None}
-    if states:
-        touching = np.flatnonzero(series.field(states, "contact_force_n") > iso15066.CONTACT_THRESHOLD_N)
-        if touching.size:
-            t_first = states[touching[0]].utime
-            before = np.flatnonzero(finite & (series.field(manip, "utime", np.int64) <= t_first))
-            if before.size:
-                out["at_first_contact"] = _f(m_u[before[-1]])
+    d = series.field(manip, "distance_m")
+    near = finite & np.isfinite(d) & (d < d_near_m)
+    out = {"min": _f(m_u[finite].min()) if finite.any() else None, "at_first_contact": None,
+           "near_mean": _f(m_u[near].mean()) if near.any() else None}
+    t_first = _first_contact_utime(states)
+    if t_first is not None:
+        before = np.flatnonzero(finite & (series.field(manip, "utime", np.int64) <= t_first))
+        if before.size:
+            out["at_first_contact"] = _f(m_u[before[-1]])
+    return out
+
+
+def _pfl_at_first_contact(log, states):
+    """Power and force limiting at the nearest closest point just before the first contact: the
+    speed limit v_max and the commanded approach speed of the newest manip_t sample at or before
+    the first sample in contact (m/s; v_max is +inf with PFL off, so null); None without contact."""
+    manip = log.of("CUFF_MANIP")
+    t_first = _first_contact_utime(states)
+    out = {"v_max_m_s": None, "approach_speed_m_s": None}
+    if not manip or t_first is None:
+        return out
+    before = np.flatnonzero(series.field(manip, "utime", np.int64) <= t_first)
+    if before.size:
+        m = manip[before[-1]]
+        out = {"v_max_m_s": _f(m.pfl_v_max_m_s), "approach_speed_m_s": _f(m.approach_speed_m_s)}
     return out
 
 
@@ -171,7 +203,7 @@ def _iso_ts_15066(log, states, t0, body_region, transient_window_s):
     return out
 
 
-def _m_c_near_mean(log, d_near_m=0.1):
+def _m_c_near_mean(log, d_near_m=NEAR_M):
     """Mean m_c (manip_t) over the samples whose nearest obstacle is closer than d_near_m; None
     when it never is (Fig. 7's scalar near the obstacle)."""
     manip = log.of("CUFF_MANIP")
@@ -181,6 +213,32 @@ def _m_c_near_mean(log, d_near_m=0.1):
     m_c = series.field(manip, "m_c")
     near = np.isfinite(d) & (d < d_near_m)
     return _f(m_c[near].mean()) if near.any() else None
+
+
+def _m_c_by_distance(log):
+    """Fig. 7 read at |s| = 0.3, 0.2, 0.1 m: the mean m_c over the samples whose nearest obstacle
+    lies within M_C_BAND_M of each distance (the whole run: approach and retreat); None for a
+    distance never passed."""
+    manip = log.of("CUFF_MANIP")
+    out = {f"{s:.1f}": None for s in M_C_DISTANCES_M}
+    if not manip:
+        return out
+    d = series.field(manip, "distance_m")
+    m_c = series.field(manip, "m_c")
+    for s in M_C_DISTANCES_M:
+        band = np.isfinite(d) & (np.abs(d - s) <= M_C_BAND_M)
+        out[f"{s:.1f}"] = _f(m_c[band].mean()) if band.any() else None
+    return out
+
+
+def _task_error(states, free):
+    """|tcp_pos_m - tcp_ref_m|: how far the flange is from where the task wants it, rms and max
+    over the run and rms in free motion (m); None without samples."""
+    if not states:
+        return {"rms_m": None, "max_m": None, "rms_free_m": None}
+    e = np.linalg.norm(series.field(states, "tcp_pos_m") - series.field(states, "tcp_ref_m"), axis=1)
+    return {"rms_m": _f(np.sqrt(np.mean(e ** 2))), "max_m": _f(e.max()),
+            "rms_free_m": _f(np.sqrt(np.mean(e[free] ** 2))) if free.any() else None}
 
 
 def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WINDOW_S):
@@ -217,7 +275,10 @@ def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WI
         "peak_contact_force_n": _f(force.max()) if force.size else None,
         "contact_impulse_ns": _f(states[-1].contact_impulse_ns) if states else None,
         "effective_mass_kg": _effective_mass(log, states),
+        "pfl_at_first_contact": _pfl_at_first_contact(log, states),
         "m_c_near_mean": _m_c_near_mean(log),
+        "m_c_by_distance": _m_c_by_distance(log),
+        "task_error": _task_error(states, free),
         "faults": _faults(log, t0),
         "cycle_time_us": _cycle_time(log, run["mode"]),
         "qp": _qp(log),

@@ -68,6 +68,22 @@ def m_u_at_first_contact(r):
             if m.utime <= t_first and math.isfinite(m.effective_mass_kg)][-1]
 
 
+def manip_at_first_contact(r):
+    """The newest manip_t at or before the first state in contact."""
+    t_first = r.msgs["CUFF_ROBOT_STATE"][int(np.flatnonzero(r.force > CONTACT_N)[0])].utime
+    return [m for m in r.msgs["CUFF_MANIP"] if m.utime <= t_first][-1]
+
+
+def finite_or_none(x):
+    return x if math.isfinite(x) else None
+
+
+def m_c_in_band(r, s, band=0.005):
+    """Mean manip_t.m_c over the samples within band of distance s (None if none)."""
+    vals = [m.m_c for m in r.msgs["CUFF_MANIP"] if abs(m.distance_m - s) <= band]
+    return float(np.mean(vals)) if vals else None
+
+
 class Run:
     """One robot-host run: its report, its log decoded here, and what the scenario makes true."""
 
@@ -85,6 +101,7 @@ class Run:
                                                      "CUFF_QP", "CUFF_CYCLE"))
         self.near_01 = any(m.distance_m < 0.1 for m in self.msgs["CUFF_MANIP"])
         self.e_sum = np.array([m.e_sum_rad for m in st])
+        self.task_err = np.array([math.dist(m.tcp_pos_m, m.tcp_ref_m) for m in st])
         self.force = np.array([m.contact_force_n for m in st])
         self.t_s = np.array([m.utime for m in st]) / 1e6
         # robot-host publishes the state and the proximity of a cycle with the same utime
@@ -285,6 +302,24 @@ CHECKS = {
     # Fig. 7's scalar near the obstacle: mean m_c while it is closer than 0.1 m (null if never)
     "m_c_near_mean": lambda v, r: (v is None) if not r.near_01 else (
         flt(v) and v > 0.0 and eq(v, float(np.mean([m.m_c for m in r.msgs["CUFF_MANIP"] if m.distance_m < 0.1])))),
+    # PFL at the newest manip_t at or before the first contact (v_max inf with PFL off: null)
+    "pfl_at_first_contact.v_max_m_s": lambda v, r: (v is None) if not r.contact else (
+        v == finite_or_none(manip_at_first_contact(r).pfl_v_max_m_s)),
+    "pfl_at_first_contact.approach_speed_m_s": lambda v, r: (v is None) if not r.contact else (
+        flt(v) and v == manip_at_first_contact(r).approach_speed_m_s),
+    "effective_mass_kg.near_mean": lambda v, r: (v is None) if not r.near_01 else (
+        flt(v) and r.rep["effective_mass_kg"]["min"] <= v < 50.0 and eq(v, float(np.mean(
+            [m.effective_mass_kg for m in r.msgs["CUFF_MANIP"] if m.distance_m < 0.1
+             and math.isfinite(m.effective_mass_kg)])))),
+    # Fig. 7 read at 0.3 / 0.2 / 0.1 m: the mean m_c within 5 mm of each distance
+    **{f"m_c_by_distance.{s:.1f}": (lambda s: lambda v, r: eq(v, m_c_in_band(r, s)) if m_c_in_band(r, s)
+                                    is not None else v is None)(s) for s in (0.3, 0.2, 0.1)},
+    # the flange's distance from the task's reference: a few mm in free motion, more where the
+    # robot turned soft near the obstacle (or touched it); max >= rms
+    "task_error.rms_m": lambda v, r: flt(v) and 0.0 < v < 0.1 and eq(v, math.sqrt(np.mean(r.task_err ** 2))),
+    "task_error.max_m": lambda v, r: flt(v) and v >= r.rep["task_error"]["rms_m"] and eq(v, r.task_err.max()),
+    "task_error.rms_free_m": lambda v, r: flt(v) and 0.0 < v < 0.01
+    and eq(v, math.sqrt(np.mean(r.task_err[r.free] ** 2))),
     "faults": lambda v, r: v == [],  # nothing injected: a fault here would be a false detection
     # lockstep: the controller's compute time, well inside the 1 ms cycle
     **stat_checks("cycle_time_us", lambda r: r.compute_us, 0.5, 1000.0, lambda r: r.n),

@@ -289,6 +289,91 @@ static void test_from_perception(void **state)
     }
 }
 
+/* SC_OBJ_EFFECTIVE_MASS: the term is mu_gain x d ln(m_u)/dq of kin_effective_mass_grad at the
+ * nearest link's closest point, so a small step of q along -f lowers m_u (the QP minimises
+ * f'qd); m_c stays computed for telemetry; no contact or disabled gives a zero term; sc_gain
+ * and the rate limit follow the objective. */
+static void test_effective_mass_objective(void **state)
+{
+    (void)state;
+    sc_settings st;
+    sc_settings_default(&st);
+    st.objective = SC_OBJ_EFFECTIVE_MASS;
+    assert_string_equal(sc_objective_name(st.objective), "effective_mass");
+    assert_string_equal(sc_objective_name(SC_OBJ_MANIPULABILITY), "manipulability");
+    assert_true(sc_gain(&st) == st.mu_gain && st.mu_gain != st.w2_gain);
+    perc_settings ps;
+    perc_model pm;
+    perc_settings_default(&ps);
+    perc_model_init(&pm);
+    const double q[KIN_NJ] = {0.3, 0.5, -0.2, -1.0, 0.4, 0.8, 0.1};
+    kin_data d;
+    perc_cloud pc;
+    perc_result pr;
+    kin_forward(&kin_iiwa7, q, &d);
+    double mass[KIN_NJ][KIN_NJ];
+    kin_mass_matrix(&kin_iiwa7, &d, mass);
+    kin_mass_factor f;
+    kin_mass_factorize(&kin_iiwa7, (const double(*)[KIN_NJ])mass, &f);
+    sc_result r;
+    perc_cloud_begin(&pm, &d, &pc);
+    perc_closest(&ps, &pm, &d, &pc, &pr);
+    sc_from_perception(&st, &d, &pr, &r);
+    sc_mass_from_perception(&st, &kin_iiwa7, &d, &f, &pr, &r);
+    assert_true(isnan(r.m_u_kg));
+    for (uint32_t k = 0; k < KIN_NJ; ++k) assert_true(r.f_lin[k] == 0.0);
+
+    const double mid_l[3] = {0.17, -0.0105, 0.1}; /* 0.1 m beside link 4's capsule */
+    double p[3];
+    kin_frame_point(&d, 4, mid_l, p);
+    perc_cloud_add_point(&pc, p);
+    perc_closest(&ps, &pm, &d, &pc, &pr);
+    sc_from_perception(&st, &d, &pr, &r);
+    double m_c_sum = 0.0;
+    for (uint32_t k = 0; k < KIN_NJ; ++k) m_c_sum += r.m_c[k];
+    sc_mass_from_perception(&st, &kin_iiwa7, &d, &f, &pr, &r);
+    assert_int_equal(r.link, 4);
+    double m_c_after = 0.0, fn = 0.0;
+    for (uint32_t k = 0; k < KIN_NJ; ++k) m_c_after += r.m_c[k];
+    assert_near(m_c_after, m_c_sum, 0.0); /* m_c kept for telemetry */
+    double grad[KIN_NJ];
+    const double m_u = kin_effective_mass_grad(&kin_iiwa7, &d, &f, 4, pr.link[3].c_w,
+                                               pr.link[3].s_hat, grad);
+    assert_near(r.m_u_kg, m_u, 0.0);
+    assert_near(r.m_u_kg, kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass,
+                                             (const double(*)[KIN_NJ])pr.link[3].jc,
+                                             pr.link[3].s_hat),
+                1e-12 * m_u);
+    for (uint32_t k = 0; k < KIN_NJ; ++k) {
+        assert_near(r.f_lin[k], st.mu_gain * grad[k] / m_u, 1e-15);
+        fn += r.f_lin[k] * r.f_lin[k];
+    }
+    assert_true(fn > 0.0);
+    /* a step along -f lowers m_u (c fixed on link 4, s_hat fixed) */
+    double c_loc[3], q2[KIN_NJ], jac[6][KIN_NJ];
+    to_local(&d, 4, pr.link[3].c_w, c_loc);
+    for (uint32_t k = 0; k < KIN_NJ; ++k) q2[k] = q[k] - 1e-3 * r.f_lin[k] / sqrt(fn);
+    kin_data d2;
+    kin_forward(&kin_iiwa7, q2, &d2);
+    double mass2[KIN_NJ][KIN_NJ], c2[3];
+    kin_mass_matrix(&kin_iiwa7, &d2, mass2);
+    kin_frame_point(&d2, 4, c_loc, c2);
+    kin_jac_point(&d2, 4, c2, jac);
+    const double m_u2 = kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass2,
+                                           (const double(*)[KIN_NJ])jac, pr.link[3].s_hat);
+    assert_true(m_u2 < m_u);
+    /* switched off: a zero term */
+    st.enabled = 0;
+    sc_mass_from_perception(&st, &kin_iiwa7, &d, &f, &pr, &r);
+    for (uint32_t k = 0; k < KIN_NJ; ++k) assert_true(r.f_lin[k] == 0.0);
+    /* the rate limit follows the objective's gain */
+    st.enabled = 1;
+    double f_lin[KIN_NJ], f_app[KIN_NJ] = {0};
+    for (uint32_t k = 0; k < KIN_NJ; ++k) f_lin[k] = 1.0;
+    sc_gate_step(&st, 0.0, f_lin, 1e-3, f_app);
+    assert_near(f_app[0], st.f_rate_per_s * st.mu_gain * 1e-3, 1e-18);
+}
+
 int main(void)
 {
     xrng_seed(&rng, 1, 0);
@@ -298,6 +383,7 @@ int main(void)
         cmocka_unit_test(test_weights_and_linear_term),
         cmocka_unit_test(test_switch_and_no_contact),
         cmocka_unit_test(test_from_perception),
+        cmocka_unit_test(test_effective_mass_objective),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
