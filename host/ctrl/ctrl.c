@@ -35,13 +35,22 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
     return (int)imp_init(&cd->imp, &cs->imp, err, err_len);
 }
 
+/* s_hat^T J_c qd (m/s): how fast joint rates qd_rad_s move the closest point c towards its
+ * obstacle. */
+static double approach_speed(const perc_link_closest *c, const double qd_rad_s[KIN_NJ])
+{
+    double v = 0.0;
+    for (uint32_t i = 0; i < 3; i++)
+        for (uint32_t j = 0; j < KIN_NJ; j++) v += c->s_hat[i] * c->jc[i][j] * qd_rad_s[j];
+    return v;
+}
+
 /* Rows of (3): one per link whose closest obstacle is inside the influence distance (or, with
  * PFL, inside pfl.d_m), each with its PFL speed limit from the effective mass at that point
- * (M: the mass matrix at the measured q, where perception found the point) and the point's
- * measured approach speed (qd_rad_s). */
-static void fill_obstacles(const ctrl_model *cm, const ctrl_settings *cs, const perc_result *pr,
-                           const double mass[KIN_NJ][KIN_NJ], const double qd_rad_s[KIN_NJ],
-                           rx_input *in)
+ * (mf: the factor of the mass matrix at the measured q, where perception found the point) and
+ * the point's measured approach speed (qd_rad_s). */
+static void fill_obstacles(const ctrl_settings *cs, const perc_result *pr,
+                           const kin_mass_factor *mf, const double qd_rad_s[KIN_NJ], rx_input *in)
 {
     in->n_obs = 0;
     in->has_v_limit = cs->pfl.enabled;
@@ -56,11 +65,9 @@ static void fill_obstacles(const ctrl_model *cm, const ctrl_settings *cs, const 
         in->v_limit_m_s[k] = INFINITY;
         if (near_pfl) {
             const double v_max = pfl_speed_limit(&cs->pfl,
-                                                 kin_effective_mass(cm->km, mass, c->jc, c->s_hat));
-            double v = 0.0; /* measured approach speed of the point */
-            for (uint32_t i = 0; i < 3; i++)
-                for (uint32_t j = 0; j < KIN_NJ; j++) v += c->s_hat[i] * c->jc[i][j] * qd_rad_s[j];
-            in->v_limit_m_s[k] = pfl_command_limit(v_max, v);
+                                                 kin_effective_mass_factored(mf, c->jc, c->s_hat));
+            /* against the point's measured approach speed */
+            in->v_limit_m_s[k] = pfl_command_limit(v_max, approach_speed(c, qd_rad_s));
         }
     }
     in->has_ja = pr->nearest_link != 0;
@@ -94,10 +101,13 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     memcpy(rx->xd, cd->xd, sizeof rx->xd);
     memcpy(rx->q_rad, cd->q_des_rad, sizeof rx->q_rad);
     /* The controller's own (payload-free) M(q) at the measured configuration: the PFL limits
-     * of the QP rows, the effective mass, and the impedance law's damping. */
+     * of the QP rows, the effective mass, and the impedance law's damping. Factored (with the
+     * drives' armature) once a cycle for every effective mass the cycle needs. */
     double mass[KIN_NJ][KIN_NJ];
     kin_mass_matrix(cm->km, &cd->d, mass);
-    fill_obstacles(cm, cs, &cd->closest, (const double(*)[KIN_NJ])mass, in->qd_rad_s, rx);
+    kin_mass_factor mf;
+    kin_mass_factorize(cm->km, (const double(*)[KIN_NJ])mass, &mf);
+    fill_obstacles(cs, &cd->closest, &mf, in->qd_rad_s, rx);
     /* Safe configuration (12): m_c and J_mc at the nearest link's anticipated contact. */
     sc_settings on = cs->sc;
     on.enabled = 1;
@@ -151,13 +161,9 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     cd->m_u_kg = cd->v_pfl_m_s = cd->approach_speed_m_s = NAN;
     if (cd->closest.nearest_link != 0) {
         const perc_link_closest *c = &cd->closest.link[cd->closest.nearest_link - 1u];
-        cd->m_u_kg = kin_effective_mass(cm->km, (const double(*)[KIN_NJ])mass, c->jc, c->s_hat);
+        cd->m_u_kg = kin_effective_mass_factored(&mf, c->jc, c->s_hat);
         cd->v_pfl_m_s = pfl_speed_limit(&cs->pfl, cd->m_u_kg);
-        double v = 0.0;
-        for (uint32_t i = 0; i < 3; i++)
-            for (uint32_t j = 0; j < KIN_NJ; j++)
-                v += c->s_hat[i] * c->jc[i][j] * out->qd_des_rad_s[j];
-        cd->approach_speed_m_s = v;
+        cd->approach_speed_m_s = approach_speed(c, out->qd_des_rad_s); /* the commanded one */
     }
     imp_process(&cd->imp, ii, &cd->impout, dt_us);
 

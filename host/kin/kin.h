@@ -50,6 +50,23 @@ void kin_mass_matrix(const kin_model *m, const kin_data *d, double mass[KIN_NJ][
 double kin_effective_mass(const kin_model *m, const double mass[KIN_NJ][KIN_NJ],
                           const double jc[3][KIN_NJ], const double s_hat[3]);
 
+/* Cholesky factor L of A = M(q) + diag(armature) (kg m^2), A = L L^T: row-major 7 x 7, lower
+ * triangular, zeros above (common/chol's layout). One per configuration: the control cycle
+ * factors once and evaluates the effective mass at every closest point from it. */
+typedef struct {
+    double l[KIN_NJ * KIN_NJ];
+} kin_mass_factor;
+
+/* Factor mass (kin_mass_matrix at this q) plus the model's armature into f. Asserts that the
+ * factorisation succeeds: M(q) of our own model is positive definite at every q, so a failure is
+ * our bug. */
+void kin_mass_factorize(const kin_model *m, const double mass[KIN_NJ][KIN_NJ], kin_mass_factor *f);
+
+/* kin_effective_mass from a factor of kin_mass_factorize (same jc, s_hat, result and INFINITY
+ * case; kin_effective_mass is kin_mass_factorize followed by this, bit for bit). */
+double kin_effective_mass_factored(const kin_mass_factor *f, const double jc[3][KIN_NJ],
+                                   const double s_hat[3]);
+
 /* Potential energy of the links in gravity (J), zero at the base origin height; for tests of
  * g = dV/dq and for the energy bookkeeping of the impedance controller. */
 double kin_potential(const kin_model *m, const kin_data *d);

@@ -122,24 +122,54 @@ double kin_potential(const kin_model *m, const kin_data *d)
     return v;
 }
 
-double kin_effective_mass(const kin_model *m, const double mass[KIN_NJ][KIN_NJ],
-                          const double jc[3][KIN_NJ], const double s_hat[3])
+void kin_mass_factorize(const kin_model *m, const double mass[KIN_NJ][KIN_NJ], kin_mass_factor *f)
 {
-    double a[KIN_NJ * KIN_NJ], l[KIN_NJ * KIN_NJ], u[KIN_NJ], x[KIN_NJ];
-    double unorm = 0.0;
+    assert(m != NULL && mass != NULL && f != NULL);
+    double a[KIN_NJ * KIN_NJ];
     for (uint32_t i = 0; i < KIN_NJ; i++) {
         for (uint32_t j = 0; j < KIN_NJ; j++) a[i * KIN_NJ + j] = mass[i][j];
         a[i * KIN_NJ + i] += m->armature_kgm2[i];
-        u[i] = jc[0][i] * s_hat[0] + jc[1][i] * s_hat[1] + jc[2][i] * s_hat[2]; /* J_c^T s */
-        unorm += u[i] * u[i];
     }
-    if (!(unorm > 1e-24)) return INFINITY;
     /* M(q) of our own model is positive definite at every q: a failure is our bug */
-    const int ok = chol_factor(KIN_NJ, a, l);
+    const int ok = chol_factor(KIN_NJ, a, f->l);
     assert(ok);
     (void)ok;
-    chol_solve(KIN_NJ, l, u, x);
-    double inv = 0.0; /* s^T J M^-1 J^T s, 1/kg */
+}
+
+/* u = J_c^T s_hat (7 x 1, m/rad); 0 when it is ~0: no joint moves c along s_hat. */
+static int kin_jc_t_s(const double jc[3][KIN_NJ], const double s_hat[3], double u[KIN_NJ])
+{
+    double unorm = 0.0;
+    for (uint32_t i = 0; i < KIN_NJ; i++) {
+        u[i] = jc[0][i] * s_hat[0] + jc[1][i] * s_hat[1] + jc[2][i] * s_hat[2];
+        unorm += u[i] * u[i];
+    }
+    return unorm > 1e-24;
+}
+
+/* phi = u^T A^-1 u (1/kg), x = A^-1 u (rad/s^2 per N along s_hat at c: the joint accelerations
+ * a unit push there gives). */
+static double kin_phi(const kin_mass_factor *f, const double u[KIN_NJ], double x[KIN_NJ])
+{
+    chol_solve(KIN_NJ, f->l, u, x);
+    double inv = 0.0;
     for (uint32_t i = 0; i < KIN_NJ; i++) inv += u[i] * x[i];
-    return 1.0 / inv;
+    return inv;
+}
+
+double kin_effective_mass_factored(const kin_mass_factor *f, const double jc[3][KIN_NJ],
+                                   const double s_hat[3])
+{
+    assert(f != NULL && jc != NULL && s_hat != NULL);
+    double u[KIN_NJ], x[KIN_NJ];
+    if (!kin_jc_t_s(jc, s_hat, u)) return INFINITY;
+    return 1.0 / kin_phi(f, u, x); /* 1 / (s^T J M^-1 J^T s) */
+}
+
+double kin_effective_mass(const kin_model *m, const double mass[KIN_NJ][KIN_NJ],
+                          const double jc[3][KIN_NJ], const double s_hat[3])
+{
+    kin_mass_factor f;
+    kin_mass_factorize(m, mass, &f);
+    return kin_effective_mass_factored(&f, jc, s_hat);
 }
