@@ -67,6 +67,22 @@ void kin_mass_factorize(const kin_model *m, const double mass[KIN_NJ][KIN_NJ], k
 double kin_effective_mass_factored(const kin_mass_factor *f, const double jc[3][KIN_NJ],
                                    const double s_hat[3]);
 
+/* Effective mass m_u (kg, as kin_effective_mass_factored) at a point c_w (base frame, m) fixed on
+ * link `link` (1..7) along the unit direction s_hat, and its gradient with respect to the
+ * configuration, grad_kg_rad[l] = d m_u / d q_l (7 x 1, kg/rad). d: kin_forward at q; f:
+ * kin_mass_factorize of kin_mass_matrix at the same q. What the derivative holds fixed: c_w moves
+ * with link `link` as q changes (a point of the robot's surface, the same local coordinates),
+ * s_hat does not turn (the obstacle's direction is the world's, not the robot's).
+ * Closed form, no finite differences, O(n^2) after the factor: with u = J_c^T s_hat,
+ * A = M(q) + diag(armature), x = A^-1 u and phi = u^T x = 1 / m_u,
+ * d phi / d q_l = 2 x^T (d u / d q_l) - x^T (d M / d q_l) x and d m_u / d q_l = -m_u^2 dphi/dq_l;
+ * x^T (dM/dq_l) x from x^T M x = sum_i m_i |v_i|^2 + w_i^T I_i w_i (v_i, w_i: link i's COM
+ * velocity and angular velocity at qd = x). INFINITY and a zero gradient where no joint moves c_w
+ * along s_hat (J_c^T s_hat ~ 0, the INFINITY case of kin_effective_mass). */
+double kin_effective_mass_grad(const kin_model *m, const kin_data *d, const kin_mass_factor *f,
+                               uint32_t link, const double c_w[3], const double s_hat[3],
+                               double grad_kg_rad[KIN_NJ]);
+
 /* Potential energy of the links in gravity (J), zero at the base origin height; for tests of
  * g = dV/dq and for the energy bookkeeping of the impedance controller. */
 double kin_potential(const kin_model *m, const kin_data *d);

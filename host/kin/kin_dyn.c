@@ -1,5 +1,6 @@
-/* Rigid-body dynamics terms of the controller's own model: g(q) and M(q).
- * Both work in base coordinates on the poses of kin_data, so they share kin_forward's work. */
+/* Rigid-body dynamics terms of the controller's own model: g(q), M(q), the effective mass at a
+ * point and its gradient. All work in base coordinates on the poses of kin_data, so they share
+ * kin_forward's work. */
 #include "host/kin/kin.h"
 
 #include <assert.h>
@@ -172,4 +173,76 @@ double kin_effective_mass(const kin_model *m, const double mass[KIN_NJ][KIN_NJ],
     kin_mass_factor f;
     kin_mass_factorize(m, mass, &f);
     return kin_effective_mass_factored(&f, jc, s_hat);
+}
+
+/* A point p fixed on link `link` (1..7) moving with joint rates x (rad/s): its velocity
+ * v = sum_{k<link} x_k z_k x (p - p_k) (m/s) and dv[l] = dv/dq_l with x held (m/(s rad)).
+ * Joint l turns what lies beyond it. For k > l, z_k and p_k turn with it, which turns the whole
+ * term: d(z_k x (p - p_k))/dq_l = z_l x (z_k x (p - p_k)). For k <= l only p moves, by
+ * z_l x (p - p_l): z_k x (z_l x (p - p_l)). Summed over k:
+ * dv[l] = z_l x (sum_{l<k<link} x_k z_k x (p - p_k)) + w[l] x (z_l x (p - p_l)), with
+ * w[l] = sum_{k<=l} x_k z_k (link l+1's angular velocity). Zero for l >= link. */
+static void kin_point_vel_dq(const kin_data *d, uint32_t link, const double p[3],
+                             const double x[KIN_NJ], const double w[KIN_NJ][3], double v[3],
+                             double dv[KIN_NJ][3])
+{
+    double beyond[3] = {0.0, 0.0, 0.0}; /* sum over k > l, built from the tip down */
+    for (uint32_t l = KIN_NJ; l-- > 0;) {
+        if (l >= link) {
+            memset(dv[l], 0, sizeof dv[l]);
+            continue;
+        }
+        double r[3], col[3], a[3], b[3];
+        kv_sub(p, d->pos_m[l + 1u], r);
+        kv_cross(d->axis_w[l], r, col); /* J_p column l */
+        kv_cross(d->axis_w[l], beyond, a);
+        kv_cross(w[l], col, b);
+        kv_add(a, b, dv[l]);
+        kv_axpy(beyond, x[l], col, beyond);
+    }
+    memcpy(v, beyond, sizeof beyond);
+}
+
+double kin_effective_mass_grad(const kin_model *m, const kin_data *d, const kin_mass_factor *f,
+                               uint32_t link, const double c_w[3], const double s_hat[3],
+                               double grad_kg_rad[KIN_NJ])
+{
+    assert(m != NULL && d != NULL && f != NULL && c_w != NULL && s_hat != NULL);
+    assert(grad_kg_rad != NULL && link >= 1u && link <= KIN_NJ);
+    double jc[3][KIN_NJ], u[KIN_NJ], x[KIN_NJ];
+    memset(grad_kg_rad, 0, KIN_NJ * sizeof grad_kg_rad[0]);
+    kin_jacp_point(d, link, c_w, jc);
+    if (!kin_jc_t_s((const double(*)[KIN_NJ])jc, s_hat, u)) return INFINITY;
+    /* A is positive definite, so phi > 0 wherever u is not ~0 */
+    const double m_u = 1.0 / kin_phi(f, u, x);
+
+    double w[KIN_NJ][3], acc[3] = {0.0, 0.0, 0.0}; /* w[l]: link l+1's angular velocity */
+    for (uint32_t l = 0; l < KIN_NJ; l++) {
+        kv_axpy(acc, x[l], d->axis_w[l], acc);
+        memcpy(w[l], acc, sizeof acc);
+    }
+
+    /* 2 x^T du/dq_l: u^T x = s_hat . v_c, the velocity of c at qd = x */
+    double v[3], dv[KIN_NJ][3], dphi[KIN_NJ];
+    kin_point_vel_dq(d, link, c_w, x, (const double(*)[3])w, v, dv);
+    for (uint32_t l = 0; l < KIN_NJ; l++) dphi[l] = 2.0 * kv_dot(s_hat, dv[l]);
+
+    /* - x^T dM/dq_l x, link by link: d(m_i |v_i|^2) = 2 m_i v_i . dv_i, and with
+     * dw_i/dq_l = z_l x (w_i - w[l]), dI_i/dq_l = [z_l]x I_i - I_i [z_l]x (l < i; I_i symmetric):
+     * d(w_i^T I_i w_i)/dq_l = 2 (I_i w_i) . (z_l x (w_i - w[l])) - 2 (I_i w_i) . (z_l x w_i)
+     *                       = -2 (I_i w_i) . (z_l x w[l]). */
+    for (uint32_t i = 1; i < KIN_NLINK; i++) {
+        const kin_inertial *in = &m->link[i];
+        double Iw[3][3], h[3];
+        kin_inertia_world(in, d->rot[i], Iw);
+        kv_mat_vec(Iw, w[i - 1u], h);
+        kin_point_vel_dq(d, i, d->com_m[i], x, (const double(*)[3])w, v, dv);
+        for (uint32_t l = 0; l < i; l++) {
+            double zw[3];
+            kv_cross(d->axis_w[l], w[l], zw);
+            dphi[l] -= 2.0 * (in->mass_kg * kv_dot(v, dv[l]) - kv_dot(h, zw));
+        }
+    }
+    for (uint32_t l = 0; l < KIN_NJ; l++) grad_kg_rad[l] = -m_u * m_u * dphi[l];
+    return m_u;
 }

@@ -1,11 +1,13 @@
 /* host/kin self-consistency: known poses, Jacobians against finite differences of kin_forward,
  * g(q) against finite differences of the potential energy, M(q) symmetric positive definite and
- * equal to the kinetic-energy Hessian seen through finite-difference link velocities. */
+ * equal to the kinetic-energy Hessian seen through finite-difference link velocities, the effective
+ * mass from a factor equal to kin_effective_mass and its gradient against finite differences. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -25,6 +27,16 @@ static void random_q(double q[KIN_NJ])
 {
     for (uint32_t j = 0; j < KIN_NJ; ++j)
         q[j] = xrng_range(&rng, kin_iiwa7.q_min_rad[j], kin_iiwa7.q_max_rad[j]);
+}
+
+/* q +- h e_j, for central differences */
+static void q_plus_minus(const double q[KIN_NJ], uint32_t j, double h, double qp[KIN_NJ],
+                         double qm[KIN_NJ])
+{
+    memcpy(qp, q, sizeof(double) * KIN_NJ);
+    memcpy(qm, q, sizeof(double) * KIN_NJ);
+    qp[j] += h;
+    qm[j] -= h;
 }
 
 static void test_q0_pose(void **state)
@@ -109,10 +121,7 @@ static void test_jacobians_vs_finite_differences(void **state)
         kin_jac_flange(&d, Jf);
         for (uint32_t j = 0; j < KIN_NJ; ++j) {
             double qp[KIN_NJ], qm[KIN_NJ];
-            memcpy(qp, q, sizeof qp);
-            memcpy(qm, q, sizeof qm);
-            qp[j] += h;
-            qm[j] -= h;
+            q_plus_minus(q, j, h, qp, qm);
             kin_data dp, dm;
             kin_forward(&kin_iiwa7, qp, &dp);
             kin_forward(&kin_iiwa7, qm, &dm);
@@ -151,10 +160,7 @@ static void test_gravity_is_gradient_of_potential(void **state)
         kin_gravity(&kin_iiwa7, &d, g);
         for (uint32_t j = 0; j < KIN_NJ; ++j) {
             double qp[KIN_NJ], qm[KIN_NJ];
-            memcpy(qp, q, sizeof qp);
-            memcpy(qm, q, sizeof qm);
-            qp[j] += h;
-            qm[j] -= h;
+            q_plus_minus(q, j, h, qp, qm);
             kin_data dp, dm;
             kin_forward(&kin_iiwa7, qp, &dp);
             kin_forward(&kin_iiwa7, qm, &dm);
@@ -274,6 +280,149 @@ static void test_limits_are_those_of_the_data_sheet(void **state)
     }
 }
 
+/* m_u at q of the point p_loc (link frame of `link`) along s_hat, all recomputed from q */
+static double m_u_at(const double q[KIN_NJ], uint32_t link, const double p_loc[3],
+                     const double s_hat[3])
+{
+    kin_data d;
+    double mass[KIN_NJ][KIN_NJ], c[3], jc[3][KIN_NJ];
+    kin_forward(&kin_iiwa7, q, &d);
+    kin_mass_matrix(&kin_iiwa7, &d, mass);
+    kin_frame_point(&d, link, p_loc, c);
+    kin_jacp_point(&d, link, c, jc);
+    return kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass,
+                              (const double(*)[KIN_NJ])jc, s_hat);
+}
+
+static void random_unit(double s[3])
+{
+    double n = 0.0;
+    do {
+        for (uint32_t i = 0; i < 3; ++i) s[i] = xrng_range(&rng, -1.0, 1.0);
+        n = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    } while (!(n > 0.1 && n <= 1.0));
+    for (uint32_t i = 0; i < 3; ++i) s[i] /= n;
+}
+
+/* The factored effective mass and the gradient's m_u are kin_effective_mass, bit for bit, at
+ * random configurations, links 1..7, points and directions. */
+static void test_effective_mass_factored_and_grad_value_are_the_wrapper(void **state)
+{
+    (void)state;
+    for (uint32_t trial = 0; trial < 200; ++trial) {
+        double q[KIN_NJ], s_hat[3], c[3], jc[3][KIN_NJ], mass[KIN_NJ][KIN_NJ], grad[KIN_NJ];
+        random_q(q);
+        const uint32_t link = 1u + xrng_below(&rng, KIN_NJ);
+        const double p_loc[3] = {0.3 * urand() - 0.15, 0.3 * urand() - 0.15, 0.3 * urand() - 0.15};
+        random_unit(s_hat);
+        kin_data d;
+        kin_forward(&kin_iiwa7, q, &d);
+        kin_mass_matrix(&kin_iiwa7, &d, mass);
+        kin_frame_point(&d, link, p_loc, c);
+        kin_jacp_point(&d, link, c, jc);
+        const double want = kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass,
+                                               (const double(*)[KIN_NJ])jc, s_hat);
+        kin_mass_factor f;
+        kin_mass_factorize(&kin_iiwa7, (const double(*)[KIN_NJ])mass, &f);
+        const double got = kin_effective_mass_factored(&f, (const double(*)[KIN_NJ])jc, s_hat);
+        const double got_g = kin_effective_mass_grad(&kin_iiwa7, &d, &f, link, c, s_hat, grad);
+        assert_true(isfinite(want) && want > 0.0);
+        if (!(got == want && got_g == want))
+            fail_msg("link %u: factored %.17g, grad's %.17g, kin_effective_mass %.17g",
+                     (unsigned)link, got, got_g, want);
+    }
+}
+
+/* d m_u / dq against central differences of kin_effective_mass (h = 1e-6 rad; FK, M, the point
+ * and J_c recomputed at q +- h e_l, s_hat fixed), at 50 random configurations, a point on each of
+ * links 3..7 and four directions: relative error <= 1e-6 of the gradient's norm. */
+static void test_effective_mass_grad_vs_finite_differences(void **state)
+{
+    (void)state;
+    const double h = 1e-6;
+    const double p_loc[KIN_NJ + 1u][3] = {
+        [3] = {0.06, -0.04, 0.10}, [4] = {-0.05, 0.07, 0.03},  [5] = {0.04, 0.05, -0.08},
+        [6] = {0.07, -0.02, 0.02}, [7] = {-0.03, -0.06, 0.05},
+    };
+    const double r3 = 1.0 / sqrt(3.0);
+    const double dirs[4][3] = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, -1.0}, {r3, -r3, r3}};
+    double worst = 0.0, lo = INFINITY, hi = 0.0;
+    for (uint32_t trial = 0; trial < 50; ++trial) {
+        double q[KIN_NJ], mass[KIN_NJ][KIN_NJ];
+        random_q(q);
+        kin_data d;
+        kin_forward(&kin_iiwa7, q, &d);
+        kin_mass_matrix(&kin_iiwa7, &d, mass);
+        kin_mass_factor f;
+        kin_mass_factorize(&kin_iiwa7, (const double(*)[KIN_NJ])mass, &f);
+        for (uint32_t link = 3; link <= KIN_NJ; ++link) {
+            double c[3];
+            kin_frame_point(&d, link, p_loc[link], c);
+            for (uint32_t s = 0; s < 4; ++s) {
+                double grad[KIN_NJ], fd[KIN_NJ];
+                const double m_u = kin_effective_mass_grad(&kin_iiwa7, &d, &f, link, c, dirs[s],
+                                                           grad);
+                assert_true(m_u == m_u_at(q, link, p_loc[link], dirs[s]));
+                double gn = 0.0, en = 0.0;
+                for (uint32_t l = 0; l < KIN_NJ; ++l) {
+                    double qp[KIN_NJ], qm[KIN_NJ];
+                    q_plus_minus(q, l, h, qp, qm);
+                    fd[l] = (m_u_at(qp, link, p_loc[link], dirs[s]) -
+                             m_u_at(qm, link, p_loc[link], dirs[s])) /
+                            (2 * h);
+                    gn += grad[l] * grad[l];
+                    en += (grad[l] - fd[l]) * (grad[l] - fd[l]);
+                }
+                const double rel = sqrt(en) / sqrt(gn);
+                if (!(rel <= 1e-6))
+                    fail_msg("trial %u link %u dir %u: m_u %.6g kg, |grad| %.6g kg/rad, "
+                             "|grad - fd| %.3g",
+                             (unsigned)trial, (unsigned)link, (unsigned)s, m_u, sqrt(gn), sqrt(en));
+                worst = fmax(worst, rel);
+                lo = fmin(lo, m_u);
+                hi = fmax(hi, m_u);
+            }
+        }
+    }
+    printf("  effective mass %.3g .. %.3g kg, gradient worst relative error %.3g\n", lo, hi, worst);
+}
+
+/* Where no joint moves the point along s_hat: INFINITY and a zero gradient. A point on A1's axis
+ * (link 1) along z, and the flange of the stretched arm (q = 0) along z: every joint moves it
+ * sideways only. */
+static void test_effective_mass_grad_infinite_where_the_robot_cannot_push(void **state)
+{
+    (void)state;
+    const double s_hat[3] = {0.0, 0.0, 1.0};
+    const double q_bent[KIN_NJ] = {0.3, 0.5, 0, -1.5, 0, 1.0, 0}, q_up[KIN_NJ] = {0};
+    const double on_a1[3] = {0.0, 0.0, 0.1}, flange[3] = {0.0, 0.0, 0.0};
+    const struct {
+        const double *q;
+        uint32_t link, frame;
+        const double *p_loc;
+    } cases[] = {{q_bent, 1u, 1u, on_a1}, {q_up, KIN_NJ, KIN_FLANGE, flange}};
+    for (uint32_t n = 0; n < 2; ++n) {
+        kin_data d;
+        double mass[KIN_NJ][KIN_NJ], c[3], grad[KIN_NJ];
+        kin_forward(&kin_iiwa7, cases[n].q, &d);
+        kin_mass_matrix(&kin_iiwa7, &d, mass);
+        kin_mass_factor f;
+        kin_mass_factorize(&kin_iiwa7, (const double(*)[KIN_NJ])mass, &f);
+        kin_frame_point(&d, cases[n].frame, cases[n].p_loc, c);
+        for (uint32_t l = 0; l < KIN_NJ; ++l) grad[l] = 1.0;
+        const double m_u = kin_effective_mass_grad(&kin_iiwa7, &d, &f, cases[n].link, c, s_hat,
+                                                   grad);
+        assert_true(isinf(m_u) && m_u > 0.0);
+        for (uint32_t l = 0; l < KIN_NJ; ++l) assert_true(grad[l] == 0.0);
+        /* the same point along x can be pushed: finite (the case above is not trivially inf) */
+        const double s_x[3] = {1.0, 0.0, 0.0};
+        if (n == 1) {
+            assert_true(
+                isfinite(kin_effective_mass_grad(&kin_iiwa7, &d, &f, cases[n].link, c, s_x, grad)));
+        }
+    }
+}
+
 int main(void)
 {
     xrng_seed(&rng, 1, 0);
@@ -284,6 +433,9 @@ int main(void)
         cmocka_unit_test(test_gravity_is_gradient_of_potential),
         cmocka_unit_test(test_mass_matrix_spd_and_energy),
         cmocka_unit_test(test_limits_are_those_of_the_data_sheet),
+        cmocka_unit_test(test_effective_mass_factored_and_grad_value_are_the_wrapper),
+        cmocka_unit_test(test_effective_mass_grad_vs_finite_differences),
+        cmocka_unit_test(test_effective_mass_grad_infinite_where_the_robot_cannot_push),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
