@@ -40,11 +40,12 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed,
         imp_mode_name(cs->imp.mode), cs->rx.collision_avoidance ? "true" : "false",
         (int)cs->rx.qp.max_iter, cs->sc.enabled ? "true" : "false",
-        sc_objective_name(cs->sc.objective), cs->sc.w2_gain, cs->sc.mu_gain, cs->imp.kmap.k_high_nm_rad,
-        cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m, cs->imp.kmap.d_near_m,
-        cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta, cs->imp.tank.t_max_j,
-        cs->imp.tank.t_min_j, cs->pfl.enabled ? "true" : "false", cs->pfl.margin, cs->pfl.d_m,
-        BODY_REGION_NAMES[cfg->sf.ctrl.body_region], sc->payload_mass_kg);
+        sc_objective_name(cs->sc.objective), cs->sc.w2_gain, cs->sc.mu_gain,
+        cs->imp.kmap.k_high_nm_rad, cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m,
+        cs->imp.kmap.d_near_m, cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta,
+        cs->imp.tank.t_max_j, cs->imp.tank.t_min_j, cs->pfl.enabled ? "true" : "false",
+        cs->pfl.margin, cs->pfl.d_m, BODY_REGION_NAMES[cfg->sf.ctrl.body_region],
+        sc->payload_mass_kg);
     /* [sensor_faultN] in use: plant-side sensor faults of this run */
     static const char *const KIND[] = {"none", "stuck_tof", "stuck_cap"};
     const char *sep = "";

@@ -22,6 +22,7 @@ static const ini_keys_def KEYS_CONTROLLER[] = {
     {"safecfg_gain", IK_DBL, HC(safecfg_gain), 1, 0, 0.0, 100.0, NULL},
     {"safecfg_objective", IK_ENUM, HC(safecfg_objective), 1, 0, 0, 0, SC_OBJECTIVE_NAMES},
     {"safecfg_mass_gain", IK_DBL, HC(safecfg_mass_gain), 1, 0, 0.0, 10.0, NULL},
+    {"safecfg_qdd_max_rad_s2", IK_DBL, HC(safecfg_qdd_max_rad_s2), 1, 0, 0.0, 100.0, NULL},
     {"k_max_nm_rad", IK_DBL, HC(k_max_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"k_min_nm_rad", IK_DBL, HC(k_min_nm_rad), 1, 0, 0.0, 1e5, NULL},
     {"d_far_m", IK_DBL, HC(d_far_m), 1, 0, 0.0, 2.0, NULL},
@@ -43,7 +44,8 @@ void host_config_defaults(host_config *c)
     memset(c, 0, sizeof *c);
     c->impedance_mode = HOST_CONFIG_IMP_VARIABLE;
     c->safecfg_gain = 0.05; /* host/safecfg's defaults */
-    c->safecfg_mass_gain = 0.002;
+    c->safecfg_mass_gain = 0.1;
+    c->safecfg_qdd_max_rad_s2 = 0.5;
     c->k_max_nm_rad = 1000.0; /* Fig. 4 of the paper */
     c->k_min_nm_rad = 25.0;
     c->d_far_m = 0.30;

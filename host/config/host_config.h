@@ -48,6 +48,7 @@ typedef struct {
     int32_t safecfg_objective;         /* host/safecfg sc_objective: manipulability (0), or
                                           effective_mass (1) */
     double safecfg_mass_gain;          /* effective_mass: weight of d ln(m_u)/dq (1/rad) */
+    double safecfg_qdd_max_rad_s2;     /* how fast the term may change q̇_des */
     double k_max_nm_rad, k_min_nm_rad; /* Fig. 4 stiffness range */
     double d_far_m, d_near_m; /* Fig. 4 distances: k_max beyond d_far, k_min below d_near */
     uint32_t qp_max_iter;     /* step bound of each reactive QP (host/reactive) */

@@ -18,6 +18,7 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     cs->sc.w2_gain = c->safecfg_gain;
     cs->sc.objective = (uint8_t)c->safecfg_objective;
     cs->sc.mu_gain = c->safecfg_mass_gain;
+    cs->sc.qdd_max_rad_s2 = c->safecfg_qdd_max_rad_s2;
     cs->pfl.enabled = c->pfl;
     cs->pfl.margin = c->pfl_margin;
     cs->pfl.d_m = c->pfl_distance_m;

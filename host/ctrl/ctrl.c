@@ -1,5 +1,6 @@
 #include "host/ctrl/ctrl.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -18,6 +19,9 @@ void ctrl_settings_default(ctrl_settings *cs)
     traj_settings_default(&cs->traj);
     sc_settings_default(&cs->sc);
     cs->sc.enabled = 0;
+    cs->sc.w1_min = cs->rx.w1[0]; /* the term's rate bound acts through the QP's regularisation */
+    for (uint32_t j = 1; j < KIN_NJ; j++)
+        if (cs->rx.w1[j] < cs->sc.w1_min) cs->sc.w1_min = cs->rx.w1[j];
     pfl_settings_default(&cs->pfl);
     cs->forced_dist_m = 0.0;
 }
@@ -26,6 +30,8 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
               const double q0_rad[KIN_NJ], char *err, size_t err_len)
 {
     (void)cm;
+    /* the safe-configuration rate bound holds only against the QP's real regularisation */
+    for (uint32_t j = 0; j < KIN_NJ; j++) assert(cs->sc.w1_min <= cs->rx.w1[j]);
     memcpy(cd->q_des_rad, q0_rad, sizeof cd->q_des_rad);
     rx_workspace_init(&cd->rxw);
     cd->n_cycles = 0;
@@ -114,6 +120,9 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     sc_from_perception(&on, &cd->d, &cd->closest, &cd->sc);
     cd->m_c_sum = 0.0;
     for (uint32_t j = 0; j < KIN_NJ; j++) cd->m_c_sum += cd->sc.m_c[j];
+    /* The effective-mass objective replaces the term by mu_gain d ln(m_u)/dq (m_c stays). */
+    if (cs->sc.enabled && cs->sc.objective == SC_OBJ_EFFECTIVE_MASS)
+        sc_mass_from_perception(&cs->sc, cm->km, &cd->d, &mf, &cd->closest, &cd->sc);
     /* Gated by the nearest obstacle's distance and rate-limited (sc_gate_step): the term acts
      * in the pre-impact phase only and never steps q̇_des, also when points appear, vanish or
      * the nearest link changes (sc.f_lin is zero then and the applied term ramps to it). */

@@ -16,12 +16,13 @@ void sc_settings_default(sc_settings *s)
 {
     s->enabled = 1;
     s->objective = SC_OBJ_MANIPULABILITY;
-    s->mu_gain = 0.002;
+    s->mu_gain = 0.1;
     s->w2_gain = 0.05;
     s->w2_decay = 0.5;
     s->d_far_m = 0.30;
     s->d_near_m = 0.15;
-    s->f_rate_per_s = 0.1;
+    s->qdd_max_rad_s2 = 0.5;
+    s->w1_min = 1e-2;
 }
 
 double sc_gate(const sc_settings *s, double dist_m)
@@ -33,15 +34,11 @@ double sc_gate(const sc_settings *s, double dist_m)
     return x * x * (3.0 - 2.0 * x);
 }
 
-double sc_gain(const sc_settings *s)
-{
-    return s->objective == SC_OBJ_EFFECTIVE_MASS ? s->mu_gain : s->w2_gain;
-}
-
 void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
                   double f_applied[KIN_NJ])
 {
-    const double g = sc_gate(s, dist_m), step = s->f_rate_per_s * sc_gain(s) * dt_s;
+    assert(s->w1_min > 0.0 && s->qdd_max_rad_s2 >= 0.0);
+    const double g = sc_gate(s, dist_m), step = s->qdd_max_rad_s2 * s->w1_min * dt_s;
     for (uint32_t j = 0; j < KIN_NJ; j++) {
         const double d = g * f_lin[j] - f_applied[j];
         f_applied[j] += d > step ? step : (d < -step ? -step : d);

@@ -37,20 +37,23 @@ typedef struct {
     uint8_t enabled;   /* off: sc_* return zero terms (the paper compares on/off, Fig. 7) */
     uint8_t objective; /* sc_objective */
     double w2_gain;    /* weight of the two joints next to the contact link (kept low, section V) */
-    double w2_decay; /* factor per joint further from the contact link, 0..1 */
-    double mu_gain;  /* SC_OBJ_EFFECTIVE_MASS: weight of d ln(m_u)/dq (1/rad) in f of (12) */
-    /* Pre-impact gating (sc_gate): w2 scaled from 0 beyond d_far_m to 1 below d_near_m
-     * (smoothstep between), and the term's change per second bounded by
-     * f_rate_per_s x the objective's gain per element (relative to the gain, so the ramp takes
-     * the same time at every gain), which also blends it when the nearest link changes. */
+    double w2_decay;   /* factor per joint further from the contact link, 0..1 */
+    double mu_gain;    /* SC_OBJ_EFFECTIVE_MASS: weight of d ln(m_u)/dq (1/rad) in f of (12) */
+    /* Pre-impact gating (sc_gate): the term scaled from 0 beyond d_far_m to 1 below d_near_m
+     * (smoothstep between), and its change bounded so that it changes q̇_des by at most
+     * qdd_max_rad_s2 x dt per element and cycle, whatever the objective and its gain: the QP's
+     * Hessian is at least w1_min I, so a change df of the linear term moves q̇_des by at most
+     * |df| / w1_min; each element of f moves by at most qdd_max_rad_s2 x w1_min x dt a cycle.
+     * This also blends the term when the nearest link changes. */
     double d_far_m, d_near_m;
-    double f_rate_per_s; /* per unit of the objective's gain (w2_gain or mu_gain) */
+    double qdd_max_rad_s2; /* q̇_des change per second the term may cause */
+    double w1_min;         /* smallest w1 of the reactive QP (2) (host/ctrl sets it) */
 } sc_settings;
 
-/* enabled, manipulability, gain 0.05, decay 0.5, mu_gain 0.002; gated from 0.3 m to 0.15 m (the stiffness map's d_far and
- * d_near), at most 0.1 x w2_gain per second (0.005/s at the default gain): the term (about
- * 0.02 x w2_gain near an obstacle) ramps in over a fifth of a second, and q̇_des by some
- * 1e-5 rad/s a cycle at the default gain */
+/* enabled, manipulability, gain 0.05, decay 0.5, mu_gain 0.1; gated from 0.3 m to 0.15 m (the
+ * stiffness map's d_far and d_near); q̇_des changed by the term at most 0.5 rad/s^2 (5e-4 rad/s
+ * a cycle), with w1_min 0.01 (host/reactive's default): the term (about 1e-3 near an obstacle
+ * at the default gain) ramps in over a fifth of a second */
 void sc_settings_default(sc_settings *s);
 
 typedef struct {
@@ -81,11 +84,8 @@ void sc_compute(const sc_settings *s, const kin_data *d, uint32_t link, const do
  * INFINITY (nothing sensed) gives 0. */
 double sc_gate(const sc_settings *s, double dist_m);
 
-/* The gain of the selected objective: w2_gain or mu_gain. */
-double sc_gain(const sc_settings *s);
-
 /* One cycle of the gated term: f_applied (7 x 1, the caller's state, zeros at start) moves
- * toward sc_gate(dist) x f_lin by at most f_rate_per_s x sc_gain(s) x dt_s per element. */
+ * toward sc_gate(dist) x f_lin by at most qdd_max_rad_s2 x w1_min x dt_s per element. */
 void sc_gate_step(const sc_settings *s, double dist_m, const double f_lin[KIN_NJ], double dt_s,
                   double f_applied[KIN_NJ]);
 

@@ -25,7 +25,7 @@ FAULT_KINDS = ("heartbeat_timeout", "frame_timeout", "crc", "counter", "dlc", "u
 NEAR_M = 0.1
 # Fig. 7 read at these distances, each as the mean over a band of +- M_C_BAND_M
 M_C_DISTANCES_M = (0.3, 0.2, 0.1)
-M_C_BAND_M = 0.005
+M_C_BAND_M = 0.025
 _QP = CHANNELS["CUFF_QP"]
 # qp_t.mode: which command the cycle used; qp_t.exact_status / slack_status: each QP's own outcome.
 QP_MODES = {"exact": _QP.MODE_EXACT, "slack": _QP.MODE_SLACK, "stop": _QP.MODE_STOP}

@@ -13,7 +13,13 @@ gave manip_t its effective_mass_kg, pfl_v_max_m_s and approach_speed_m_s fields 
 settings JSON its pfl keys, controller_body_region and obstacles (PFL off by default: the
 behaviour of the scenarios before it is unchanged; the five body-region scenarios recorded
 new); every other
-channel of every scenario matched before.
+channel of every scenario matched before. Re-recorded for issue 14: robot_state_t gained
+tcp_ref_m, manip_t safecfg_objective and the settings JSON safecfg_objective / safecfg_gain /
+safecfg_mass_gain, so CUFF_ROBOT_STATE, CUFF_MANIP and CUFF_RUN differ in every scenario (in
+approach and free_motion, safe configuration off, nothing else did); the scenarios with safe
+configuration on (approach_safecfg, impact, moving_obstacle and the five body-region ones)
+changed behaviour on purpose (the term gated by distance and rate-limited, the joints J'' moves
+softened with the contact link), so every channel of theirs was re-recorded; swing_safecfg is new.
 
 To re-record after an intended change of behaviour (and say so in the commit):
   build/bin/robot-host --sil --scenario sim/scenarios/S.ini --quiet --lcm file://L?mode=w

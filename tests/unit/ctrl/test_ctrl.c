@@ -408,7 +408,7 @@ static void test_ctrl_effective_mass_at_the_nearest_obstacle(void **state)
 }
 
 /* Points appear, vanish and switch links (link 7 at 0.1 m, nothing, link 5 at 0.12 m, link 7
- * again): the safe-configuration term changes by at most f_rate_per_s w2_gain dt per element and
+ * again): the safe-configuration term changes by at most qdd_max w1_min dt per element and
  * cycle,
  * so q̇_des moves smoothly; run ungated (no distance schedule, no rate limit) the same sequence
  * steps q̇_des. Returns the largest change of q̇_des between two cycles (rad/s). */
@@ -419,7 +419,7 @@ static double sc_sequence_max_jump(bool gated)
     r->cs.rx.collision_avoidance = false; /* q̇_des from the task and this term alone */
     if (!gated) {
         r->cs.sc.d_far_m = 1e3, r->cs.sc.d_near_m = 1e2; /* full weight at every distance */
-        r->cs.sc.f_rate_per_s = 1e12;
+        r->cs.sc.qdd_max_rad_s2 = 1e12;
     }
     double range7, range5, distal;
     const uint32_t k7 = reading_at(r, 7u, 0.10, &range7, &distal);
@@ -435,7 +435,7 @@ static double sc_sequence_max_jump(bool gated)
             if (c > 0) worst = fmax(worst, fabs(r->out.qd_des_rad_s[j] - prev[j]));
             if (gated)
                 assert_true(fabs(r->cd.f_sc[j] - f_prev[j]) <=
-                            r->cs.sc.f_rate_per_s * r->cs.sc.w2_gain * DT_S + 1e-15);
+                            r->cs.sc.qdd_max_rad_s2 * r->cs.sc.w1_min * DT_S + 1e-15);
             prev[j] = r->out.qd_des_rad_s[j];
             f_prev[j] = r->cd.f_sc[j];
         }

@@ -291,8 +291,8 @@ static void test_from_perception(void **state)
 
 /* SC_OBJ_EFFECTIVE_MASS: the term is mu_gain x d ln(m_u)/dq of kin_effective_mass_grad at the
  * nearest link's closest point, so a small step of q along -f lowers m_u (the QP minimises
- * f'qd); m_c stays computed for telemetry; no contact or disabled gives a zero term; sc_gain
- * and the rate limit follow the objective. */
+ * f'qd); m_c stays computed for telemetry; no contact or disabled gives a zero term; the rate
+ * limit is the objective's own: a bound on the change of q̇_des. */
 static void test_effective_mass_objective(void **state)
 {
     (void)state;
@@ -301,7 +301,6 @@ static void test_effective_mass_objective(void **state)
     st.objective = SC_OBJ_EFFECTIVE_MASS;
     assert_string_equal(sc_objective_name(st.objective), "effective_mass");
     assert_string_equal(sc_objective_name(SC_OBJ_MANIPULABILITY), "manipulability");
-    assert_true(sc_gain(&st) == st.mu_gain && st.mu_gain != st.w2_gain);
     perc_settings ps;
     perc_model pm;
     perc_settings_default(&ps);
@@ -340,9 +339,9 @@ static void test_effective_mass_objective(void **state)
     const double m_u = kin_effective_mass_grad(&kin_iiwa7, &d, &f, 4, pr.link[3].c_w,
                                                pr.link[3].s_hat, grad);
     assert_near(r.m_u_kg, m_u, 0.0);
-    assert_near(r.m_u_kg, kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass,
-                                             (const double(*)[KIN_NJ])pr.link[3].jc,
-                                             pr.link[3].s_hat),
+    assert_near(r.m_u_kg,
+                kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass,
+                                   (const double(*)[KIN_NJ])pr.link[3].jc, pr.link[3].s_hat),
                 1e-12 * m_u);
     for (uint32_t k = 0; k < KIN_NJ; ++k) {
         assert_near(r.f_lin[k], st.mu_gain * grad[k] / m_u, 1e-15);
@@ -366,12 +365,12 @@ static void test_effective_mass_objective(void **state)
     st.enabled = 0;
     sc_mass_from_perception(&st, &kin_iiwa7, &d, &f, &pr, &r);
     for (uint32_t k = 0; k < KIN_NJ; ++k) assert_true(r.f_lin[k] == 0.0);
-    /* the rate limit follows the objective's gain */
+    /* the rate limit: qdd_max x w1_min x dt per element, whatever the objective */
     st.enabled = 1;
     double f_lin[KIN_NJ], f_app[KIN_NJ] = {0};
     for (uint32_t k = 0; k < KIN_NJ; ++k) f_lin[k] = 1.0;
     sc_gate_step(&st, 0.0, f_lin, 1e-3, f_app);
-    assert_near(f_app[0], st.f_rate_per_s * st.mu_gain * 1e-3, 1e-18);
+    assert_near(f_app[0], st.qdd_max_rad_s2 * st.w1_min * 1e-3, 1e-18);
 }
 
 int main(void)
