@@ -78,7 +78,7 @@ def finite_or_none(x):
     return x if math.isfinite(x) else None
 
 
-def m_c_in_band(r, s, band=0.005):
+def m_c_in_band(r, s, band=0.025):
     """Mean manip_t.m_c over the samples within band of distance s (None if none)."""
     vals = [m.m_c for m in r.msgs["CUFF_MANIP"] if abs(m.distance_m - s) <= band]
     return float(np.mean(vals)) if vals else None
@@ -110,6 +110,7 @@ class Run:
         self.k = np.array([m.k_nm_rad for m in im])
         self.tank = np.array([m.tank_energy_j for m in im])
         self.mode = np.array([m.mode for m in qp])
+        self.n_rows = np.array([m.n_constraints for m in qp])
         self.exact = np.array([m.exact_status for m in qp])
         self.slack = np.array([m.slack_status for m in qp])
         self.solve_us = np.array([m.solve_us for m in qp], dtype=np.float32).astype(float)
@@ -311,7 +312,7 @@ CHECKS = {
         flt(v) and r.rep["effective_mass_kg"]["min"] <= v < 50.0 and eq(v, float(np.mean(
             [m.effective_mass_kg for m in r.msgs["CUFF_MANIP"] if m.distance_m < 0.1
              and math.isfinite(m.effective_mass_kg)])))),
-    # Fig. 7 read at 0.3 / 0.2 / 0.1 m: the mean m_c within 5 mm of each distance
+    # Fig. 7 read at 0.3 / 0.2 / 0.1 m: the mean m_c within 25 mm of each distance
     **{f"m_c_by_distance.{s:.1f}": (lambda s: lambda v, r: eq(v, m_c_in_band(r, s)) if m_c_in_band(r, s)
                                     is not None else v is None)(s) for s in (0.3, 0.2, 0.1)},
     # the flange's distance from the task's reference: a few mm in free motion, more where the
@@ -338,8 +339,12 @@ CHECKS = {
     and v == int((r.exact != qp_t.STATUS_NOT_SOLVED).sum() + (r.slack != qp_t.STATUS_NOT_SOLVED).sum()),
     "qp.mode.exact": lambda v, r: cnt(v) and v == int((r.mode == qp_t.MODE_EXACT).sum()) == r.n - r.n_stop,
     "qp.mode.slack": lambda v, r: v == 0 == int((r.mode == qp_t.MODE_SLACK).sum()),  # see the docstring
-    # qp_max_iter=0: a stop whenever a row binds (a good third of the run); otherwise none
-    "qp.mode.stop": lambda v, r: cnt(v) and v == r.n_stop and ((0.2 * r.n < v < 0.8 * r.n) if r.stop else v == 0),
+    # qp_max_iter=0: a stop whenever a row binds, so only in cycles with obstacle rows and in a
+    # good part of them (640 of the 1940 cycles with rows, 3500 in all, since issue 14 gated the
+    # safe-configuration term; 0.1 n is the floor); otherwise none
+    "qp.mode.stop": lambda v, r: cnt(v) and v == r.n_stop and (
+        (0.1 * r.n < v <= int((r.n_rows > 0).sum()) and not ((r.mode == qp_t.MODE_STOP) & (r.n_rows == 0)).any())
+        if r.stop else v == 0),
     **status_counts("exact_status", {"optimal": lambda r: r.n - r.n_stop, "infeasible": zero,
                                      "max_iter": lambda r: r.n_stop, "not_convex": zero, "invalid": zero,
                                      "not_solved": zero}),

@@ -27,7 +27,8 @@ def distance_m(t_s, duration_s):
 
 
 def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False, peak_force_n=120.0,
-              plateau_force_n=0.0, realtime=False, seed=7, prox_period_ms=10, e_scale=1.0):
+              plateau_force_n=0.0, realtime=False, seed=7, prox_period_ms=10, e_scale=1.0,
+              safecfg_objective="manipulability"):
     rng = np.random.default_rng(seed)
     n = int(round(duration_s * 1000))
     t = np.arange(n) / 1000.0
@@ -130,6 +131,7 @@ def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False,
         if i % 10 == 0:
             m = manip_t()
             m.utime, m.m_c, m.distance_m, m.link, m.safecfg_on = u, float(m_c[i]), float(d[i]), 7, safecfg_on
+            m.safecfg_objective, m.effective_mass_kg = safecfg_objective, float(2.0 + d[i])
             pub("CUFF_MANIP", m, u)
         if i % 100 == 0:
             for node in (1, 2, 3):

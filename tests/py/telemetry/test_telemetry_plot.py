@@ -12,7 +12,7 @@ import telemetry_synth as synth
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 PLOT = ROOT / "tools" / "plot"
-TAB_BLUE, TAB_RED = (31, 119, 180), (214, 39, 40)  # matplotlib's C0 and C3
+TAB_BLUE, TAB_GREEN, TAB_RED = (31, 119, 180), (44, 160, 44), (214, 39, 40)  # matplotlib's C0, C2, C3
 
 
 def run_plot(*args):
@@ -27,9 +27,11 @@ def pixels_near(img, rgb, tol=30):
 @pytest.fixture(scope="module")
 def logs(tmp_path_factory):
     d = tmp_path_factory.mktemp("plot")
-    paths = {"var_off": d / "var_off.lcm", "var_on": d / "var_on.lcm", "high": d / "high.lcm", "low": d / "low.lcm"}
+    paths = {"var_off": d / "var_off.lcm", "var_on": d / "var_on.lcm", "var_mass": d / "var_mass.lcm",
+             "high": d / "high.lcm", "low": d / "low.lcm"}
     synth.write_run(paths["var_off"], duration_s=1.0)
     synth.write_run(paths["var_on"], duration_s=1.0, safecfg_on=True)
+    synth.write_run(paths["var_mass"], duration_s=1.0, safecfg_on=True, safecfg_objective="effective_mass")
     synth.write_run(paths["high"], duration_s=1.0, impedance_mode="constant_high", e_scale=0.9)
     synth.write_run(paths["low"], duration_s=1.0, impedance_mode="constant_low", e_scale=2.5)
     return paths
@@ -45,8 +47,8 @@ def plotted(logs, tmp_path_factory):
 
 def test_all_figures_written_and_listed(plotted):
     out, listed = plotted
-    names = {"fig7_manipulability.png", "fig8_var_off.png", "fig8_var_on.png", "fig8_high.png", "fig8_low.png",
-             "free_motion_accuracy.png"}
+    names = {"fig7_manipulability.png", "fig8_var_off.png", "fig8_var_on.png", "fig8_var_mass.png", "fig8_high.png",
+             "fig8_low.png", "free_motion_accuracy.png"}
     assert {pathlib.Path(p).name for p in listed} == names
     assert {p.name for p in out.iterdir()} == names
 
@@ -64,13 +66,17 @@ def test_figures_are_valid_nontrivial_pngs(plotted):
             assert (a < 128).mean() > 0.01, f"{p} has almost no ink"
 
 
-def test_fig7_draws_both_settings(plotted):
+def test_fig7_draws_every_setting(plotted):
     out, _ = plotted
     with Image.open(out / "fig7_manipulability.png") as img:
         w = img.width
-        right = img.crop((w // 2, 0, w, img.height))
-        # panel (b) has exactly one log (safe configuration on), drawn in C0
-        assert pixels_near(right, TAB_BLUE) > 200
+        # one column each, in both rows (m_c and m_u): off (three logs drawn over each other, the
+        # last in C2), on raising m_c and on lowering m_u (one log each, in C0)
+        for k, rgb in enumerate((TAB_GREEN, TAB_BLUE, TAB_BLUE)):
+            for top in (True, False):
+                box = (k * w // 3, 0 if top else img.height // 2, (k + 1) * w // 3,
+                       img.height // 2 if top else img.height)
+                assert pixels_near(img.crop(box), rgb) > 30, (k, top)  # an empty panel has 0
 
 
 def test_accuracy_draws_every_mode(plotted):

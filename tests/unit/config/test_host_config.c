@@ -179,6 +179,10 @@ static void test_bad_keys_and_values(void **state)
         {"controller", "safecfg_gain", "0.1 0.2", "more than 1 values"},
         {"controller", "safecfg_gain", "0.1x", "junk after number: 'x'"},
         {"controller", "space", "joint", "unknown key 'space' in [controller]"},
+        {"controller", "safecfg_objective", "inertia",
+         "'inertia' is not one of the admitted names (manipulability, effective_mass)"},
+        {"controller", "safecfg_mass_gain", "-1", "value -1 outside [0, 10]"},
+        {"controller", "safecfg_qdd_max_rad_s2", "1e3", "outside [0, 100]"},
         {"trajectory", "space", "polar",
          "'polar' is not one of the admitted names (joint, cartesian)"},
         {"trajectory", "wp0", "1 2",
@@ -269,6 +273,16 @@ static void test_ctrl_settings_mapping(void **state)
     set_ok("impedance", "mode", "variable");
     assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
     assert_int_equal(cs.imp.mode, IMP_MODE_VARIABLE);
+
+    /* the safe-configuration objective and its gains reach host/safecfg */
+    assert_true(cs.sc.objective == SC_OBJ_MANIPULABILITY && cs.sc.mu_gain == 0.1 &&
+                cs.sc.qdd_max_rad_s2 == 0.5 && cs.sc.w1_min == dflt.sc.w1_min);
+    set_ok("controller", "safecfg_objective", "effective_mass");
+    set_ok("controller", "safecfg_mass_gain", "0.3");
+    set_ok("controller", "safecfg_qdd_max_rad_s2", "2");
+    assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
+    assert_true(cs.sc.objective == SC_OBJ_EFFECTIVE_MASS && cs.sc.mu_gain == 0.3 &&
+                cs.sc.qdd_max_rad_s2 == 2.0);
 
     /* what the file admits but the impedance controller does not: k_min = 0 */
     set_ok("controller", "k_min_nm_rad", "0");
