@@ -105,7 +105,9 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
                                .tank_energy_j = cd->impout.tank_j,
                                .tank_floor_j = cs->imp.tank.t_min_j,
                                .tank_max_j = cs->imp.tank.t_max_j,
-                               .refused_increases = (int32_t)cd->imp.tank.n_refused};
+                               .refused_increases = (int32_t)cd->imp.tank.n_refused,
+                               .stability = (char *)imp_stability_name(cd->imp.set.stability),
+                               .k_work_j = cd->impout.dk_work_j};
     for (uint32_t j = 0; j < 7; j++) {
         im.k_nm_rad[j] = cd->impout.k_nm_rad[j];
         im.k_target_nm_rad[j] = cd->impout.k_target_nm_rad[j];

@@ -7,6 +7,8 @@
 #include "common/ini_keys.h"
 
 static const char *const IMP_NAMES[] = {"variable", "constant_high", "constant_low", NULL};
+/* index = host/impedance's imp_stability */
+static const char *const STABILITY_NAMES[] = {"tank", "kronander", NULL};
 static const char *const SPACE_NAMES[] = {"joint", "cartesian", NULL};
 /* index = host/safecfg's sc_objective */
 static const char *const SC_OBJECTIVE_NAMES[] = {"manipulability", "effective_mass", NULL};
@@ -14,6 +16,7 @@ static const char *const SC_OBJECTIVE_NAMES[] = {"manipulability", "effective_ma
 #define HC(f) offsetof(host_config, f)
 static const ini_keys_def KEYS_IMPEDANCE[] = {
     {"mode", IK_ENUM, HC(impedance_mode), 1, 0, 0, 0, IMP_NAMES},
+    {"stability", IK_ENUM, HC(impedance_stability), 1, 0, 0, 0, STABILITY_NAMES},
     {NULL, IK_DBL, 0, 0, 0, 0, 0, NULL},
 };
 static const ini_keys_def KEYS_CONTROLLER[] = {

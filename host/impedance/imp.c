@@ -12,6 +12,7 @@ void imp_settings_default(imp_settings *set)
 {
     *set = (imp_settings){
         .mode = IMP_MODE_VARIABLE,
+        .stability = IMP_STAB_TANK,
         .kmap = {.k_high_nm_rad = 1000.0, .k_low_nm_rad = 25.0, .d_far_m = 0.30, .d_near_m = 0.15},
         .k_rise_nm_rad_s = 1000.0,
         .k_fall_nm_rad_s = 200000.0,
@@ -21,6 +22,11 @@ void imp_settings_default(imp_settings *set)
         .tank_on = true,
         .tank = {.t_max_j = 0.2, .t_min_j = 0.002, .t_init_j = 0.2, .refund = true},
     };
+}
+
+const char *imp_stability_name(imp_stability stability)
+{
+    return stability == IMP_STAB_KRONANDER ? "kronander" : "tank";
 }
 
 const char *imp_mode_name(imp_mode mode)
@@ -62,6 +68,10 @@ imp_status imp_settings_check(const imp_settings *s, char *err, size_t len)
     for (int i = 0; i < N; ++i)
         if (!(s->armature_kgm2[i] >= 0.0 && isfinite(s->armature_kgm2[i])))
             return bad(err, len, "armature_kgm2 entries must be finite and >= 0");
+    if (s->stability != IMP_STAB_TANK && s->stability != IMP_STAB_KRONANDER)
+        return bad(err, len, "stability is not tank or kronander");
+    if (s->stability == IMP_STAB_KRONANDER && !(s->zeta > 0.0))
+        return bad(err, len, "zeta must be > 0 with stability kronander (its bound needs damping)");
     if (s->damping != IMP_DAMP_DIAG && s->damping != IMP_DAMP_MODAL)
         return bad(err, len, "damping is not diag or modal");
     if (!(s->tank.t_min_j > 0.0 && isfinite(s->tank.t_min_j)))
@@ -150,12 +160,22 @@ imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_u
     /* 2. slew limit */
     double k_new[N];
     const double up = s->k_rise_nm_rad_s * dt_s, down = s->k_fall_nm_rad_s * dt_s;
+    const bool kron = s->stability == IMP_STAB_KRONANDER;
     for (int i = 0; i < N; ++i) {
         double dk = out->k_target_nm_rad[i] - ws->k_nm_rad[i];
-        if (dk > up) dk = up;
+        double up_i = up;
+        if (kron) { /* 2b. Kronander & Billard's rate at the old stiffness (imp_kronander.h) */
+            const double m_i = in->m_kgm2[i * N + i] + s->armature_kgm2[i];
+            const double r = imp_kronander_rate(s->zeta, s->kmap.k_low_nm_rad, m_i,
+                                                ws->k_nm_rad[i]) *
+                             dt_s;
+            if (r < up_i) up_i = r;
+        }
+        if (dk > up_i) dk = up_i;
         if (dk < -down) dk = -down;
         k_new[i] = ws->k_nm_rad[i] + dk;
     }
+    const bool tank_on = s->tank_on && !kron;
 
     /* 3. energy tank: decreases first so that their release can fund this cycle's increases. */
     double heat = 0.0, dk_work = 0.0;
@@ -163,7 +183,7 @@ imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_u
     for (int i = 0; i < N; ++i) {
         if (k_new[i] >= ws->k_nm_rad[i]) continue;
         double e = 0.5 * qe[i] * qe[i] * (ws->k_nm_rad[i] - k_new[i]);
-        if (s->tank_on)
+        if (tank_on)
             heat += imp_tank_release(&ws->tank, &s->tank, e);
         else
             heat += e;
@@ -173,7 +193,7 @@ imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_u
     for (int i = 0; i < N; ++i) {
         if (k_new[i] <= ws->k_nm_rad[i]) continue;
         double cost = 0.5 * qe[i] * qe[i] * (k_new[i] - ws->k_nm_rad[i]);
-        if (s->tank_on && !imp_tank_pay(&ws->tank, &s->tank, cost)) {
+        if (tank_on && !imp_tank_pay(&ws->tank, &s->tank, cost)) {
             ++ws->n_refused[i];
             out->refused_mask |= (uint8_t)(1u << i);
             continue; /* held at the old value */
@@ -202,7 +222,7 @@ imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_u
         out->tau_nm[i] = in->g_nm[i] + ws->k_nm_rad[i] * qe[i] + row; /* 6. the law */
     }
     diss = diss > 0.0 ? diss * dt_s : 0.0;
-    if (s->tank_on)
+    if (tank_on)
         heat += imp_tank_fill(&ws->tank, &s->tank, diss);
     else
         heat += diss;

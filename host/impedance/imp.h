@@ -17,6 +17,9 @@
  *      `constant_low` use k_high / k_low for every joint;
  *   2. slew limit: K moves towards the target by at most k_fall * dt down and k_rise * dt up
  *      (Fig. 5: falling fast, rising slowly);
+ *   2b. with stability = kronander: each increase also bounded by imp_kronander_rate at the
+ *      old stiffness and the joint's inertia M_ii + armature_i (the tank is then not used:
+ *      step 3 passes every change, step 5 does not fill it);
  *   3. energy tank: decreases first (their released energy 1/2 q~_i^2 (K_old - K_new) goes back to
  *      the tank up to T_max when tank.refund is set), then increases joint 1..7, each paid
  *      1/2 q~_i^2 (K_new - K_old) from the tank or refused (that joint's K held at its old value,
@@ -39,6 +42,7 @@
 #include "host/impedance/imp_damping.h"
 #include "host/impedance/imp_defs.h"
 #include "host/impedance/imp_kmap.h"
+#include "host/impedance/imp_kronander.h"
 #include "host/impedance/imp_tank.h"
 
 typedef enum {
@@ -47,8 +51,16 @@ typedef enum {
     IMP_MODE_CONSTANT_LOW = 2,  /* K = k_low on every joint (soft baseline) */
 } imp_mode;
 
+/* What keeps stiffness changes stable (docs/impedance.md): */
+typedef enum {
+    IMP_STAB_TANK = 0,      /* the paper's energy tank (7)-(9): increases paid from the tank */
+    IMP_STAB_KRONANDER = 1, /* Kronander & Billard 2016: increases bounded in rate by (2) of
+                               imp_kronander.h, no tank */
+} imp_stability;
+
 typedef struct {
     imp_mode mode;                /* default IMP_MODE_VARIABLE */
+    imp_stability stability;      /* default IMP_STAB_TANK */
     imp_kmap kmap;                /* default 1000 -> 25 Nm/rad between 0.30 and 0.15 m */
     double k_rise_nm_rad_s;       /* max rate of stiffness increase (default 1000 Nm/rad/s: ~1 s
                                     for the full range, a slow, predictable recovery) */
@@ -130,5 +142,6 @@ void imp_set_mode(imp_ws *ws, imp_mode mode);
 imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_us);
 
 const char *imp_mode_name(imp_mode mode);
+const char *imp_stability_name(imp_stability stability); /* "tank", "kronander" */
 
 #endif

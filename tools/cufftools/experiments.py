@@ -25,7 +25,7 @@ import subprocess
 import sys
 import time
 
-from . import ROOT, pfl_table, safecfg_table
+from . import ROOT, pfl_table, safecfg_table, stability_table
 
 BIN = ROOT / "build" / "bin"
 SCEN = ROOT / "sim" / "scenarios"
@@ -64,6 +64,32 @@ def report(log):
     log costs a Python start-up each)."""
     from telemetry.report import build_report, read_log
     return json.loads(json.dumps(build_report(read_log(str(log))), allow_nan=False))
+
+
+class TableRuns:
+    """What table_runs did: results [(key, report, log)] of the runs that succeeded; ok False if
+    one failed (its stderr printed)."""
+
+    def __init__(self):
+        self.results, self.ok = [], True
+
+
+def table_runs(log_dir, reports, keys, command_of, stem_of, name_of):
+    """One SIL run per key of a comparison table into log_dir (emptied first), each reported in
+    this process into reports[name_of(key)]."""
+    shutil.rmtree(log_dir, ignore_errors=True)
+    log_dir.mkdir(parents=True, exist_ok=True)
+    done = TableRuns()
+    for k in keys:
+        log = log_dir / f"{stem_of(k)}.lcmlog"
+        r = run(command_of(k, log), capture_output=True, text=True)
+        if r.returncode != 0:
+            print(f"experiments: {name_of(k)}: {r.stderr.strip()}", file=sys.stderr)
+            done.ok = False
+            continue
+        reports[name_of(k)] = report(log)
+        done.results.append((k, reports[name_of(k)], log))
+    return done
 
 
 def fmt(v, nd=3):
@@ -135,40 +161,29 @@ def main(argv=None):
     times["SIL sweep and its reports"] = time.monotonic() - t0
 
     # 2b. the ISO/TS 15066 body-region scenarios x impedance mode x PFL on/off (issue 13)
-    t_body = time.monotonic()
-    (out / "sil-body").mkdir(parents=True, exist_ok=True)
-    body_rows = []
-    for s, m, p in pfl_table.runs(MODES):
-        log = out / "sil-body" / f"{s}-{m}-pfl_{p}.lcmlog"
-        r = run(pfl_table.command(BIN, SCEN, s, m, p, log, a.duration), capture_output=True, text=True)
-        if r.returncode != 0:
-            print(f"experiments: {s} {m} pfl {p}: {r.stderr.strip()}", file=sys.stderr)
-            ok = False
-            continue
-        rep = report(log)
-        reports["body_region"][f"{s}/{m}/pfl_{p}"] = rep
-        body_rows.append(pfl_table.row(s, m, p, rep))
-    times["body-region sweep and its reports"] = time.monotonic() - t_body
-
-    # 2c. safe configuration: off / raising m_c / lowering m_u (issue 14)
-    t_sc = time.monotonic()
-    shutil.rmtree(out / "sil-safecfg", ignore_errors=True)
-    (out / "sil-safecfg").mkdir(parents=True, exist_ok=True)
-    sc_rows, sc_logs = [], []
-    reports["safecfg"] = {}
-    for s, v in safecfg_table.runs():
-        log = out / "sil-safecfg" / f"{s}-{v}.lcmlog"
-        r = run(safecfg_table.command(BIN, SCEN, s, v, log, a.duration), capture_output=True, text=True)
-        if r.returncode != 0:
-            print(f"experiments: {s} safecfg {v}: {r.stderr.strip()}", file=sys.stderr)
-            ok = False
-            continue
-        rep = report(log)
-        reports["safecfg"][f"{s}/{v}"] = rep
-        sc_rows.append(safecfg_table.row(s, v, rep))
-        if s == safecfg_table.FIG7:
-            sc_logs.append(log)
-    times["safe-configuration comparison and its reports"] = time.monotonic() - t_sc
+    # 2b-2d. the comparison tables, each a set of SIL runs: the ISO/TS 15066 body-region
+    # scenarios x impedance mode x PFL (issue 13), safe configuration off / raising m_c / lowering
+    # m_u (issue 14), the stiffness guard tank / kronander (issue 15)
+    tables = (("body_region", "sil-body", pfl_table, pfl_table.runs(MODES), "-pfl_", "/pfl_",
+               "body-region sweep and its reports"),
+              ("safecfg", "sil-safecfg", safecfg_table, safecfg_table.runs(), "", "",
+               "safe-configuration comparison and its reports"),
+              ("stability", "sil-stability", stability_table, stability_table.runs(), "", "",
+               "stiffness-guard comparison and its reports"))
+    done = {}
+    for name, sub, mod, keys, last_stem, last_name, what in tables:
+        t_tab = time.monotonic()
+        reports[name] = {}
+        done[name] = table_runs(
+            out / sub, reports[name], keys, lambda k, log, mod=mod: mod.command(BIN, SCEN, *k, log, a.duration),
+            lambda k, sep=last_stem: "-".join(k[:2]) + (sep + k[2] if len(k) > 2 else ""),
+            lambda k, sep=last_name: "/".join(k[:2]) + (sep + k[2] if len(k) > 2 else ""))
+        ok = ok and done[name].ok
+        times[what] = time.monotonic() - t_tab
+    body_rows = [pfl_table.row(*k, rep) for k, rep, _ in done["body_region"].results]
+    sc_rows = [safecfg_table.row(*k, rep) for k, rep, _ in done["safecfg"].results]
+    sc_logs = [log for k, _, log in done["safecfg"].results if k[0] == safecfg_table.FIG7]
+    st_rows = [stability_table.row(*k, rep) for k, rep, _ in done["stability"].results]
 
     if hil_proc is not None:
         rc = hil_proc.wait()
@@ -242,6 +257,7 @@ def main(argv=None):
     claim_lines = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in claims]
     body_table = pfl_table.table(body_rows)
     body_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in pfl_table.claims(body_rows)]
+    st_table = stability_table.table(st_rows)
     sc_table = safecfg_table.table(sc_rows)
     sc_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in safecfg_table.claims(sc_rows)]
 
@@ -258,9 +274,12 @@ def main(argv=None):
           f"{safecfg_table.FIG7}: the forearm swings to 0.06 m from a person's upper arm (no contact); "
           f"{safecfg_table.IMPACT}: the tool hits a hand. m_c / m_u near: while the obstacle is closer than "
           "0.1 m; Fig. 7: figures/fig7_manipulability.png.", ""] + sc_table + [""] + sc_claims + [
+          "", "## Stiffness guard: energy tank or Kronander & Billard's bound (SIL lockstep)", "",
+          "impedance.stability = tank (the paper) or kronander (a state-independent bound on the stiffness "
+          "rate, no tank; docs/impedance.md).", ""] + st_table + [
           "", "## Files", "", "- `report.json`: tools/report of every log (keys: docs/telemetry.md)",
           "- `figures/`: Fig. 7 (m_c and m_u vs distance: safe configuration off, raising m_c, lowering m_u), Fig. 8 (distance, e, stiffness, tank), "
-          "free-motion accuracy", "- `hil/`, `sil/`, `sil-body/`, `sil-safecfg/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
+          "free-motion accuracy", "- `hil/`, `sil/`, `sil-body/`, `sil-safecfg/`, `sil-stability/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
     if reports["hil"]:
         md += ["", "## HIL runs", ""]
         for s, rp in reports["hil"].items():
@@ -285,6 +304,8 @@ def main(argv=None):
     print("\n".join(body_table))
     print()
     print("\n".join(body_claims))
+    print()
+    print("\n".join(st_table))
     print()
     print("\n".join(sc_table))
     print()

@@ -26,6 +26,8 @@ NEAR_M = 0.1
 # Fig. 7 read at these distances, each as the mean over a band of +- M_C_BAND_M
 M_C_DISTANCES_M = (0.3, 0.2, 0.1)
 M_C_BAND_M = 0.025
+# stiffness counts as recovered at this fraction of its highest value (issue 15)
+RECOVERED_FRAC = 0.95
 _QP = CHANNELS["CUFF_QP"]
 # qp_t.mode: which command the cycle used; qp_t.exact_status / slack_status: each QP's own outcome.
 QP_MODES = {"exact": _QP.MODE_EXACT, "slack": _QP.MODE_SLACK, "stop": _QP.MODE_STOP}
@@ -112,6 +114,44 @@ def _faults(log, t0):
             out.append({"kind": ev.kind, "node": int(ev.node), "t_s": (ev.utime - t0) / 1e6,
                         "detect_latency_ms": _f(ev.detect_latency_ms) if ev.detect_latency_ms >= 0 else None})
     return out
+
+
+def _stiffness_recovery(imp, prox, t0, recovered_frac=RECOVERED_FRAC):
+    """How the stiffness comes back after the obstacles leave. A departure is an impedance sample
+    at which free motion begins (every link farther than series.FREE_DISTANCE_M) after a stretch
+    of near samples in which some joint's stiffness fell below recovered_frac x its highest value
+    of the run (K_max). Its recovery time runs from the departure to the first sample at which
+    every joint is back at recovered_frac x K_max; a departure whose obstacle returns first, or
+    that the run ends before, counts as unrecovered. e_sum over the recovery windows is
+    e_sum_rms_recovery_rad's (the accuracy while stiffening)."""
+    out = {"n": 0, "first_s": None, "max_s": None, "unrecovered": 0}
+    if not imp or not prox:
+        return out, np.zeros(0, dtype=bool)
+    k = series.field(imp, "k_nm_rad")
+    u = series.field(imp, "utime", np.int64)
+    free = series.free_mask(imp, prox)
+    ok = (k >= recovered_frac * k.max()).all(axis=1)
+    window = np.zeros(len(imp), dtype=bool)
+    times = []
+    low_since_free = False
+    for i in range(len(imp)):  # one pass; a run has a few departures
+        if not free[i]:
+            low_since_free = low_since_free or not ok[i]
+            continue
+        if i == 0 or free[i - 1] or not low_since_free:
+            continue
+        low_since_free = False
+        j = i
+        while j < len(imp) and free[j] and not ok[j]:
+            j += 1
+        if j < len(imp) and ok[j]:
+            times.append((u[j] - u[i]) / 1e6)
+            window[i:j] = True
+        else:
+            out["unrecovered"] += 1
+    if times:
+        out.update(n=len(times), first_s=_f(times[0]), max_s=_f(max(times)))
+    return out, window
 
 
 def _first_contact_utime(states):
@@ -241,6 +281,17 @@ def _task_error(states, free):
             "rms_free_m": _f(np.sqrt(np.mean(e[free] ** 2))) if free.any() else None}
 
 
+def e_sum_window(states, imp, window):
+    """e_sum_rad of the state samples whose cycle (same utime as the impedance sample) lies in
+    window (a mask over imp)."""
+    if not states or not imp or not window.any():
+        return np.zeros(0)
+    u_win = set(series.field(imp, "utime", np.int64)[window].tolist())
+    u_st = series.field(states, "utime", np.int64)
+    keep = np.fromiter((x in u_win for x in u_st), dtype=bool, count=len(u_st))
+    return series.field(states, "e_sum_rad")[keep]
+
+
 def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WINDOW_S):
     """The summary dictionary of one decoded log."""
     t0, t1 = series.start_utime(log), series.end_utime(log)
@@ -248,6 +299,9 @@ def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WI
     states, prox, imp = log.of("CUFF_ROBOT_STATE"), log.of("CUFF_PROXIMITY"), log.of("CUFF_IMPEDANCE")
 
     free = series.free_mask(states, prox)
+    recovery, rec_window = _stiffness_recovery(imp, prox, t0)
+    rec_e = e_sum_window(states, imp, rec_window)
+    k_work = series.field(imp, "k_work_j") if imp else np.zeros(0)
     e_sum = series.field(states, "e_sum_rad") if states else np.zeros(0)
     e_free = e_sum[free]
     force = series.field(states, "contact_force_n") if states else np.zeros(0)
@@ -272,6 +326,10 @@ def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WI
         "tank_energy_floor_j": _f(floor.min()) if floor.size else None,
         "tank_below_floor_samples": int((tank < floor).sum()) if tank.size else 0,
         "refused_increases": int(imp[-1].refused_increases) if imp else None,
+        "stability": imp[0].stability if imp else None,
+        "stiffness_recovery_s": recovery,
+        "e_sum_rms_recovery_rad": _f(np.sqrt(np.mean(rec_e ** 2))) if rec_e.size else None,
+        "stiffness_injected_j": _f(k_work[k_work > 0].sum()) if imp else None,
         "peak_contact_force_n": _f(force.max()) if force.size else None,
         "contact_impulse_ns": _f(states[-1].contact_impulse_ns) if states else None,
         "effective_mass_kg": _effective_mass(log, states),

@@ -20,6 +20,9 @@ approach and free_motion, safe configuration off, nothing else did); the scenari
 configuration on (approach_safecfg, impact, moving_obstacle and the five body-region ones)
 changed behaviour on purpose (the term gated by distance and rate-limited, the joints J'' moves
 softened with the contact link), so every channel of theirs was re-recorded; swing_safecfg is new.
+Re-recorded for issue 15: impedance_t gained stability and k_work_j, the settings JSON
+impedance_stability; only CUFF_IMPEDANCE and CUFF_RUN differed, in every scenario (the default
+stability, tank, is the code as before: CUFF_ROBOT_STATE, the torques, matched everywhere).
 
 To re-record after an intended change of behaviour (and say so in the commit):
   build/bin/robot-host --sil --scenario sim/scenarios/S.ini --quiet --lcm file://L?mode=w

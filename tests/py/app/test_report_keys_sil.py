@@ -78,6 +78,26 @@ def finite_or_none(x):
     return x if math.isfinite(x) else None
 
 
+def recoveries(r, frac=0.95):
+    """(recovery times s, unrecovered count, mask of the recovery cycles): from each cycle at which
+    free motion begins after a near stretch with some K below frac x K_max, to the first cycle with
+    every K >= frac x K_max (the obstacle returning first, or the run ending, is unrecovered)."""
+    ok = (r.k >= frac * r.k.max()).all(axis=1)
+    times, unrec, mask, low = [], 0, np.zeros(r.n, dtype=bool), False
+    for i in range(r.n):
+        if not r.free[i]:
+            low = low or not ok[i]
+        elif i > 0 and not r.free[i - 1] and low:
+            low = False
+            j = next((j for j in range(i, r.n) if not r.free[j] or ok[j]), r.n)
+            if j < r.n and ok[j]:
+                times.append(r.t_s[j] - r.t_s[i])
+                mask[i:j] = True
+            else:
+                unrec += 1
+    return times, unrec, mask
+
+
 def m_c_in_band(r, s, band=0.025):
     """Mean manip_t.m_c over the samples within band of distance s (None if none)."""
     vals = [m.m_c for m in r.msgs["CUFF_MANIP"] if abs(m.distance_m - s) <= band]
@@ -291,6 +311,18 @@ CHECKS = {
     "tank_energy_floor_j": lambda v, r: flt(v) and v > 0.0 and eq(v, min(m.tank_floor_j for m in r.msgs["CUFF_IMPEDANCE"])),
     "tank_below_floor_samples": lambda v, r: v == 0,
     "refused_increases": lambda v, r: cnt(v) and v == r.msgs["CUFF_IMPEDANCE"][-1].refused_increases,
+    # issue 15: the tank guards every run here; stiffness recovery after the obstacle leaves
+    "stability": lambda v, r: v == "tank" == r.msgs["CUFF_IMPEDANCE"][0].stability,
+    "stiffness_injected_j": lambda v, r: flt(v) and v > 0.0 and eq(v, float(sum(
+        m.k_work_j for m in r.msgs["CUFF_IMPEDANCE"] if m.k_work_j > 0))),
+    "stiffness_recovery_s.n": lambda v, r: cnt(v) and v == len(recoveries(r)[0]),
+    "stiffness_recovery_s.first_s": lambda v, r: (v is None) if not recoveries(r)[0] else (
+        flt(v) and 0.0 <= v < r.duration_s and v == pytest.approx(recoveries(r)[0][0], abs=1e-9)),
+    "stiffness_recovery_s.max_s": lambda v, r: (v is None) if not recoveries(r)[0] else (
+        flt(v) and v == pytest.approx(max(recoveries(r)[0]), abs=1e-9)),
+    "stiffness_recovery_s.unrecovered": lambda v, r: cnt(v) and v == recoveries(r)[1],
+    "e_sum_rms_recovery_rad": lambda v, r: (v is None) if not recoveries(r)[2].any() else (
+        flt(v) and eq(v, math.sqrt(np.mean(r.e_sum[recoveries(r)[2]] ** 2)))),
     "peak_contact_force_n": lambda v, r: flt(v) and eq(v, r.force.max()) and ((v > CONTACT_N) if r.contact else v == 0.0),
     "contact_impulse_ns": lambda v, r: flt(v) and eq(v, r.msgs["CUFF_ROBOT_STATE"][-1].contact_impulse_ns)
     and ((v > 0.0) if r.contact else v == 0.0),

@@ -173,6 +173,8 @@ static void test_bad_keys_and_values(void **state)
         {"impedance", "mode", "wobbly",
          "'wobbly' is not one of the admitted names (variable, constant_high, constant_low)"},
         {"impedance", "stiffness", "3", "unknown key 'stiffness' in [impedance]"},
+        {"impedance", "stability", "lyapunov",
+         "'lyapunov' is not one of the admitted names (tank, kronander)"},
         {"controller", "safecfg", "maybe", "'maybe' is not a boolean (true/false, on/off, 1/0)"},
         {"controller", "d_far_m", "3", "value 3 outside [0, 2]"},
         {"controller", "k_max_nm_rad", "1e6", "outside [0, 100000]"},
@@ -273,6 +275,13 @@ static void test_ctrl_settings_mapping(void **state)
     set_ok("impedance", "mode", "variable");
     assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
     assert_int_equal(cs.imp.mode, IMP_MODE_VARIABLE);
+
+    /* the stability guard reaches host/impedance */
+    assert_int_equal(cs.imp.stability, IMP_STAB_TANK);
+    set_ok("impedance", "stability", "kronander");
+    assert_int_equal(host_config_ctrl_settings(&hc, &cs, why, sizeof why), 0);
+    assert_int_equal(cs.imp.stability, IMP_STAB_KRONANDER);
+    set_ok("impedance", "stability", "tank");
 
     /* the safe-configuration objective and its gains reach host/safecfg */
     assert_true(cs.sc.objective == SC_OBJ_MANIPULABILITY && cs.sc.mu_gain == 0.1 &&

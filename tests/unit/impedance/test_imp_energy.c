@@ -169,10 +169,11 @@ typedef struct {
     int steps;
 } trial_cfg;
 
-static void random_settings(xrng *r, imp_settings *s, bool tank_on)
+static void random_settings(xrng *r, imp_settings *s, bool tank_on, imp_stability stab)
 {
     imp_settings_default(s);
     s->tank_on = tank_on;
+    s->stability = stab;
     s->zeta = xrng_range(r, 0.02, 1.2);
     s->damping = xrng_below(r, 2) ? IMP_DAMP_MODAL : IMP_DAMP_DIAG;
     s->k_rise_nm_rad_s = exp(xrng_range(r, log(100.0), log(1e6)));
@@ -185,13 +186,14 @@ static void random_settings(xrng *r, imp_settings *s, bool tank_on)
 
 /* Runs one random trial with the given seed, with or without the tank (same schedule: the
  * schedule's own PRNG stream is separate from the settings' one). */
-static run_result random_trial(uint64_t seed, const trial_cfg *cfg, bool tank_on)
+static run_result random_trial(uint64_t seed, const trial_cfg *cfg, bool tank_on,
+                               imp_stability stab)
 {
     xrng rs, rsched;
     xrng_seed(&rs, seed, 0);
     xrng_seed(&rsched, seed, 1);
     imp_settings s;
-    random_settings(&rs, &s, tank_on);
+    random_settings(&rs, &s, tank_on, stab);
     double m[N * N] = {0}, q0[N] = {0}, v0[N] = {0}, qd[N] = {0};
     if (cfg->n_active == 1) {
         for (int i = 0; i < N; ++i) m[i * N + i] = 1.0;
@@ -236,14 +238,21 @@ static run_result random_trial(uint64_t seed, const trial_cfg *cfg, bool tank_on
 static void check_random(const trial_cfg *cfg, int trials, uint64_t seed0, const char *name)
 {
     double worst_resid = 0.0, worst_excess = -INFINITY, worst_s = 0.0, t_lo = INFINITY;
-    int nontrivial = 0, pumped_without = 0, s_over_1pc = 0, n_real = 0;
+    int nontrivial = 0, pumped_without = 0, s_over_1pc = 0, n_real = 0, kron_raised = 0;
     double worst_s_real = 0.0;
     uint64_t refused = 0;
     for (int t = 0; t < trials; ++t) {
-        run_result a = random_trial(seed0 + (uint64_t)t, cfg, true);
-        run_result b = random_trial(seed0 + (uint64_t)t, cfg, false);
+        run_result a = random_trial(seed0 + (uint64_t)t, cfg, true, IMP_STAB_TANK);
+        run_result b = random_trial(seed0 + (uint64_t)t, cfg, false, IMP_STAB_TANK);
+        /* Kronander's condition instead of the tank: no tank, so the balance counts what the
+         * (rate-bounded) increases inject, as without a guard; it bounds the unforced system's
+         * Lyapunov function (test_imp_kronander), it does not make the port passive */
+        run_result c = random_trial(seed0 + (uint64_t)t, cfg, false, IMP_STAB_KRONANDER);
         assert_true(a.max_resid_rel <= 1e-9);
         assert_true(b.max_resid_rel <= 1e-9);
+        assert_true(c.max_resid_rel <= 1e-9);
+        if (c.max_resid_rel > worst_resid) worst_resid = c.max_resid_rel;
+        if (c.pumped_j > 0.0) ++kron_raised;
         assert_true(a.max_env_excess <= 1e-9 * (a.e0_j + 1.0)); /* passive with the tank */
         if (a.max_resid_rel > worst_resid) worst_resid = a.max_resid_rel;
         if (b.max_resid_rel > worst_resid) worst_resid = b.max_resid_rel;
@@ -260,12 +269,14 @@ static void check_random(const trial_cfg *cfg, int trials, uint64_t seed0, const
         if (b.max_env_excess > 1e-6) ++pumped_without;
     }
     printf(
-        "  %s: %d trials x 2 (tank on/off): worst balance residual %.2e (rel), worst "
+        "  %s: %d trials x 3 (tank on/off, kronander): worst balance residual %.2e (rel), worst "
         "(E_env - E0 - S) with tank %.3e J, max |S|/scale %.2e, %d trials raised K, %llu "
         "increases refused, %d schedules non-passive without the tank, %d runs with |S| > 1%% of "
-        "scale; in the %d runs with zeta >= 0.5 and M_ii >= 0.1 max |S|/scale %.2e\n",
+        "scale; in the %d runs with zeta >= 0.5 and M_ii >= 0.1 max |S|/scale %.2e; %d kronander "
+        "runs raised K\n",
         name, trials, worst_resid, worst_excess, worst_s, nontrivial, (unsigned long long)refused,
-        pumped_without, s_over_1pc, n_real, worst_s_real);
+        pumped_without, s_over_1pc, n_real, worst_s_real, kron_raised);
+    assert_true(kron_raised > trials / 2);
     assert_true(nontrivial > trials / 2); /* the schedules do exercise stiffness increases */
     assert_true(refused > 0);             /* and the tank does refuse some */
 }

@@ -1,0 +1,49 @@
+"""make demo's stiffness-guard comparison (issue 15 item 1): the paper's energy tank against
+Kronander & Billard's rate bound (`impedance.stability = tank | kronander`), in SIL lockstep on
+the scenarios where the stiffness falls and comes back: approach (the paper's experiment) and
+moving_obstacle.
+
+Columns (tools/report): the time for every joint's stiffness to recover to 95 % of K_max after
+the obstacle leaves (stiffness_recovery_s.first_s), the accuracy while it recovers
+(e_sum_rms_recovery_rad) and in free motion, the energy the stiffness increases put into the
+springs (stiffness_injected_j: paid by the tank, or by nothing with kronander), the increases the
+tank refused and its lowest level.
+"""
+
+SCENARIOS = ("approach", "moving_obstacle")
+STABILITY = ("tank", "kronander")
+
+
+def runs():
+    return [(s, g) for s in SCENARIOS for g in STABILITY]
+
+
+def command(bin_dir, scen_dir, s, g, log, duration=None):
+    cmd = [bin_dir / "robot-host", "--sil", "--lockstep", "--scenario", scen_dir / f"{s}.ini", "--quiet",
+           "--set", f"impedance.stability={g}", "--lcm", f"file://{log}?mode=w"]
+    return cmd + (["--duration", duration] if duration else [])
+
+
+def row(s, g, rep):
+    rec = rep["stiffness_recovery_s"]
+    return {"scenario": s, "stability": g, "recovery_s": rec["first_s"], "unrecovered": rec["unrecovered"],
+            "e_rec_rad": rep["e_sum_rms_recovery_rad"], "e_free_rad": rep["e_sum_rms_free_rad"],
+            "injected_j": rep["stiffness_injected_j"], "refused": rep["refused_increases"],
+            "tank_min_j": rep["tank_energy_min_j"]}
+
+
+def _f(v, nd=3):
+    return "-" if v is None else (str(v) if isinstance(v, int) else f"{v:.{nd}g}")
+
+
+COLUMNS = (("scenario", "scenario"), ("stability", "stability"), ("recovery_s", "recovery to 95 % K_max s"),
+           ("unrecovered", "unrecovered"), ("e_rec_rad", "e_rms recovering rad"), ("e_free_rad", "e_rms free rad"),
+           ("injected_j", "injected by K increases J"), ("refused", "refused increases"),
+           ("tank_min_j", "tank min J"))
+
+
+def table(rows):
+    out = ["| " + " | ".join(h for _, h in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    for r in rows:
+        out.append("| " + " | ".join(r[k] if isinstance(r[k], str) else _f(r[k]) for k, _ in COLUMNS) + " |")
+    return out
