@@ -30,7 +30,8 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
     snprintf(
         buf, len,
         "{\"scenario_file\":\"%s\",\"name\":\"%s\",\"duration_s\":%g,\"seed\":%llu,"
-        "\"impedance_mode\":\"%s\",\"impedance_stability\":\"%s\",\"collision_avoidance\":%s,\"qp_"
+        "\"impedance_mode\":\"%s\",\"impedance_stability\":\"%s\",\"impedance_schedule\":\"%s\","
+        "\"collision_avoidance\":%s,\"qp_"
         "max_iter\":%d,\"safecfg\":%s,"
         "\"safecfg_objective\":\"%s\",\"safecfg_gain\":%g,\"safecfg_mass_gain\":%g,"
         "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
@@ -40,9 +41,10 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         "\"payload_mass_kg\":%g,\"sensor_faults\":[",
         cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed,
         imp_mode_name(cs->imp.mode), imp_stability_name(cs->imp.stability),
-        cs->rx.collision_avoidance ? "true" : "false", (int)cs->rx.qp.max_iter,
-        cs->sc.enabled ? "true" : "false", sc_objective_name(cs->sc.objective), cs->sc.w2_gain,
-        cs->sc.mu_gain, cs->imp.kmap.k_high_nm_rad, cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m,
+        imp_schedule_name(cs->imp.schedule), cs->rx.collision_avoidance ? "true" : "false",
+        (int)cs->rx.qp.max_iter, cs->sc.enabled ? "true" : "false",
+        sc_objective_name(cs->sc.objective), cs->sc.w2_gain, cs->sc.mu_gain,
+        cs->imp.kmap.k_high_nm_rad, cs->imp.kmap.k_low_nm_rad, cs->imp.kmap.d_far_m,
         cs->imp.kmap.d_near_m, cs->imp.k_rise_nm_rad_s, cs->imp.k_fall_nm_rad_s, cs->imp.zeta,
         cs->imp.tank.t_max_j, cs->imp.tank.t_min_j, cs->pfl.enabled ? "true" : "false",
         cs->pfl.margin, cs->pfl.d_m, BODY_REGION_NAMES[cfg->sf.ctrl.body_region],

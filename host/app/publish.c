@@ -107,11 +107,15 @@ void publish_cycle(telem *tm, const ctrl_settings *cs, const ctrl_data *cd, cons
                                .tank_max_j = cs->imp.tank.t_max_j,
                                .refused_increases = (int32_t)cd->imp.tank.n_refused,
                                .stability = (char *)imp_stability_name(cd->imp.set.stability),
-                               .k_work_j = cd->impout.dk_work_j};
+                               .k_work_j = cd->impout.dk_work_j,
+                               .schedule = (char *)imp_schedule_name(cd->imp.set.schedule)};
     for (uint32_t j = 0; j < 7; j++) {
         im.k_nm_rad[j] = cd->impout.k_nm_rad[j];
         im.k_target_nm_rad[j] = cd->impout.k_target_nm_rad[j];
         im.d_nms_rad[j] = cd->impout.d_nms_rad[j * 7 + j];
+        const bool ttc = cd->imp.set.schedule == IMP_SCHED_TTC;
+        im.closing_m_s[j] = ttc ? cd->ttcout.closing_m_s[j] : NAN;
+        im.ttc_s[j] = ttc ? (isinf(cd->ttcout.ttc_s[j]) ? 1e3 : cd->ttcout.ttc_s[j]) : NAN;
     }
     telem_impedance(tm, &im);
 

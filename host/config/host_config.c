@@ -9,6 +9,7 @@
 static const char *const IMP_NAMES[] = {"variable", "constant_high", "constant_low", NULL};
 /* index = host/impedance's imp_stability */
 static const char *const STABILITY_NAMES[] = {"tank", "kronander", NULL};
+static const char *const SCHEDULE_NAMES[] = {"distance", "ttc", NULL}; /* imp_schedule */
 static const char *const SPACE_NAMES[] = {"joint", "cartesian", NULL};
 /* index = host/safecfg's sc_objective */
 static const char *const SC_OBJECTIVE_NAMES[] = {"manipulability", "effective_mass", NULL};
@@ -17,6 +18,7 @@ static const char *const SC_OBJECTIVE_NAMES[] = {"manipulability", "effective_ma
 static const ini_keys_def KEYS_IMPEDANCE[] = {
     {"mode", IK_ENUM, HC(impedance_mode), 1, 0, 0, 0, IMP_NAMES},
     {"stability", IK_ENUM, HC(impedance_stability), 1, 0, 0, 0, STABILITY_NAMES},
+    {"schedule", IK_ENUM, HC(impedance_schedule), 1, 0, 0, 0, SCHEDULE_NAMES},
     {NULL, IK_DBL, 0, 0, 0, 0, 0, NULL},
 };
 static const ini_keys_def KEYS_CONTROLLER[] = {

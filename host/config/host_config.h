@@ -43,6 +43,7 @@ typedef struct {
     /* [impedance] and [controller] */
     int32_t impedance_mode;      /* host_config_impedance */
     int32_t impedance_stability; /* host/impedance imp_stability: tank (0) or kronander (1) */
+    int32_t impedance_schedule;  /* host/impedance imp_schedule: distance (0) or ttc (1) */
     bool collision_avoidance;
     bool safecfg;
     double safecfg_gain;               /* w2 of (12) at the joints next to the contact link */

@@ -35,6 +35,7 @@ int host_config_ctrl_settings(const host_config *c, ctrl_settings *cs, char *why
     cs->sc.d_far_m = c->d_far_m;
     cs->sc.d_near_m = c->d_near_m;
     cs->imp.stability = c->impedance_stability == 1 ? IMP_STAB_KRONANDER : IMP_STAB_TANK;
+    cs->imp.schedule = c->impedance_schedule == 1 ? IMP_SCHED_TTC : IMP_SCHED_DISTANCE;
     switch (c->impedance_mode) {
     case HOST_CONFIG_IMP_CONSTANT_HIGH: cs->imp.mode = IMP_MODE_CONSTANT_HIGH; break;
     case HOST_CONFIG_IMP_CONSTANT_LOW: cs->imp.mode = IMP_MODE_CONSTANT_LOW; break;

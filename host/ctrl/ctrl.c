@@ -38,6 +38,9 @@ int ctrl_init(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd,
     cd->traj_t_s = 0.0;
     cd->n_perc_soft_errors = 0;
     memset(cd->f_sc, 0, sizeof cd->f_sc);
+    imp_ttc_init(&cd->ttc);
+    for (uint32_t l = 0; l < KIN_NJ; l++) /* nothing known before the first cycle */
+        cd->ttcout.closing_m_s[l] = cd->ttcout.ttc_s[l] = NAN;
     return (int)imp_init(&cd->imp, &cs->imp, err, err_len);
 }
 
@@ -155,13 +158,21 @@ void ctrl_step(const ctrl_model *cm, const ctrl_settings *cs, ctrl_data *cd, con
     memcpy(ii->qd_rad_s, in->qd_rad_s, sizeof ii->qd_rad_s);
     memcpy(ii->q_des_rad, cd->q_des_rad, sizeof ii->q_des_rad);
     memcpy(ii->qd_des_rad_s, out->qd_des_rad_s, sizeof ii->qd_des_rad_s);
-    memcpy(ii->dist_link_m, out->dist_link_m, sizeof ii->dist_link_m);
+    /* The time-to-contact schedule turns each link's distance into the one the map should see
+     * (imp_ttc.h); the published per-link distances stay the measured ones. */
+    if (cs->imp.schedule == IMP_SCHED_TTC) {
+        imp_ttc_process(&cs->imp.ttc, &cs->imp.kmap, &cd->ttc, out->dist_link_m, &cd->ttcout,
+                        dt_us);
+        memcpy(ii->dist_link_m, cd->ttcout.dist_eff_m, sizeof ii->dist_link_m);
+    } else {
+        memcpy(ii->dist_link_m, out->dist_link_m, sizeof ii->dist_link_m);
+    }
     /* With safe configuration on, J'' moves the joints beyond the contact link (the flange held,
      * they turn what lies before them) to absorb the impact: they must be compliant too, so the
      * links beyond the contact link count as near as it (the joint map takes each joint's
      * nearest over the links it moves). The published per-link distances stay the true ones. */
     if (cs->sc.enabled && cd->closest.nearest_link != 0) {
-        const double d_contact = out->dist_link_m[cd->closest.nearest_link - 1u];
+        const double d_contact = ii->dist_link_m[cd->closest.nearest_link - 1u]; /* as scheduled */
         for (uint32_t l = cd->closest.nearest_link; l < KIN_NJ; l++)
             if (d_contact < ii->dist_link_m[l]) ii->dist_link_m[l] = d_contact;
     }

@@ -81,6 +81,8 @@ typedef struct {
     imp_in impin;
     imp_ws imp;
     imp_out impout;
+    imp_ttc_ws ttc;     /* the time-to-contact schedule's rate windows (imp.schedule = ttc) */
+    imp_ttc_out ttcout; /* closing speed and time to contact per link */
     traj_ref ref;
     sc_result sc;        /* m_c at the anticipated contact (computed even when off) */
     double m_c_sum;      /* sum of m_c: the scalar of Fig. 7 */

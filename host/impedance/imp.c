@@ -13,6 +13,7 @@ void imp_settings_default(imp_settings *set)
     *set = (imp_settings){
         .mode = IMP_MODE_VARIABLE,
         .stability = IMP_STAB_TANK,
+        .schedule = IMP_SCHED_DISTANCE,
         .kmap = {.k_high_nm_rad = 1000.0, .k_low_nm_rad = 25.0, .d_far_m = 0.30, .d_near_m = 0.15},
         .k_rise_nm_rad_s = 1000.0,
         .k_fall_nm_rad_s = 200000.0,
@@ -22,6 +23,12 @@ void imp_settings_default(imp_settings *set)
         .tank_on = true,
         .tank = {.t_max_j = 0.2, .t_min_j = 0.002, .t_init_j = 0.2, .refund = true},
     };
+    imp_ttc_settings_default(&set->ttc);
+}
+
+const char *imp_schedule_name(imp_schedule schedule)
+{
+    return schedule == IMP_SCHED_TTC ? "ttc" : "distance";
 }
 
 const char *imp_stability_name(imp_stability stability)
@@ -72,6 +79,10 @@ imp_status imp_settings_check(const imp_settings *s, char *err, size_t len)
         return bad(err, len, "stability is not tank or kronander");
     if (s->stability == IMP_STAB_KRONANDER && !(s->zeta > 0.0))
         return bad(err, len, "zeta must be > 0 with stability kronander (its bound needs damping)");
+    if (s->schedule != IMP_SCHED_DISTANCE && s->schedule != IMP_SCHED_TTC)
+        return bad(err, len, "schedule is not distance or ttc");
+    char why[96];
+    if (imp_ttc_settings_check(&s->ttc, why, sizeof why)) return bad(err, len, why);
     if (s->damping != IMP_DAMP_DIAG && s->damping != IMP_DAMP_MODAL)
         return bad(err, len, "damping is not diag or modal");
     if (!(s->tank.t_min_j > 0.0 && isfinite(s->tank.t_min_j)))

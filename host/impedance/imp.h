@@ -43,6 +43,7 @@
 #include "host/impedance/imp_defs.h"
 #include "host/impedance/imp_kmap.h"
 #include "host/impedance/imp_kronander.h"
+#include "host/impedance/imp_ttc.h"
 #include "host/impedance/imp_tank.h"
 
 typedef enum {
@@ -58,9 +59,18 @@ typedef enum {
                                imp_kronander.h, no tank */
 } imp_stability;
 
+/* What the stiffness map is fed with (docs/impedance.md): */
+typedef enum {
+    IMP_SCHED_DISTANCE = 0, /* the obstacle distance (Fig. 4) */
+    IMP_SCHED_TTC = 1,      /* the predicted time to contact (imp_ttc.h), the distance as floor;
+                               the caller runs imp_ttc_process on the distances it passes in */
+} imp_schedule;
+
 typedef struct {
     imp_mode mode;                /* default IMP_MODE_VARIABLE */
     imp_stability stability;      /* default IMP_STAB_TANK */
+    imp_schedule schedule;        /* default IMP_SCHED_DISTANCE */
+    imp_ttc_settings ttc;         /* imp_ttc_settings_default */
     imp_kmap kmap;                /* default 1000 -> 25 Nm/rad between 0.30 and 0.15 m */
     double k_rise_nm_rad_s;       /* max rate of stiffness increase (default 1000 Nm/rad/s: ~1 s
                                     for the full range, a slow, predictable recovery) */
@@ -143,5 +153,6 @@ imp_status imp_process(imp_ws *ws, const imp_in *in, imp_out *out, uint32_t dt_u
 
 const char *imp_mode_name(imp_mode mode);
 const char *imp_stability_name(imp_stability stability); /* "tank", "kronander" */
+const char *imp_schedule_name(imp_schedule schedule);    /* "distance", "ttc" */
 
 #endif

@@ -3,12 +3,12 @@
 # (sources: $(IMP_SRCS)).
 
 IMP_SRCS := host/impedance/imp.c host/impedance/imp_kmap.c host/impedance/imp_damping.c \
-            host/impedance/imp_tank.c host/impedance/imp_kronander.c $(CHOL_SRCS)
+            host/impedance/imp_tank.c host/impedance/imp_kronander.c host/impedance/imp_ttc.c $(CHOL_SRCS)
 
 # Unit tests share a small exact-ZOH mass-spring-damper plant, and draw from common/xrng.
 IMP_TEST_SIM := tests/unit/impedance/imp_testsim.c $(XRNG_SRCS)
 IMP_TESTS := test_imp_kmap test_imp_damping test_imp_tank test_imp_law test_imp_fig8 test_imp_energy \
-             test_imp_kronander
+             test_imp_kronander test_imp_ttc
 
 $(foreach t,$(IMP_TESTS),$(eval $(call c_unit_test,$(t),tests/unit/impedance/$(t).c $(IMP_TEST_SIM) $(IMP_SRCS),)))
 

@@ -25,7 +25,7 @@ import subprocess
 import sys
 import time
 
-from . import ROOT, pfl_table, safecfg_table, stability_table
+from . import ROOT, pfl_table, safecfg_table, schedule_table, stability_table
 
 BIN = ROOT / "build" / "bin"
 SCEN = ROOT / "sim" / "scenarios"
@@ -169,7 +169,9 @@ def main(argv=None):
               ("safecfg", "sil-safecfg", safecfg_table, safecfg_table.runs(), "", "",
                "safe-configuration comparison and its reports"),
               ("stability", "sil-stability", stability_table, stability_table.runs(), "", "",
-               "stiffness-guard comparison and its reports"))
+               "stiffness-guard comparison and its reports"),
+              ("schedule", "sil-schedule", schedule_table, schedule_table.runs(), "", "",
+               "stiffness-schedule comparison and its reports"))
     done = {}
     for name, sub, mod, keys, last_stem, last_name, what in tables:
         t_tab = time.monotonic()
@@ -184,6 +186,7 @@ def main(argv=None):
     sc_rows = [safecfg_table.row(*k, rep) for k, rep, _ in done["safecfg"].results]
     sc_logs = [log for k, _, log in done["safecfg"].results if k[0] == safecfg_table.FIG7]
     st_rows = [stability_table.row(*k, rep) for k, rep, _ in done["stability"].results]
+    sd_rows = [schedule_table.row(*k, rep) for k, rep, _ in done["schedule"].results]
 
     if hil_proc is not None:
         rc = hil_proc.wait()
@@ -258,6 +261,8 @@ def main(argv=None):
     body_table = pfl_table.table(body_rows)
     body_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in pfl_table.claims(body_rows)]
     st_table = stability_table.table(st_rows)
+    sd_table = schedule_table.table(sd_rows)
+    sd_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in schedule_table.claims(sd_rows)]
     sc_table = safecfg_table.table(sc_rows)
     sc_claims = [f"- [{'x' if ok_ else ' '}] {name}: {detail}" for name, ok_, detail in safecfg_table.claims(sc_rows)]
 
@@ -277,9 +282,12 @@ def main(argv=None):
           "", "## Stiffness guard: energy tank or Kronander & Billard's bound (SIL lockstep)", "",
           "impedance.stability = tank (the paper) or kronander (a state-independent bound on the stiffness "
           "rate, no tank; docs/impedance.md).", ""] + st_table + [
+          "", "## Stiffness schedule: distance map or time to contact (SIL lockstep)", "",
+          "impedance.schedule = distance (Fig. 4) or ttc (each link's closing speed predicts the time to contact; "
+          "the distance map is the floor while the rate is unknown; docs/impedance.md).", ""] + sd_table + [""] + sd_claims + [
           "", "## Files", "", "- `report.json`: tools/report of every log (keys: docs/telemetry.md)",
           "- `figures/`: Fig. 7 (m_c and m_u vs distance: safe configuration off, raising m_c, lowering m_u), Fig. 8 (distance, e, stiffness, tank), "
-          "free-motion accuracy", "- `hil/`, `sil/`, `sil-body/`, `sil-safecfg/`, `sil-stability/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
+          "free-motion accuracy", "- `hil/`, `sil/`, `sil-body/`, `sil-safecfg/`, `sil-stability/`, `sil-schedule/`: the LCM logs (open with tools/lcm-spy or lcm-logplayer)"]
     if reports["hil"]:
         md += ["", "## HIL runs", ""]
         for s, rp in reports["hil"].items():
@@ -306,6 +314,10 @@ def main(argv=None):
     print("\n".join(body_claims))
     print()
     print("\n".join(st_table))
+    print()
+    print("\n".join(sd_table))
+    print()
+    print("\n".join(sd_claims))
     print()
     print("\n".join(sc_table))
     print()

@@ -11,6 +11,10 @@ effective mass m_u at the anticipated contact (`effective_mass`, the paper's fut
   impact_hand    the tool hits a hand (contact): m_u at the first contact and the peak force
 The expected outcomes of the issue are checked in claims().
 """
+from . import mdtable
+
+_f = mdtable.fmt
+
 
 FIG7, IMPACT = "swing_safecfg", "impact_hand"
 SCENARIOS = (FIG7, IMPACT)
@@ -50,8 +54,6 @@ def _mm(v):
     return None if v is None else 1e3 * v
 
 
-def _f(v, nd=3):
-    return "-" if v is None else f"{v:.{nd}g}"
 
 
 COLUMNS = (("scenario", "scenario"), ("safecfg", "safe configuration"), ("m_c_near", "m_c (< 0.1 m)"),
@@ -61,11 +63,9 @@ COLUMNS = (("scenario", "scenario"), ("safecfg", "safe configuration"), ("m_c_ne
            ("task_err_free_mm", "task error free mm"), ("peak_n", "peak force N"))
 
 
+
 def table(rows):
-    out = ["| " + " | ".join(h for _, h in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    for r in rows:
-        out.append("| " + " | ".join(r[k] if isinstance(r[k], str) else _f(r[k]) for k, _ in COLUMNS) + " |")
-    return out
+    return mdtable.table(COLUMNS, rows)
 
 
 def _ratio(a, b):

@@ -9,6 +9,10 @@ the obstacle leaves (stiffness_recovery_s.first_s), the accuracy while it recove
 springs (stiffness_injected_j: paid by the tank, or by nothing with kronander), the increases the
 tank refused and its lowest level.
 """
+from . import mdtable
+
+_f = mdtable.fmt
+
 
 SCENARIOS = ("approach", "moving_obstacle")
 STABILITY = ("tank", "kronander")
@@ -32,8 +36,6 @@ def row(s, g, rep):
             "tank_min_j": rep["tank_energy_min_j"]}
 
 
-def _f(v, nd=3):
-    return "-" if v is None else (str(v) if isinstance(v, int) else f"{v:.{nd}g}")
 
 
 COLUMNS = (("scenario", "scenario"), ("stability", "stability"), ("recovery_s", "recovery to 95 % K_max s"),
@@ -42,8 +44,6 @@ COLUMNS = (("scenario", "scenario"), ("stability", "stability"), ("recovery_s", 
            ("tank_min_j", "tank min J"))
 
 
+
 def table(rows):
-    out = ["| " + " | ".join(h for _, h in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    for r in rows:
-        out.append("| " + " | ".join(r[k] if isinstance(r[k], str) else _f(r[k]) for k, _ in COLUMNS) + " |")
-    return out
+    return mdtable.table(COLUMNS, rows)

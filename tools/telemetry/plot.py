@@ -7,8 +7,9 @@ Writes to DIR (created if needed), from whichever logs carry the data:
                             distance, (a) safe configuration off, (b) on raising m_c, (c) on
                             lowering m_u, from manip_t (grouped by safecfg_on and
                             safecfg_objective; one series per log)
-  fig8_<log>.png            Fig. 8 for each log: (a) distance to the obstacle and e over time,
-                            (b) joint stiffness and energy tank level over time
+  fig8_<log>.png            Fig. 8 for each log: (a) distance to the obstacle and e over time
+                            (and, with impedance.schedule = ttc, the smallest predicted time to
+                            contact), (b) joint stiffness and energy tank level over time
   free_motion_accuracy.png  e over time for every log, labelled by run_t's impedance_mode, and the
                             RMS of e in free motion (all links > 0.3 m from obstacles) per log
 Prints the path of each file written. A bad or truncated log is an error naming the file and the
@@ -30,7 +31,8 @@ from .logread import LogError, read_log  # noqa: E402
 
 # What the figures use: the other channels are checked but not decoded (faster on long runs).
 PLOT_CHANNELS = ("CUFF_ROBOT_STATE", "CUFF_PROXIMITY", "CUFF_IMPEDANCE", "CUFF_MANIP", "CUFF_RUN")
-NO_OBSTACLE_M = 100.0  # link_distance_m / distance_m of 1e3 means "none": leave such samples out
+NO_OBSTACLE_M = 100.0
+TTC_CLIP_S, TTC_COLOR = 2.0, "magenta"  # fig8 (a) with the time-to-contact schedule  # link_distance_m / distance_m of 1e3 means "none": leave such samples out
 
 
 def _label(log):
@@ -106,7 +108,17 @@ def fig8(log, path, dpi):
         lines += ax_e.plot(series.t_s(states, t0), series.field(states, "e_sum_rad"), color="tab:red",
                            label=r"$e=\sum_i|\tilde q_i|$ (rad)")
     ax_e.set_ylabel(r"$e = \sum_i |\tilde q_i|$ (rad)", color="tab:red")
-    ax_a.set_title("(a) distance to obstacle and summed joint position error")
+    ttc = imp and imp[0].schedule == "ttc"
+    if ttc:  # the time-to-contact schedule: the smallest predicted time to contact, clipped at 2 s
+        tau = series.field(imp, "ttc_s")
+        tau = np.where(np.isfinite(tau), tau, np.inf).min(axis=1)
+        ax_c = ax_a.twinx()
+        ax_c.spines["right"].set_position(("axes", 1.12))
+        lines += ax_c.plot(series.t_s(imp, t0), np.minimum(tau, TTC_CLIP_S), color=TTC_COLOR, lw=1, ls="--",
+                           label=f"time to contact (s, clipped at {TTC_CLIP_S:g})")
+        ax_c.set_ylabel("predicted time to contact (s)", color=TTC_COLOR)
+    ax_a.set_title("(a) distance to obstacle and summed joint position error"
+                   + (", predicted time to contact" if ttc else ""))
     if lines:
         ax_a.legend(lines, [ln.get_label() for ln in lines], fontsize=8, loc="upper right")
     ax_a.grid(True, alpha=0.3)
@@ -123,7 +135,8 @@ def fig8(log, path, dpi):
         ax_t.legend(fontsize=8, loc="upper right")
     ax_b.set_ylabel("joint stiffness k (Nm/rad)")
     ax_b.set_xlabel("time (s)")
-    ax_b.set_title("(b) joint stiffness and energy tank level")
+    guard = f" (stability {imp[0].stability}, schedule {imp[0].schedule})" if imp else ""
+    ax_b.set_title("(b) joint stiffness and energy tank level" + guard)
     ax_b.grid(True, alpha=0.3)
     fig.suptitle(f"Fig. 8: {_label(log)}")
     fig.savefig(path, dpi=dpi)

@@ -28,6 +28,8 @@ M_C_DISTANCES_M = (0.3, 0.2, 0.1)
 M_C_BAND_M = 0.025
 # stiffness counts as recovered at this fraction of its highest value (issue 15)
 RECOVERED_FRAC = 0.95
+# a joint below this stiffness counts as soft (stiffness_soft_time_s, issue 15)
+SOFT_NM_RAD = 500.0
 _QP = CHANNELS["CUFF_QP"]
 # qp_t.mode: which command the cycle used; qp_t.exact_status / slack_status: each QP's own outcome.
 QP_MODES = {"exact": _QP.MODE_EXACT, "slack": _QP.MODE_SLACK, "stop": _QP.MODE_STOP}
@@ -152,6 +154,35 @@ def _stiffness_recovery(imp, prox, t0, recovered_frac=RECOVERED_FRAC):
     if times:
         out.update(n=len(times), first_s=_f(times[0]), max_s=_f(max(times)))
     return out, window
+
+
+def _stiffness_soft_time(imp, k_soft=SOFT_NM_RAD):
+    """Seconds during which some joint's stiffness is below k_soft: each impedance sample counts
+    for the time to the next one."""
+    if len(imp) < 2:
+        return None if not imp else 0.0
+    u = series.field(imp, "utime", np.int64)
+    soft = (series.field(imp, "k_nm_rad") < k_soft).any(axis=1)
+    return _f((np.diff(u)[soft[:-1]]).sum() / 1e6)
+
+
+def _stiffness_at_contact(log, imp, states):
+    """The largest stiffness among the joints that move the contact link (joints 1..i for link
+    i: manip_t.link, the anticipated contact, at the newest sample at or before the first
+    contact), at the newest impedance sample at or before the first contact; None without
+    contact."""
+    t_first = _first_contact_utime(states)
+    manip = log.of("CUFF_MANIP")
+    if t_first is None or not manip or not imp:
+        return None
+    m_before = np.flatnonzero(series.field(manip, "utime", np.int64) <= t_first)
+    i_before = np.flatnonzero(series.field(imp, "utime", np.int64) <= t_first)
+    if not m_before.size or not i_before.size:
+        return None
+    link = int(manip[m_before[-1]].link)
+    if link < 1:
+        return None
+    return _f(max(imp[i_before[-1]].k_nm_rad[:link]))
 
 
 def _first_contact_utime(states):
@@ -330,6 +361,9 @@ def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WI
         "stiffness_recovery_s": recovery,
         "e_sum_rms_recovery_rad": _f(np.sqrt(np.mean(rec_e ** 2))) if rec_e.size else None,
         "stiffness_injected_j": _f(k_work[k_work > 0].sum()) if imp else None,
+        "schedule": imp[0].schedule if imp else None,
+        "stiffness_soft_time_s": _stiffness_soft_time(imp),
+        "stiffness_at_contact_nm_per_rad": _stiffness_at_contact(log, imp, states),
         "peak_contact_force_n": _f(force.max()) if force.size else None,
         "contact_impulse_ns": _f(states[-1].contact_impulse_ns) if states else None,
         "effective_mass_kg": _effective_mass(log, states),

@@ -78,6 +78,12 @@ def finite_or_none(x):
     return x if math.isfinite(x) else None
 
 
+def k_at_first_contact(r):
+    """K of the joints moving the anticipated contact link, at the first contact's cycle."""
+    i = int(np.flatnonzero(r.force > CONTACT_N)[0])
+    return list(r.k[i][: manip_at_first_contact(r).link])
+
+
 def recoveries(r, frac=0.95):
     """(recovery times s, unrecovered count, mask of the recovery cycles): from each cycle at which
     free motion begins after a near stretch with some K below frac x K_max, to the first cycle with
@@ -315,6 +321,13 @@ CHECKS = {
     "stability": lambda v, r: v == "tank" == r.msgs["CUFF_IMPEDANCE"][0].stability,
     "stiffness_injected_j": lambda v, r: flt(v) and v > 0.0 and eq(v, float(sum(
         m.k_work_j for m in r.msgs["CUFF_IMPEDANCE"] if m.k_work_j > 0))),
+    "schedule": lambda v, r: v == "distance" == r.msgs["CUFF_IMPEDANCE"][0].schedule,
+    # the runs that soften below 500 Nm/rad do so for a while, not for all of it
+    "stiffness_soft_time_s": lambda v, r: flt(v) and 0.0 <= v < r.duration_s
+    and (v > 0.0) == bool((r.k < 500.0).any())
+    and v == pytest.approx(0.001 * int((r.k[:-1] < 500.0).any(axis=1).sum()), abs=1e-9),
+    "stiffness_at_contact_nm_per_rad": lambda v, r: (v is None) if not r.contact else (
+        flt(v) and K_MIN <= v <= K_MAX and v == max(k_at_first_contact(r))),
     "stiffness_recovery_s.n": lambda v, r: cnt(v) and v == len(recoveries(r)[0]),
     "stiffness_recovery_s.first_s": lambda v, r: (v is None) if not recoveries(r)[0] else (
         flt(v) and 0.0 <= v < r.duration_s and v == pytest.approx(recoveries(r)[0][0], abs=1e-9)),

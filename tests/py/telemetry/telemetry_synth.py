@@ -28,7 +28,7 @@ def distance_m(t_s, duration_s):
 
 def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False, peak_force_n=120.0,
               plateau_force_n=0.0, realtime=False, seed=7, prox_period_ms=10, e_scale=1.0,
-              safecfg_objective="manipulability"):
+              safecfg_objective="manipulability", schedule="distance"):
     rng = np.random.default_rng(seed)
     n = int(round(duration_s * 1000))
     t = np.arange(n) / 1000.0
@@ -118,6 +118,10 @@ def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False,
         im.d_nms_rad = [float(2 * np.sqrt(x)) for x in k[i]]
         im.tank_energy_j, im.tank_floor_j, im.tank_max_j = float(tank[i]), tank_floor, 5.0
         im.refused_increases = i // 400
+        im.stability, im.schedule, im.k_work_j = "tank", schedule, 0.0
+        closing = 0.7 if schedule == "ttc" else float("nan")
+        im.closing_m_s = [closing] * 7
+        im.ttc_s = [float(d[i]) / 0.7 if schedule == "ttc" else float("nan")] * 7
         pub("CUFF_IMPEDANCE", im, u)
         q = qp_t()
         q.utime, q.mode, q.exact_status, q.slack_status = u, int(qp_mode[i]), int(qp_exact[i]), int(qp_slack_status[i])

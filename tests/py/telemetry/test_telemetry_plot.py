@@ -12,7 +12,7 @@ import telemetry_synth as synth
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 PLOT = ROOT / "tools" / "plot"
-TAB_BLUE, TAB_GREEN, TAB_RED = (31, 119, 180), (44, 160, 44), (214, 39, 40)  # matplotlib's C0, C2, C3
+TAB_BLUE, TAB_RED = (31, 119, 180), (214, 39, 40)  # matplotlib's C0 and C3
 
 
 def run_plot(*args):
@@ -28,10 +28,11 @@ def pixels_near(img, rgb, tol=30):
 def logs(tmp_path_factory):
     d = tmp_path_factory.mktemp("plot")
     paths = {"var_off": d / "var_off.lcm", "var_on": d / "var_on.lcm", "var_mass": d / "var_mass.lcm",
-             "high": d / "high.lcm", "low": d / "low.lcm"}
+             "high": d / "high.lcm", "low": d / "low.lcm", "ttc": d / "ttc.lcm"}
     synth.write_run(paths["var_off"], duration_s=1.0)
     synth.write_run(paths["var_on"], duration_s=1.0, safecfg_on=True)
     synth.write_run(paths["var_mass"], duration_s=1.0, safecfg_on=True, safecfg_objective="effective_mass")
+    synth.write_run(paths["ttc"], duration_s=1.0, schedule="ttc")
     synth.write_run(paths["high"], duration_s=1.0, impedance_mode="constant_high", e_scale=0.9)
     synth.write_run(paths["low"], duration_s=1.0, impedance_mode="constant_low", e_scale=2.5)
     return paths
@@ -48,7 +49,7 @@ def plotted(logs, tmp_path_factory):
 def test_all_figures_written_and_listed(plotted):
     out, listed = plotted
     names = {"fig7_manipulability.png", "fig8_var_off.png", "fig8_var_on.png", "fig8_var_mass.png", "fig8_high.png",
-             "fig8_low.png", "free_motion_accuracy.png"}
+             "fig8_low.png", "fig8_ttc.png", "free_motion_accuracy.png"}
     assert {pathlib.Path(p).name for p in listed} == names
     assert {p.name for p in out.iterdir()} == names
 
@@ -70,13 +71,21 @@ def test_fig7_draws_every_setting(plotted):
     out, _ = plotted
     with Image.open(out / "fig7_manipulability.png") as img:
         w = img.width
-        # one column each, in both rows (m_c and m_u): off (three logs drawn over each other, the
-        # last in C2), on raising m_c and on lowering m_u (one log each, in C0)
-        for k, rgb in enumerate((TAB_GREEN, TAB_BLUE, TAB_BLUE)):
+        # one column each, in both rows (m_c and m_u): off (four logs drawn over each other, the
+        # last in C3), on raising m_c and on lowering m_u (one log each, in C0)
+        for k, rgb in enumerate((TAB_RED, TAB_BLUE, TAB_BLUE)):
             for top in (True, False):
                 box = (k * w // 3, 0 if top else img.height // 2, (k + 1) * w // 3,
                        img.height // 2 if top else img.height)
                 assert pixels_near(img.crop(box), rgb) > 30, (k, top)  # an empty panel has 0
+
+
+def test_fig8_draws_the_time_to_contact_with_that_schedule_only(plotted):
+    out, _ = plotted
+    with Image.open(out / "fig8_ttc.png") as img:
+        assert pixels_near(img, (255, 0, 255)) > 100     # the dashed magenta line
+    with Image.open(out / "fig8_var_off.png") as img:
+        assert pixels_near(img, (255, 0, 255)) == 0
 
 
 def test_accuracy_draws_every_mode(plotted):
