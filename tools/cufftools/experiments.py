@@ -304,24 +304,10 @@ def main(argv=None):
     md += ["", "## Where the time went", "", *timing]
     (out / "summary.md").write_text("\n".join(md) + "\n")
 
-    print()
-    print("\n".join(table))
-    print()
-    print("\n".join(claim_lines))
-    print()
-    print("\n".join(body_table))
-    print()
-    print("\n".join(body_claims))
-    print()
-    print("\n".join(st_table))
-    print()
-    print("\n".join(sd_table))
-    print()
-    print("\n".join(sd_claims))
-    print()
-    print("\n".join(sc_table))
-    print()
-    print("\n".join(sc_claims))
+    for block in (table, claim_lines, body_table, body_claims, st_table, sd_table, sd_claims, sc_table,
+                  sc_claims):
+        print()
+        print("\n".join(block))
     print()
     print("experiments: time: " + ", ".join(f"{k} {v:.0f} s" for k, v in times.items()))
     print(f"experiments: summary {out / 'summary.md'}, reports {out / 'report.json'}, figures {out / 'figures'}/, "

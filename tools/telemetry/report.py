@@ -118,7 +118,7 @@ def _faults(log, t0):
     return out
 
 
-def _stiffness_recovery(imp, prox, t0, recovered_frac=RECOVERED_FRAC):
+def _stiffness_recovery(imp, prox, recovered_frac=RECOVERED_FRAC):
     """How the stiffness comes back after the obstacles leave. A departure is an impedance sample
     at which free motion begins (every link farther than series.FREE_DISTANCE_M) after a stretch
     of near samples in which some joint's stiffness fell below recovered_frac x its highest value
@@ -330,7 +330,7 @@ def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WI
     states, prox, imp = log.of("CUFF_ROBOT_STATE"), log.of("CUFF_PROXIMITY"), log.of("CUFF_IMPEDANCE")
 
     free = series.free_mask(states, prox)
-    recovery, rec_window = _stiffness_recovery(imp, prox, t0)
+    recovery, rec_window = _stiffness_recovery(imp, prox)
     rec_e = e_sum_window(states, imp, rec_window)
     k_work = series.field(imp, "k_work_j") if imp else np.zeros(0)
     e_sum = series.field(states, "e_sum_rad") if states else np.zeros(0)

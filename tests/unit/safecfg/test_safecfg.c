@@ -254,36 +254,49 @@ static void test_switch_and_no_contact(void **state)
     }
 }
 
+/* Perception at one pose with an empty cloud: the two hand-over tests add their obstacle
+ * (perc_cloud_add_point, then perc_closest) to it. */
+typedef struct {
+    perc_settings ps;
+    perc_model pm;
+    double q[KIN_NJ];
+    kin_data d;
+    perc_cloud pc;
+    perc_result pr;
+} perc_rig;
+
+static void perc_rig_init(perc_rig *g)
+{
+    static const double Q[KIN_NJ] = {0.3, 0.5, -0.2, -1.0, 0.4, 0.8, 0.1};
+    perc_settings_default(&g->ps);
+    perc_model_init(&g->pm);
+    memcpy(g->q, Q, sizeof g->q);
+    kin_forward(&kin_iiwa7, g->q, &g->d);
+    perc_cloud_begin(&g->pm, &g->d, &g->pc);
+    perc_closest(&g->ps, &g->pm, &g->d, &g->pc, &g->pr);
+}
+
 static void test_from_perception(void **state)
 {
     (void)state;
     sc_settings st;
     sc_settings_default(&st);
-    perc_settings ps;
-    perc_model pm;
-    perc_settings_default(&ps);
-    perc_model_init(&pm);
-    const double q[KIN_NJ] = {0.3, 0.5, -0.2, -1.0, 0.4, 0.8, 0.1};
-    kin_data d;
-    perc_cloud pc;
-    perc_result pr;
-    kin_forward(&kin_iiwa7, q, &d);
-    perc_cloud_begin(&pm, &d, &pc);
+    static perc_rig g; /* large: off the (ASan-instrumented) stack */
+    perc_rig_init(&g);
     sc_result r;
-    perc_closest(&ps, &pm, &d, &pc, &pr);
-    sc_from_perception(&st, &d, &pr, &r);
+    sc_from_perception(&st, &g.d, &g.pr, &r);
     assert_int_equal(r.link, 0);
     /* an obstacle 0.1 m beside link 4's capsule middle */
     const double mid_l[3] = {0.17, -0.0105, 0.1};
     double p[3];
-    kin_frame_point(&d, 4, mid_l, p);
-    perc_cloud_add_point(&pc, p);
-    perc_closest(&ps, &pm, &d, &pc, &pr);
-    sc_from_perception(&st, &d, &pr, &r);
-    assert_int_equal(r.link, pr.nearest_link);
+    kin_frame_point(&g.d, 4, mid_l, p);
+    perc_cloud_add_point(&g.pc, p);
+    perc_closest(&g.ps, &g.pm, &g.d, &g.pc, &g.pr);
+    sc_from_perception(&st, &g.d, &g.pr, &r);
+    assert_int_equal(r.link, g.pr.nearest_link);
     assert_int_equal(r.link, 4);
     sc_result direct;
-    sc_compute(&st, &d, 4, pr.link[3].c_w, pr.link[3].s_hat, &direct);
+    sc_compute(&st, &g.d, 4, g.pr.link[3].c_w, g.pr.link[3].s_hat, &direct);
     for (uint32_t k = 0; k < KIN_NJ; ++k) {
         assert_near(r.f_lin[k], direct.f_lin[k], 0.0);
     }
@@ -301,47 +314,38 @@ static void test_effective_mass_objective(void **state)
     st.objective = SC_OBJ_EFFECTIVE_MASS;
     assert_string_equal(sc_objective_name(st.objective), "effective_mass");
     assert_string_equal(sc_objective_name(SC_OBJ_MANIPULABILITY), "manipulability");
-    perc_settings ps;
-    perc_model pm;
-    perc_settings_default(&ps);
-    perc_model_init(&pm);
-    const double q[KIN_NJ] = {0.3, 0.5, -0.2, -1.0, 0.4, 0.8, 0.1};
-    kin_data d;
-    perc_cloud pc;
-    perc_result pr;
-    kin_forward(&kin_iiwa7, q, &d);
+    static perc_rig g; /* large: off the (ASan-instrumented) stack */
+    perc_rig_init(&g);
     double mass[KIN_NJ][KIN_NJ];
-    kin_mass_matrix(&kin_iiwa7, &d, mass);
+    kin_mass_matrix(&kin_iiwa7, &g.d, mass);
     kin_mass_factor f;
     kin_mass_factorize(&kin_iiwa7, (const double(*)[KIN_NJ])mass, &f);
     sc_result r;
-    perc_cloud_begin(&pm, &d, &pc);
-    perc_closest(&ps, &pm, &d, &pc, &pr);
-    sc_from_perception(&st, &d, &pr, &r);
-    sc_mass_from_perception(&st, &kin_iiwa7, &d, &f, &pr, &r);
+    sc_from_perception(&st, &g.d, &g.pr, &r);
+    sc_mass_from_perception(&st, &kin_iiwa7, &g.d, &f, &g.pr, &r);
     assert_true(isnan(r.m_u_kg));
     for (uint32_t k = 0; k < KIN_NJ; ++k) assert_true(r.f_lin[k] == 0.0);
 
     const double mid_l[3] = {0.17, -0.0105, 0.1}; /* 0.1 m beside link 4's capsule */
     double p[3];
-    kin_frame_point(&d, 4, mid_l, p);
-    perc_cloud_add_point(&pc, p);
-    perc_closest(&ps, &pm, &d, &pc, &pr);
-    sc_from_perception(&st, &d, &pr, &r);
+    kin_frame_point(&g.d, 4, mid_l, p);
+    perc_cloud_add_point(&g.pc, p);
+    perc_closest(&g.ps, &g.pm, &g.d, &g.pc, &g.pr);
+    sc_from_perception(&st, &g.d, &g.pr, &r);
     double m_c_sum = 0.0;
     for (uint32_t k = 0; k < KIN_NJ; ++k) m_c_sum += r.m_c[k];
-    sc_mass_from_perception(&st, &kin_iiwa7, &d, &f, &pr, &r);
+    sc_mass_from_perception(&st, &kin_iiwa7, &g.d, &f, &g.pr, &r);
     assert_int_equal(r.link, 4);
     double m_c_after = 0.0, fn = 0.0;
     for (uint32_t k = 0; k < KIN_NJ; ++k) m_c_after += r.m_c[k];
     assert_near(m_c_after, m_c_sum, 0.0); /* m_c kept for telemetry */
     double grad[KIN_NJ];
-    const double m_u = kin_effective_mass_grad(&kin_iiwa7, &d, &f, 4, pr.link[3].c_w,
-                                               pr.link[3].s_hat, grad);
+    const double m_u = kin_effective_mass_grad(&kin_iiwa7, &g.d, &f, 4, g.pr.link[3].c_w,
+                                               g.pr.link[3].s_hat, grad);
     assert_near(r.m_u_kg, m_u, 0.0);
     assert_near(r.m_u_kg,
                 kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass,
-                                   (const double(*)[KIN_NJ])pr.link[3].jc, pr.link[3].s_hat),
+                                   (const double(*)[KIN_NJ])g.pr.link[3].jc, g.pr.link[3].s_hat),
                 1e-12 * m_u);
     for (uint32_t k = 0; k < KIN_NJ; ++k) {
         assert_near(r.f_lin[k], st.mu_gain * grad[k] / m_u, 1e-15);
@@ -350,8 +354,8 @@ static void test_effective_mass_objective(void **state)
     assert_true(fn > 0.0);
     /* a step along -f lowers m_u (c fixed on link 4, s_hat fixed) */
     double c_loc[3], q2[KIN_NJ], jac[6][KIN_NJ];
-    to_local(&d, 4, pr.link[3].c_w, c_loc);
-    for (uint32_t k = 0; k < KIN_NJ; ++k) q2[k] = q[k] - 1e-3 * r.f_lin[k] / sqrt(fn);
+    to_local(&g.d, 4, g.pr.link[3].c_w, c_loc);
+    for (uint32_t k = 0; k < KIN_NJ; ++k) q2[k] = g.q[k] - 1e-3 * r.f_lin[k] / sqrt(fn);
     kin_data d2;
     kin_forward(&kin_iiwa7, q2, &d2);
     double mass2[KIN_NJ][KIN_NJ], c2[3];
@@ -359,11 +363,11 @@ static void test_effective_mass_objective(void **state)
     kin_frame_point(&d2, 4, c_loc, c2);
     kin_jac_point(&d2, 4, c2, jac);
     const double m_u2 = kin_effective_mass(&kin_iiwa7, (const double(*)[KIN_NJ])mass2,
-                                           (const double(*)[KIN_NJ])jac, pr.link[3].s_hat);
+                                           (const double(*)[KIN_NJ])jac, g.pr.link[3].s_hat);
     assert_true(m_u2 < m_u);
     /* switched off: a zero term */
     st.enabled = 0;
-    sc_mass_from_perception(&st, &kin_iiwa7, &d, &f, &pr, &r);
+    sc_mass_from_perception(&st, &kin_iiwa7, &g.d, &f, &g.pr, &r);
     for (uint32_t k = 0; k < KIN_NJ; ++k) assert_true(r.f_lin[k] == 0.0);
     /* the rate limit: qdd_max x w1_min x dt per element, whatever the objective */
     st.enabled = 1;
