@@ -1,0 +1,146 @@
+"""One campaign sample, run where Dask puts it (a worker process of this machine or another):
+robot-host in SIL lockstep writing an LCM log, the log reduced to tools/report's dictionary
+in the worker, the log deleted (or kept when the sample failed and the campaign asked).
+
+What a worker needs: this checkout's build (build/bin/robot-host and the models it loads,
+build/gen/sim/), the same scenario files and the project venv (`make deps`: the tools, Dask at
+the client's version). Paths travel relative to the repository root and are resolved against
+the worker's own checkout (cufftools.ROOT), so machines may hold it in different folders; the
+client sends the hashes of robot-host and the scenario file it keyed the sample's cache entry
+with, and a worker whose files differ refuses the sample (WorkerMismatch) instead of running
+another build under that key.
+
+A robot-host that exits non-zero, is killed by a signal or outlives the sample's timeout is a
+result (status run_failure / timeout, the exit status and its stderr's tail), never an
+exception: Dask re-runs a task only when its worker is lost, so such a sample is not retried.
+"""
+import functools
+import hashlib
+import json
+import os
+import pathlib
+import shlex
+import shutil
+import socket
+import subprocess
+import tempfile
+import time
+
+from . import ROOT
+
+ROBOT_HOST = "build/bin/robot-host"
+STDERR_TAIL = 2000
+
+
+class WorkerMismatch(RuntimeError):
+    """This worker's robot-host or scenario file is not the client's."""
+
+
+@functools.lru_cache(maxsize=64)
+def _sha256_cached(path, mtime_ns, size):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def sha256_file(path):
+    """sha256 of a file's content (cached per path, modification time and size)."""
+    st = os.stat(path)
+    return _sha256_cached(str(path), st.st_mtime_ns, st.st_size)
+
+
+def resolve(rel, root=None):
+    p = pathlib.Path(rel)
+    return p if p.is_absolute() else (root or ROOT) / p
+
+
+def command(task, log, root=None):
+    """robot-host's argv for a task (paths as given: relative ones against root)."""
+    cmd = [str(resolve(task["robot_host"], root)), "--sil", "--lockstep", "--quiet",
+           "--scenario", str(resolve(task["scenario"], root))]
+    if task.get("duration_s"):
+        cmd += ["--duration", repr(float(task["duration_s"]))]
+    for s in task["sets"]:
+        cmd += ["--set", s]
+    return cmd + ["--lcm", f"file://{log}?mode=w"]
+
+
+def command_line(task, log="/tmp/sample.lcmlog"):
+    """The command that reproduces a sample, from the repository root, as one shell line."""
+    cmd = [task["robot_host"], "--sil", "--lockstep", "--quiet", "--scenario", task["scenario"]]
+    if task.get("duration_s"):
+        cmd += ["--duration", repr(float(task["duration_s"]))]
+    for s in task["sets"]:
+        cmd += ["--set", s]
+    return shlex.join(cmd + ["--lcm", f"file://{log}?mode=w"])
+
+
+def _failing(task, report):
+    from .campaign_spec import evaluate
+    return any(evaluate(c, report) is False for c in task.get("criteria", ()))
+
+
+def run_sample(task):
+    """Run one sample; returns a dict: sample, key, status (ok | run_failure | timeout),
+    exit_status (None on a timeout; negative: killed by that signal), run_s (robot-host's wall
+    time), reduce_s (reading the log and the report), wall_s (the whole task), report (the
+    tools/report dictionary, its log path removed; None unless ok), error (stderr's tail),
+    kept_log (path where the log was kept, or None), worker (host and pid)."""
+    t_task = time.monotonic()
+    bin_path = resolve(task["robot_host"])
+    scen_path = resolve(task["scenario"])
+    for what, p, want in (("robot-host", bin_path, task["robot_host_sha256"]),
+                          ("scenario", scen_path, task["scenario_sha256"])):
+        try:
+            have = sha256_file(p)
+        except OSError as e:
+            raise WorkerMismatch(f"worker {socket.gethostname()}: {what} {p}: {e.strerror}; a worker needs the "
+                                 "client's build and scenario files (docs/campaigns.md)") from None
+        if have != want:
+            raise WorkerMismatch(f"worker {socket.gethostname()}: {what} {p} is not the client's (sha256 "
+                                 f"{have[:12]} here, {want[:12]} there): build the same commit on every worker")
+    tmp = pathlib.Path(tempfile.mkdtemp(prefix=f"campaign-{task['sample']}-"))
+    log = tmp / "sample.lcmlog"
+    out = {"sample": task["sample"], "key": task["key"], "status": "ok", "exit_status": None,
+           "run_s": None, "reduce_s": None, "wall_s": None, "report": None, "error": None, "kept_log": None,
+           "worker": f"{socket.gethostname()}:{os.getpid()}"}
+    try:
+        t0 = time.monotonic()
+        try:
+            r = subprocess.run(command(task, log), capture_output=True, text=True, timeout=task["timeout_s"],
+                               cwd=ROOT, stdin=subprocess.DEVNULL)
+            out["exit_status"] = r.returncode
+            if r.returncode != 0:
+                out["status"] = "run_failure"
+                out["error"] = (r.stderr or "")[-STDERR_TAIL:].strip() or f"exit status {r.returncode}"
+        except subprocess.TimeoutExpired as e:   # subprocess.run has killed it
+            out["status"] = "timeout"
+            err = e.stderr.decode(errors="replace") if isinstance(e.stderr, bytes) else (e.stderr or "")
+            out["error"] = (f"robot-host still running after {task['timeout_s']:g} s wall time; killed. "
+                            + err[-STDERR_TAIL:].strip()).strip()
+        out["run_s"] = time.monotonic() - t0
+        if out["status"] == "ok":
+            t1 = time.monotonic()
+            from telemetry.logread import LogError, read_log
+            from telemetry.report import build_report
+            try:
+                rep = build_report(read_log(log))
+                rep.pop("log", None)   # a temporary path: not part of the result
+                out["report"] = json.loads(json.dumps(rep, allow_nan=False))
+            except LogError as e:
+                out["status"] = "run_failure"
+                out["error"] = f"robot-host exited 0 but its log is bad: {e}"
+            out["reduce_s"] = time.monotonic() - t1
+        keep = task.get("keep_dir") and (out["status"] != "ok" or _failing(task, out["report"]))
+        if keep and log.exists():
+            d = pathlib.Path(task["keep_dir"])
+            d.mkdir(parents=True, exist_ok=True)
+            dest = d / f"sample-{task['sample']:06d}.lcmlog"
+            shutil.move(str(log), dest)
+            out["kept_log"] = str(dest)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    out["wall_s"] = time.monotonic() - t_task
+    return out
