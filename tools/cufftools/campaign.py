@@ -30,6 +30,7 @@ import hashlib
 import json
 import os
 import pathlib
+import re
 import socket
 import sys
 import tempfile
@@ -125,13 +126,23 @@ def preflight(camp, robot_host):
                     "sets": list(s.sets)}
             from .campaign_worker import command
             r = subprocess.run(command(task, log), capture_output=True, text=True, timeout=120, cwd=ROOT)
-            if r.returncode != 0:
-                msg = r.stderr.strip().splitlines()
-                raise CampaignError(camp.path, what.split(" ", 1)[0],
-                                    f"robot-host refuses {what.split(' ', 1)[1]} (exit {r.returncode}): "
-                                    f"{msg[-1] if msg else ''}")
-            if what.startswith("campaign.scenario"):
+            msg = r.stderr.strip().splitlines()
+            if r.returncode == 2:   # robot-host's status for a bad command line or scenario
+                text = msg[-1].removeprefix("robot-host: ") if msg else ""
+                key, tried = what.split(" ", 1)
+                m = re.match(r"--set '([^=']+)=", text)
+                if m:   # robot-host names the override: blame the table it came from
+                    key = f"set.{m.group(1)}" if m.group(1) in {k for k, _ in camp.fixed} else f"vary.{m.group(1)}"
+                    raise CampaignError(camp.path, key, f"robot-host refuses {text} (exit 2, {s.scenario})")
+                raise CampaignError(camp.path, key, f"robot-host refuses {tried} (exit 2): {text}")
+            if r.returncode != 0:   # not the value's fault: the campaign will record it as a run failure
+                print(f"campaign: preflight: {what}: robot-host exit status {r.returncode}: {msg[-1] if msg else ''}",
+                      file=sys.stderr)
+            elif what.startswith("campaign.scenario"):
                 reports.append(build_report(read_log(log)))
+    if not reports:
+        raise CampaignError(camp.path, "campaign.scenario", "robot-host failed the preflight run of every base "
+                                                            "scenario (above); nothing to check the report keys on")
     for m in camp.metrics:
         p = key_problem(reports, m)
         if p:

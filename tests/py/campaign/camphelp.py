@@ -1,0 +1,131 @@
+"""Helpers of the campaign tests: a small campaign file, a robot-host wrapper that logs each
+invocation (and can crash or hang on cue), tools/campaign as a process, the per-sample table."""
+import json
+import os
+import pathlib
+import re
+import stat
+import subprocess
+import sys
+import time
+
+from cufftools.campaign_summary import read_table
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+CAMPAIGN = ROOT / "tools" / "campaign"
+ROBOT_HOST = ROOT / "build" / "bin" / "robot-host"
+
+# a few dozen short samples: approach, 1.5 plant seconds (the tool starts moving at 1 s)
+SMALL = """
+[campaign]
+scenario = "sim/scenarios/approach.ini"
+samples = {samples}
+seed = 5
+duration_s = 1.5
+timeout_s = {timeout_s}
+
+[vary."robot.payload_mass_kg"]
+dist = "uniform"
+low = 0.0
+high = 1.0
+decimals = 3
+
+[vary."impedance.mode"]
+dist = "choice"
+values = ["constant_high", "constant_low"]
+{extra}
+[report]
+metrics = ["e_sum_max_rad", "tank_energy_min_j", "stiffness_min_nm_per_rad", "min_distance_m", "task_error.max_m"]
+scatter = ["e_sum_max_rad", "task_error.max_m"]
+
+[criteria]
+accurate = "e_sum_max_rad < 0.05"
+tank_floor = "tank_energy_min_j >= tank_energy_floor_j"
+"""
+
+# Columns that must be equal between two runs of one campaign (the lockstep runs are
+# deterministic); wall times, the cache flag, the command (robot-host's path) may differ.
+RESULT_COLUMNS = re.compile(r"^(sample|scenario|draw:.*|metric:.*|pass:.*|pass|status|exit_status|plant_s)$")
+
+
+def small_campaign(d, samples=24, timeout_s=60, extra=""):
+    p = pathlib.Path(d) / "small.toml"
+    p.write_text(SMALL.format(samples=samples, timeout_s=timeout_s, extra=extra))
+    return p
+
+
+def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0):
+    """A robot-host stand-in: logs 'start PPID ARGS' and 'end PPID STATUS ARGS' lines to
+    d/calls (PPID: the process that ran it, a Dask worker), then runs the real robot-host,
+    except that a full run (not the preflight's) whose arguments contain crash_on kills itself
+    with SIGSEGV, and one containing hang_on sleeps for ten minutes."""
+    d = pathlib.Path(d)
+    calls = d / "calls"
+    body = ["#!/bin/sh", f'echo "start $PPID $*" >> "{calls}"',
+            'case "$*" in *campaign-preflight-*) full=0 ;; *) full=1 ;; esac']
+    if crash_on:
+        body.append(f'if [ $full = 1 ]; then case "$*" in *"{crash_on}"*) kill -SEGV $$ ;; esac; fi')
+    if hang_on:
+        body.append(f'if [ $full = 1 ]; then case "$*" in *"{hang_on}"*) sleep 600 ;; esac; fi')
+    if delay_s:
+        body.append(f"[ $full = 1 ] && sleep {delay_s}")
+    body += [f'"{ROBOT_HOST}" "$@"', "rc=$?", f'echo "end $PPID $rc $*" >> "{calls}"', "exit $rc"]
+    p = d / "robot-host-wrapper"
+    p.write_text("\n".join(body) + "\n")
+    p.chmod(p.stat().st_mode | stat.S_IXUSR)
+    return p
+
+
+def calls(d, kind="start"):
+    """The full runs (not the preflight's) the wrapper logged: [(ppid, sample id)]."""
+    f = pathlib.Path(d) / "calls"
+    if not f.exists():
+        return []
+    out = []
+    for line in f.read_text().splitlines():
+        parts = line.split(" ")
+        if parts[0] != kind or "campaign-preflight-" in line:
+            continue
+        m = re.search(r"campaign-(\d+)-", line)
+        out.append((int(parts[1]), int(m.group(1))))
+    return out
+
+
+def run_args(camp, out, *extra, robot_host=None):
+    args = [sys.executable, str(CAMPAIGN), "run", str(camp), "--out", str(out), "--no-progress"]
+    if robot_host:
+        args += ["--robot-host", str(robot_host)]
+    return args + [str(x) for x in extra]
+
+
+def run(camp, out, *extra, robot_host=None, timeout=300):
+    return subprocess.run(run_args(camp, out, *extra, robot_host=robot_host), capture_output=True, text=True,
+                          timeout=timeout, cwd=ROOT)
+
+
+def rows(out):
+    return sorted(read_table(pathlib.Path(out) / "samples.parquet"), key=lambda r: r["sample"])
+
+
+def results(out):
+    return [{k: v for k, v in r.items() if RESULT_COLUMNS.match(k)} for r in rows(out)]
+
+
+def summary(out):
+    return json.loads((pathlib.Path(out) / "summary.json").read_text())
+
+
+def wait_for(pred, timeout_s, what):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout_s:
+        if pred():
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
+
+
+def kill_group(p, sig):
+    try:
+        os.killpg(p.pid, sig)
+    except ProcessLookupError:
+        pass

@@ -1,0 +1,137 @@
+"""tools/campaign run on this machine's LocalCluster: resuming an interrupted campaign redoes
+nothing, a crashed or hung robot-host is a recorded run failure (not retried), failing
+samples' logs are kept when asked, the table and summary hold what the runs measured."""
+import json
+import signal
+import subprocess
+
+import pytest
+
+from camphelp import ROOT, calls, results, rows, run, run_args, small_campaign, summary, wait_for, wrapper
+from cufftools.campaign_summary import read_table, wilson
+
+
+def test_resume_after_an_interrupt_redoes_nothing(tmp_path):
+    camp = small_campaign(tmp_path, samples=30)
+    wrap = wrapper(tmp_path, delay_s=0.1)
+    cache, out = tmp_path / "cache", tmp_path / "out"
+    p = subprocess.Popen(run_args(camp, out, "--cache", cache, "--workers", "2", robot_host=wrap),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    wait_for(lambda: len(calls(tmp_path, "end")) >= 8, 240, "8 samples to finish")
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "interrupted" in err
+    cached = sorted(cache.rglob("*.json"))
+    assert 0 < len(cached) < 30, "the interrupt must land mid-campaign"
+    first = calls(tmp_path, "start")
+
+    r = run(camp, out, "--cache", cache, "--workers", "2", robot_host=wrap)
+    assert r.returncode == 0, r.stderr
+    second = calls(tmp_path, "start")[len(first):]
+    done_before = {row["sample"] for row in rows(out) if row["cached"]}
+    # exactly the samples without a cached result ran again, each once
+    assert len(done_before) == len(cached)
+    assert sorted(s for _, s in second) == sorted(set(range(30)) - done_before)
+    assert summary(out)["completed"] == 30
+
+    # a third time: nothing runs, the results are the same
+    before = results(out)
+    r = run(camp, out, "--cache", cache, robot_host=wrap)
+    assert r.returncode == 0, r.stderr
+    assert calls(tmp_path, "start")[len(first) + len(second):] == []
+    assert all(row["cached"] for row in rows(out))
+    assert results(out) == before
+    assert "30 from the cache" in r.stdout
+
+
+def test_crash_and_hang_are_run_failures_not_retried(tmp_path):
+    """seed 13 crashes robot-host (SIGSEGV), seed 14 hangs it past timeout_s: both are recorded
+    with their status, the other samples are measured, and neither is run a second time."""
+    extra = '\n[vary."scenario.seed"]\ndist = "choice"\nvalues = [11, 12, 13, 14]\n'
+    camp = small_campaign(tmp_path, samples=16, timeout_s=4, extra=extra)
+    wrap = wrapper(tmp_path, crash_on="scenario.seed=13", hang_on="scenario.seed=14")
+    out = tmp_path / "out"
+    r = run(camp, out, "--cache", tmp_path / "cache", "--format", "csv", robot_host=wrap)
+    assert r.returncode == 0, r.stderr
+    table = read_table(out / "samples.csv")
+    by_seed = {}
+    for row in table:
+        by_seed.setdefault(row["draw:scenario.seed"], set()).add((row["status"], row["exit_status"]))
+    assert by_seed["13"] == {("run_failure", "-11")}
+    assert by_seed["14"] == {("timeout", "")}
+    assert by_seed["11"] == by_seed["12"] == {("ok", "0")}
+    s = summary(out)
+    n_bad = sum(row["draw:scenario.seed"] in ("13", "14") for row in table)
+    assert 0 < n_bad < 16
+    assert (s["run_failures"], s["timeouts"], s["completed"]) == (n_bad, n_bad - sum(
+        row["draw:scenario.seed"] == "13" for row in table), 16)
+    # criteria are judged over the samples that ran, the failures counted apart
+    assert s["criteria"]["tank_floor"]["pass"] + s["criteria"]["tank_floor"]["fail"] == 16 - n_bad
+    # every sample ran exactly once: the crashed and timed-out ones were not retried
+    starts = calls(tmp_path, "start")
+    assert sorted(smp for _, smp in starts) == list(range(16)), starts
+    assert "run failures" in (out / "summary.md").read_text()
+    assert "robot-host still running after 4 s" in (out / "summary.md").read_text()
+    # again: the failures come from the cache, nothing runs
+    n = len(starts)
+    r = run(camp, out, "--cache", tmp_path / "cache", "--format", "csv", robot_host=wrap)
+    assert r.returncode == 0 and calls(tmp_path, "start")[n:] == []
+
+
+def test_failing_logs_kept_passing_deleted_and_reports_match(tmp_path):
+    camp = small_campaign(tmp_path, samples=12)
+    out = tmp_path / "out"
+    r = run(camp, out, "--no-cache", "--keep-failing-logs")
+    assert r.returncode == 0, r.stderr
+    table = rows(out)
+    failing = {row["sample"] for row in table if row["pass"] is False}
+    assert 0 < len(failing) < 12, "the test campaign must have passing and failing samples"
+    kept = {int(p.stem.split("-")[1]) for p in (out / "failing-logs").glob("sample-*.lcmlog")}
+    assert kept == failing
+    assert all(row["kept_log"] for row in table if row["sample"] in failing)
+    # the metric in the table is tools/report's of that log, and the command reproduces it
+    one = min(failing)
+    rep = json.loads(subprocess.run([str(ROOT / "tools" / "report"), str(out / "failing-logs" / f"sample-{one:06d}.lcmlog")],
+                                    capture_output=True, text=True, check=True).stdout)
+    assert table[one]["metric:e_sum_max_rad"] == rep["e_sum_max_rad"]
+    assert table[one]["pass:accurate"] is (rep["e_sum_max_rad"] < 0.05)
+    log = tmp_path / "again.lcmlog"
+    cmd = table[one]["command"].replace("/tmp/sample.lcmlog", str(log))
+    subprocess.run(["sh", "-c", cmd], cwd=ROOT, check=True)
+    rep2 = json.loads(subprocess.run([str(ROOT / "tools" / "report"), str(log)], capture_output=True, text=True,
+                                     check=True).stdout)
+    assert rep2["e_sum_max_rad"] == rep["e_sum_max_rad"]
+
+
+def test_table_summary_and_figures(tmp_path):
+    """The first N samples are the same whatever --samples is; summary.json's counts and Wilson
+    intervals are those of the table; the figures are written."""
+    camp = small_campaign(tmp_path, samples=24)
+    a, b = tmp_path / "a", tmp_path / "b"
+    cache = tmp_path / "cache"
+    assert run(camp, a, "--cache", cache, "--samples", "10").returncode == 0
+    assert run(camp, b, "--cache", cache).returncode == 0
+    ta, tb = results(a), results(b)
+    assert len(ta) == 10 and len(tb) == 24 and tb[:10] == ta
+    assert sum(row["cached"] for row in rows(b)) == 10
+    s = summary(b)
+    assert (s["samples"], s["completed"], s["run_failures"]) == (24, 24, 0)
+    for name in ("accurate", "tank_floor"):
+        k = sum(row[f"pass:{name}"] is True for row in tb)
+        f = sum(row[f"pass:{name}"] is False for row in tb)
+        c = s["criteria"][name]
+        assert (c["pass"], c["fail"]) == (k, f)
+        assert c["rate"] == pytest.approx(k / (k + f))
+        assert c["ci95"] == pytest.approx(wilson(k, k + f))
+    modes = {row["draw:impedance.mode"] for row in tb}
+    assert modes == {"constant_high", "constant_low"}
+    payload = [row["draw:robot.payload_mass_kg"] for row in tb]
+    assert all(0.0 <= x <= 1.0 for x in payload) and len(set(payload)) > 20
+    # the accuracy criterion splits by impedance mode as the physics says: stiff is accurate
+    acc = {m: [row["pass:accurate"] for row in tb if row["draw:impedance.mode"] == m] for m in modes}
+    assert all(acc["constant_high"]) and False in acc["constant_low"]
+    for fig in ("histograms.png", "scatter.png"):
+        assert (b / "figures" / fig).stat().st_size > 10_000
+    md = (b / "summary.md").read_text()
+    assert "## Worst samples" in md and "build/bin/robot-host --sil --lockstep" in md
