@@ -4,6 +4,7 @@
 #   make deps       install Debian packages and the project venv (idempotent)
 #   make test       deps, build, then every test suite (C unit, Python, MCU, CAN on vcan)
 #   make demo       deps, build, then the main job
+#   make campaign   deps, build, then the 200-sample smoke campaign (docs/campaigns.md)
 #   make lint       the C tree against .clang-format (in make test); make format applies it
 #
 # Each part of the product has its own fragment (<part>/<part>.mk) that adds its
@@ -81,7 +82,7 @@ clean:
 	rm -rf $(BUILD)
 
 help:
-	@sed -n '3,9p' Makefile
+	@sed -n '3,10p' Makefile
 
 # Every object waits for the generated code (the list is complete only here, after the parts).
 .PHONY: generated

@@ -153,6 +153,14 @@ def preflight(camp, robot_host):
             raise CampaignError(camp.path, f"criteria.{c.name}", p)
 
 
+def warm_up():
+    """Run on each worker before the samples: import what a sample needs (a worker without the
+    project's tools fails here, before any sample)."""
+    import telemetry.report  # noqa: F401
+    from . import campaign_worker  # noqa: F401
+    return True
+
+
 def _client(workers, scheduler):
     from dask.distributed import Client, LocalCluster
     if scheduler:
@@ -183,6 +191,7 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
     info["where"] = where
     try:
         info["workers"] = len(client.scheduler_info()["workers"])
+        client.run(warm_up)   # every worker imports the report code now, not in its first sample
         todo = [ts[0] for ts in by_key.values()]
         futures = client.map(run_sample, todo, pure=False)
         t_submit = time.monotonic()

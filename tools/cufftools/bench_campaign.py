@@ -1,0 +1,143 @@
+"""Campaign throughput (issue 16 item 6): a campaign's samples on a LocalCluster of 1 and of 2
+workers, in one run, against the single-run SIL factor.
+
+  tools/bench-campaign [--campaign FILE] [--samples N] [--workers 1,2] [--sil-runs N] [--json OUT]
+
+For each worker count, the first N samples (default 40) of the campaign (default
+campaigns/pfl_hand.toml) run without the cache, as tools/campaign runs them (one Dask task per
+sample: robot-host --sil --lockstep --quiet writing its log, build_report in the worker, the log
+deleted). Printed per worker count: samples per second and plant seconds per wall second over
+the time from the first submission to the last result (the cluster's start-up apart), the
+task's wall time per sample and robot-host's alone (median, p99, nearest rank) and the
+per-sample overhead (task minus robot-host: the worker's start of the process, reading the log,
+the report, the result's trip), as a share of robot-host's time. Then the speed-up of the most
+workers over one, against the target of 1.8x for 2, and the single-run SIL factor: robot-host's
+own "x real time" (as tools/bench-sil reads it) of the first --sil-runs samples (default 9) run
+one at a time with a file log, median and worst; the campaign's plant-s per wall-s over that
+factor says how many single runs' worth the campaign achieves.
+
+A tool, not a test: it prints what it measured and exits 0 whether the targets were met or not;
+1 if a sample or a run failed.
+"""
+import argparse
+import json
+import os
+import pathlib
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+from . import ROOT
+from .benchstat import machine, pct
+from .campaign import Cache, execute, make_tasks, preflight
+from .campaign_spec import CampaignError, load
+from .campaign_worker import ROBOT_HOST, command
+
+SUMMARY = re.compile(r"([0-9.]+) s plant time in ([0-9.]+) s wall time, ([0-9.]+)x real time")
+SPEEDUP_TARGET_2 = 1.8
+OVERHEAD_TARGET = 0.10
+
+
+def sil_factor(tasks, runs):
+    """robot-host's own real-time factor of the first `runs` samples, one at a time, logging
+    to a file as in the campaign (without --quiet, which hides the summary line)."""
+    out = []
+    with tempfile.TemporaryDirectory(prefix="bench-campaign-") as tmp:
+        for t in tasks[:runs]:
+            log = pathlib.Path(tmp) / "run.lcmlog"
+            cmd = [c for c in command(t, log) if c != "--quiet"]
+            r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+            m = SUMMARY.search(r.stderr + r.stdout)
+            if r.returncode != 0 or not m:
+                sys.exit(f"bench-campaign: {' '.join(cmd)} failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
+            out.append(float(m.group(3)))
+            log.unlink()
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="tools/bench-campaign", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    ap.add_argument("--campaign", default="campaigns/pfl_hand.toml", help="campaign file (default %(default)s)")
+    ap.add_argument("--samples", type=int, default=40, help="samples per worker count (1..10000, default 40)")
+    ap.add_argument("--workers", default="1,2", help="worker counts, comma-separated (default %(default)s)")
+    ap.add_argument("--sil-runs", type=int, default=9, help="single runs for the SIL factor (1..100, default 9)")
+    ap.add_argument("--json", type=pathlib.Path, help="also write the figures as JSON here")
+    a = ap.parse_args(argv)
+    if not 1 <= a.samples <= 10000:
+        ap.error(f"--samples wants 1..10000, got {a.samples}")
+    if not 1 <= a.sil_runs <= 100:
+        ap.error(f"--sil-runs wants 1..100, got {a.sil_runs}")
+    try:
+        counts = [int(x) for x in a.workers.split(",")]
+        assert counts and all(1 <= c <= 256 for c in counts)
+    except (ValueError, AssertionError):
+        ap.error(f"--workers wants worker counts 1..256, comma-separated, got {a.workers!r}")
+    try:
+        camp = load(a.campaign)
+        preflight(camp, ROBOT_HOST)
+    except CampaignError as e:
+        print(f"bench-campaign: error: {e}", file=sys.stderr)
+        return 2
+    _, tasks = make_tasks(camp, a.samples, ROBOT_HOST, None)
+
+    print("== campaign throughput (tools/campaign's tasks on a dask.distributed LocalCluster, no cache) ==")
+    print(f"machine:   {machine()}; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"campaign:  {a.campaign}: its first {a.samples} samples ({', '.join(camp.scenarios)})")
+    head = (f"{'workers':>7} {'samples/s':>10} {'plant-s/wall-s':>15} {'task s median':>14} {'p99':>6} "
+            f"{'robot-host s median':>20} {'p99':>6} {'overhead median':>16} {'p99':>7} {'start-up s':>11}")
+    print(head)
+    rows, ok = [], True
+    for n in counts:
+        results, info = execute(tasks, Cache(None), n, None, progress=False)
+        res = [results[t["sample"]] for t in tasks if t["sample"] in results]
+        bad = [r for r in res if r["status"] != "ok"] + [None] * (len(tasks) - len(res))
+        if bad:
+            print(f"bench-campaign: {len(bad)} of {len(tasks)} samples failed with {n} workers", file=sys.stderr)
+            ok = False
+        res = [r for r in res if r["status"] == "ok"]
+        if not res:
+            continue
+        wall = info["run_wall_s"]
+        plant = sum(r["report"]["duration_s"] for r in res)
+        task_m, task_99 = pct([r["wall_s"] for r in res])
+        run_m, run_99 = pct([r["run_s"] for r in res])
+        over = [(r["wall_s"] - r["run_s"]) / r["run_s"] for r in res]
+        over_m, over_99 = pct(over)
+        row = {"workers": n, "samples": len(res), "wall_s": wall, "samples_per_s": len(res) / wall,
+               "plant_s_per_wall_s": plant / wall, "task_s_median": task_m, "task_s_p99": task_99,
+               "robot_host_s_median": run_m, "robot_host_s_p99": run_99, "overhead_median": over_m,
+               "overhead_p99": over_99, "startup_s": info["startup_s"],
+               "reduce_s_median": pct([r["reduce_s"] for r in res])[0]}
+        rows.append(row)
+        print(f"{n:>7} {row['samples_per_s']:>10.2f} {row['plant_s_per_wall_s']:>14.1f}x {task_m:>14.3f} "
+              f"{task_99:>6.3f} {run_m:>20.3f} {run_99:>6.3f} {100 * over_m:>15.0f}% {100 * over_99:>6.0f}% "
+              f"{info['startup_s']:>11.1f}")
+    xs = sil_factor(tasks, a.sil_runs)
+    x_med, x_worst = pct(xs)[0], min(xs)
+    print(f"single run: robot-host's SIL factor over {len(xs)} of these samples, one at a time: median "
+          f"{x_med:.1f}x, worst {x_worst:.1f}x real time")
+    speed = None
+    if len(rows) >= 2 and rows[0]["workers"] == 1:
+        top = rows[-1]
+        speed = top["samples_per_s"] / rows[0]["samples_per_s"]
+        target = f" (target for 2: >= {SPEEDUP_TARGET_2}x: {'met' if speed >= SPEEDUP_TARGET_2 else 'NOT met'})" \
+            if top["workers"] == 2 else ""
+        print(f"speed-up: {top['workers']} workers {speed:.2f}x one worker{target}")
+    for row in rows:
+        print(f"{row['workers']} worker(s): {row['plant_s_per_wall_s']:.1f} plant-s per wall-s = "
+              f"{row['plant_s_per_wall_s'] / x_med:.2f} single runs' worth; per-sample overhead median "
+              f"{100 * row['overhead_median']:.0f} % of the run (target <= {100 * OVERHEAD_TARGET:.0f} %: "
+              f"{'met' if row['overhead_median'] <= OVERHEAD_TARGET else 'NOT met'}; reading the log and the "
+              f"report: median {row['reduce_s_median']:.3f} s)")
+    if a.json:
+        a.json.write_text(json.dumps({"machine": machine(), "campaign": a.campaign, "rows": rows,
+                                      "sil_factor": {"median": x_med, "worst": x_worst, "runs": xs},
+                                      "speedup": speed}, indent=1) + "\n")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
