@@ -113,7 +113,7 @@ def preflight(camp, robot_host):
     ends of its range; a value it refuses is a CampaignError naming the campaign's key. The
     reports of sample 0's runs then check that every metric and criterion names a report key."""
     import subprocess
-    from telemetry.logread import read_log
+    from telemetry.fastlog import read_log_fast as read_log
     from telemetry.report import build_report
     reports = []
     bin_path = ROOT / robot_host if not os.path.isabs(robot_host) else pathlib.Path(robot_host)
@@ -156,6 +156,7 @@ def preflight(camp, robot_host):
 def warm_up():
     """Run on each worker before the samples: import what a sample needs (a worker without the
     project's tools fails here, before any sample)."""
+    import telemetry.fastlog  # noqa: F401
     import telemetry.report  # noqa: F401
     from . import campaign_worker  # noqa: F401
     return True

@@ -123,10 +123,11 @@ def run_sample(task):
         out["run_s"] = time.monotonic() - t0
         if out["status"] == "ok":
             t1 = time.monotonic()
-            from telemetry.logread import LogError, read_log
+            from telemetry.fastlog import read_log_fast
+            from telemetry.logread import LogError
             from telemetry.report import build_report
             try:
-                rep = build_report(read_log(log))
+                rep = build_report(read_log_fast(log))
                 rep.pop("log", None)   # a temporary path: not part of the result
                 out["report"] = json.loads(json.dumps(rep, allow_nan=False))
             except LogError as e:

@@ -17,7 +17,8 @@ import numpy as np
 from . import iso15066, series
 from .pctl import percentile
 from .channels import CHANNELS
-from .logread import LogError, read_log
+from .fastlog import read_log_fast
+from .logread import LogError, read_log  # noqa: F401 (read_log: the reference reader, re-exported)
 
 FAULT_KINDS = ("heartbeat_timeout", "frame_timeout", "crc", "counter", "dlc", "unknown_id", "flood",
                "stuck_sensor", "implausible", "bus_error")
@@ -305,7 +306,7 @@ def main(argv=None):
     rc = 0
     for path in args.logs:
         try:
-            rep = build_report(read_log(path), args.body_region, args.transient_window_s)
+            rep = build_report(read_log_fast(path), args.body_region, args.transient_window_s)
         except LogError as exc:
             print(f"tools/report: error: {exc}", file=sys.stderr)
             rc = 1

@@ -13,15 +13,18 @@ MAX_PROXIMITY_AGE_US = 100_000
 
 def start_utime(log):
     """Smallest utime of any decoded message (the run's start in plant time)."""
-    return min((min(m.utime for m in msgs) for msgs in log.messages.values() if msgs), default=0)
+    return min((int(field(msgs, "utime", np.int64).min()) for msgs in log.messages.values() if msgs), default=0)
 
 
 def end_utime(log):
-    return max((max(m.utime for m in msgs) for msgs in log.messages.values() if msgs), default=0)
+    return max((int(field(msgs, "utime", np.int64).max()) for msgs in log.messages.values() if msgs), default=0)
 
 
 def field(msgs, name, dtype=float):
-    """Array of one field over a list of messages (shape (n,) or (n, k) for array fields)."""
+    """Array of one field over a list of messages (shape (n,) or (n, k) for array fields), or
+    over a fastlog.Columns (its column)."""
+    if hasattr(msgs, "field"):
+        return np.array(msgs.field(name), dtype=dtype)
     return np.array([getattr(m, name) for m in msgs], dtype=dtype)
 
 
