@@ -8,6 +8,10 @@
   bench_qp     tools/bench-qp: the QP benchmark of make bench-host
   bench_sil    tools/bench-sil: robot-host's SIL speed (make bench-sil)
   bench_rt     tools/bench-rt: robot-host --realtime's pacing (make bench-rt)
+  campaign     tools/campaign: validation campaigns on Dask (make campaign; docs/campaigns.md),
+               with campaign_spec (the file format, draws, criteria), campaign_worker (one
+               sample, run in a Dask worker) and campaign_summary (table, summary, figures)
+  bench_campaign  tools/bench-campaign: campaign throughput, 1 and 2 workers (make bench-campaign)
   benchstat    what the benchmarks share (machine line, median and p99)
   testcount    tools/testcount.py: the test counts of tools/run-tests
 

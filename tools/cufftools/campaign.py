@@ -237,7 +237,7 @@ def cmd_run(a):
     samples, tasks = make_tasks(camp, n, a.robot_host, keep_dir)
     cache = Cache(None if a.no_cache else (a.cache or ROOT / "build" / "campaigns" / "cache"))
     try:
-        results, info = execute(tasks, cache, a.workers, a.scheduler, progress=not a.no_progress, desc=camp.name,
+        results, info = execute(tasks, cache, a.workers or os.cpu_count() or 1, a.scheduler, progress=not a.no_progress, desc=camp.name,
                                 rerun_failures=a.rerun_failures)
     except WorkerMismatch as e:
         print(f"campaign: {e}", file=sys.stderr)
@@ -299,8 +299,8 @@ def main(argv=None):
     r = sub.choices["run"]
     r.add_argument("--out", type=pathlib.Path, metavar="DIR", help="output folder (default build/campaigns/NAME)")
     g = r.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=_positive, default=os.cpu_count() or 1, metavar="N",
-                   help="LocalCluster worker processes (default: one per core, %(default)s here)")
+    g.add_argument("--workers", type=_positive, metavar="N",
+                   help=f"LocalCluster worker processes (default: one per core, {os.cpu_count() or 1} here)")
     g.add_argument("--scheduler", metavar="URL", help="a running Dask scheduler, e.g. tcp://HOST:8786")
     r.add_argument("--keep-failing-logs", action="store_true",
                    help="keep the LCM log of every sample that fails a criterion or whose run fails "

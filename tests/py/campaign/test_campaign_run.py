@@ -135,3 +135,28 @@ def test_table_summary_and_figures(tmp_path):
         assert (b / "figures" / fig).stat().st_size > 10_000
     md = (b / "summary.md").read_text()
     assert "## Worst samples" in md and "build/bin/robot-host --sil --lockstep" in md
+
+
+def test_a_worker_with_another_build_refuses_the_sample(tmp_path):
+    """The task carries the client's robot-host and scenario hashes; a worker whose files differ
+    raises WorkerMismatch (the campaign stops with it, exit 1) instead of running them."""
+    from cufftools.campaign_spec import load
+    from cufftools.campaign import make_tasks
+    from cufftools.campaign_worker import WorkerMismatch, run_sample
+    _, tasks = make_tasks(load(small_campaign(tmp_path, samples=2)), 2, "build/bin/robot-host", None)
+    assert run_sample(tasks[0])["status"] == "ok"
+    for field, what in (("robot_host_sha256", "robot-host"), ("scenario_sha256", "scenario")):
+        bad = dict(tasks[1], **{field: "0" * 64})
+        with pytest.raises(WorkerMismatch, match=f"{what} .* is not the client's"):
+            run_sample(bad)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--scheduler", "localhost:8786"], "--scheduler wants a Dask address such as tcp://HOST:8786"),
+    (["--scheduler", "tcp://127.0.0.1:1", "--workers", "2"], "not allowed with argument"),
+    (["--samples", "0"], "wants an integer >= 1"),
+    (["--format", "xlsx"], "invalid choice"),
+])
+def test_bad_command_lines_exit_2(tmp_path, args, message):
+    r = run(small_campaign(tmp_path), tmp_path / "out", *args)
+    assert r.returncode == 2 and message in r.stderr, r.stderr

@@ -158,3 +158,16 @@ def write_run(path, duration_s=2.0, impedance_mode="variable", safecfg_on=False,
         "m_c": m_c, "prox_utimes": np.array(prox_utimes), "prox_link_m": np.array(prox_link),
         "state_utimes": T0_US + np.arange(n) * 1000, "events": seq[0],
     }
+
+
+def event_starts(path):
+    """Byte offset of every event, from lcm.EventLog on the intact file."""
+    log = lcm.EventLog(str(path), "r")
+    starts = []
+    while True:
+        pos = log.tell()
+        if log.read_next_event() is None:
+            break
+        starts.append(pos)
+    log.close()
+    return starts

@@ -79,14 +79,7 @@ def _err(reader, p):
 
 def test_broken_logs_give_the_reference_error(logs, tmp_path):
     data = logs[0].read_bytes()
-    starts = []
-    ev = lcm.EventLog(str(logs[0]), "r")
-    while True:
-        pos = ev.tell()
-        if ev.read_next_event() is None:
-            break
-        starts.append(pos)
-    ev.close()
+    starts = synth.event_starts(logs[0])
     cases = {"truncated": data[:starts[len(starts) // 2] + 40],
              "junk": data[:starts[100]] + b"\x00junk!" + data[starts[100]:],
              "garbage": np.random.default_rng(1).integers(0, 256, 4096, dtype=np.uint8).tobytes(),

@@ -204,17 +204,7 @@ def test_unknown_body_region_is_rejected(variable_run):
     assert r.returncode == 2 and "foot" in r.stderr and "hand" in r.stderr
 
 
-def event_starts(path):
-    """Byte offset of every event, from lcm.EventLog on the intact file."""
-    log = lcm.EventLog(str(path), "r")
-    starts = []
-    while True:
-        pos = log.tell()
-        if log.read_next_event() is None:
-            break
-        starts.append(pos)
-    log.close()
-    return starts
+event_starts = synth.event_starts
 
 
 def test_truncated_log_names_file_and_offset(variable_run, tmp_path):

@@ -1,0 +1,37 @@
+"""tools/bench-campaign runs end to end on a small campaign: a row per worker count with its
+samples all run, figures consistent with each other, the single-run SIL factor beside them (a
+functional check: the throughput figures are the benchmark's, `make bench-campaign`)."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from camphelp import ROOT, small_campaign
+
+
+def test_bench_campaign_measures_one_and_two_workers(tmp_path):
+    camp = small_campaign(tmp_path, samples=24)
+    out = tmp_path / "bench.json"
+    p = subprocess.run([sys.executable, str(ROOT / "tools" / "bench-campaign"), "--campaign", str(camp), "--samples",
+                        "6", "--sil-runs", "2", "--json", str(out)], capture_output=True, text=True, timeout=300,
+                       cwd=ROOT)
+    assert p.returncode == 0, p.stderr + p.stdout
+    fig = json.loads(out.read_text())
+    assert [r["workers"] for r in fig["rows"]] == [1, 2]
+    for r in fig["rows"]:
+        assert r["samples"] == 6
+        # 6 samples of 1.5 plant seconds each over the measured wall time
+        assert r["plant_s_per_wall_s"] == pytest.approx(6 * 1.5 / r["wall_s"], rel=1e-3)
+        assert r["samples_per_s"] == pytest.approx(6 / r["wall_s"])
+        assert 0 < r["robot_host_s_median"] <= r["task_s_median"] and r["overhead_median"] > 0
+        assert r["task_s_median"] <= r["task_s_p99"]
+    assert len(fig["sil_factor"]["runs"]) == 2 and fig["sil_factor"]["worst"] > 1.0
+    assert fig["speedup"] == pytest.approx(fig["rows"][1]["samples_per_s"] / fig["rows"][0]["samples_per_s"])
+    assert "speed-up: 2 workers" in p.stdout and "single run: robot-host's SIL factor over 2" in p.stdout
+
+
+def test_bench_campaign_bad_workers_is_refused():
+    p = subprocess.run([sys.executable, str(ROOT / "tools" / "bench-campaign"), "--workers", "1,0"],
+                       capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert p.returncode == 2 and "worker counts 1..256" in p.stderr
