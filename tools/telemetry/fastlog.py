@@ -95,17 +95,19 @@ class _Ragged:
     made when asked for (a report reads none of them)."""
 
     def __init__(self, n, name, decoded):
-        self._n, self._where = n, {}
+        self._n, self._where = n, None
         self._name, self._decoded = name, decoded
-        for g, (idx, _) in enumerate(decoded):
-            for k, i in enumerate(idx.tolist()):
-                self._where[i] = (g, k)
 
     def __len__(self):
         return self._n
 
     def __getitem__(self, i):
-        g, k = self._where[int(i) % self._n if int(i) < 0 else int(i)]
+        if self._where is None:   # message -> (group, index in it)
+            self._where = np.empty((self._n, 2), dtype=np.int64)
+            for g, (idx, _) in enumerate(self._decoded):
+                self._where[idx, 0], self._where[idx, 1] = g, np.arange(len(idx))
+        i = int(i)
+        g, k = self._where[i + self._n if i < 0 else i].tolist()
         v = self._decoded[g][1][self._name][k]
         return np.asarray(v, dtype=v.dtype.newbyteorder("="))
 
@@ -153,31 +155,34 @@ def _columns(lcm_type, payloads):
     """Columns of a channel's payloads, decoded one layout group at a time."""
     n = len(payloads)
     fingerprint = int.from_bytes(lcm_type._get_packed_fingerprint(), "big")
-    groups = {}
-    for i, p in enumerate(payloads):
-        groups.setdefault(len(p), []).append(i)
+    lengths = np.fromiter(map(len, payloads), dtype=np.int64, count=n)
+    if (lengths == lengths[0]).all():
+        groups = [np.arange(n)]
+    else:
+        _, inverse = np.unique(lengths, return_inverse=True)
+        order = np.argsort(inverse, kind="stable")
+        groups = np.split(order, np.flatnonzero(np.diff(inverse[order])) + 1)
     decoded = []
-    for idx in groups.values():
+    for idx in groups:
         dt, fixes = _layout(lcm_type, payloads[idx[0]])
-        arr = np.frombuffer(b"".join(payloads[i] for i in idx), dtype=dt)
+        data = b"".join(payloads) if len(idx) == n else b"".join([payloads[i] for i in idx.tolist()])
+        arr = np.frombuffer(data, dtype=dt)
         if (arr["_fingerprint"] != fingerprint).any():
             raise _Irregular
         for f, v in fixes:
             if (arr[f] != v).any():
                 raise _Irregular
-        decoded.append((np.asarray(idx), arr))
+        decoded.append((idx, arr))
     cols = {}
     typenames = dict(zip(lcm_type.__slots__, lcm_type.__typenames__))
     for name, tn in typenames.items():
         if tn == "string":
-            out, text = [None] * n, {}
+            out = np.empty(n, dtype=object)
             for idx, arr in decoded:
-                for i, b in zip(idx.tolist(), arr[name].tolist()):
-                    t = text.get(b)
-                    if t is None:
-                        t = text[b] = b.decode("utf-8", "replace")
-                    out[i] = t
-            cols[name] = out
+                distinct, inverse = np.unique(arr[name], return_inverse=True)
+                text = np.array([b.decode("utf-8", "replace") for b in distinct.tolist()], dtype=object)
+                out[idx] = text[inverse.reshape(-1)]
+            cols[name] = out.tolist()
             continue
         shapes = {arr.dtype[name].shape for _, arr in decoded}
         if len(shapes) == 1:
