@@ -10,6 +10,7 @@ import math
 from telemetry.pctl import percentile
 
 from .campaign_spec import SCENARIO, evaluate, flat_values, lookup, MISSING
+from .experiments import fmt
 
 Z95 = 1.959963984540054   # the 97.5 % point of the standard normal
 
@@ -170,13 +171,7 @@ def worst(camp, rows):
 
 
 def _fmt(v):
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "pass" if v else "FAIL"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
+    return fmt(v, 4)
 
 
 def _pct(x):
