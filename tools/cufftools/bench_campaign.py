@@ -87,7 +87,8 @@ def main(argv=None):
     print(f"machine:   {machine()}; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"campaign:  {a.campaign}: its first {a.samples} samples ({', '.join(camp.scenarios)})")
     head = (f"{'workers':>7} {'samples/s':>10} {'plant-s/wall-s':>15} {'task s median':>14} {'p99':>6} "
-            f"{'robot-host s median':>20} {'p99':>6} {'overhead median':>16} {'p99':>7} {'start-up s':>11}")
+            f"{'robot-host s median':>20} {'p99':>6} {'overhead median':>16} {'p99':>7} {'cores used':>11} "
+            f"{'start-up s':>11}")
     print(head)
     rows, ok = [], True
     for n in counts:
@@ -106,15 +107,18 @@ def main(argv=None):
         run_m, run_99 = pct([r["run_s"] for r in res])
         over = [(r["wall_s"] - r["run_s"]) / r["run_s"] for r in res]
         over_m, over_99 = pct(over)
+        # CPU the samples got: robot-host's (user + system) and the report's, over the wall time:
+        # how many cores the workers had between them
+        cores = sum(r["run_cpu_s"] + r["reduce_cpu_s"] for r in res) / wall
         row = {"workers": n, "samples": len(res), "wall_s": wall, "samples_per_s": len(res) / wall,
                "plant_s_per_wall_s": plant / wall, "task_s_median": task_m, "task_s_p99": task_99,
                "robot_host_s_median": run_m, "robot_host_s_p99": run_99, "overhead_median": over_m,
                "overhead_p99": over_99, "startup_s": info["startup_s"],
-               "reduce_s_median": pct([r["reduce_s"] for r in res])[0]}
+               "reduce_s_median": pct([r["reduce_s"] for r in res])[0], "cores_used": cores}
         rows.append(row)
         print(f"{n:>7} {row['samples_per_s']:>10.2f} {row['plant_s_per_wall_s']:>14.1f}x {task_m:>14.3f} "
               f"{task_99:>6.3f} {run_m:>20.3f} {run_99:>6.3f} {100 * over_m:>15.0f}% {100 * over_99:>6.0f}% "
-              f"{info['startup_s']:>11.1f}")
+              f"{cores:>11.2f} {info['startup_s']:>11.1f}")
     xs = sil_factor(tasks, a.sil_runs)
     x_med, x_worst = pct(xs)[0], min(xs)
     print(f"single run: robot-host's SIL factor over {len(xs)} of these samples, one at a time: median "
@@ -125,7 +129,12 @@ def main(argv=None):
         speed = top["samples_per_s"] / rows[0]["samples_per_s"]
         target = f" (target for 2: >= {SPEEDUP_TARGET_2}x: {'met' if speed >= SPEEDUP_TARGET_2 else 'NOT met'})" \
             if top["workers"] == 2 else ""
-        print(f"speed-up: {top['workers']} workers {speed:.2f}x one worker{target}")
+        print(f"speed-up: {top['workers']} workers {speed:.2f}x one worker{target}; CPU cores the samples got: "
+              f"{rows[0]['cores_used']:.2f} with 1 worker, {top['cores_used']:.2f} with {top['workers']} (a core "
+              f"busy with other work elsewhere on the machine is one the workers do not get); per core got: "
+              f"{rows[0]['samples_per_s'] / rows[0]['cores_used']:.2f} and "
+              f"{top['samples_per_s'] / top['cores_used']:.2f} samples/s "
+              f"({(top['samples_per_s'] / top['cores_used']) / (rows[0]['samples_per_s'] / rows[0]['cores_used']):.2f}x)")
     for row in rows:
         print(f"{row['workers']} worker(s): {row['plant_s_per_wall_s']:.1f} plant-s per wall-s = "
               f"{row['plant_s_per_wall_s'] / x_med:.2f} single runs' worth; per-sample overhead median "

@@ -46,6 +46,7 @@ def row(camp, sample, result, command):
     out.update({"status": status, "exit_status": result.get("exit_status") if result else None,
                 "wall_s": result.get("wall_s") if result else None,
                 "run_s": result.get("run_s") if result else None,
+                "run_cpu_s": result.get("run_cpu_s") if result else None,
                 "reduce_s": result.get("reduce_s") if result else None,
                 "plant_s": rep.get("duration_s") if rep else None,
                 "cached": bool(result.get("cached")) if result else False})

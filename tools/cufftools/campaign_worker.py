@@ -19,6 +19,7 @@ import hashlib
 import json
 import os
 import pathlib
+import resource
 import shlex
 import shutil
 import socket
@@ -85,7 +86,8 @@ def _failing(task, report):
 def run_sample(task):
     """Run one sample; returns a dict: sample, key, status (ok | run_failure | timeout),
     exit_status (None on a timeout; negative: killed by that signal), run_s (robot-host's wall
-    time), reduce_s (reading the log and the report), wall_s (the whole task), report (the
+    time), run_cpu_s (its CPU time, user + system), reduce_s and reduce_cpu_s (reading the log
+    and the report: wall and this process's CPU time), wall_s (the whole task), report (the
     tools/report dictionary, its log path removed; None unless ok), error (stderr's tail),
     kept_log (path where the log was kept, or None), worker (host and pid)."""
     t_task = time.monotonic()
@@ -104,10 +106,11 @@ def run_sample(task):
     tmp = pathlib.Path(tempfile.mkdtemp(prefix=f"campaign-{task['sample']}-"))
     log = tmp / "sample.lcmlog"
     out = {"sample": task["sample"], "key": task["key"], "status": "ok", "exit_status": None,
-           "run_s": None, "reduce_s": None, "wall_s": None, "report": None, "error": None, "kept_log": None,
+           "run_s": None, "run_cpu_s": None, "reduce_s": None, "reduce_cpu_s": None, "wall_s": None, "report": None, "error": None, "kept_log": None,
            "worker": f"{socket.gethostname()}:{os.getpid()}"}
     try:
         t0 = time.monotonic()
+        ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         try:
             r = subprocess.run(command(task, log), capture_output=True, text=True, timeout=task["timeout_s"],
                                cwd=ROOT, stdin=subprocess.DEVNULL)
@@ -121,8 +124,10 @@ def run_sample(task):
             out["error"] = (f"robot-host still running after {task['timeout_s']:g} s wall time; killed. "
                             + err[-STDERR_TAIL:].strip()).strip()
         out["run_s"] = time.monotonic() - t0
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        out["run_cpu_s"] = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
         if out["status"] == "ok":
-            t1 = time.monotonic()
+            t1, c1 = time.monotonic(), time.process_time()
             from telemetry.fastlog import read_log_fast
             from telemetry.logread import LogError
             from telemetry.report import build_report
@@ -134,6 +139,7 @@ def run_sample(task):
                 out["status"] = "run_failure"
                 out["error"] = f"robot-host exited 0 but its log is bad: {e}"
             out["reduce_s"] = time.monotonic() - t1
+            out["reduce_cpu_s"] = time.process_time() - c1
         keep = task.get("keep_dir") and (out["status"] != "ok" or _failing(task, out["report"]))
         if keep and log.exists():
             d = pathlib.Path(task["keep_dir"])

@@ -26,6 +26,7 @@ def test_bench_campaign_measures_one_and_two_workers(tmp_path):
         assert r["samples_per_s"] == pytest.approx(6 / r["wall_s"])
         assert 0 < r["robot_host_s_median"] <= r["task_s_median"] and r["overhead_median"] > 0
         assert r["task_s_median"] <= r["task_s_p99"]
+        assert 0 < r["cores_used"] <= r["workers"] * 1.5   # CPU time over wall time (robot-host has 2 threads)
     assert len(fig["sil_factor"]["runs"]) == 2 and fig["sil_factor"]["worst"] > 1.0
     assert fig["speedup"] == pytest.approx(fig["rows"][1]["samples_per_s"] / fig["rows"][0]["samples_per_s"])
     assert "speed-up: 2 workers" in p.stdout and "single run: robot-host's SIL factor over 2" in p.stdout
