@@ -40,7 +40,7 @@ from . import ROOT
 from .campaign_spec import (CampaignError, criterion_problem, draw, key_problem, load,
                             preflight_samples)
 from .campaign_summary import row, summarise, write_table
-from .campaign_worker import ROBOT_HOST, WorkerMismatch, command_line, run_sample, sha256_file
+from .campaign_worker import ROBOT_HOST, WorkerMismatch, build_sha256, command_line, run_sample, sha256_file
 
 CACHE_VERSION = 1
 PREFLIGHT_DURATION_S = 0.05
@@ -92,7 +92,7 @@ def cache_key(bin_sha, scen_sha, report_sha, duration_s, sets):
 
 def make_tasks(camp, n, robot_host, keep_dir):
     """One task per sample (the dictionary run_sample takes), with its cache key."""
-    bin_sha = sha256_file(ROOT / robot_host if not os.path.isabs(robot_host) else robot_host)
+    bin_sha = build_sha256(robot_host)
     report_sha = report_code_sha256()
     scen_sha = {s: sha256_file(ROOT / s) for s in camp.scenarios}
     samples, tasks = [], []

@@ -52,6 +52,17 @@ def sha256_file(path):
     return _sha256_cached(str(path), st.st_mtime_ns, st.st_size)
 
 
+def build_sha256(robot_host, root=None):
+    """sha256 over what a run depends on besides its scenario: the robot-host binary and the
+    MuJoCo models it loads (build/gen/sim/*.xml, generated beside it but not linked into it,
+    so a changed model does not change the binary)."""
+    root = root or ROOT
+    h = hashlib.sha256(sha256_file(resolve(robot_host, root)).encode())
+    for m in sorted((root / "build" / "gen" / "sim").glob("*.xml")):
+        h.update(f"\0{m.name}\0{sha256_file(m)}".encode())
+    return h.hexdigest()
+
+
 def resolve(rel, root=None):
     p = pathlib.Path(rel)
     return p if p.is_absolute() else (root or ROOT) / p
@@ -93,10 +104,10 @@ def run_sample(task):
     t_task = time.monotonic()
     bin_path = resolve(task["robot_host"])
     scen_path = resolve(task["scenario"])
-    for what, p, want in (("robot-host", bin_path, task["robot_host_sha256"]),
+    for what, p, want in (("robot-host (with the models in build/gen/sim/)", bin_path, task["robot_host_sha256"]),
                           ("scenario", scen_path, task["scenario_sha256"])):
         try:
-            have = sha256_file(p)
+            have = build_sha256(task["robot_host"]) if what.startswith("robot-host") else sha256_file(p)
         except OSError as e:
             raise WorkerMismatch(f"worker {socket.gethostname()}: {what} {p}: {e.strerror}; a worker needs the "
                                  "client's build and scenario files (docs/campaigns.md)") from None

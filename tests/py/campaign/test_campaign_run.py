@@ -151,6 +151,27 @@ def test_a_worker_with_another_build_refuses_the_sample(tmp_path):
             run_sample(bad)
 
 
+def test_the_cache_key_covers_the_build_and_the_scenario(tmp_path, monkeypatch):
+    """Another robot-host, another model beside it or another scenario content: other keys."""
+    from cufftools import campaign, campaign_worker
+    from cufftools.campaign_spec import load
+    camp = load(small_campaign(tmp_path, samples=2))
+
+    def keys():
+        return [t["key"] for t in campaign.make_tasks(camp, 2, "build/bin/robot-host", None)[1]]
+    base = keys()
+    assert len(set(base)) == 2 and keys() == base
+    real = campaign_worker.sha256_file
+    for changed in ("build/bin/robot-host", "build/gen/sim/iiwa7_cuffs.xml", "sim/scenarios/approach.ini"):
+        def fake(p, c=changed):
+            return "x" * 64 if str(p).endswith(c) else real(p)
+        with monkeypatch.context() as m:
+            m.setattr(campaign_worker, "sha256_file", fake)
+            m.setattr(campaign, "sha256_file", fake)
+            assert set(keys()).isdisjoint(base), changed
+    assert keys() == base
+
+
 @pytest.mark.parametrize("args, message", [
     (["--scheduler", "localhost:8786"], "--scheduler wants a Dask address such as tcp://HOST:8786"),
     (["--scheduler", "tcp://127.0.0.1:1", "--workers", "2"], "not allowed with argument"),
