@@ -21,8 +21,8 @@ core (--workers), one thread each; --scheduler tcp://HOST:PORT uses a running cl
 check: reads the file, runs the preflight and prints the first samples' command lines.
 
 Exit status: 0 when every sample has a result (failed criteria and run failures are results,
-in the summary), 1 when samples were lost (a worker killed too often) or a worker's build is
-not the client's, 2 on a bad command line or campaign file (the error names the file, the key
+in the summary), 1 when samples were lost (a worker killed too often), a worker's build is
+not the client's or no scheduler answers at --scheduler, 2 on a bad command line or campaign file (the error names the file, the key
 and what is allowed), 130 when interrupted (what finished is cached).
 """
 import argparse
@@ -153,6 +153,10 @@ def preflight(camp, robot_host):
             raise CampaignError(camp.path, f"criteria.{c.name}", p)
 
 
+class NoScheduler(RuntimeError):
+    """--scheduler names an address where no Dask scheduler answers."""
+
+
 def warm_up():
     """Run on each worker before the samples: import what a sample needs (a worker without the
     project's tools fails here, before any sample)."""
@@ -162,15 +166,20 @@ def warm_up():
     return True
 
 
-def _client(workers, scheduler):
+def _client(workers, scheduler, connect_timeout_s=30.0):
     from dask.distributed import Client, LocalCluster
     if scheduler:
-        return Client(scheduler, timeout="30s"), None, f"the Dask cluster at {scheduler}"
+        try:
+            return Client(scheduler, timeout=f"{connect_timeout_s}s"), None, f"the Dask cluster at {scheduler}"
+        except OSError as e:
+            raise NoScheduler(f"cannot reach the Dask scheduler at {scheduler}: {e} (docs/campaigns.md: "
+                              "start one with 'dask scheduler', and workers with 'dask worker')") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster, f"a LocalCluster of {workers} worker process{'es' if workers != 1 else ''} on {socket.gethostname()}"
 
 
-def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", rerun_failures=False):
+def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", rerun_failures=False,
+            connect_timeout_s=30.0):
     """Results of the tasks, from the cache or run on Dask: ({sample: result}, info). Samples
     with the same key (the same drawn values) run once. Raises WorkerMismatch."""
     results, by_key = {}, {}
@@ -188,7 +197,7 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
     from distributed.scheduler import KilledWorker
     from tqdm import tqdm
     t_start = time.monotonic()
-    client, cluster, where = _client(workers, scheduler)
+    client, cluster, where = _client(workers, scheduler, connect_timeout_s)
     info["where"] = where
     try:
         info["workers"] = len(client.scheduler_info()["workers"])
@@ -238,8 +247,8 @@ def cmd_run(a):
     cache = Cache(None if a.no_cache else (a.cache or ROOT / "build" / "campaigns" / "cache"))
     try:
         results, info = execute(tasks, cache, a.workers or os.cpu_count() or 1, a.scheduler, progress=not a.no_progress, desc=camp.name,
-                                rerun_failures=a.rerun_failures)
-    except WorkerMismatch as e:
+                                rerun_failures=a.rerun_failures, connect_timeout_s=a.connect_timeout)
+    except (WorkerMismatch, NoScheduler) as e:
         print(f"campaign: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
@@ -302,6 +311,8 @@ def main(argv=None):
     g.add_argument("--workers", type=_positive, metavar="N",
                    help=f"LocalCluster worker processes (default: one per core, {os.cpu_count() or 1} here)")
     g.add_argument("--scheduler", metavar="URL", help="a running Dask scheduler, e.g. tcp://HOST:8786")
+    r.add_argument("--connect-timeout", type=float, default=30.0, metavar="S",
+                   help="with --scheduler: seconds to wait for the scheduler to answer (default %(default)s)")
     r.add_argument("--keep-failing-logs", action="store_true",
                    help="keep the LCM log of every sample that fails a criterion or whose run fails "
                         "(DIR/failing-logs/, on the worker's machine)")

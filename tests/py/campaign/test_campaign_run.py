@@ -181,3 +181,15 @@ def test_the_cache_key_covers_the_build_and_the_scenario(tmp_path, monkeypatch):
 def test_bad_command_lines_exit_2(tmp_path, args, message):
     r = run(small_campaign(tmp_path), tmp_path / "out", *args)
     assert r.returncode == 2 and message in r.stderr, r.stderr
+
+
+def test_no_scheduler_at_the_address_is_a_clear_error(tmp_path):
+    import socket
+    with socket.socket() as s:   # a port of 127.0.0.1 where nothing listens
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    r = run(small_campaign(tmp_path), tmp_path / "out", "--scheduler", f"tcp://127.0.0.1:{port}", "--no-cache",
+            "--connect-timeout", "2")
+    assert r.returncode == 1, r.stderr
+    assert f"campaign: cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in r.stderr
+    assert "Traceback" not in r.stderr
