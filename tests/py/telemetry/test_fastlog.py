@@ -42,7 +42,7 @@ def logs(tmp_path_factory):
 
 def same(a, b):
     if isinstance(a, (list, tuple)) or isinstance(b, (list, tuple)):
-        return np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+        return np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_nan=True)
     return type(a) is type(b) and (a == b or (a != a and b != b))
 
 
