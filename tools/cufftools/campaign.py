@@ -23,7 +23,10 @@ check: reads the file, runs the preflight and prints the first samples' command 
 Exit status: 0 when every sample has a result (failed criteria and run failures are results,
 in the summary), 1 when samples were lost (a worker killed too often), a worker's build is
 not the client's or no scheduler answers at --scheduler, 2 on a bad command line or campaign file (the error names the file, the key
-and what is allowed), 130 when interrupted (what finished is cached).
+and what is allowed), 130 when interrupted by SIGINT (Ctrl-C) and 143 by SIGTERM (what a batch
+system or `kill` sends); either way what finished is cached. A SIGINT that was ignored when the
+tool started (a job started with `&` by a shell without job control, or under nohup-like
+wrappers) stays ignored, as Unix tools do; SIGTERM always stops it.
 """
 import argparse
 import hashlib
@@ -31,6 +34,7 @@ import json
 import os
 import pathlib
 import re
+import signal
 import socket
 import sys
 import tempfile
@@ -235,6 +239,18 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
     return results, info
 
 
+class Interrupted(Exception):
+    """SIGTERM arrived: stop the way Ctrl-C does (KeyboardInterrupt), with the signal's status."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _on_sigterm(signum, _frame):
+    raise Interrupted(signum)
+
+
 def cmd_run(a):
     camp = load(a.file)
     n = a.samples or camp.samples
@@ -245,16 +261,20 @@ def cmd_run(a):
     keep_dir = out / "failing-logs" if a.keep_failing_logs else None
     samples, tasks = make_tasks(camp, n, a.robot_host, keep_dir)
     cache = Cache(None if a.no_cache else (a.cache or ROOT / "build" / "campaigns" / "cache"))
+    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         results, info = execute(tasks, cache, a.workers or os.cpu_count() or 1, a.scheduler, progress=not a.no_progress, desc=camp.name,
                                 rerun_failures=a.rerun_failures, connect_timeout_s=a.connect_timeout)
     except (WorkerMismatch, NoScheduler) as e:
         print(f"campaign: {e}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"\ncampaign: interrupted; the finished samples are cached: run the same command again to "
-              f"continue", file=sys.stderr)
-        return 130
+    except (KeyboardInterrupt, Interrupted) as e:
+        signum = e.signum if isinstance(e, Interrupted) else signal.SIGINT
+        print(f"\ncampaign: interrupted ({signal.Signals(signum).name}); the finished samples are cached: "
+              f"run the same command again to continue", file=sys.stderr)
+        return 128 + signum
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
     rows = [row(camp, s, results.get(s.id), command_line(t)) for s, t in zip(samples, tasks)]
     table = out / f"samples.{a.format}"
     for old in out.glob("samples.*"):

@@ -11,17 +11,26 @@ from camphelp import ROOT, calls, results, rows, run, run_args, small_campaign, 
 from cufftools.campaign_summary import read_table, wilson
 
 
-def test_resume_after_an_interrupt_redoes_nothing(tmp_path):
+def _as_from_a_terminal():
+    """The child's SIGINT as a terminal gives it. A shell without job control starts `cmd &`
+    with SIGINT ignored and that is inherited (CI may run the suite so): Ctrl-C never reached
+    such a child, which then ran its campaign to the end."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_resume_after_an_interrupt_redoes_nothing(tmp_path, signum):
     camp = small_campaign(tmp_path, samples=30)
     wrap = wrapper(tmp_path, delay_s=0.1)
     cache, out = tmp_path / "cache", tmp_path / "out"
     p = subprocess.Popen(run_args(camp, out, "--cache", cache, "--workers", "2", robot_host=wrap),
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+                         preexec_fn=_as_from_a_terminal)
     wait_for(lambda: len(calls(tmp_path, "end")) >= 8, 240, "8 samples to finish")
-    p.send_signal(signal.SIGINT)
+    p.send_signal(signum)
     _, err = p.communicate(timeout=120)
-    assert p.returncode == 130, err
-    assert "interrupted" in err
+    assert p.returncode == 128 + signum, err
+    assert f"interrupted ({signal.Signals(signum).name})" in err
     cached = sorted(cache.rglob("*.json"))
     assert 0 < len(cached) < 30, "the interrupt must land mid-campaign"
     first = calls(tmp_path, "start")
