@@ -151,23 +151,28 @@ void rh_run_cycle(rh_run *r, uint64_t k)
     }
     const float cycle_us = r->last_start_us ? (float)(start - r->last_start_us) : 0.0f;
     r->last_start_us = start;
+    uint64_t t_ns[APP_PHASES + 1];
+    t_ns[0] = app_mono_ns();
     if (r->w->get_state(r->w->ctx, &r->ws) != WORLD_OK || r->world_failed)
         bus_error(r, t_us, "stimulus write failed"); /* the sim rig's, for the nodes */
 
     /* 2., 3. */
     cuff_bus_cycle(r, t_us);
     supervise(r, t_us);
+    t_ns[APP_PHASE_BUS + 1] = app_mono_ns();
 
     /* 4. the controller */
     const uint64_t c0 = app_mono_us();
     ctrl_step(&r->cm, r->cs, &r->cd, &r->in, &r->out, WORLD_DT_US);
     const uint64_t c1 = app_mono_us();
+    t_ns[APP_PHASE_CTRL + 1] = app_mono_ns();
 
     /* 5. the world, telemetry */
     r->w->apply_torque(r->w->ctx, r->out.tau_nm);
     const uint64_t applied = app_mono_us();
     r->world_failed = r->w->step(r->w->ctx) != WORLD_OK;
     r->w->get_truth(r->w->ctx, &r->wt);
+    t_ns[APP_PHASE_PLANT + 1] = app_mono_ns();
 
     cuffsafe_cycle_t cy = {
         .utime = (int64_t)t_us,
@@ -182,6 +187,8 @@ void rh_run_cycle(rh_run *r, uint64_t k)
         .overrun = r->set.realtime && app_mono_us() > sched_us + WORLD_DT_US};
     app_stats_cycle(&r->stats, &cy, r->set.realtime);
     publish_cycle(r->tm, r->cs, &r->cd, &r->ws, &r->wt, &r->out, &r->rx, &r->sup, &cy, t_us, k);
+    t_ns[APP_PHASE_TELEM + 1] = app_mono_ns();
+    app_stats_phases(&r->stats, t_ns);
     if (r->set.progress && k % 1000 == 0) {
         const double wall = 1e-6 * (double)(app_mono_us() - r->wall0_us);
         fprintf(stderr, "\rrobot-host: %s %.1f / %.1f s plant time, %.1fx real time ", r->set.name,

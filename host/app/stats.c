@@ -42,6 +42,12 @@ void app_stats_cycle(app_stats *s, const cuffsafe_cycle_t *c, bool realtime)
     }
 }
 
+void app_stats_phases(app_stats *s, const uint64_t t_ns[APP_PHASES + 1])
+{
+    for (uint32_t i = 0; i < APP_PHASES; i++) s->phase_ns[i] += t_ns[i + 1] - t_ns[i];
+    s->cycles++;
+}
+
 static void line(FILE *out, const char *name, const stats_hist *h)
 {
     fprintf(out, "  %-22s median %8.2f  p99 %8.2f  max %8.2f us  (%llu samples)\n", name,
@@ -56,6 +62,19 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
     fprintf(out, "robot-host: %s (%s): %.3f s plant time in %.3f s wall time, %.1fx real time\n",
             scenario, mode, plant_s, wall_s, wall_s > 0 ? plant_s / wall_s : 0.0);
     line(out, "controller compute", &s->compute_us);
+    if (s->cycles) {
+        static const char *const name[APP_PHASES] = {"nodes and bus", "controller", "plant",
+                                                     "telemetry"};
+        double all_us = 0.0;
+        for (uint32_t i = 0; i < APP_PHASES; i++) all_us += 1e-3 * (double)s->phase_ns[i];
+        fprintf(out, "  cycle work             %.2f us per cycle:", all_us / (double)s->cycles);
+        for (uint32_t i = 0; i < APP_PHASES; i++) {
+            const double us = 1e-3 * (double)s->phase_ns[i];
+            fprintf(out, "%s %s %.2f us (%.0f %%)", i ? "," : "", name[i], us / (double)s->cycles,
+                    all_us > 0.0 ? 100.0 * us / all_us : 0.0);
+        }
+        fprintf(out, "\n");
+    }
     if (realtime) {
         line(out, "cycle period", &s->cycle_us);
         if (s->spin_us)

@@ -2,7 +2,10 @@
  *
  *  1. one control step (2 physics substeps) plus all module ray casts and the capacitive
  *     model forced every step: median and p99 per step, in microseconds;
- *  2. the plant alone as the host uses it (sensors at their own rates): real-time factor.
+ *  2. the plant alone as the host uses it (sensors at their own rates): real-time factor;
+ *  3. bare MuJoCo: mj_step of a copy of the same model, PLANT_SUBSTEPS per control step, from
+ *     the same start, replaying run 2's torques and obstacle (mocap) positions open loop, with
+ *     no sensor model, no contact cull, no contact or torque measurement: the floor under 2.
  * The arm follows the scenario under the PD stand-in (its cost is not timed).
  *
  * usage: bench-plant [--model XML] [--scenario FILE] [--steps N] */
@@ -15,6 +18,8 @@
 #include "sim/tools/pd_hold.h"
 
 #define STEPS_MAX 200000u
+#define MOCAP_MAX 32u
+#define CTRL_MAX  16u
 
 static double clock_us(clockid_t id)
 {
@@ -35,6 +40,8 @@ static double cpu_us(void)
 }
 
 static double sample_us[STEPS_MAX];
+static double ctrl_log[STEPS_MAX][CTRL_MAX];       /* run 2's actuator inputs, for run 3 */
+static double mocap_log[STEPS_MAX][3 * MOCAP_MAX]; /* run 2's obstacle positions, for run 3 */
 
 int main(int argc, char **argv)
 {
@@ -97,16 +104,43 @@ int main(int argc, char **argv)
         return 1;
     }
     pd_reset(&pd, p, &sf);
+    const mjModel *pm = plant_mj_model(p);
+    if ((unsigned)pm->nmocap > MOCAP_MAX || (unsigned)pm->nu > CTRL_MAX) {
+        fprintf(stderr, "bench-plant: %d mocap bodies and %d actuators, at most %u and %u\n",
+                pm->nmocap, pm->nu, MOCAP_MAX, CTRL_MAX);
+        return 1;
+    }
+    /* run 3's model and start: copies of the plant's own after the reset */
+    mjModel *bm = mj_copyModel(NULL, pm);
+    mjData *bd = bm ? mj_copyData(NULL, bm, plant_mj_data(p)) : NULL;
+    if (!bd) {
+        fprintf(stderr, "bench-plant: could not copy the model for the bare run\n");
+        return 1;
+    }
+    bm->opt.disableflags &= ~mjDSBL_CONTACT; /* the plant's cull may have left it set */
     double plant_us = 0.0, plant_cpu_us = 0.0;
     for (unsigned long k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
         pd_torque(&pd, &pds, p, &sf, tau);
         plant_apply_torque(p, tau);
+        memcpy(ctrl_log[k], plant_mj_data(p)->ctrl, sizeof(double) * (size_t)pm->nu);
         const double c0 = cpu_us(), t0 = now_us();
         plant_step(p);
         plant_us += now_us() - t0;
         plant_cpu_us += cpu_us() - c0;
+        memcpy(mocap_log[k], plant_mj_data(p)->mocap_pos, sizeof(double) * 3u * (size_t)pm->nmocap);
     }
+    double bare_us = 0.0, bare_cpu_us = 0.0;
+    for (unsigned long k = 0; k < steps; k++) {
+        memcpy(bd->ctrl, ctrl_log[k], sizeof(double) * (size_t)bm->nu);
+        if (k) memcpy(bd->mocap_pos, mocap_log[k - 1], sizeof(double) * 3u * (size_t)bm->nmocap);
+        const double c0 = cpu_us(), t0 = now_us();
+        for (uint32_t s = 0; s < PLANT_SUBSTEPS; s++) mj_step(bm, bd);
+        bare_us += now_us() - t0;
+        bare_cpu_us += cpu_us() - c0;
+    }
+    mj_deleteData(bd);
+    mj_deleteModel(bm);
     printf(
         "bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u modules\n",
         steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sf.world.name,
@@ -118,6 +152,10 @@ int main(int argc, char **argv)
            "(CPU %.2f us/step, factor %.0f)\n",
            plant_us / (double)steps, (double)steps * PLANT_DT_US / plant_us,
            plant_cpu_us / (double)steps, (double)steps * PLANT_DT_US / plant_cpu_us);
+    printf("bare mj_step x %u (no sensors, no cull): %.2f us/step wall, real-time factor %.0f "
+           "(CPU %.2f us/step, factor %.0f)\n",
+           (unsigned)PLANT_SUBSTEPS, bare_us / (double)steps, (double)steps * PLANT_DT_US / bare_us,
+           bare_cpu_us / (double)steps, (double)steps * PLANT_DT_US / bare_cpu_us);
     plant_close(p);
     return 0;
 }

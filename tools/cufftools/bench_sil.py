@@ -17,6 +17,16 @@ over every cycle of every run. The reference row "plant only" is `bench-plant`: 
 plant of the same model and scenario with its sensors, no controller, no firmware, no
 telemetry (its mean wall time per step): the floor under any SIL cycle.
 
+The second table (issue 16) splits a logged run's step: robot-host's wall time per plant step,
+and within it what its own summary measures per cycle (nodes and bus, controller, plant,
+telemetry: host/app/stats.h), against bench-plant's plant alone and bare MuJoCo (mj_step of a
+copy of the model replaying the same torques, no sensor model, no contact cull), each the
+median of the N runs. Ratios, taken within one run of this tool since absolute speeds differ
+about twofold between machines here: robot-host's step over the plant alone (target <= 1.25)
+and the plant alone over bare mj_step (target <= 2). The plant alone runs the PD stand-in,
+not the controller, so its motion and contacts are close to robot-host's but not the same;
+robot-host's own plant share is the same motion timed in place.
+
 A tool, not a test: it prints what it measured and exits 0 whether the target was met or
 not (the last lines say which); 1 if a run failed. Run it natively on an idle machine: on
 this shared VM the CPU speed itself varies by up to a third from minute to minute, which
@@ -42,16 +52,25 @@ BIN = ROOT / "build" / "bin"
 
 TARGET_X = 50.0
 SUMMARY = re.compile(r"([0-9.]+) s plant time in ([0-9.]+) s wall time, ([0-9.]+)x real time")
+PHASES = ("nodes and bus", "controller", "plant", "telemetry")
+PHASE = re.compile(r"(nodes and bus|controller|plant|telemetry) ([0-9.]+) us \(")
+TARGET_HOST_OVER_PLANT = 1.25
+TARGET_PLANT_OVER_BARE = 2.0
 
 
 
 def run_host(scenario, url):
+    """(real-time factor, wall us per plant step, {phase: us per cycle}) of one run."""
     cmd = [str(BIN / "robot-host"), "--scenario", str(scenario), "--sil", "--lockstep", "--lcm", url]
     r = subprocess.run(cmd, capture_output=True, text=True)
     m = SUMMARY.search(r.stderr + r.stdout)
-    if r.returncode != 0 or not m:
-        sys.exit(f"bench-sil: {' '.join(cmd)} failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
-    return float(m.group(3))
+    work = next((ln for ln in r.stderr.splitlines() if "cycle work" in ln), "")
+    phases = {k: float(v) for k, v in PHASE.findall(work)}
+    if r.returncode != 0 or not m or set(phases) != set(PHASES):
+        sys.exit(f"bench-sil: {' '.join(cmd)} failed (exit {r.returncode}) or printed no cycle split:\n"
+                 f"{r.stderr[-2000:]}")
+    plant_s, wall_s = float(m.group(1)), float(m.group(2))
+    return float(m.group(3)), wall_s * 1e6 / (plant_s * 1e3), phases
 
 
 def cycle_times(log):
@@ -67,13 +86,18 @@ def cycle_times(log):
 
 def plant_alone(scenario):
     """bench-plant: wall us per step and real-time factor of the MuJoCo plant alone (physics,
-    sensors at their own rates), same model and scenario."""
+    sensors at their own rates), same model and scenario, and wall us per step of bare mj_step."""
     r = subprocess.run([str(BIN / "bench-plant"), "--scenario", str(scenario)], capture_output=True, text=True)
     m = re.search(r"plant alone \(sensors at their rates\): ([0-9.]+) us/step wall, real-time factor ([0-9.]+)",
                   r.stdout + r.stderr)
-    if r.returncode != 0 or not m:
+    b = re.search(r"bare mj_step x [0-9]+ \(no sensors, no cull\): ([0-9.]+) us/step wall", r.stdout)
+    if r.returncode != 0 or not m or not b:
         sys.exit(f"bench-sil: bench-plant --scenario {scenario} failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
-    return float(m.group(1)), float(m.group(2))
+    return float(m.group(1)), float(m.group(2)), float(b.group(1))
+
+
+def median(xs):
+    return float(percentile(xs, 50))
 
 
 def main():
@@ -101,17 +125,25 @@ def main():
     x_mem = {n: [] for n in names}
     x_file = {n: [] for n in names}
     cyc = {n: [] for n in names}
+    step = {n: [] for n in names}
+    phase = {n: {k: [] for k in PHASES} for n in names}
+    alone = {n: [] for n in names}
     with tempfile.TemporaryDirectory(prefix="bench-sil-") as tmp:
         # Round robin over runs, scenarios and sinks: a slow minute of the machine then
         # lands on every row alike instead of on one scenario.
         for i in range(a.runs):
             for n in names:
                 sc = ROOT / "sim" / "scenarios" / f"{n}.ini"
-                x_mem[n].append(run_host(sc, "memq://"))
+                x_mem[n].append(run_host(sc, "memq://")[0])
                 log = pathlib.Path(tmp) / f"{n}-{i}.lcmlog"
-                x_file[n].append(run_host(sc, f"file://{log}?mode=w"))
+                x, us, ph = run_host(sc, f"file://{log}?mode=w")
+                x_file[n].append(x)
+                step[n].append(us)
+                for k in PHASES:
+                    phase[n][k].append(ph[k])
                 cyc[n] += cycle_times(log)
                 log.unlink()
+                alone[n].append(plant_alone(sc))
     for n in names:
         sc = ROOT / "sim" / "scenarios" / f"{n}.ini"
         cm, c99 = pct(cyc[n])
@@ -124,10 +156,34 @@ def main():
             ok = ok and med >= TARGET_X
             tail = f"   {cm:15.1f} {c99:7.1f}" if sink == "file log" else ""
             print(f"{n:<18} {sink:<10} {med:16.1f}x {worst:6.1f}x{tail}")
-        us, x = plant_alone(sc)
+        us = median([u for u, _, _ in alone[n]])
+        x = median([x for _, x, _ in alone[n]])
         rows.append({"scenario": n, "telemetry": "none (plant alone)", "rt_factor": x, "step_us_mean": us})
         print(f"{n:<18} {'plant only':<10} {x:16.1f}x {'':>7}   {us:15.1f} {'':>7}  (bench-plant: MuJoCo + sensors, no controller)")
     print(f"target: every scenario's median run >= {TARGET_X:g}x real time: {'met' if ok else 'NOT met'}")
+
+    print()
+    print("== Where a SIL step goes (log file runs; us per plant step, medians of the runs) ==")
+    print(f"{'scenario':<18} {'robot-host':>10} {'nodes+bus':>9} {'ctrl':>6} {'plant':>6} {'telem':>6}   "
+          f"{'plant alone':>11} {'bare mj_step':>12}   {'host/alone':>10} {'alone/bare':>10}")
+    split, ok_h, ok_b = [], True, True
+    for n in names:
+        host_us, alone_us, bare_us = median(step[n]), median([u for u, _, _ in alone[n]]), median([b for _, _, b in alone[n]])
+        ph = {k: median(phase[n][k]) for k in PHASES}
+        r_h, r_b = host_us / alone_us, alone_us / bare_us
+        ok_h, ok_b = ok_h and r_h <= TARGET_HOST_OVER_PLANT, ok_b and r_b <= TARGET_PLANT_OVER_BARE
+        split.append({"scenario": n, "host_step_us": host_us, "phase_us": ph, "plant_alone_us": alone_us,
+                      "bare_mj_step_us": bare_us, "host_over_plant_alone": r_h, "plant_alone_over_bare": r_b,
+                      "plant_share": ph["plant"] / sum(ph.values()),
+                      "controller_share": ph["controller"] / sum(ph.values())})
+        print(f"{n:<18} {host_us:10.2f} {ph['nodes and bus']:9.2f} {ph['controller']:6.2f} {ph['plant']:6.2f} "
+              f"{ph['telemetry']:6.2f}   {alone_us:11.2f} {bare_us:12.2f}   {r_h:9.2f}x {r_b:9.2f}x")
+    tot = {k: sum(median(phase[n][k]) for n in names) for k in PHASES}
+    print("shares of robot-host's cycle work over all scenarios: " +
+          ", ".join(f"{k} {100 * v / sum(tot.values()):.0f} %" for k, v in tot.items()))
+    print(f"target: robot-host step <= {TARGET_HOST_OVER_PLANT:g}x the plant alone: {'met' if ok_h else 'NOT met'}; "
+          f"plant alone <= {TARGET_PLANT_OVER_BARE:g}x bare mj_step: {'met' if ok_b else 'NOT met'}")
+    rows.append({"split": split})
     if a.json:
         a.json.write_text(json.dumps({"machine": machine(), "runs": a.runs, "rows": rows}, indent=1) + "\n")
     return 0

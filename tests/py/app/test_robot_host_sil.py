@@ -1,4 +1,5 @@
 """robot-host in SIL lockstep: the paper's claims measured, determinism, and bad input."""
+import re
 import subprocess
 
 import lcm
@@ -93,6 +94,25 @@ def test_realtime_spin_pacing_named_and_no_cycle_before_its_slot(tmp_path):
     assert "clock_nanosleep to 200 us before each slot, then spin" in r.stderr
     jitter = [cycle_t.decode(ev.data).jitter_us for ev in lcm.EventLog(str(log), "r") if ev.channel == "CUFF_CYCLE"]
     assert len(jitter) == 300 and min(jitter) >= 0.0
+
+
+def test_summary_splits_the_cycle_work_into_its_four_phases(tmp_path):
+    """The summary's "cycle work" line (what tools/bench-sil reads): four phases, each measured
+    (> 0), together nearly all of the run's wall time (the rest: the loop's bookkeeping, the
+    start and the final telemetry flush), the plant the largest on the contact-rich impact."""
+    r = subprocess.run([str(ROBOT_HOST), "--sil", "--lockstep", "--duration", "2", "--scenario",
+                        str(SCENARIOS / "impact.ini"), "--lcm", f"file://{tmp_path / 'w.lcmlog'}?mode=w"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    wall_s = float(re.search(r"s plant time in ([0-9.]+) s wall time", r.stderr).group(1))
+    work = next(ln for ln in r.stderr.splitlines() if "cycle work" in ln)
+    total = float(re.search(r"cycle work +([0-9.]+) us per cycle", work).group(1))
+    phases = {k: float(v) for k, v in re.findall(r"(nodes and bus|controller|plant|telemetry) ([0-9.]+) us", work)}
+    assert set(phases) == {"nodes and bus", "controller", "plant", "telemetry"}, work
+    assert all(v > 0 for v in phases.values()), work
+    assert abs(sum(phases.values()) - total) < 0.05, work
+    assert 0.6 * wall_s <= total * 2000 * 1e-6 <= wall_s, (work, wall_s)
+    assert max(phases, key=phases.get) == "plant", work
 
 
 def test_missing_scenario_file_named():
