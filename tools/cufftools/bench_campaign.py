@@ -14,7 +14,10 @@ the report, the result's trip), as a share of robot-host's time. Then the speed-
 workers over one, against the target of 1.8x for 2, and the single-run SIL factor: robot-host's
 own "x real time" (as tools/bench-sil reads it) of the first --sil-runs samples (default 9) run
 one at a time with a file log, median and worst; the campaign's plant-s per wall-s over that
-factor says how many single runs' worth the campaign achieves.
+factor says how many single runs' worth the campaign achieves. Those single runs also give
+robot-host's own start and end (the process's wall time minus the loop's, as its summary line
+states: loading and compiling the model, bringing the nodes up, flushing the log), which the
+task-minus-robot-host overhead does not count; the last lines add it to the overhead as well.
 
 A tool, not a test: it prints what it measured and exits 0 whether the targets were met or not;
 1 if a sample or a run failed.
@@ -41,18 +44,21 @@ OVERHEAD_TARGET = 0.10
 
 
 def sil_factor(tasks, runs):
-    """robot-host's own real-time factor of the first `runs` samples, one at a time, logging
-    to a file as in the campaign (without --quiet, which hides the summary line)."""
+    """[(real-time factor, process wall s, loop wall s)] of robot-host on the first `runs`
+    samples, one at a time, logging to a file as in the campaign (without --quiet, which hides
+    the summary line)."""
     out = []
     with tempfile.TemporaryDirectory(prefix="bench-campaign-") as tmp:
         for t in tasks[:runs]:
             log = pathlib.Path(tmp) / "run.lcmlog"
             cmd = [c for c in command(t, log) if c != "--quiet"]
+            t0 = time.monotonic()
             r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+            wall = time.monotonic() - t0
             m = SUMMARY.search(r.stderr + r.stdout)
             if r.returncode != 0 or not m:
                 sys.exit(f"bench-campaign: {' '.join(cmd)} failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
-            out.append(float(m.group(3)))
+            out.append((float(m.group(3)), wall, float(m.group(2))))
             log.unlink()
     return out
 
@@ -119,10 +125,15 @@ def main(argv=None):
         print(f"{n:>7} {row['samples_per_s']:>10.2f} {row['plant_s_per_wall_s']:>14.1f}x {task_m:>14.3f} "
               f"{task_99:>6.3f} {run_m:>20.3f} {run_99:>6.3f} {100 * over_m:>15.0f}% {100 * over_99:>6.0f}% "
               f"{cores:>11.2f} {info['startup_s']:>11.1f}")
-    xs = sil_factor(tasks, a.sil_runs)
+    singles = sil_factor(tasks, a.sil_runs)
+    xs = [x for x, _, _ in singles]
     x_med, x_worst = pct(xs)[0], min(xs)
+    # robot-host's start and end, as a share of its loop
+    ends = [(w - loop) / loop for _, w, loop in singles]
+    ends_m = pct(ends)[0]
     print(f"single run: robot-host's SIL factor over {len(xs)} of these samples, one at a time: median "
-          f"{x_med:.1f}x, worst {x_worst:.1f}x real time")
+          f"{x_med:.1f}x, worst {x_worst:.1f}x real time; its start and end (process minus loop): median "
+          f"{pct([w - loop for _, w, loop in singles])[0]:.3f} s, {100 * ends_m:.0f} % of the loop")
     speed = None
     if len(rows) >= 2 and rows[0]["workers"] == 1:
         top = rows[-1]
@@ -140,10 +151,12 @@ def main(argv=None):
               f"{row['plant_s_per_wall_s'] / x_med:.2f} single runs' worth; per-sample overhead median "
               f"{100 * row['overhead_median']:.0f} % of the run (target <= {100 * OVERHEAD_TARGET:.0f} %: "
               f"{'met' if row['overhead_median'] <= OVERHEAD_TARGET else 'NOT met'}; reading the log and the "
-              f"report: median {row['reduce_s_median']:.3f} s)")
+              f"report: median {row['reduce_s_median']:.3f} s); with robot-host's own start and end: about "
+              f"{100 * ((1 + row['overhead_median']) * (1 + ends_m) - 1):.0f} % of its loop")
     if a.json:
         a.json.write_text(json.dumps({"machine": machine(), "campaign": a.campaign, "rows": rows,
                                       "sil_factor": {"median": x_med, "worst": x_worst, "runs": xs},
+                                      "robot_host_start_end_over_loop_median": ends_m,
                                       "speedup": speed}, indent=1) + "\n")
     return 0 if ok else 1
 

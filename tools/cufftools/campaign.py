@@ -166,7 +166,8 @@ def warm_up():
     project's tools fails here, before any sample)."""
     import telemetry.fastlog  # noqa: F401
     import telemetry.report  # noqa: F401
-    from . import campaign_worker  # noqa: F401
+    from . import campaign_worker
+    campaign_worker.keep_heap()
     return True
 
 

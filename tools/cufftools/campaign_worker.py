@@ -14,6 +14,7 @@ A robot-host that exits non-zero, is killed by a signal or outlives the sample's
 result (status run_failure / timeout, the exit status and its stderr's tail), never an
 exception: Dask re-runs a task only when its worker is lost, so such a sample is not retried.
 """
+import ctypes
 import functools
 import hashlib
 import json
@@ -31,6 +32,31 @@ from . import ROOT
 
 ROBOT_HOST = "build/bin/robot-host"
 STDERR_TAIL = 2000
+
+
+# glibc's mallopt parameters (malloc.h) and what keep_heap sets them to
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+MMAP_THRESHOLD_BYTES = 32 << 20    # glibc's largest on 64-bit (4 MiB x sizeof(long))
+TRIM_THRESHOLD_BYTES = 256 << 20
+
+
+def keep_heap():
+    """Let this worker process keep freed memory for the next sample instead of handing it back
+    to the kernel: True when glibc took both settings.
+
+    Reducing a log allocates a dozen arrays of 0.1-12 MB (the file's bytes, the gathered
+    payloads, the columns). By default glibc gives each such block its own mmap, and Dask's
+    nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, so every sample maps fresh pages and
+    faults on each of them: measured on this machine, build_report(read_log_fast(log)) of an
+    8-plant-second log took 40 ms median in a worker against 23 ms with these settings. Run
+    on every worker (tools/campaign's warm_up), so it holds on a remote cluster too."""
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):   # not glibc: nothing to tune
+        return False
+    mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
+    return bool(mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES)) & bool(
+        mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES))
 
 
 class WorkerMismatch(RuntimeError):
