@@ -1,9 +1,12 @@
 """Campaign throughput (issue 16 item 6): a campaign's samples on a LocalCluster of 1 and of 2
 workers, in one run, against the single-run SIL factor.
 
-  tools/bench-campaign [--campaign FILE] [--samples N] [--workers 1,2] [--sil-runs N] [--json OUT]
+  tools/bench-campaign [--campaign FILE] [--samples N] [--workers 1,2] [--rounds R] [--sil-runs N]
+                       [--json OUT]
 
-For each worker count, the first N samples (default 40) of the campaign (default
+For each worker count, in R rounds (default 3) that alternate the counts (1, 2, 1, 2, ...: the
+shared machine's speed drifts, and alternating gives every count the same minutes), the first
+N samples (default 40) of the campaign (default
 campaigns/pfl_hand.toml) run without the cache, as tools/campaign runs them (one Dask task per
 sample: robot-host --sil --lockstep --quiet writing its log, build_report in the worker, the log
 deleted). Printed per worker count: samples per second and plant seconds per wall second over
@@ -70,12 +73,16 @@ def main(argv=None):
     ap.add_argument("--samples", type=int, default=40, help="samples per worker count (1..10000, default 40)")
     ap.add_argument("--workers", default="1,2", help="worker counts, comma-separated (default %(default)s)")
     ap.add_argument("--sil-runs", type=int, default=9, help="single runs for the SIL factor (1..100, default 9)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="rounds over the worker counts, alternating (1..20, default 3)")
     ap.add_argument("--json", type=pathlib.Path, help="also write the figures as JSON here")
     a = ap.parse_args(argv)
     if not 1 <= a.samples <= 10000:
         ap.error(f"--samples wants 1..10000, got {a.samples}")
     if not 1 <= a.sil_runs <= 100:
         ap.error(f"--sil-runs wants 1..100, got {a.sil_runs}")
+    if not 1 <= a.rounds <= 20:
+        ap.error(f"--rounds wants 1..20, got {a.rounds}")
     try:
         counts = [int(x) for x in a.workers.split(",")]
         assert counts and all(1 <= c <= 256 for c in counts)
@@ -91,23 +98,32 @@ def main(argv=None):
 
     print("== campaign throughput (tools/campaign's tasks on a dask.distributed LocalCluster, no cache) ==")
     print(f"machine:   {machine()}; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"campaign:  {a.campaign}: its first {a.samples} samples ({', '.join(camp.scenarios)})")
+    print(f"campaign:  {a.campaign}: its first {a.samples} samples ({', '.join(camp.scenarios)}), {a.rounds} "
+          f"round{'s' if a.rounds != 1 else ''} over the worker counts {a.workers}, alternating")
     head = (f"{'workers':>7} {'samples/s':>10} {'plant-s/wall-s':>15} {'task s median':>14} {'p99':>6} "
             f"{'robot-host s median':>20} {'p99':>6} {'overhead median':>16} {'p99':>7} {'cores used':>11} "
             f"{'start-up s':>11}")
     print(head)
     rows, ok = [], True
+    # Rounds alternate the worker counts (1, 2, 1, 2, ...): the shared machine's speed drifts
+    # by up to a third from minute to minute, and alternating puts each count in the same minutes.
+    runs = {n: {"res": [], "wall": 0.0, "startup": []} for n in counts}
+    for _ in range(a.rounds):
+        for n in counts:
+            results, info = execute(tasks, Cache(None), n, None, progress=False)
+            res = [results[t["sample"]] for t in tasks if t["sample"] in results]
+            bad = [r for r in res if r["status"] != "ok"] + [None] * (len(tasks) - len(res))
+            if bad:
+                print(f"bench-campaign: {len(bad)} of {len(tasks)} samples failed with {n} workers", file=sys.stderr)
+                ok = False
+            runs[n]["res"] += [r for r in res if r["status"] == "ok"]
+            runs[n]["wall"] += info["run_wall_s"]
+            runs[n]["startup"].append(info["startup_s"])
     for n in counts:
-        results, info = execute(tasks, Cache(None), n, None, progress=False)
-        res = [results[t["sample"]] for t in tasks if t["sample"] in results]
-        bad = [r for r in res if r["status"] != "ok"] + [None] * (len(tasks) - len(res))
-        if bad:
-            print(f"bench-campaign: {len(bad)} of {len(tasks)} samples failed with {n} workers", file=sys.stderr)
-            ok = False
-        res = [r for r in res if r["status"] == "ok"]
+        res, wall = runs[n]["res"], runs[n]["wall"]
+        info = {"startup_s": pct(runs[n]["startup"])[0]}
         if not res:
             continue
-        wall = info["run_wall_s"]
         plant = sum(r["report"]["duration_s"] for r in res)
         task_m, task_99 = pct([r["wall_s"] for r in res])
         run_m, run_99 = pct([r["run_s"] for r in res])

@@ -14,21 +14,22 @@ def test_bench_campaign_measures_one_and_two_workers(tmp_path):
     camp = small_campaign(tmp_path, samples=24)
     out = tmp_path / "bench.json"
     p = subprocess.run([sys.executable, str(ROOT / "tools" / "bench-campaign"), "--campaign", str(camp), "--samples",
-                        "6", "--sil-runs", "2", "--json", str(out)], capture_output=True, text=True, timeout=300,
+                        "6", "--rounds", "2", "--sil-runs", "2", "--json", str(out)], capture_output=True, text=True, timeout=300,
                        cwd=ROOT)
     assert p.returncode == 0, p.stderr + p.stdout
     fig = json.loads(out.read_text())
     assert [r["workers"] for r in fig["rows"]] == [1, 2]
     for r in fig["rows"]:
-        assert r["samples"] == 6
-        # 6 samples of 1.5 plant seconds each over the measured wall time
-        assert r["plant_s_per_wall_s"] == pytest.approx(6 * 1.5 / r["wall_s"], rel=1e-3)
-        assert r["samples_per_s"] == pytest.approx(6 / r["wall_s"])
+        assert r["samples"] == 12   # 6 samples in each of 2 rounds
+        # 12 samples of 1.5 plant seconds each over the measured wall time of both rounds
+        assert r["plant_s_per_wall_s"] == pytest.approx(12 * 1.5 / r["wall_s"], rel=1e-3)
+        assert r["samples_per_s"] == pytest.approx(12 / r["wall_s"])
         assert 0 < r["robot_host_s_median"] <= r["task_s_median"] and r["overhead_median"] > 0
         assert r["task_s_median"] <= r["task_s_p99"]
         assert 0 < r["cores_used"] <= r["workers"] * 1.5   # CPU time over wall time (robot-host has 2 threads)
     assert len(fig["sil_factor"]["runs"]) == 2 and fig["sil_factor"]["worst"] > 1.0
     assert fig["speedup"] == pytest.approx(fig["rows"][1]["samples_per_s"] / fig["rows"][0]["samples_per_s"])
+    assert "2 rounds over the worker counts 1,2, alternating" in p.stdout
     assert "speed-up: 2 workers" in p.stdout and "single run: robot-host's SIL factor over 2" in p.stdout
 
 
@@ -36,3 +37,6 @@ def test_bench_campaign_bad_workers_is_refused():
     p = subprocess.run([sys.executable, str(ROOT / "tools" / "bench-campaign"), "--workers", "1,0"],
                        capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert p.returncode == 2 and "worker counts 1..256" in p.stderr
+    p = subprocess.run([sys.executable, str(ROOT / "tools" / "bench-campaign"), "--rounds", "0"],
+                       capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert p.returncode == 2 and "--rounds wants 1..20, got 0" in p.stderr
