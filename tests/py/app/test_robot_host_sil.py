@@ -111,7 +111,9 @@ def test_summary_splits_the_cycle_work_into_its_four_phases(tmp_path):
     assert set(phases) == {"nodes and bus", "controller", "plant", "telemetry"}, work
     assert all(v > 0 for v in phases.values()), work
     assert abs(sum(phases.values()) - total) < 0.05, work
-    assert 0.6 * wall_s <= total * 2000 * 1e-6 <= wall_s, (work, wall_s)
+    # the summary prints the wall time to the millisecond (%.3f): the phases' sum (within the
+    # loop, which the wall time covers) may exceed the printed figure by up to half of that
+    assert 0.6 * wall_s <= total * 2000 * 1e-6 <= wall_s + 0.5e-3, (work, wall_s)
     assert max(phases, key=phases.get) == "plant", work
 
 
