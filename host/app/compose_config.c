@@ -31,14 +31,12 @@ void app_config_json(const app_config *cfg, char *buf, size_t len)
         buf, len,
         "{\"scenario_file\":\"%s\",\"name\":\"%s\",\"duration_s\":%g,\"seed\":%llu,"
         "\"impedance_mode\":\"%s\",\"impedance_stability\":\"%s\",\"impedance_schedule\":\"%s\","
-        "\"collision_avoidance\":%s,\"qp_"
-        "max_iter\":%d,\"safecfg\":%s,"
+        "\"collision_avoidance\":%s,\"qp_max_iter\":%d,\"safecfg\":%s,"
         "\"safecfg_objective\":\"%s\",\"safecfg_gain\":%g,\"safecfg_mass_gain\":%g,"
         "\"k_high_nm_rad\":%g,\"k_low_nm_rad\":%g,\"d_far_m\":%g,\"d_near_m\":%g,"
         "\"k_rise_nm_rad_s\":%g,\"k_fall_nm_rad_s\":%g,\"zeta\":%g,\"tank_max_j\":%g,"
-        "\"tank_floor_j\":%g,\"pfl\":%s,\"pfl_margin\":%g,\"pfl_distance_m\":%g,\"controller_body_"
-        "region\":\"%s\","
-        "\"payload_mass_kg\":%g,\"sensor_faults\":[",
+        "\"tank_floor_j\":%g,\"pfl\":%s,\"pfl_margin\":%g,\"pfl_distance_m\":%g,"
+        "\"controller_body_region\":\"%s\",\"payload_mass_kg\":%g,\"sensor_faults\":[",
         cfg->sf.path, sc->name, sc->duration_s, (unsigned long long)sc->seed,
         imp_mode_name(cs->imp.mode), imp_stability_name(cs->imp.stability),
         imp_schedule_name(cs->imp.schedule), cs->rx.collision_avoidance ? "true" : "false",

@@ -1,6 +1,6 @@
 /* bench-plant: native timing of the plant.
  *
- *  1. one control step (2 physics substeps) plus all module ray casts and the capacitive
+ *  1. one control step (PLANT_SUBSTEPS physics steps) plus all module ray casts and the capacitive
  *     model forced every step: median and p99 per step, in microseconds;
  *  2. the plant alone as the host uses it (sensors at their own rates): real-time factor;
  *  3. bare MuJoCo: mj_step of a copy of the same model, PLANT_SUBSTEPS per control step, from
@@ -37,6 +37,15 @@ static double now_us(void)
 static double cpu_us(void)
 {
     return clock_us(CLOCK_THREAD_CPUTIME_ID);
+}
+
+/* One timed run's line (tools/bench-sil reads it): wall and CPU time per control step and the
+ * real-time factors they give. */
+static void print_rate(const char *what, unsigned long steps, double wall_us, double cpu_us)
+{
+    printf("%s: %.2f us/step wall, real-time factor %.0f (CPU %.2f us/step, factor %.0f)\n", what,
+           wall_us / (double)steps, (double)steps * PLANT_DT_US / wall_us, cpu_us / (double)steps,
+           (double)steps * PLANT_DT_US / cpu_us);
 }
 
 static double sample_us[STEPS_MAX];
@@ -148,14 +157,11 @@ int main(int argc, char **argv)
     printf(
         "step + %u rays + capacitive model: median %.2f us, p99 %.2f us (wall); mean %.2f us CPU\n",
         (unsigned)sm->n_modules, med, p99, cpu_full_us / (double)steps);
-    printf("plant alone (sensors at their rates): %.2f us/step wall, real-time factor %.0f "
-           "(CPU %.2f us/step, factor %.0f)\n",
-           plant_us / (double)steps, (double)steps * PLANT_DT_US / plant_us,
-           plant_cpu_us / (double)steps, (double)steps * PLANT_DT_US / plant_cpu_us);
-    printf("bare mj_step x %u (no sensors, no cull): %.2f us/step wall, real-time factor %.0f "
-           "(CPU %.2f us/step, factor %.0f)\n",
-           (unsigned)PLANT_SUBSTEPS, bare_us / (double)steps, (double)steps * PLANT_DT_US / bare_us,
-           bare_cpu_us / (double)steps, (double)steps * PLANT_DT_US / bare_cpu_us);
+    print_rate("plant alone (sensors at their rates)", steps, plant_us, plant_cpu_us);
+    char bare[64];
+    snprintf(bare, sizeof bare, "bare mj_step x %u (no sensors, no cull)",
+             (unsigned)PLANT_SUBSTEPS);
+    print_rate(bare, steps, bare_us, bare_cpu_us);
     plant_close(p);
     return 0;
 }

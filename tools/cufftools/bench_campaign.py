@@ -121,7 +121,7 @@ def main(argv=None):
             runs[n]["startup"].append(info["startup_s"])
     for n in counts:
         res, wall = runs[n]["res"], runs[n]["wall"]
-        info = {"startup_s": pct(runs[n]["startup"])[0]}
+        startup = pct(runs[n]["startup"])[0]
         if not res:
             continue
         plant = sum(r["report"]["duration_s"] for r in res)
@@ -135,21 +135,21 @@ def main(argv=None):
         row = {"workers": n, "samples": len(res), "wall_s": wall, "samples_per_s": len(res) / wall,
                "plant_s_per_wall_s": plant / wall, "task_s_median": task_m, "task_s_p99": task_99,
                "robot_host_s_median": run_m, "robot_host_s_p99": run_99, "overhead_median": over_m,
-               "overhead_p99": over_99, "startup_s": info["startup_s"],
+               "overhead_p99": over_99, "startup_s": startup,
                "reduce_s_median": pct([r["reduce_s"] for r in res])[0], "cores_used": cores}
         rows.append(row)
         print(f"{n:>7} {row['samples_per_s']:>10.2f} {row['plant_s_per_wall_s']:>14.1f}x {task_m:>14.3f} "
               f"{task_99:>6.3f} {run_m:>20.3f} {run_99:>6.3f} {100 * over_m:>15.0f}% {100 * over_99:>6.0f}% "
-              f"{cores:>11.2f} {info['startup_s']:>11.1f}")
+              f"{cores:>11.2f} {startup:>11.1f}")
     singles = sil_factor(tasks, a.sil_runs)
     xs = [x for x, _, _ in singles]
     x_med, x_worst = pct(xs)[0], min(xs)
-    # robot-host's start and end, as a share of its loop
-    ends = [(w - loop) / loop for _, w, loop in singles]
-    ends_m = pct(ends)[0]
+    # robot-host's start and end (process minus loop), in seconds and as a share of its loop
+    ends_s = [w - loop for _, w, loop in singles]
+    ends_m = pct([e / loop for e, (_, _, loop) in zip(ends_s, singles)])[0]
     print(f"single run: robot-host's SIL factor over {len(xs)} of these samples, one at a time: median "
           f"{x_med:.1f}x, worst {x_worst:.1f}x real time; its start and end (process minus loop): median "
-          f"{pct([w - loop for _, w, loop in singles])[0]:.3f} s, {100 * ends_m:.0f} % of the loop")
+          f"{pct(ends_s)[0]:.3f} s, {100 * ends_m:.0f} % of the loop")
     speed = None
     if len(rows) >= 2 and rows[0]["workers"] == 1:
         top = rows[-1]

@@ -144,8 +144,9 @@ def main():
                 cyc[n] += cycle_times(log)
                 log.unlink()
                 alone[n].append(plant_alone(sc))
+    # bench-plant's medians per scenario: plant alone us/step, its factor, bare mj_step us/step
+    alone_m = {n: tuple(median(col) for col in zip(*alone[n])) for n in names}
     for n in names:
-        sc = ROOT / "sim" / "scenarios" / f"{n}.ini"
         cm, c99 = pct(cyc[n])
         for sink, xs in (("file log", x_file[n]), ("memq", x_mem[n])):
             med, worst = float(percentile(xs, 50)), float(min(xs))
@@ -156,8 +157,7 @@ def main():
             ok = ok and med >= TARGET_X
             tail = f"   {cm:15.1f} {c99:7.1f}" if sink == "file log" else ""
             print(f"{n:<18} {sink:<10} {med:16.1f}x {worst:6.1f}x{tail}")
-        us = median([u for u, _, _ in alone[n]])
-        x = median([x for _, x, _ in alone[n]])
+        us, x, _ = alone_m[n]
         rows.append({"scenario": n, "telemetry": "none (plant alone)", "rt_factor": x, "step_us_mean": us})
         print(f"{n:<18} {'plant only':<10} {x:16.1f}x {'':>7}   {us:15.1f} {'':>7}  (bench-plant: MuJoCo + sensors, no controller)")
     print(f"target: every scenario's median run >= {TARGET_X:g}x real time: {'met' if ok else 'NOT met'}")
@@ -168,7 +168,7 @@ def main():
           f"{'plant alone':>11} {'bare mj_step':>12}   {'host/alone':>10} {'alone/bare':>10}")
     split, ok_h, ok_b = [], True, True
     for n in names:
-        host_us, alone_us, bare_us = median(step[n]), median([u for u, _, _ in alone[n]]), median([b for _, _, b in alone[n]])
+        host_us, (alone_us, _, bare_us) = median(step[n]), alone_m[n]
         ph = {k: median(phase[n][k]) for k in PHASES}
         r_h, r_b = host_us / alone_us, alone_us / bare_us
         ok_h, ok_b = ok_h and r_h <= TARGET_HOST_OVER_PLANT, ok_b and r_b <= TARGET_PLANT_OVER_BARE

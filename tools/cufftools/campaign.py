@@ -22,11 +22,12 @@ check: reads the file, runs the preflight and prints the first samples' command 
 
 Exit status: 0 when every sample has a result (failed criteria and run failures are results,
 in the summary), 1 when samples were lost (a worker killed too often), a worker's build is
-not the client's or no scheduler answers at --scheduler, 2 on a bad command line or campaign file (the error names the file, the key
-and what is allowed), 130 when interrupted by SIGINT (Ctrl-C) and 143 by SIGTERM (what a batch
-system or `kill` sends); either way what finished is cached. A SIGINT that was ignored when the
-tool started (a job started with `&` by a shell without job control, or under nohup-like
-wrappers) stays ignored, as Unix tools do; SIGTERM always stops it.
+not the client's or no scheduler answers at --scheduler, 2 on a bad command line or campaign
+file (the error names the file, the key and what is allowed), 130 when interrupted by SIGINT
+(Ctrl-C) and 143 by SIGTERM (what a batch system or `kill` sends); either way what finished
+is cached. A SIGINT that was ignored when the tool started (a job started with `&` by a shell
+without job control, or under nohup-like wrappers) stays ignored, as Unix tools do; SIGTERM
+always stops it.
 """
 import argparse
 import hashlib

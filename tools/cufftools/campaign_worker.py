@@ -130,10 +130,12 @@ def run_sample(task):
     t_task = time.monotonic()
     bin_path = resolve(task["robot_host"])
     scen_path = resolve(task["scenario"])
-    for what, p, want in (("robot-host (with the models in build/gen/sim/)", bin_path, task["robot_host_sha256"]),
-                          ("scenario", scen_path, task["scenario_sha256"])):
+    checks = (("robot-host (with the models in build/gen/sim/)", bin_path, task["robot_host_sha256"],
+               lambda: build_sha256(task["robot_host"])),
+              ("scenario", scen_path, task["scenario_sha256"], lambda: sha256_file(scen_path)))
+    for what, p, want, digest in checks:
         try:
-            have = build_sha256(task["robot_host"]) if what.startswith("robot-host") else sha256_file(p)
+            have = digest()
         except OSError as e:
             raise WorkerMismatch(f"worker {socket.gethostname()}: {what} {p}: {e.strerror}; a worker needs the "
                                  "client's build and scenario files (docs/campaigns.md)") from None
