@@ -5,6 +5,9 @@
 #       Predefined: native (the product) and san (ASan + UBSan, for tests).
 #   $(eval $(call c_program,NAME,SRCS,LIBS[,VARIANT]))
 #       build/bin/NAME from SRCS compiled in VARIANT (default native); part of `make`.
+#   $(eval $(call c_shared_lib,NAME,SRCS,LIBS))
+#       build/lib/libNAME.so from SRCS compiled in the pic variant (the native flags and
+#       -fPIC), for the Python tools that load C with ctypes; part of `make`.
 #   $(eval $(call c_unit_test,NAME,SRCS,LIBS[,VARIANT]))
 #       build/tests/NAME, a cmocka test compiled in VARIANT (default san), run by `make test`.
 #   $(call objs,VARIANT,SRCS)
@@ -47,6 +50,15 @@ $(BUILD)/bin/$(1): $(call objs,$(or $(4),native),$(2))
 	@$$(CC) $$(LDFLAGS) $$(VCFLAGS_$(or $(4),native)) $$^ -o $$@ $(3) $$(LDLIBS)
 endef
 
+define c_shared_lib
+ALL_LIBS += $(BUILD)/lib/lib$(1).so
+ALL_OBJS += $(call objs,pic,$(2))
+$(BUILD)/lib/lib$(1).so: $(call objs,pic,$(2))
+	@mkdir -p $$(@D)
+	@echo "  LD $$@"
+	@$$(CC) -shared $$(LDFLAGS) $$^ -o $$@ $(3) $$(LDLIBS)
+endef
+
 define c_unit_test
 UNIT_TESTS += $(BUILD)/tests/$(1)
 ALL_OBJS += $(call objs,$(or $(4),san),$(2))
@@ -58,6 +70,7 @@ endef
 
 $(eval $(call add_variant,native,))
 $(eval $(call add_variant,san,$(SANFLAGS)))
+$(eval $(call add_variant,pic,-fPIC))
 
 # The venv's generators: a clear word instead of "No rule to make target".
 $(VENV)/bin/%:

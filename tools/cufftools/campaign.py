@@ -164,12 +164,13 @@ class NoScheduler(RuntimeError):
 
 def warm_up():
     """Run on each worker before the samples: import what a sample needs (a worker without the
-    project's tools fails here, before any sample)."""
-    import telemetry.fastlog  # noqa: F401
+    project's tools fails here, before any sample). Returns whether the worker has the C log
+    index (build/lib/liblcmlog_index.so) that makes reading a log fast."""
+    import telemetry.fastlog
     import telemetry.report  # noqa: F401
     from . import campaign_worker
     campaign_worker.keep_heap()
-    return True
+    return telemetry.fastlog.index_library() is not None
 
 
 # A LocalCluster's housekeeping, made rarer: Dask's statistical profiler (every 10 ms in each
@@ -222,7 +223,12 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
     info["where"] = where
     try:
         info["workers"] = len(client.scheduler_info()["workers"])
-        client.run(warm_up)   # every worker imports the report code now, not in its first sample
+        # every worker imports the report code now, not in its first sample
+        slow = sorted(w for w, fast in client.run(warm_up).items() if not fast)
+        if slow:   # correct results, but each sample's log read by lcm's reader: several times slower
+            print(f"campaign: warning: {len(slow)} worker(s) ({', '.join(slow)}) lack the build's "
+                  "build/lib/liblcmlog_index.so and read logs without it, several times slower; "
+                  "run 'make' in their checkout", file=sys.stderr)
         todo = [ts[0] for ts in by_key.values()]
         futures = client.map(run_sample, todo, pure=False)
         t_submit = time.monotonic()

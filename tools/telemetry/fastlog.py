@@ -5,25 +5,24 @@ read_log decodes every message into a Python object with the generated LCM decod
 of them for 8 plant seconds: most of the time a report takes). Here nothing is done per message
 in Python (but for channels of fewer than MIN_COLUMNAR messages, decoded one by one):
 
-Framing, by numpy over the whole file. Every offset where the sync word stands and a header
-fits is a candidate event start; each candidate's channel and data lengths give where its event
-would end. Normally each candidate ends where the next begins and the last at the end of the
-file: those are the events. Otherwise (the sync word inside a payload, or a broken log) the
-events are the candidates on the path from offset 0, each to the candidate where it ends, made by
-pointer doubling in about log2(events) vectorised steps; the path must end exactly at the end
-of the file. The events are then grouped by channel, one vectorised comparison of the channel
-names of one length per channel.
+Framing, by C (tools/telemetry/lcmlog_index.c, loaded with ctypes): one walk along the chain of
+events from offset 0 over the bytes read, which records each event's payload offset and length
+and its channel (a Python pass over 50 000 headers, or numpy's search of the whole file for the
+sync word, cost more than all the rest). The events are then grouped by channel, in log order.
+Without the library (a checkout where `make` has not run), every log is read by read_log.
 
 Decoding, a channel at a time: the messages of a channel that have the same length have the same
 layout (LCM encodes big-endian, in field order; a variable array's or a string's length is in
-the message, so equal lengths mean equal layouts for these types, and that is checked), so each
-such group is gathered out of the file by one fancy index and viewed with a structured dtype
-built from the generated type's __slots__, __typenames__ and __dimensions__. The channel is then
-a Columns sequence: series.field reads its arrays directly, and indexing gives a row whose
-attributes are what the generated decoder would have given (scalars as Python numbers, booleans
-as bool, arrays as lists, strings as str).
+the message, so equal lengths mean equal layouts for these types, and that is checked, with the
+fingerprint, for every message), so each such group is gathered out of the file by one fancy
+index and viewed with a structured dtype built from the generated type's __slots__,
+__typenames__ and __dimensions__. The channel is then a Columns sequence: a field's array in
+native byte order is made the first time it is asked for (a report reads about a third of the
+fields), series.field reads those arrays directly, and indexing gives a row whose attributes
+are what the generated decoder would have given (scalars as Python numbers, booleans as bool,
+arrays as lists, strings as str).
 
-Anything irregular (no event at offset 0, a path of events that does not end at the end of the
+Anything irregular (no event at offset 0, a chain of events that does not end at the end of the
 file, a channel length lcm's reader refuses, a negative data length, a channel name that is not
 UTF-8, more than MAX_CHANNELS channels, a payload that does not match its type's layout or
 fingerprint, an empty log, no telemetry) is not judged here: the log is read again with
@@ -31,8 +30,11 @@ read_log, whose LogError names the file and offset as always. So read_log_fast(p
 read_log(p) for every log, only faster for good ones (the tests compare both on real logs, on
 logs with the sync word inside payloads, and on broken ones).
 """
+import ctypes
+import functools
 import math
 import os
+import pathlib
 import struct
 
 import numpy as np
@@ -40,8 +42,8 @@ import numpy as np
 from .channels import CHANNELS
 from .logread import EVENT_HEADER_BYTES, Log, read_log
 
-SYNC = 0xEDA1DA01
-CHANNEL_MAX = 999   # the longest channel name lcm's reader accepts
+# build/lib/liblcmlog_index.so of this checkout (tools/telemetry/lcmlog_index.c)
+INDEX_LIBRARY = pathlib.Path(__file__).resolve().parents[2] / "build" / "lib" / "liblcmlog_index.so"
 MAX_CHANNELS = 256  # a log of more channels is read by read_log
 _PRIM = {"int8_t": "i1", "int16_t": ">i2", "int32_t": ">i4", "int64_t": ">i8", "float": ">f4",
          "double": ">f8", "boolean": "i1", "byte": "u1"}
@@ -69,10 +71,11 @@ class _Row:
 
 class Columns:
     """A channel's messages as arrays: field(name) -> array over the messages (n, *shape);
-    len(), truth, indexing and iteration give rows."""
+    len(), truth, indexing and iteration give rows. A field's array is made from the file's
+    bytes the first time it is asked for (a report reads a third of the fields)."""
 
-    def __init__(self, n, cols, typenames):
-        self._n, self._cols, self._types = n, cols, typenames
+    def __init__(self, n, make, typenames):
+        self._n, self._make, self._types, self._cols = n, make, typenames, {}
 
     def __len__(self):
         return self._n
@@ -92,10 +95,16 @@ class Columns:
         return (_Row(self, i) for i in range(self._n))
 
     def field(self, name):
-        return self._cols[name]
+        try:
+            return self._cols[name]
+        except KeyError:
+            if name not in self._types:
+                raise
+        col = self._cols[name] = self._make(name)
+        return col
 
     def value(self, name, i):
-        v = self._cols[name][i]
+        v = self.field(name)[i]
         if isinstance(v, str):
             return v
         if isinstance(v, np.ndarray) and v.ndim:
@@ -106,11 +115,11 @@ class Columns:
 
 class _Ragged:
     """A variable array's column (its length differs between messages): each message's array,
-    made when asked for (a report reads none of them)."""
+    made when asked for (a report reads none of them). parts: [(message indices, their arrays
+    (k, length))], one per layout group."""
 
-    def __init__(self, n, name, decoded):
-        self._n, self._where = n, None
-        self._name, self._decoded = name, decoded
+    def __init__(self, n, parts):
+        self._n, self._where, self._parts = n, None, parts
 
     def __len__(self):
         return self._n
@@ -118,11 +127,11 @@ class _Ragged:
     def __getitem__(self, i):
         if self._where is None:   # message -> (group, index in it)
             self._where = np.empty((self._n, 2), dtype=np.int64)
-            for g, (idx, _) in enumerate(self._decoded):
+            for g, (idx, _) in enumerate(self._parts):
                 self._where[idx, 0], self._where[idx, 1] = g, np.arange(len(idx))
         i = int(i)
         g, k = self._where[i + self._n if i < 0 else i].tolist()
-        v = self._decoded[g][1][self._name][k]
+        v = self._parts[g][1][k]
         return np.asarray(v, dtype=v.dtype.newbyteorder("="))
 
     def __iter__(self):
@@ -184,11 +193,15 @@ def _groups(keys):
 
 
 def _columns(lcm_type, data, starts, lengths):
-    """Columns of a channel's payloads (data[s:s + n] for s, n in zip(starts, lengths)),
-    decoded one layout group at a time."""
+    """Columns of a channel's payloads (data[s:s + n] for s, n in zip(starts, lengths)), one
+    layout per group of equal lengths. Each group's payloads are gathered out of the file by one
+    fancy index (one pass over the messages: gathering field by field took twice as long, each
+    pass missing the cache on every message) and checked, for every message: the fingerprint
+    and the values that fix the layout (else _Irregular). A field's array in native byte order
+    is made the first time it is asked for."""
     n = len(starts)
     fingerprint = int.from_bytes(lcm_type._get_packed_fingerprint(), "big")
-    decoded = []
+    groups = []   # (message indices, their payloads as the layout's records)
     for size, idx in zip(*_groups(lengths)):
         first, size = int(starts[idx[0]]), int(size)
         dt, fixes = _layout(lcm_type, data[first:first + size])
@@ -198,111 +211,82 @@ def _columns(lcm_type, data, starts, lengths):
         for f, v in fixes:
             if (arr[f] != v).any():
                 raise _Irregular
-        decoded.append((idx, arr))
-    cols = {}
+        groups.append((idx, arr))
     typenames = dict(zip(lcm_type.__slots__, lcm_type.__typenames__))
-    for name, tn in typenames.items():
-        if tn == "string":
+
+    def make(name):
+        if typenames[name] == "string":
             out = np.empty(n, dtype=object)
-            for idx, arr in decoded:
+            for idx, arr in groups:
                 for b, where in zip(*_groups(arr[name])):
                     out[idx[where]] = b.decode("utf-8", "replace")
-            cols[name] = out.tolist()
-            continue
-        shapes = {arr.dtype[name].shape for _, arr in decoded}
-        if len(decoded) == 1:
-            out = decoded[0][1][name]
-            out = out.astype(out.dtype.newbyteorder("="))
-        elif len(shapes) == 1:
-            sub = decoded[0][1].dtype[name]
-            out = np.empty((n,) + sub.shape, dtype=sub.base.newbyteorder("="))
-            for idx, arr in decoded:
-                out[idx] = arr[name]
-        else:   # a variable array whose length differs between messages
-            out = _Ragged(n, name, decoded)
-        cols[name] = out
-    return Columns(n, cols, typenames)
+            return out.tolist()
+        parts = [(idx, arr[name]) for idx, arr in groups]
+        native = parts[0][1].dtype.newbyteorder("=")
+        if len(parts) == 1:
+            return parts[0][1].astype(native)
+        if len({col.shape[1:] for _, col in parts}) > 1:   # a variable array whose length varies
+            return _Ragged(n, parts)
+        out = np.empty((n,) + parts[0][1].shape[1:], dtype=native)
+        for idx, col in parts:
+            out[idx] = col
+        return out
+
+    return Columns(n, make, typenames)
 
 
-def _candidates(data):
-    """Every offset of data where the sync word is and an event header fits, ascending."""
-    last = len(data) - EVENT_HEADER_BYTES
-    sync = int.from_bytes(SYNC.to_bytes(4, "big"), "little")
-    return np.sort(np.concatenate([   # the offsets 4i + k, one aligned view per k
-        np.flatnonzero(np.frombuffer(data, "<u4", (last - k) // 4 + 1, k) == sync) * 4 + k
-        for k in range(4)]), kind="stable")
+class _Events(ctypes.Structure):   # lcmlog_index.h: lli_events
+    _fields_ = [("max_events", ctypes.c_int64), ("payload_off", ctypes.c_void_p),
+                ("payload_len", ctypes.c_void_p), ("channel", ctypes.c_void_p)]
 
 
-def _chain(succ):
-    """The path from candidate 0 to the end of the file, as candidate indices in order; succ[i]
-    is the candidate where candidate i's event ends, m = len(succ) where it ends at the end of
-    the file, m + 1 where neither (_Irregular if the path meets one). Each candidate's next
-    lies after it, so the path is 0, succ[0], succ[succ[0]], ... up to m, made by pointer
-    doubling: from the first 2^k nodes of the path and every node's 2^k-th successor, one gather
-    gives the next 2^k nodes and another every node's 2^(k+1)-th successor, so about
-    log2(events) vectorised steps."""
-    m = len(succ)
-    jump = np.concatenate([succ, [m, m + 1]])   # the end and none lead to themselves
-    path = np.zeros(1, dtype=jump.dtype)
-    while path[-1] < m:
-        path = np.concatenate([path, jump[path]])
-        jump = jump[jump]
-    if path[-1] != m:
-        raise _Irregular
-    return path[:np.searchsorted(path, m)]
+class _Channels(ctypes.Structure):   # lcmlog_index.h: lli_channels
+    _fields_ = [("max_channels", ctypes.c_int32), ("name_off", ctypes.c_void_p),
+                ("name_len", ctypes.c_void_p)]
 
 
-def _channels(data, cs, clen):
-    """[(channel bytes, indices of its events in log order)] in order of first appearance, for
-    the events whose channel names are data[cs:cs + clen]: one pass over the events of the same
-    channel length per channel."""
-    out, left, by_len = [], np.ones(len(cs), dtype=bool), {}
-    i = 0
-    while left[i]:
-        n = int(clen[i])
-        if n not in by_len:
-            same = np.flatnonzero(clen == n)
-            by_len[n] = same, _window(data, n)[cs[same]].view(f"S{n}")
-        same, names = by_len[n]
-        ev = same[names == names[np.searchsorted(same, i)]]   # same length: equal bytes
-        out.append((data[cs[i]:cs[i] + n], ev))
-        if len(out) > MAX_CHANNELS:
-            raise _Irregular
-        left[ev] = False
-        i = int(np.argmax(left))
-    return out
+@functools.cache
+def index_library():
+    """lli_index from build/lib/liblcmlog_index.so (built by `make`), or None when it is not
+    built: then read_log_fast is read_log."""
+    try:
+        lib = ctypes.CDLL(str(INDEX_LIBRARY))
+    except OSError:
+        return None
+    fn = lib.lli_index
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int64, ctypes.POINTER(_Events), ctypes.POINTER(_Channels),
+                   ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int32)]
+    fn.restype = ctypes.c_int
+    return fn
 
 
 def _frame(data):
     """The events of data: {channel: (payload offsets, payload lengths)} in log order, and the
     number of events; _Irregular where the framing is not exactly LCM's (read_log then says
-    where)."""
-    size, head = len(data), EVENT_HEADER_BYTES
-    if size < head:
+    where) or the index library is not built."""
+    index = index_library()
+    if index is None:
         raise _Irregular
-    cand = _candidates(data)
-    if not len(cand) or cand[0] != 0:
-        raise _Irregular
-    lens = _window(data, 8)[cand + head - 8].view([("c", ">i4"), ("d", ">i4")])   # the header's end
-    clen, dlen = lens["c"].astype(np.int64), lens["d"].astype(np.int64)
-    nxt = cand + head + clen + dlen
-    bad = (clen < 1) | (clen > CHANNEL_MAX) | (dlen < 0)   # lcm's reader refuses these
-    if bad.any() or nxt[-1] != size or (nxt[:-1] != cand[1:]).any():
-        # sync words inside payloads, or a broken log: follow the events from offset 0
-        m = len(cand)
-        succ = np.searchsorted(cand, nxt)
-        succ[cand[np.minimum(succ, m - 1)] != nxt] = m + 1
-        succ[nxt == size] = m
-        succ[bad] = m + 1
-        events = _chain(succ)
-        cand, clen, dlen = cand[events], clen[events], dlen[events]
-    cs = cand + head
+    buf = np.frombuffer(data, np.uint8)
+    m = len(data) // (EVENT_HEADER_BYTES + 1) + 1   # LLI_MAX_EVENTS: enough for any log
+    off, lens, chan = np.empty(m, np.int64), np.empty(m, np.int32), np.empty(m, np.int32)
+    name_off, name_len = np.empty(MAX_CHANNELS, np.int64), np.empty(MAX_CHANNELS, np.int32)
+    ev = _Events(m, off.ctypes.data, lens.ctypes.data, chan.ctypes.data)
+    ch = _Channels(MAX_CHANNELS, name_off.ctypes.data, name_len.ctypes.data)
+    n, nch = ctypes.c_int64(), ctypes.c_int32()
+    if index(buf.ctypes.data, len(data), ctypes.byref(ev), ctypes.byref(ch), ctypes.byref(n), ctypes.byref(nch)):
+        raise _Irregular   # irregular, or more than MAX_CHANNELS channels
+    n, nch = n.value, nch.value
+    off, lens, chan = off[:n], lens[:n], chan[:n]
+    by_channel = {}
     try:
-        by_channel = {ch.decode(): (cs[ev] + clen[ev], dlen[ev])
-                      for ch, ev in _channels(data, cs, clen)}
+        for c in range(nch):
+            idx = np.flatnonzero(chan == c)   # its events, in log order
+            name = data[name_off[c]:name_off[c] + name_len[c]].decode()
+            by_channel[name] = (off[idx], lens[idx].astype(np.int64))
     except UnicodeDecodeError:
         raise _Irregular from None   # read_log's reader refuses it in its own way
-    return by_channel, len(cs)
+    return by_channel, n
 
 
 def read_log_fast(path):

@@ -134,27 +134,38 @@ def _stiffness_recovery(imp, prox, recovered_frac=RECOVERED_FRAC):
     u = series.field(imp, "utime", np.int64)
     free = series.free_mask(imp, prox)
     ok = (k >= recovered_frac * k.max()).all(axis=1)
-    window = np.zeros(len(imp), dtype=bool)
-    times = []
-    low_since_free = False
-    for i in range(len(imp)):  # one pass; a run has a few departures
-        if not free[i]:
-            low_since_free = low_since_free or not ok[i]
-            continue
-        if i == 0 or free[i - 1] or not low_since_free:
-            continue
-        low_since_free = False
-        j = i
-        while j < len(imp) and free[j] and not ok[j]:
-            j += 1
-        if j < len(imp) and ok[j]:
-            times.append((u[j] - u[i]) / 1e6)
-            window[i:j] = True
-        else:
-            out["unrecovered"] += 1
-    if times:
-        out.update(n=len(times), first_s=_f(times[0]), max_s=_f(max(times)))
-    return out, window
+    departures, ends, recovered = recovery_windows(free, ok)
+    window = np.zeros(len(imp) + 1, dtype=np.int64)   # +1 at each start, -1 at each end
+    np.add.at(window, departures[recovered], 1)
+    np.add.at(window, ends[recovered], -1)
+    times = (u[ends[recovered]] - u[departures[recovered]]) / 1e6
+    out["unrecovered"] = int((~recovered).sum())
+    if times.size:
+        out.update(n=int(times.size), first_s=_f(times[0]), max_s=_f(times.max()))
+    return out, np.cumsum(window[:-1]) > 0
+
+
+def recovery_windows(free, ok):
+    """The departures of _stiffness_recovery over samples with masks free and ok (n,): their
+    indices, ascending; for each, the first sample from it on that is not free or is ok (n if
+    none), and whether that sample is ok (recovered). A departure is a sample that is free after
+    one that is not, where some sample of that preceding stretch of near samples was not ok.
+    Vectorised: a Python loop over a run's samples (1000 a plant second) took more time than
+    the rest of the report."""
+    n = len(free)
+    idx = np.arange(n)
+    entries = np.flatnonzero(free[1:] & ~free[:-1]) + 1
+    # the near stretch before an entry e begins after the last free sample before e (or at 0)
+    last_free = np.maximum.accumulate(np.where(free, idx, -1))
+    starts = last_free[entries - 1] + 1
+    not_ok = np.concatenate([[0], np.cumsum(~ok)])
+    departures = entries[not_ok[entries] - not_ok[starts] > 0]
+    stops = np.flatnonzero(~free | ok)
+    at = np.searchsorted(stops, departures)
+    ends = np.where(at < len(stops), stops[np.minimum(at, len(stops) - 1)], n)
+    recovered = ends < n
+    recovered[recovered] = ok[ends[recovered]]
+    return departures, ends, recovered
 
 
 def _stiffness_soft_time(imp, k_soft=SOFT_NM_RAD):
@@ -318,9 +329,7 @@ def e_sum_window(states, imp, window):
     window (a mask over imp)."""
     if not states or not imp or not window.any():
         return np.zeros(0)
-    u_win = set(series.field(imp, "utime", np.int64)[window].tolist())
-    u_st = series.field(states, "utime", np.int64)
-    keep = np.fromiter((x in u_win for x in u_st), dtype=bool, count=len(u_st))
+    keep = np.isin(series.field(states, "utime", np.int64), series.field(imp, "utime", np.int64)[window])
     return series.field(states, "e_sum_rad")[keep]
 
 

@@ -69,6 +69,24 @@ def assert_same_log(ref, fast, p):
     return varied
 
 
+def test_the_index_library_is_built_and_frames_the_logs(logs):
+    # without build/lib/liblcmlog_index.so every log would go to read_log: correct, and the
+    # other tests here would pass without testing the fast path
+    assert fastlog.index_library() is not None, f"{fastlog.INDEX_LIBRARY} is missing: run make"
+    by_channel, n = fastlog._frame(logs[3].read_bytes())
+    ref = read_log(logs[3])
+    assert n == ref.n_events
+    assert {ch: len(starts) for ch, (starts, _) in by_channel.items()} == \
+           {ch: c for ch, c in {**ref.counts, **ref.unknown_channels}.items() if c}
+
+
+def test_without_the_index_library_logs_are_read_by_read_log(logs, monkeypatch):
+    monkeypatch.setattr(fastlog, "index_library", lambda: None)
+    fast = read_log_fast(logs[3])
+    assert not any(isinstance(fast.of(ch), Columns) for ch in CHANNELS)
+    assert_same_log(read_log(logs[3]), fast, logs[3])
+
+
 def test_every_message_and_field_is_the_reference_decoders(logs):
     varied = False
     for p in logs:
@@ -114,13 +132,14 @@ def test_broken_logs_give_the_reference_error(logs, tmp_path):
         assert _err(read_log_fast, p) == _err(read_log, p), p
 
 
-SYNC = struct.pack(">I", fastlog.SYNC)
+SYNC_WORD = 0xEDA1DA01   # LCM's event sync word
+SYNC = struct.pack(">I", SYNC_WORD)
 
 
 def _event(i, channel, data):
     """One event as lcm's file provider writes it: header, channel name, payload."""
     ch = channel.encode() if isinstance(channel, str) else channel
-    return struct.pack(">Iqqii", fastlog.SYNC, i, 1000 * i, len(ch), len(data)) + ch + data
+    return struct.pack(">Iqqii", SYNC_WORD, i, 1000 * i, len(ch), len(data)) + ch + data
 
 
 def _log(events):
@@ -155,7 +174,7 @@ def _sync_inside_log(tail=b""):
             out.append(_event(i, "RAW", SYNC + rng.bytes(40)))
         elif k % 10 == 6:   # a fake event over the rest of this payload and the whole next event
             nxt = _event(i + 1, "CUFF_CYCLE", cyc.encode())
-            fake = struct.pack(">Iqqii", fastlog.SYNC, 0, 0, 4, 32 + len(nxt)) + b"FAKE" + bytes(32)
+            fake = struct.pack(">Iqqii", SYNC_WORD, 0, 0, 4, 32 + len(nxt)) + b"FAKE" + bytes(32)
             out += [_event(i, "RAW", fake), nxt]
             i += 1
         i += 1
@@ -171,7 +190,7 @@ def test_sync_word_inside_payloads_frames_as_read_log(tmp_path, tail):
     p = tmp_path / "sync.lcm"
     p.write_bytes(data)
     ref, fast = read_log(p), read_log_fast(p)
-    assert len(fastlog._candidates(data)) > 3 * ref.n_events   # the test has spurious starts
+    assert data.count(SYNC) > 3 * ref.n_events   # the test has spurious starts
     assert isinstance(fast.of("CUFF_ROBOT_STATE"), Columns), "fell back to read_log"
     assert ref.counts["CUFF_ROBOT_STATE"] == 200 and ref.counts["CUFF_CYCLE"] == 20
     assert_same_log(ref, fast, p)

@@ -278,3 +278,46 @@ def test_payload_of_the_wrong_type_is_an_error_at_its_offset(tmp_path):
     r = run_report(p)
     assert r.returncode == 1 and str(p) in r.stderr
     assert f"byte offset {event_starts(p)[1]}" in r.stderr and "event_t" in r.stderr
+
+
+def recovery_loop(free, ok):
+    """Oracle of report.recovery_windows, as the plain loop the report used to run: a departure
+    is a free sample after a near one, with a not-ok sample among the near ones since the last
+    departure; from it, the first sample that is not free or is ok ends it (recovered if ok)."""
+    out, low = [], False
+    for i in range(len(free)):
+        if not free[i]:
+            low = low or not ok[i]
+            continue
+        if i == 0 or free[i - 1] or not low:
+            continue
+        low = False
+        j = i
+        while j < len(free) and free[j] and not ok[j]:
+            j += 1
+        out.append((i, j, bool(j < len(free) and ok[j])))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_recovery_windows_are_the_loops(seed):
+    from telemetry.report import recovery_windows
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 400))
+    # runs of free / near samples and of ok / not-ok ones, of random lengths, so that
+    # departures with and without low samples, recoveries cut by a return and by the end occur
+    free = np.repeat(rng.random(n) < 0.5, rng.integers(1, 30, n))[:n]
+    ok = np.repeat(rng.random(n) < 0.5, rng.integers(1, 30, n))[:n]
+    d, e, r = recovery_windows(free, ok)
+    assert list(zip(d.tolist(), e.tolist(), r.tolist())) == recovery_loop(free, ok)
+
+
+def test_recovery_windows_cover_every_case():
+    from telemetry.report import recovery_windows
+    # near and low, free and recovering, back at once (2 -> 3), near and low, free till the end
+    free = np.array([0, 0, 1, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1], dtype=bool)
+    ok = np.array([1, 0, 0, 1, 1, 0, 1, 0, 0, 0, 1, 0, 0], dtype=bool)
+    d, e, r = recovery_windows(free, ok)
+    # 2: recovered at 3; 7: cut by the near sample 9 (not ok); 11: the run ends first
+    assert (d.tolist(), e.tolist(), r.tolist()) == ([2, 7, 11], [3, 9, 13], [True, False, False])
+    assert recovery_loop(free, ok) == [(2, 3, True), (7, 9, False), (11, 13, False)]
