@@ -29,7 +29,7 @@ $(foreach d,$(DEFERRED),$(eval $(call $(d))))
 
 .PHONY: all deps test lint format test-c test-py test-can test-mcu test-fuzz demo clean help
 
-all: $(GENERATED) $(ALL_PROGRAMS) $(ALL_LIBS)
+all: $(GENERATED) $(ALL_PROGRAMS) $(ALL_LIBS) $(ALL_DATA)
 
 deps:
 	@tools/deps/install

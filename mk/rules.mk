@@ -13,11 +13,13 @@
 #   $(call objs,VARIANT,SRCS)
 #       the object files of SRCS in VARIANT.
 #
-# Generated headers/sources are appended to GENERATED; every object waits for them
+# Files `make` builds that are neither programs nor libraries (e.g. the plant's compiled models)
+# are appended to ALL_DATA. Generated headers/sources are appended to GENERATED; every object waits for them
 # (order-only), and -MMD dependency files track them afterwards.
 
 ALL_PROGRAMS :=
 ALL_LIBS     :=
+ALL_DATA     :=
 UNIT_TESTS   :=
 ALL_OBJS     :=
 GENERATED    :=

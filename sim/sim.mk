@@ -15,6 +15,15 @@ $(SIM_STRIKER): sim/models/gen_model.py | $(PY)
 	@echo "  GEN $@"
 	@$(PY) sim/models/gen_model.py --striker $@
 GENERATED += $(SIM_MODEL) $(SIM_MODEL_BODY) $(SIM_STRIKER)
+# The plant's two models compiled to MuJoCo's binary format (MJB) beside their XML: the plant
+# loads X.mjb for X.xml when it is at least as new (sim/plant/plant_mujoco.c), in 0.02 ms where
+# parsing and compiling the XML took 1-5 ms per model and run.
+SIM_MJB := $(patsubst %.xml,%.mjb,$(SIM_MODEL) $(SIM_MODEL_BODY))
+$(BUILD)/gen/sim/%.mjb: $(BUILD)/gen/sim/%.xml $(BUILD)/bin/model-compile
+	@echo "  MJB $@"
+	@$(BUILD)/bin/model-compile $< $@
+ALL_DATA += $(SIM_MJB)
+$(eval $(call c_program,model-compile,sim/tools/model_compile.c,$(MUJOCO_LIBS)))
 
 # build/gen/stimulus.c: cantools' packers for proto/stimulus.dbc (proto/can.mk makes it).
 # A scenario file's controller sections are host/config's (HOST_CONFIG_SRCS: the key reader
@@ -38,6 +47,7 @@ $(eval $(call c_unit_test,test_sim_sens,tests/unit/sim/test_sens.c $(SIM_SRCS),$
 $(eval $(call c_unit_test,test_sim_stim,tests/unit/sim/test_stim.c $(BUILD)/gen/stimulus_fw.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_body_region,tests/unit/sim/test_body_region.c sim/plant/plant_body.c,$(MUJOCO_LIBS)))
 $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
+$(BUILD)/tests/test_sim_plant: | $(SIM_MJB)   # it checks the plant loads them
 
 # The host's kinematics (host/kin, KIN_SRCS) against MuJoCo: FK to 1e-6 m, gravity.
 ifneq ($(KIN_SRCS),)

@@ -58,6 +58,9 @@ typedef struct {
 /* Load the model (the only heap use: here). NULL on failure with the reason in err. */
 plant *plant_open(const char *model_path, char *err, size_t err_len);
 void plant_close(plant *p);
+/* The file the model in use was loaded from: model_path (or its _body variant), or the .mjb
+ * beside it that `make` compiles from it, when that is at least as new. */
+const char *plant_model_file(const plant *p);
 
 /* Reset to a scenario: robot at q0 at rest, payload, obstacles and their paths, sensor seeds.
  * Returns 0, or -1 with the reason in err (e.g. q0 outside the joint range). */

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "common/xrng.h"
 #include "sim/plant/plant_body.h"
@@ -22,6 +23,7 @@ struct plant {
     mjModel *m_plain, *m_body; /* m_body: loaded at the first reset that needs it */
     mjData *d_plain, *d_body;
     char body_path[512]; /* the model with body-region surrogates: <model>_body.xml */
+    char plain_file[512], body_file[512]; /* the files they were loaded from (.xml or .mjb) */
     plant_body_slot bslot[SCEN_OBST_MAX];
     uint32_t body_mask; /* obstacle slots that are body regions in this scenario */
     int qadr[PLANT_NJ], dofadr[PLANT_NJ], act[PLANT_NJ];
@@ -103,10 +105,37 @@ static int bind(plant *p, const mjModel *m, const char *model_path, char *err, s
     return sens_model_init(&p->sm, m, err, (uint32_t)err_len) ? -1 : 0;
 }
 
+/* The model of an MJCF file X.xml: from X.mjb (model-compile's, built beside it by `make`) when
+ * that is at least as new as the XML and loads, else from the XML. Loading the binary takes
+ * 0.02 ms where parsing and compiling the XML takes 1-5 ms, about 1 % of a campaign sample's
+ * run. The file it came from goes to from[from_len]. */
+static mjModel *load_model(const char *xml_path, char *from, size_t from_len, char *merr,
+                           size_t merr_len)
+{
+    const size_t n = strlen(xml_path);
+    struct stat sx, sb;
+    if (n > 4 && !strcmp(xml_path + n - 4, ".xml") && n < from_len) {
+        snprintf(from, from_len, "%.*s.mjb", (int)(n - 4), xml_path);
+        const int fresh = !stat(xml_path, &sx) && !stat(from, &sb) &&
+                          (sb.st_mtim.tv_sec > sx.st_mtim.tv_sec ||
+                           (sb.st_mtim.tv_sec == sx.st_mtim.tv_sec &&
+                            sb.st_mtim.tv_nsec >= sx.st_mtim.tv_nsec));
+        mjModel *m = fresh ? mj_loadModel(from, NULL) : NULL;
+        if (m) return m;
+    }
+    snprintf(from, from_len, "%s", xml_path);
+    return mj_loadXML(xml_path, NULL, merr, (int)merr_len);
+}
+
+const char *plant_model_file(const plant *p)
+{
+    return p->m == p->m_body ? p->body_file : p->plain_file;
+}
+
 plant *plant_open(const char *model_path, char *err, size_t err_len)
 {
-    char merr[512] = "";
-    mjModel *m = mj_loadXML(model_path, NULL, merr, sizeof merr);
+    char merr[512] = "", from[512];
+    mjModel *m = load_model(model_path, from, sizeof from, merr, sizeof merr);
     if (!m) {
         snprintf(err, err_len, "%s: %s", model_path, merr);
         return NULL;
@@ -118,6 +147,7 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
         return NULL;
     }
     p->m = p->m_plain = m;
+    snprintf(p->plain_file, sizeof p->plain_file, "%s", from);
     if (m->nq != (int)PLANT_NJ || m->nv != (int)PLANT_NJ || m->nu != (int)PLANT_NJ) {
         snprintf(err, err_len, "%s: expected 7 hinge joints and 7 motors, got nq %d nv %d nu %d",
                  model_path, m->nq, m->nv, m->nu);
@@ -166,7 +196,8 @@ static int select_model(plant *p, const scen_scenario *sc, char *err, size_t err
     if (mask) {
         if (!p->m_body) {
             char merr[512] = "";
-            mjModel *mb = mj_loadXML(p->body_path, NULL, merr, sizeof merr);
+            mjModel *mb = load_model(p->body_path, p->body_file, sizeof p->body_file, merr,
+                                     sizeof merr);
             if (!mb) {
                 snprintf(err, err_len, "%s (body-region model): %s", p->body_path, merr);
                 return -1;

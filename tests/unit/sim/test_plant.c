@@ -1,6 +1,7 @@
 /* The plant interface: torque saturation and bad commands are counted, a gravity-compensated
  * arm holds still and its torque sensors read gravity, contact is measured and the external
- * torques equal MuJoCo's contact constraint forces, runs are deterministic bit for bit. */
+ * torques equal MuJoCo's contact constraint forces, runs are deterministic bit for bit, and a
+ * run on the binary model `make` compiles is the run on the XML. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -9,6 +10,11 @@
 #include <stdio.h>
 #include <string.h>
 #include <cmocka.h>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "tests/unit/sim/plant_fixture.h"
 #include "tests/unit/sim/sim_assert.h"
@@ -254,6 +260,99 @@ static void test_deterministic_bit_for_bit(void **state)
     plant_close(q);
 }
 
+static int ends_with(const char *s, const char *tail)
+{
+    const size_t n = strlen(s), k = strlen(tail);
+    return n >= k && !strcmp(s + n - k, tail);
+}
+
+static void copy_file(const char *from, const char *to)
+{
+    FILE *in = fopen(from, "rb"), *out = fopen(to, "wb");
+    assert_non_null(in);
+    assert_non_null(out);
+    char buf[1 << 14];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, in)) > 0) assert_int_equal(fwrite(buf, 1, n, out), n);
+    fclose(in);
+    assert_int_equal(fclose(out), 0);
+}
+
+/* mtime of path set to t_s seconds (since the epoch) */
+static void set_mtime(const char *path, time_t t_s)
+{
+    const struct timespec ts[2] = {{t_s, 0}, {t_s, 0}};
+    assert_int_equal(utimensat(AT_FDCWD, path, ts, 0), 0);
+}
+
+static int warnings;
+static void count_warning(const char *msg)
+{
+    (void)msg;
+    ++warnings;
+}
+
+static const char *open_file_of(const char *xml)
+{
+    static char from[512];
+    plant *q = plant_open(xml, err, sizeof err);
+    assert_non_null(q);
+    snprintf(from, sizeof from, "%s", plant_model_file(q));
+    plant_close(q);
+    return from;
+}
+
+/* The plant loads the MJB that `make` compiles beside each model (build/gen/sim/X.mjb) when it
+ * is at least as new as the XML, the XML otherwise or when the MJB does not load; a run on the
+ * binary model is the run on the XML to the bit. */
+static void test_binary_model_is_the_xml_bit_for_bit(void **state)
+{
+    (void)state;
+    load(p, "sim/scenarios/free_motion.ini");
+    assert_true(ends_with(plant_model_file(p), "build/gen/sim/iiwa7_cuffs.mjb"));
+    load(p, "sim/scenarios/impact_hand.ini"); /* a body region: the surrogates' model */
+    assert_true(ends_with(plant_model_file(p), "build/gen/sim/iiwa7_cuffs_body.mjb"));
+
+    char dir[] = "/tmp/plant-mjb-XXXXXX", xml[64], mjb[64];
+    assert_non_null(mkdtemp(dir));
+    snprintf(xml, sizeof xml, "%s/m.xml", dir);
+    snprintf(mjb, sizeof mjb, "%s/m.mjb", dir);
+    copy_file(MODEL, xml);
+    assert_string_equal(open_file_of(xml), xml); /* no MJB beside it */
+    plant *q = plant_open(xml, err, sizeof err);
+    assert_non_null(q);
+    static sens_data sa, sb;
+    plant_state a, b;
+    run_scenario(p, 5, 3000, &a, &sa);
+    run_scenario(q, 5, 3000, &b, &sb);
+    assert_true(ends_with(plant_model_file(p), ".mjb"));
+    assert_string_equal(plant_model_file(q), xml);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_memory_equal(&sa, &sb, sizeof sa);
+    plant_close(q);
+
+    copy_file("build/gen/sim/iiwa7_cuffs.mjb", mjb);
+    set_mtime(xml, 2000000000);
+    set_mtime(mjb, 2000000000 - 1); /* older than the XML: stale, not used */
+    assert_string_equal(open_file_of(xml), xml);
+    set_mtime(mjb, 2000000000); /* as new: used */
+    assert_string_equal(open_file_of(xml), mjb);
+    FILE *f = fopen(mjb, "wb"); /* not a model: MuJoCo warns, the XML is loaded */
+    assert_non_null(f);
+    fputs("not a MuJoCo binary model", f);
+    fclose(f);
+    set_mtime(mjb, 2000000001);
+    void (*was)(const char *) = mju_user_warning;
+    mju_user_warning = count_warning;
+    warnings = 0;
+    assert_string_equal(open_file_of(xml), xml);
+    mju_user_warning = was;
+    assert_true(warnings > 0);
+    assert_int_equal(remove(mjb), 0);
+    assert_int_equal(remove(xml), 0);
+    assert_int_equal(rmdir(dir), 0);
+}
+
 /* The contact cull skips MuJoCo's collision pass only where no contact can come of it: with
  * it and without it, every step of a run with contacts (impact) and of one with a moving
  * obstacle is the same to the bit, and it did skip. */
@@ -322,6 +421,7 @@ int main(void)
         cmocka_unit_test(test_softer_obstacle_lower_peak),
         cmocka_unit_test(test_deterministic_bit_for_bit),
         cmocka_unit_test(test_contact_cull_changes_nothing),
+        cmocka_unit_test(test_binary_model_is_the_xml_bit_for_bit),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
