@@ -5,16 +5,20 @@ event (a truncated last event, garbage, a bad header); it also skips silently ov
 next sync word. So every event's framing is checked here: the reader must have consumed exactly
 one event header (28 bytes: sync word, event number, timestamp, two lengths) plus the channel
 name and the payload, and the end must be the end of the file. Anything else is a LogError that
-names the file and the byte offset of the first event that could not be read.
+names the file and the byte offset of the first event that could not be read. Before lcm reads
+an event, its header's lengths are checked against the bytes left in the file: lcm's reader
+crashes the process (SIGSEGV) on a data length near 2^31, so such a log is a LogError here.
 """
 import dataclasses
 import os
+import struct
 
 import lcm
 
 from .channels import CHANNELS
 
 EVENT_HEADER_BYTES = 28  # int32 sync, int64 event number, int64 timestamp, int32 channel len, int32 data len
+SYNC_BYTES = b"\xed\xa1\xda\x01"
 
 
 class LogError(Exception):
@@ -39,6 +43,23 @@ class Log:
         return self.messages.get(channel, [])
 
 
+def _check_lengths(raw, path, start, size):
+    """LogError if the bytes at start (where an event must begin) are not an event header (lcm
+    would skip them to the next sync word) or give a channel or data length that is negative
+    or runs past the end of the file; a header cut short is left to lcm's reader."""
+    raw.seek(start)
+    h = raw.read(EVENT_HEADER_BYTES)
+    if len(h) >= 4 and h[:4] != SYNC_BYTES:
+        raise LogError(path, start, "bytes that are not an LCM event (no sync word where an event must begin)")
+    if len(h) < EVENT_HEADER_BYTES:
+        return
+    clen, dlen = struct.unpack_from(">ii", h, 20)
+    left = size - start - EVENT_HEADER_BYTES
+    if clen < 0 or dlen < 0 or clen + dlen > left:
+        raise LogError(path, start, f"truncated or corrupt log: the event here gives a {clen}-byte channel "
+                                    f"name and a {dlen}-byte payload, and {left} bytes follow its header")
+
+
 def read_log(path, channels=None):
     """Decode the events of the log at path; raise LogError on anything malformed.
 
@@ -58,11 +79,13 @@ def read_log(path, channels=None):
     counts = {ch: 0 for ch in CHANNELS}
     unknown = {}
     n_events = 0
+    raw = open(path, "rb")   # the headers, checked before lcm reads each event
     try:
         size = ev_log.size()
         # The event count is bounded by the file size (every event takes at least a header).
         for _ in range(size // EVENT_HEADER_BYTES + 1):
             start = ev_log.tell()
+            _check_lengths(raw, path, start, size)
             ev = ev_log.read_next_event()
             if ev is None:
                 if start != size:
@@ -95,6 +118,7 @@ def read_log(path, channels=None):
             raise AssertionError("event loop exceeded its bound")  # each event is >= 28 bytes
     finally:
         ev_log.close()
+        raw.close()
     if n_events == 0:
         raise LogError(path, 0, "contains no LCM events")
     if not any(counts.values()):

@@ -321,3 +321,17 @@ def test_recovery_windows_cover_every_case():
     # 2: recovered at 3; 7: cut by the near sample 9 (not ok); 11: the run ends first
     assert (d.tolist(), e.tolist(), r.tolist()) == ([2, 7, 11], [3, 9, 13], [True, False, False])
     assert recovery_loop(free, ok) == [(2, 3, True), (7, 9, False), (11, 13, False)]
+
+
+@pytest.mark.parametrize("dlen", [2**31 - 1, 2**31 - 1000, -5])
+def test_absurd_data_length_is_an_error_not_a_crash(variable_run, tmp_path, dlen):
+    # lcm's own reader dies of SIGSEGV on a data length near 2^31: read_log checks the header first
+    path, _, _ = variable_run
+    data = bytearray(path.read_bytes())
+    at = event_starts(path)[50]
+    data[at + 24:at + 28] = dlen.to_bytes(4, "big", signed=True)
+    bad = tmp_path / "absurd.lcm"
+    bad.write_bytes(bytes(data))
+    r = run_report(bad)
+    assert r.returncode == 1 and r.stdout == "", r.stderr
+    assert f"{bad} at byte offset {at}: truncated or corrupt log" in r.stderr and f"{dlen}-byte payload" in r.stderr
