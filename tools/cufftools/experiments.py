@@ -277,6 +277,7 @@ def main(argv=None):
           ""] + body_claims + [
           "", "## Safe configuration: raising m_c (the paper) or lowering m_u (SIL lockstep)", "",
           f"{safecfg_table.FIG7}: the forearm swings to 0.06 m from a person's upper arm (no contact); "
+          f"{safecfg_table.EFFMASS}: the same kind of swing at a pose searched for room to lower m_u (no contact); "
           f"{safecfg_table.IMPACT}: the tool hits a hand. m_c / m_u near: while the obstacle is closer than "
           "0.1 m; Fig. 7: figures/fig7_manipulability.png.", ""] + sc_table + [""] + sc_claims + [
           "", "## Stiffness guard: energy tank or Kronander & Billard's bound (SIL lockstep)", "",

@@ -1,13 +1,15 @@
 """make demo's safe-configuration comparison (issue 14): Fig. 7 as the paper means it and its
 effective-mass successor, in SIL lockstep.
 
-Two scenarios x three settings: safe configuration off, on raising the directional
+Three scenarios x three settings: safe configuration off, on raising the directional
 manipulability m_c (the paper's (12), `safecfg_objective = manipulability`), on lowering the
 effective mass m_u at the anticipated contact (`effective_mass`, the paper's future work).
   swing_safecfg  the arm swings its forearm to 0.06 m from a person's upper arm (no contact):
                  m_c and m_u near the obstacle (tools/report m_c_near_mean,
                  effective_mass_kg.near_mean: while closer than 0.1 m), m_c at |s| = 0.3, 0.2,
                  0.1 m (m_c_by_distance), the free-motion accuracy e_rms and the task error
+  swing_effmass  the same kind of swing at a pose searched for room to LOWER m_u (no contact):
+                 m_u near the obstacle and the free-motion accuracy
   impact_hand    the tool hits a hand (contact): m_u at the first contact and the peak force
 The expected outcomes of the issue are checked in claims().
 """
@@ -16,8 +18,8 @@ from . import mdtable
 _f = mdtable.fmt
 
 
-FIG7, IMPACT = "swing_safecfg", "impact_hand"
-SCENARIOS = (FIG7, IMPACT)
+FIG7, EFFMASS, IMPACT = "swing_safecfg", "swing_effmass", "impact_hand"
+SCENARIOS = (FIG7, EFFMASS, IMPACT)
 SETTINGS = {
     "off": ("controller.safecfg=off",),
     "manipulability": ("controller.safecfg=on", "controller.safecfg_objective=manipulability"),
@@ -87,11 +89,19 @@ def claims(rows):
                     c is not None and c <= E_RMS_COST_MAX,
                     f"{_f(man['e_rms_free_rad'])} vs {_f(off['e_rms_free_rad'])} rad ({'-' if c is None else f'{c:.2f}x'}); "
                     f"task error rms {_f(man['task_err_rms_mm'])} vs {_f(off['task_err_rms_mm'])} mm"))
-    for scen, key, what in ((FIG7, "m_u_near_kg", "near the obstacle"), (IMPACT, "m_u_contact_kg", "at the first contact")):
+    for scen, key, what in ((FIG7, "m_u_near_kg", "near the obstacle"), (EFFMASS, "m_u_near_kg", "near the obstacle"),
+                            (IMPACT, "m_u_contact_kg", "at the first contact")):
         o, e = by.get((scen, "off")), by.get((scen, "effective_mass"))
         if o and e:
             r = _ratio(e[key], o[key])
             out.append((f"{scen}: lowering m_u, m_u {what} is at least {M_U_DROP_MIN:.0%} lower than off",
                         r is not None and r <= 1 - M_U_DROP_MIN,
                         f"{_f(e[key])} vs {_f(o[key])} kg ({'-' if r is None else f'{100 * (r - 1):+.1f} %'})"))
+            if scen == EFFMASS:
+                c = _ratio(e["e_rms_free_rad"], o["e_rms_free_rad"])
+                out.append((f"{scen}: ... and e_rms in free motion at most {E_RMS_COST_MAX - 1:.0%} worse, no contact",
+                            c is not None and c <= E_RMS_COST_MAX and e["peak_n"] == 0.0,
+                            f"{_f(e['e_rms_free_rad'])} vs {_f(o['e_rms_free_rad'])} rad ({'-' if c is None else f'{c:.2f}x'}); "
+                            f"task error rms {_f(e['task_err_rms_mm'])} vs {_f(o['task_err_rms_mm'])} mm; "
+                            f"peak force {_f(e['peak_n'])} N"))
     return out

@@ -24,7 +24,9 @@ Re-recorded for issue 15: impedance_t gained stability and k_work_j, the setting
 impedance_stability; only CUFF_IMPEDANCE and CUFF_RUN differed, in every scenario (the default
 stability, tank, is the code as before: CUFF_ROBOT_STATE, the torques, matched everywhere); and
 again when it gained schedule, closing_m_s and ttc_s (the same two channels, the default schedule,
-distance, being the code as before); passing_obstacle and fast_obstacle are new.
+distance, being the code as before); passing_obstacle and fast_obstacle are new. swing_effmass
+(issue 14 item 4, the effective-mass objective's scenario) is new, recorded without re-recording
+any other.
 
 To re-record after an intended change of behaviour (and say so in the commit):
   build/bin/robot-host --sil --scenario sim/scenarios/S.ini --quiet --lcm file://L?mode=w

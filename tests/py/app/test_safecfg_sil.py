@@ -6,9 +6,13 @@ elbow's self-motion room to raise m_c) and the effective-mass objective.
     worse and the flange no farther from the task (task error rms) than off;
   - the control case approach_safecfg: at its symmetric pose m_c is already at a maximum along
     the self-motion, so the term changes m_c by less than 3 %;
-  - lowering m_u (effective_mass): m_u near the obstacle lower than off (by a few per cent at
-    the default gain: the issue's 10 % needs gains that cost accuracy, see docs/kinematics.md),
-    m_c still logged, free-motion accuracy kept.
+  - lowering m_u (effective_mass): on swing_safecfg, m_u near the obstacle lower than off (by a
+    few per cent at the default gain: that pose was searched for m_c, see docs/kinematics.md),
+    m_c still logged, free-motion accuracy kept;
+  - on swing_effmass (a pose searched for room to lower m_u), at the default gains: m_u near the
+    obstacle at least 10 % lower than off (issue 14 item 4), e_rms in free motion at most 20 %
+    worse, no contact; raising m_c there leaves m_u within a few per cent, so the drop is the
+    effective-mass objective's.
 """
 import pytest
 
@@ -69,3 +73,35 @@ def test_lowering_m_u(swing):
     assert on["effective_mass_kg"]["near_mean"] < off["effective_mass_kg"]["near_mean"]
     assert on["m_c_near_mean"] is not None                  # m_c stays in the telemetry
     assert on["e_sum_rms_free_rad"] <= 1.2 * off["e_sum_rms_free_rad"]
+
+
+@pytest.fixture(scope="module")
+def swing_effmass(tmp_path_factory):
+    d = tmp_path_factory.mktemp("effmass")
+    out = {}
+    for name, sets in (("off", OFF), ("m_c", RAISE_M_C), ("m_u", LOWER_M_U)):
+        log = d / f"effmass-{name}.lcmlog"
+        r = run_sil(log, "swing_effmass", *sets)
+        assert r.returncode == 0, r.stderr
+        out[name] = report(log)
+    return out
+
+
+def test_lowering_m_u_by_ten_percent_where_the_pose_leaves_room(swing_effmass):
+    off, on = swing_effmass["off"], swing_effmass["m_u"]
+    assert off["effective_mass_kg"]["near_mean"] is not None
+    assert on["effective_mass_kg"]["near_mean"] <= 0.9 * off["effective_mass_kg"]["near_mean"]
+    assert off["peak_contact_force_n"] == 0.0 and on["peak_contact_force_n"] == 0.0  # pre-impact only
+    assert on["effective_mass_kg"]["at_first_contact"] is None
+
+
+def test_lowering_m_u_costs_no_free_motion_accuracy(swing_effmass):
+    off, on = swing_effmass["off"], swing_effmass["m_u"]
+    assert on["free_samples"] > 5000 and off["free_samples"] > 5000    # a real free-motion phase
+    assert on["e_sum_rms_free_rad"] <= 1.2 * off["e_sum_rms_free_rad"]
+
+
+def test_the_drop_is_the_effective_mass_objectives(swing_effmass):
+    # raising m_c at the same pose barely moves m_u: the drop is not the scenario's alone
+    off, m_c = swing_effmass["off"], swing_effmass["m_c"]
+    assert m_c["effective_mass_kg"]["near_mean"] > 0.95 * off["effective_mass_kg"]["near_mean"]
