@@ -171,7 +171,7 @@ def run_sample(task):
             from telemetry.logread import LogError
             from telemetry.report import build_report
             try:
-                rep = build_report(read_log_fast(log))
+                rep = build_report(read_log_fast(log, mapped=True))   # our own file: mapped
                 rep.pop("log", None)   # a temporary path: not part of the result
                 out["report"] = json.loads(json.dumps(rep, allow_nan=False))
             except LogError as e:

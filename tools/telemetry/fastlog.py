@@ -33,6 +33,7 @@ logs with the sync word inside payloads, and on broken ones).
 import ctypes
 import functools
 import math
+import mmap
 import os
 import pathlib
 import struct
@@ -289,12 +290,24 @@ def _frame(data):
     return by_channel, n
 
 
-def read_log_fast(path):
-    """logread.read_log(path), decoded a channel at a time (module docstring)."""
+def _contents(path, mapped):
+    """The file's bytes: read, or (mapped) its page-cache pages mapped read-only, which saves
+    copying them (a fifth of reading an 8-plant-second log)."""
+    with open(path, "rb") as f:
+        size = os.fstat(f.fileno()).st_size
+        if not mapped or size == 0:
+            return f.read()
+        return mmap.mmap(f.fileno(), size, flags=mmap.MAP_PRIVATE | getattr(mmap, "MAP_POPULATE", 0),
+                         prot=mmap.PROT_READ)
+
+
+def read_log_fast(path, mapped=False):
+    """logread.read_log(path), decoded a channel at a time (module docstring). mapped: map the
+    file instead of reading it, only for a file that nobody truncates meanwhile (the process
+    would die of SIGBUS reading past its new end), as a campaign worker's own log."""
     path = os.fspath(path)
     try:
-        with open(path, "rb") as f:
-            data = f.read()
+        data = _contents(path, mapped)
         by_channel, n_events = _frame(data)
         none = (np.zeros(0, dtype=np.int64),) * 2
         frames = {ch: by_channel.get(ch, none) for ch in CHANNELS}

@@ -87,6 +87,17 @@ def test_without_the_index_library_logs_are_read_by_read_log(logs, monkeypatch):
     assert_same_log(read_log(logs[3]), fast, logs[3])
 
 
+def test_a_mapped_file_reads_the_same(logs, tmp_path):
+    # campaign workers map their own logs instead of reading them (no copy)
+    for p in logs:
+        fast = read_log_fast(p, mapped=True)
+        assert isinstance(fast.of("CUFF_ROBOT_STATE"), Columns), "fell back to read_log"
+        assert_same_log(read_log(p), fast, p)
+    empty = tmp_path / "empty.lcm"
+    empty.write_bytes(b"")
+    assert _err(lambda q: read_log_fast(q, mapped=True), empty) == _err(read_log, empty)
+
+
 def test_every_message_and_field_is_the_reference_decoders(logs):
     varied = False
     for p in logs:
