@@ -109,13 +109,20 @@ static int bind(plant *p, const mjModel *m, const char *model_path, char *err, s
  * that is at least as new as the XML and loads, else from the XML. Loading the binary takes
  * 0.02 ms where parsing and compiling the XML takes 1-5 ms, about 1 % of a campaign sample's
  * run. The file it came from goes to from[from_len]. */
+/* The length of path without its ".xml", or of all of it when it has none. */
+static int xml_stem_len(const char *path)
+{
+    const size_t n = strlen(path);
+    return n > 4 && !strcmp(path + n - 4, ".xml") ? (int)(n - 4) : (int)n;
+}
+
 static mjModel *load_model(const char *xml_path, char *from, size_t from_len, char *merr,
                            size_t merr_len)
 {
-    const size_t n = strlen(xml_path);
+    const int stem = xml_stem_len(xml_path);
     struct stat sx, sb;
-    if (n > 4 && !strcmp(xml_path + n - 4, ".xml") && n < from_len) {
-        snprintf(from, from_len, "%.*s.mjb", (int)(n - 4), xml_path);
+    if (xml_path[stem] != '\0' && strlen(xml_path) < from_len) {
+        snprintf(from, from_len, "%.*s.mjb", stem, xml_path);
         const int fresh = !stat(xml_path, &sx) && !stat(from, &sb) &&
                           (sb.st_mtim.tv_sec > sx.st_mtim.tv_sec ||
                            (sb.st_mtim.tv_sec == sx.st_mtim.tv_sec &&
@@ -164,9 +171,8 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
     }
     scen_defaults(&p->sc);
     p->cull_on = 1;
-    const size_t n = strlen(model_path);
-    const int cut = n > 4 && !strcmp(model_path + n - 4, ".xml") ? (int)(n - 4) : (int)n;
-    snprintf(p->body_path, sizeof p->body_path, "%.*s_body.xml", cut, model_path);
+    snprintf(p->body_path, sizeof p->body_path, "%.*s_body.xml", xml_stem_len(model_path),
+             model_path);
     return p;
 fail:
     mj_deleteData(p->d_plain);

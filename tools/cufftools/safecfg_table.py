@@ -74,6 +74,17 @@ def _ratio(a, b):
     return None if a is None or b is None or b == 0 else a / b
 
 
+def _e_rms_claim(scen, on, off, no_contact=False):
+    """The claim that a setting's free-motion accuracy e_rms is at most E_RMS_COST_MAX x off's
+    (and, with no_contact, that it touched nothing)."""
+    c = _ratio(on["e_rms_free_rad"], off["e_rms_free_rad"])
+    detail = (f"{_f(on['e_rms_free_rad'])} vs {_f(off['e_rms_free_rad'])} rad ({'-' if c is None else f'{c:.2f}x'}); "
+              f"task error rms {_f(on['task_err_rms_mm'])} vs {_f(off['task_err_rms_mm'])} mm")
+    return (f"{scen}: ... and e_rms in free motion at most {E_RMS_COST_MAX - 1:.0%} worse{', no contact' if no_contact else ''}",
+            c is not None and c <= E_RMS_COST_MAX and (not no_contact or on["peak_n"] == 0.0),
+            detail + (f"; peak force {_f(on['peak_n'])} N" if no_contact else ""))
+
+
 def claims(rows):
     """The issue's expected outcomes: (name, holds, detail)."""
     by = {(r["scenario"], r["safecfg"]): r for r in rows}
@@ -84,11 +95,7 @@ def claims(rows):
         out.append((f"{FIG7}: raising m_c, m_c near the obstacle is at least {M_C_GAIN_MIN - 1:.0%} higher than off (Fig. 7)",
                     g is not None and g >= M_C_GAIN_MIN,
                     f"{_f(man['m_c_near'])} vs {_f(off['m_c_near'])} ({'-' if g is None else f'{100 * (g - 1):+.1f} %'})"))
-        c = _ratio(man["e_rms_free_rad"], off["e_rms_free_rad"])
-        out.append((f"{FIG7}: ... and e_rms in free motion at most {E_RMS_COST_MAX - 1:.0%} worse",
-                    c is not None and c <= E_RMS_COST_MAX,
-                    f"{_f(man['e_rms_free_rad'])} vs {_f(off['e_rms_free_rad'])} rad ({'-' if c is None else f'{c:.2f}x'}); "
-                    f"task error rms {_f(man['task_err_rms_mm'])} vs {_f(off['task_err_rms_mm'])} mm"))
+        out.append(_e_rms_claim(FIG7, man, off))
     for scen, key, what in ((FIG7, "m_u_near_kg", "near the obstacle"), (EFFMASS, "m_u_near_kg", "near the obstacle"),
                             (IMPACT, "m_u_contact_kg", "at the first contact")):
         o, e = by.get((scen, "off")), by.get((scen, "effective_mass"))
@@ -98,10 +105,5 @@ def claims(rows):
                         r is not None and r <= 1 - M_U_DROP_MIN,
                         f"{_f(e[key])} vs {_f(o[key])} kg ({'-' if r is None else f'{100 * (r - 1):+.1f} %'})"))
             if scen == EFFMASS:
-                c = _ratio(e["e_rms_free_rad"], o["e_rms_free_rad"])
-                out.append((f"{scen}: ... and e_rms in free motion at most {E_RMS_COST_MAX - 1:.0%} worse, no contact",
-                            c is not None and c <= E_RMS_COST_MAX and e["peak_n"] == 0.0,
-                            f"{_f(e['e_rms_free_rad'])} vs {_f(o['e_rms_free_rad'])} rad ({'-' if c is None else f'{c:.2f}x'}); "
-                            f"task error rms {_f(e['task_err_rms_mm'])} vs {_f(o['task_err_rms_mm'])} mm; "
-                            f"peak force {_f(e['peak_n'])} N"))
+                out.append(_e_rms_claim(scen, e, o, no_contact=True))
     return out

@@ -73,13 +73,13 @@ def read_log(path, channels=None):
         raise LogError(path, None, "no such file")
     try:
         ev_log = lcm.EventLog(path, "r")
+        raw = open(path, "rb")   # the headers, checked before lcm reads each event
     except (IOError, OSError, ValueError) as exc:
         raise LogError(path, None, f"cannot open as an LCM log: {exc}") from exc
     messages = {ch: [] for ch in CHANNELS}
     counts = {ch: 0 for ch in CHANNELS}
     unknown = {}
     n_events = 0
-    raw = open(path, "rb")   # the headers, checked before lcm reads each event
     try:
         size = ev_log.size()
         # The event count is bounded by the file size (every event takes at least a header).

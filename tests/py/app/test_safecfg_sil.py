@@ -23,16 +23,22 @@ RAISE_M_C = ("controller.safecfg=on", "controller.safecfg_objective=manipulabili
 LOWER_M_U = ("controller.safecfg=on", "controller.safecfg_objective=effective_mass")
 
 
-@pytest.fixture(scope="module")
-def swing(tmp_path_factory):
-    d = tmp_path_factory.mktemp("safecfg")
+def three_settings(tmp_path_factory, scenario):
+    """{off, m_c, m_u: the report} of scenario with safe configuration off, raising m_c and
+    lowering m_u."""
+    d = tmp_path_factory.mktemp(scenario)
     out = {}
     for name, sets in (("off", OFF), ("m_c", RAISE_M_C), ("m_u", LOWER_M_U)):
-        log = d / f"swing-{name}.lcmlog"
-        r = run_sil(log, "swing_safecfg", *sets)
+        log = d / f"{scenario}-{name}.lcmlog"
+        r = run_sil(log, scenario, *sets)
         assert r.returncode == 0, r.stderr
         out[name] = report(log)
     return out
+
+
+@pytest.fixture(scope="module")
+def swing(tmp_path_factory):
+    return three_settings(tmp_path_factory, "swing_safecfg")
 
 
 def test_raising_m_c_near_the_obstacle(swing):
@@ -77,14 +83,7 @@ def test_lowering_m_u(swing):
 
 @pytest.fixture(scope="module")
 def swing_effmass(tmp_path_factory):
-    d = tmp_path_factory.mktemp("effmass")
-    out = {}
-    for name, sets in (("off", OFF), ("m_c", RAISE_M_C), ("m_u", LOWER_M_U)):
-        log = d / f"effmass-{name}.lcmlog"
-        r = run_sil(log, "swing_effmass", *sets)
-        assert r.returncode == 0, r.stderr
-        out[name] = report(log)
-    return out
+    return three_settings(tmp_path_factory, "swing_effmass")
 
 
 def test_lowering_m_u_by_ten_percent_where_the_pose_leaves_room(swing_effmass):
