@@ -80,11 +80,15 @@ def sha256_file(path):
 
 def build_sha256(robot_host, root=None):
     """sha256 over what a run depends on besides its scenario: the robot-host binary and the
-    MuJoCo models it loads (build/gen/sim/*.xml, generated beside it but not linked into it,
-    so a changed model does not change the binary)."""
+    MuJoCo models it may load (build/gen/sim/: each X.xml and the X.mjb compiled from it, which
+    the plant loads instead when it is at least as new, docs/plant.md). The models are generated
+    beside the binary, not linked into it, so a changed model does not change the binary; and an
+    .mjb holds the model as the MuJoCo that compiled it laid it out, so it also tells two
+    workers' MuJoCo builds apart where their XML is the same."""
     root = root or ROOT
     h = hashlib.sha256(sha256_file(resolve(robot_host, root)).encode())
-    for m in sorted((root / "build" / "gen" / "sim").glob("*.xml")):
+    models = root / "build" / "gen" / "sim"
+    for m in sorted([*models.glob("*.xml"), *models.glob("*.mjb")]):
         h.update(f"\0{m.name}\0{sha256_file(m)}".encode())
     return h.hexdigest()
 

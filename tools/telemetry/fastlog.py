@@ -30,6 +30,7 @@ read_log, whose LogError names the file and offset as always. So read_log_fast(p
 read_log(p) for every log, only faster for good ones (the tests compare both on real logs, on
 logs with the sync word inside payloads, and on broken ones).
 """
+import collections
 import ctypes
 import functools
 import math
@@ -41,7 +42,7 @@ import struct
 import numpy as np
 
 from .channels import CHANNELS
-from .logread import EVENT_HEADER_BYTES, Log, read_log
+from .logread import Log, read_log
 
 # build/lib/liblcmlog_index.so of this checkout (tools/telemetry/lcmlog_index.c)
 INDEX_LIBRARY = pathlib.Path(__file__).resolve().parents[2] / "build" / "lib" / "liblcmlog_index.so"
@@ -246,36 +247,40 @@ class _Channels(ctypes.Structure):   # lcmlog_index.h: lli_channels
                 ("name_len", ctypes.c_void_p)]
 
 
+_IndexLibrary = collections.namedtuple("_IndexLibrary", "index max_events")
+
+
 @functools.cache
 def index_library():
-    """lli_index from build/lib/liblcmlog_index.so (built by `make`), or None when it is not
-    built: then read_log_fast is read_log."""
+    """lli_index and lli_max_events from build/lib/liblcmlog_index.so (built by `make`), or None
+    when it is not built: then read_log_fast is read_log."""
     try:
         lib = ctypes.CDLL(str(INDEX_LIBRARY))
     except OSError:
         return None
-    fn = lib.lli_index
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_int64, ctypes.POINTER(_Events), ctypes.POINTER(_Channels),
-                   ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int32)]
-    fn.restype = ctypes.c_int
-    return fn
+    index, max_events = lib.lli_index, lib.lli_max_events
+    index.argtypes = [ctypes.c_void_p, ctypes.c_int64, ctypes.POINTER(_Events), ctypes.POINTER(_Channels),
+                      ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int32)]
+    index.restype = ctypes.c_int
+    max_events.argtypes, max_events.restype = [ctypes.c_int64], ctypes.c_int64
+    return _IndexLibrary(index, max_events)
 
 
 def _frame(data):
     """The events of data: {channel: (payload offsets, payload lengths)} in log order, and the
     number of events; _Irregular where the framing is not exactly LCM's (read_log then says
     where) or the index library is not built."""
-    index = index_library()
-    if index is None:
+    lib = index_library()
+    if lib is None:
         raise _Irregular
     buf = np.frombuffer(data, np.uint8)
-    m = len(data) // (EVENT_HEADER_BYTES + 1) + 1   # LLI_MAX_EVENTS: enough for any log
+    m = lib.max_events(len(data))
     off, lens, chan = np.empty(m, np.int64), np.empty(m, np.int32), np.empty(m, np.int32)
     name_off, name_len = np.empty(MAX_CHANNELS, np.int64), np.empty(MAX_CHANNELS, np.int32)
     ev = _Events(m, off.ctypes.data, lens.ctypes.data, chan.ctypes.data)
     ch = _Channels(MAX_CHANNELS, name_off.ctypes.data, name_len.ctypes.data)
     n, nch = ctypes.c_int64(), ctypes.c_int32()
-    if index(buf.ctypes.data, len(data), ctypes.byref(ev), ctypes.byref(ch), ctypes.byref(n), ctypes.byref(nch)):
+    if lib.index(buf.ctypes.data, len(data), ctypes.byref(ev), ctypes.byref(ch), ctypes.byref(n), ctypes.byref(nch)):
         raise _Irregular   # irregular, or more than MAX_CHANNELS channels
     n, nch = n.value, nch.value
     off, lens, chan = off[:n], lens[:n], chan[:n]

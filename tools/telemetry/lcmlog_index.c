@@ -27,6 +27,11 @@ static int32_t channel_of(const uint8_t *log, int64_t off, int32_t len, lli_chan
     return (*n)++;
 }
 
+int64_t lli_max_events(int64_t size)
+{
+    return size / (LLI_HEADER_BYTES + 1) + 1;
+}
+
 lli_status lli_index(const uint8_t *log, int64_t size, lli_events *ev, lli_channels *ch,
                      int64_t *n_events, int32_t *n_channels)
 {

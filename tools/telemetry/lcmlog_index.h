@@ -21,10 +21,6 @@
 #define LLI_SYNC         0xEDA1DA01u
 #define LLI_CHANNEL_MAX  999 /* the longest channel name lcm's reader accepts */
 
-/* The most events a log of `size` bytes can hold (each is at least a header and a
- * one-byte channel name): arrays of this many entries always suffice. */
-#define LLI_MAX_EVENTS(size) ((size) / (LLI_HEADER_BYTES + 1) + 1)
-
 typedef enum {
     LLI_OK = 0,
     LLI_IRREGULAR = 1,         /* not exactly LCM's framing (or an empty buffer) */
@@ -48,6 +44,11 @@ typedef struct {
     int64_t *name_off;
     int32_t *name_len;
 } lli_channels;
+
+/* The most events a log of `size` bytes can hold (each is at least a header and a one-byte
+ * channel name): event arrays of this many entries always suffice. A function, not a macro,
+ * so that callers through ctypes size their arrays by the same rule. */
+int64_t lli_max_events(int64_t size);
 
 /* Walks log[0, size); on LLI_OK, *n_events events and *n_channels channels are filled in. */
 lli_status lli_index(const uint8_t *log, int64_t size, lli_events *ev, lli_channels *ch,

@@ -161,7 +161,8 @@ def test_a_worker_with_another_build_refuses_the_sample(tmp_path):
 
 
 def test_the_cache_key_covers_the_build_and_the_scenario(tmp_path, monkeypatch):
-    """Another robot-host, another model beside it or another scenario content: other keys."""
+    """Another robot-host, another model beside it (the XML or the .mjb the plant loads in its
+    place) or another scenario content: other keys."""
     from cufftools import campaign, campaign_worker
     from cufftools.campaign_spec import load
     camp = load(small_campaign(tmp_path, samples=2))
@@ -171,7 +172,8 @@ def test_the_cache_key_covers_the_build_and_the_scenario(tmp_path, monkeypatch):
     base = keys()
     assert len(set(base)) == 2 and keys() == base
     real = campaign_worker.sha256_file
-    for changed in ("build/bin/robot-host", "build/gen/sim/iiwa7_cuffs.xml", "sim/scenarios/approach.ini"):
+    for changed in ("build/bin/robot-host", "build/gen/sim/iiwa7_cuffs.xml", "build/gen/sim/iiwa7_cuffs_body.mjb",
+                    "sim/scenarios/approach.ini"):
         def fake(p, c=changed):
             return "x" * 64 if str(p).endswith(c) else real(p)
         with monkeypatch.context() as m:

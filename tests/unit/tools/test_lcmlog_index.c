@@ -178,7 +178,7 @@ static void test_max_events_bounds_the_smallest_events(void **st)
     logbuf l = {.n = 0};
     while (l.n + LLI_HEADER_BYTES + 1 <= 1000) add(&l, "C", NULL, 0); /* 29-byte events */
     result r;
-    const int64_t bound = LLI_MAX_EVENTS(l.n);
+    const int64_t bound = lli_max_events(l.n);
     assert_true(bound <= EV_MAX);
     assert_int_equal(index_log(l.b, l.n, bound, &r), LLI_OK);
     assert_true(r.n_events <= bound);
