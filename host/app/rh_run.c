@@ -139,8 +139,11 @@ static void supervise(rh_run *r, uint64_t t_us)
 void rh_run_cycle(rh_run *r, uint64_t k)
 {
     const uint64_t t_us = k * WORLD_DT_US;
-    /* 1. pacing: sleep (then spin, with a margin) to the slot's start; missed slots re-anchor */
-    uint64_t start = app_mono_us(), sched_us = 0;
+    /* 1. pacing: sleep (then spin, with a margin) to the slot's start; missed slots re-anchor.
+     * t_ns: the phase boundaries (stats.h), on the clock every other stamp here reads
+     * (mono_clock.h: app_mono_us is app_mono_ns / 1000), so each instant is read once. */
+    uint64_t t_ns[APP_PHASES + 1];
+    uint64_t start, sched_us = 0;
     float jitter_us = 0.0f;
     if (r->set.realtime) {
         const rt_wake wk = rt_pace_wait(&r->pace, &r->pace_set, &rt_clock_monotonic);
@@ -148,11 +151,13 @@ void rh_run_cycle(rh_run *r, uint64_t k)
         sched_us = wk.sched_ns / 1000u;
         jitter_us = (float)wk.jitter_us;
         r->stats.missed_slots += wk.missed_slots;
+        t_ns[0] = app_mono_ns();
+    } else {
+        t_ns[0] = app_mono_ns();
+        start = t_ns[0] / 1000u;
     }
     const float cycle_us = r->last_start_us ? (float)(start - r->last_start_us) : 0.0f;
     r->last_start_us = start;
-    uint64_t t_ns[APP_PHASES + 1];
-    t_ns[0] = app_mono_ns();
     if (r->w->get_state(r->w->ctx, &r->ws) != WORLD_OK || r->world_failed)
         bus_error(r, t_us, "stimulus write failed"); /* the sim rig's, for the nodes */
 
@@ -162,9 +167,7 @@ void rh_run_cycle(rh_run *r, uint64_t k)
     t_ns[APP_PHASE_BUS + 1] = app_mono_ns();
 
     /* 4. the controller */
-    const uint64_t c0 = app_mono_us();
     ctrl_step(&r->cm, r->cs, &r->cd, &r->in, &r->out, WORLD_DT_US);
-    const uint64_t c1 = app_mono_us();
     t_ns[APP_PHASE_CTRL + 1] = app_mono_ns();
 
     /* 5. the world, telemetry */
@@ -178,7 +181,8 @@ void rh_run_cycle(rh_run *r, uint64_t k)
         .utime = (int64_t)t_us,
         .mono_us = (int64_t)start,
         .cycle_us = cycle_us,
-        .compute_us = (float)(c1 - c0),
+        /* whole microseconds, as cycle_t has always counted them */
+        .compute_us = (float)(t_ns[APP_PHASE_CTRL + 1] / 1000u - t_ns[APP_PHASE_BUS + 1] / 1000u),
         .jitter_us = jitter_us,
         .sensor_to_torque_us = r->newest_prox_us && r->set.measure_s2t
                                    ? (float)(applied - r->newest_prox_us)
