@@ -139,9 +139,8 @@ def scratch_dir(environ=None):
         st = os.statvfs(SHM_DIR)
     except OSError:
         return None
-    if os.path.isdir(SHM_DIR) and os.access(SHM_DIR, os.W_OK | os.X_OK) and st.f_bavail * st.f_frsize >= SHM_MIN_FREE_BYTES:
-        return SHM_DIR
-    return None
+    room = st.f_bavail * st.f_frsize >= SHM_MIN_FREE_BYTES
+    return SHM_DIR if room and os.path.isdir(SHM_DIR) and os.access(SHM_DIR, os.W_OK | os.X_OK) else None
 
 
 def _failing(task, report):

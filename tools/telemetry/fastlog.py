@@ -253,12 +253,12 @@ _IndexLibrary = collections.namedtuple("_IndexLibrary", "index max_events")
 @functools.cache
 def index_library():
     """lli_index and lli_max_events from build/lib/liblcmlog_index.so (built by `make`), or None
-    when it is not built: then read_log_fast is read_log."""
+    when it is not built, or is an older build without them: then read_log_fast is read_log."""
     try:
         lib = ctypes.CDLL(str(INDEX_LIBRARY))
-    except OSError:
+        index, max_events = lib.lli_index, lib.lli_max_events
+    except (OSError, AttributeError):
         return None
-    index, max_events = lib.lli_index, lib.lli_max_events
     index.argtypes = [ctypes.c_void_p, ctypes.c_int64, ctypes.POINTER(_Events), ctypes.POINTER(_Channels),
                       ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int32)]
     index.restype = ctypes.c_int

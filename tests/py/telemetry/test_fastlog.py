@@ -87,6 +87,22 @@ def test_without_the_index_library_logs_are_read_by_read_log(logs, monkeypatch):
     assert_same_log(read_log(logs[3]), fast, logs[3])
 
 
+def test_a_library_without_the_index_functions_counts_as_missing(monkeypatch):
+    # an older build's library (or any other shared object at that path): not loaded, so such a
+    # worker reads its logs with read_log and the campaign warns, instead of failing on a symbol
+    import ctypes.util
+    libm = ctypes.util.find_library("m")
+    assert libm, "libm not found"
+    monkeypatch.setattr(fastlog, "INDEX_LIBRARY", libm)
+    fastlog.index_library.cache_clear()
+    try:
+        assert fastlog.index_library() is None
+    finally:
+        monkeypatch.undo()
+        fastlog.index_library.cache_clear()
+    assert fastlog.index_library() is not None
+
+
 def test_a_mapped_file_reads_the_same(logs, tmp_path):
     # campaign workers map their own logs instead of reading them (no copy)
     for p in logs:
