@@ -105,10 +105,6 @@ static int bind(plant *p, const mjModel *m, const char *model_path, char *err, s
     return sens_model_init(&p->sm, m, err, (uint32_t)err_len) ? -1 : 0;
 }
 
-/* The model of an MJCF file X.xml: from X.mjb (model-compile's, built beside it by `make`) when
- * that is at least as new as the XML and loads, else from the XML. Loading the binary takes
- * 0.02 ms where parsing and compiling the XML takes 1-5 ms, about 1 % of a campaign sample's
- * run. The file it came from goes to from[from_len]. */
 /* The length of path without its ".xml", or of all of it when it has none. */
 static int xml_stem_len(const char *path)
 {
@@ -116,12 +112,16 @@ static int xml_stem_len(const char *path)
     return n > 4 && !strcmp(path + n - 4, ".xml") ? (int)(n - 4) : (int)n;
 }
 
+/* The model of an MJCF file X.xml: from X.mjb (model-compile's, built beside it by `make`) when
+ * that is at least as new as the XML and loads, else from the XML. Loading the binary takes
+ * 0.02 ms where parsing and compiling the XML takes 1-5 ms, about 1 % of a campaign sample's
+ * run. The file it came from goes to from[from_len]. */
 static mjModel *load_model(const char *xml_path, char *from, size_t from_len, char *merr,
                            size_t merr_len)
 {
     const int stem = xml_stem_len(xml_path);
     struct stat sx, sb;
-    if (xml_path[stem] != '\0' && strlen(xml_path) < from_len) {
+    if (xml_path[stem] != '\0' /* an .xml */ && strlen(xml_path) < from_len) {
         snprintf(from, from_len, "%.*s.mjb", stem, xml_path);
         const int fresh = !stat(xml_path, &sx) && !stat(from, &sb) &&
                           (sb.st_mtim.tv_sec > sx.st_mtim.tv_sec ||
