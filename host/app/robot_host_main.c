@@ -45,8 +45,8 @@ static void usage(FILE *out)
     fprintf(
         out,
         "usage: robot-host --scenario FILE [--sil | --bus IF --stim IF] [--lockstep | --realtime]\n"
-        "                  [--rt-priority P] [--spin-us US] [--rt-cpu C] [--duration S] [--lcm "
-        "URL]\n"
+        "                  [--rt-priority P] [--spin-us US] [--rt-cpu C] [--duration S]\n"
+        "                  [--lcm URL | --log PATH]\n"
         "                  [--set section.key=value ...]\n"
         "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
         "\n"
@@ -73,7 +73,11 @@ static void usage(FILE *out)
         "                    when there are two or more; -1 = no pinning)\n"
         "  --duration S      plant seconds to run (default: the scenario's duration_s)\n"
         "  --lcm URL         LCM URL (default LCM's: udpm://239.255.76.67:7667?ttl=0);\n"
-        "                    file:///path/run.lcmlog?mode=w writes a log directly\n"
+        "                    file:///path/run.lcmlog?mode=w writes a log through LCM's file "
+        "provider\n"
+        "  --log PATH        write the telemetry to the LCM log file PATH with LCM's log writer "
+        "instead\n"
+        "                    of publishing it: the same log as the file:// URL, for less CPU\n"
         "  --set K=V         override a scenario key, e.g. --set impedance.mode=constant_high\n"
         "  --model MJCF      MuJoCo model (default %s)\n"
         "  --lockstep-timeout-ms MS  wall-time bound of one lockstep wait (default 1000)\n"
@@ -101,6 +105,7 @@ typedef struct {
     const char *scenario;
     const char *model;
     const char *lcm_url;
+    const char *log_path;
     const char *bus_if, *stim_if;
     int sil, realtime, quiet, rt_priority, spin_set;
     int rt_cpu, rt_cpu_set; /* a CPU, RT_CPU_NONE or RT_CPU_AUTO (the highest allowed) */
@@ -121,6 +126,7 @@ static int parse_args(int argc, char **argv, options *o)
                                              {"realtime", no_argument, NULL, 'R'},
                                              {"duration", required_argument, NULL, 'd'},
                                              {"lcm", required_argument, NULL, 'l'},
+                                             {"log", required_argument, NULL, 'g'},
                                              {"set", required_argument, NULL, 'k'},
                                              {"model", required_argument, NULL, 'm'},
                                              {"lockstep-timeout-ms", required_argument, NULL, 'T'},
@@ -146,6 +152,13 @@ static int parse_args(int argc, char **argv, options *o)
         case 'L': lockstep = 1; break;
         case 'R': o->realtime = 1; break;
         case 'l': o->lcm_url = optarg; break;
+        case 'g':
+            if (!optarg[0]) {
+                fprintf(stderr, "robot-host: --log wants a file path, got ''\n");
+                return 2;
+            }
+            o->log_path = optarg;
+            break;
         case 'm': o->model = optarg; break;
         case 'q': o->quiet = 1; break;
         case 'd':
@@ -230,6 +243,11 @@ static int parse_args(int argc, char **argv, options *o)
     if (!o->scenario) {
         fprintf(stderr, "robot-host: --scenario FILE is required\n\n");
         usage(stderr);
+        return 2;
+    }
+    if (o->lcm_url && o->log_path) {
+        fprintf(stderr, "robot-host: --lcm and --log exclude each other (--log PATH writes the "
+                        "log that --lcm file://PATH?mode=w would)\n");
         return 2;
     }
     if (lockstep && o->realtime) {
@@ -387,7 +405,8 @@ int main(int argc, char **argv)
         compose_close(&w, &bus);
         return 2;
     }
-    telem *tm = telem_open(o.lcm_url, !o.realtime, err, sizeof err);
+    telem *tm = o.log_path ? telem_open_log(o.log_path, !o.realtime, err, sizeof err)
+                           : telem_open(o.lcm_url, !o.realtime, err, sizeof err);
     if (!tm) {
         fprintf(stderr, "robot-host: %s\n", err);
         compose_close(&w, &bus);

@@ -15,11 +15,13 @@
 #include "host/app/mono_clock.h"
 
 #include <errno.h>
+#include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 #include <pthread.h>
 #include <sched.h>
 #include <stdatomic.h>
 #include <stdio.h>
+#include <stdio_ext.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -30,9 +32,12 @@
 #define WAKE_FILL          (RING_BYTES / 4u) /* the loop wakes the writer early past this fill */
 #define WRITER_PERIOD_NS   2000000L /* else the writer looks every 2 ms: the added latency */
 #define WRITER_STACK_BYTES (256u << 10)
+#define LOG_BUF_BYTES      (1u << 20) /* a log's stdio buffer: a write() per batch, not per 4 KiB */
 
 struct telem {
-    lcm_t *lcm;
+    lcm_t *lcm;          /* either LCM (a URL) ... */
+    lcm_eventlog_t *log; /* ... or a log file written directly (telem_open_log) */
+    char *log_buf;
     int lossless;
     uint8_t *ring;
     size_t head, tail, used; /* guarded by mu */
@@ -58,6 +63,26 @@ static void deadline_in(struct timespec *ts, long ns)
     }
 }
 
+static int64_t wall_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+/* One message to LCM, or one event to the log stamped as LCM's file provider stamps it (the
+ * wall clock when written, in us). 0, or -1 when refused. */
+static int publish(telem *t, const char *channel, const uint8_t *data, uint32_t len)
+{
+    if (t->lcm) return lcm_publish(t->lcm, channel, data, len);
+    lcm_eventlog_event_t ev = {.timestamp = wall_us(),
+                               .channellen = (int32_t)strlen(channel),
+                               .datalen = (int32_t)len,
+                               .channel = (char *)channel, /* LCM only reads both */
+                               .data = (void *)data};
+    return lcm_eventlog_write_event(t->log, &ev);
+}
+
 /* Publishes the committed records from tail, up to `avail` bytes; returns the bytes taken. */
 static size_t drain_span(telem *t, size_t pos, size_t avail)
 {
@@ -78,7 +103,7 @@ static size_t drain_span(telem *t, size_t pos, size_t avail)
         memcpy(&chlen, t->ring + pos + 4, sizeof chlen);
         const char *channel = (const char *)(t->ring + pos + HDR);
         const uint8_t *data = t->ring + pos + HDR + pad8((size_t)chlen + 1u);
-        if (lcm_publish(t->lcm, channel, data, len) != 0) atomic_fetch_add(&t->failures, 1);
+        if (publish(t, channel, data, len) != 0) atomic_fetch_add(&t->failures, 1);
         const size_t rec = HDR + pad8((size_t)chlen + 1u) + pad8(len);
         pos += rec;
         done += rec;
@@ -106,6 +131,10 @@ static void *writer_main(void *arg)
         const size_t pos = t->tail, avail = t->used;
         pthread_mutex_unlock(&t->mu);
         const size_t done = drain_span(t, pos, avail);
+        /* A log is written out after each batch, as a URL's messages are sent: a reader of the
+         * file is at most a batch behind, and a failure (a full disk) is counted by the time
+         * telem_flush returns. */
+        if (t->log && fflush(t->log->f) != 0) atomic_fetch_add(&t->failures, 1);
         pthread_mutex_lock(&t->mu);
         t->tail = (pos + done) % RING_BYTES;
         t->used -= done;
@@ -115,9 +144,10 @@ static void *writer_main(void *arg)
     return NULL;
 }
 
-telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
+/* The ring and the telem around it, with no sink yet; NULL with a message when out of memory.
+ * Start-up only: the allocations of the telemetry path. */
+static telem *alloc_telem(int lossless, char *err, uint32_t err_len)
 {
-    /* Start-up only: the allocations of the telemetry path. */
     telem *t = calloc(1, sizeof *t);
     if (t) t->ring = malloc(RING_BYTES);
     if (!t || !t->ring) {
@@ -127,6 +157,50 @@ telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
     }
     t->lossless = lossless;
     atomic_init(&t->failures, 0);
+    return t;
+}
+
+static void close_sink(telem *t)
+{
+    if (t->lcm) lcm_destroy(t->lcm);
+    if (t->log) lcm_eventlog_destroy(t->log); /* writes what telem_flush has not */
+    free(t->log_buf);
+}
+
+/* Starts the writer on a telem with its sink open; on failure closes the sink and frees t. */
+static telem *start_writer(telem *t, char *err, uint32_t err_len)
+{
+    pthread_condattr_t ca;
+    pthread_condattr_init(&ca);
+    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+    pthread_mutex_init(&t->mu, NULL);
+    pthread_cond_init(&t->data, &ca);
+    pthread_cond_init(&t->space, NULL);
+    pthread_condattr_destroy(&ca);
+    /* A small stack: the writer only calls lcm_publish or lcm_eventlog_write_event. It matters
+     * under --rt-priority, whose mlockall would otherwise pin the default 8 MiB thread stack. */
+    pthread_attr_t ta;
+    pthread_attr_init(&ta);
+    pthread_attr_setstacksize(&ta, WRITER_STACK_BYTES);
+    const int e = pthread_create(&t->writer, &ta, writer_main, t);
+    pthread_attr_destroy(&ta);
+    if (e != 0) {
+        snprintf(err, err_len, "cannot start the telemetry writer thread: %s", strerror(e));
+        close_sink(t);
+        pthread_cond_destroy(&t->data);
+        pthread_cond_destroy(&t->space);
+        pthread_mutex_destroy(&t->mu);
+        free(t->ring);
+        free(t);
+        return NULL;
+    }
+    return t;
+}
+
+telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
+{
+    telem *t = alloc_telem(lossless, err, err_len);
+    if (!t) return NULL;
     t->lcm = lcm_create(url && url[0] ? url : NULL);
     if (!t->lcm) {
         snprintf(
@@ -139,28 +213,33 @@ telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
         free(t);
         return NULL;
     }
-    pthread_condattr_t ca;
-    pthread_condattr_init(&ca);
-    pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
-    pthread_mutex_init(&t->mu, NULL);
-    pthread_cond_init(&t->data, &ca);
-    pthread_cond_init(&t->space, NULL);
-    pthread_condattr_destroy(&ca);
-    /* A small stack: the writer only calls lcm_publish. It matters under --rt-priority, whose
-     * mlockall would otherwise pin the default 8 MiB thread stack in RAM. */
-    pthread_attr_t ta;
-    pthread_attr_init(&ta);
-    pthread_attr_setstacksize(&ta, WRITER_STACK_BYTES);
-    const int e = pthread_create(&t->writer, &ta, writer_main, t);
-    pthread_attr_destroy(&ta);
-    if (e != 0) {
-        snprintf(err, err_len, "cannot start the telemetry writer thread: %s", strerror(e));
-        lcm_destroy(t->lcm);
+    return start_writer(t, err, err_len);
+}
+
+telem *telem_open_log(const char *path, int lossless, char *err, uint32_t err_len)
+{
+    telem *t = alloc_telem(lossless, err, err_len);
+    if (!t) return NULL;
+    errno = 0;
+    t->log = lcm_eventlog_create(path, "w");
+    const int open_errno = errno;
+    t->log_buf = t->log ? malloc(LOG_BUF_BYTES) : NULL;
+    if (!t->log || !t->log_buf) {
+        snprintf(err, err_len,
+                 "cannot write the LCM log '%s': %s (is its folder there and writable?)", path,
+                 t->log ? "out of memory for its buffer" : strerror(open_errno ? open_errno : EIO));
+        if (t->log) lcm_eventlog_destroy(t->log);
         free(t->ring);
         free(t);
         return NULL;
     }
-    return t;
+    /* A MiB buffer, written out after each batch, and no stdio lock: only the writer thread
+     * touches the stream until telem_close has joined it. LCM's file provider writes through a
+     * default FILE (a write() per 4 KiB, a lock per field of every event) and allocates a copy
+     * of each event. */
+    setvbuf(t->log->f, t->log_buf, _IOFBF, LOG_BUF_BYTES);
+    __fsetlocking(t->log->f, FSETLOCKING_BYCALLER);
+    return start_writer(t, err, err_len);
 }
 
 void telem_flush(telem *t)
@@ -181,7 +260,7 @@ void telem_close(telem *t)
     pthread_cond_signal(&t->data);
     pthread_mutex_unlock(&t->mu);
     pthread_join(t->writer, NULL); /* it publishes everything still queued first */
-    lcm_destroy(t->lcm);
+    close_sink(t);
     pthread_cond_destroy(&t->data);
     pthread_cond_destroy(&t->space);
     pthread_mutex_destroy(&t->mu);

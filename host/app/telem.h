@@ -1,8 +1,8 @@
 /* telem: robot-host's telemetry on LCM (types in proto/telemetry.lcm, channels below).
  *
  * The URL is LCM's: NULL or "" for LCM's default (udpm://239.255.76.67:7667?ttl=0, or
- * $LCM_DEFAULT_URL), "file:///path/run.lcmlog?mode=w" to write a log directly, "memq://" for
- * tests.
+ * $LCM_DEFAULT_URL), "file:///path/run.lcmlog?mode=w" to write a log through LCM's file
+ * provider, "memq://" for tests; or telem_open_log writes the same log without a provider.
  *
  * The control loop only encodes: each telem_* call encodes its message into a ring sized at
  * open (no allocation per message) and returns; a writer thread hands the messages to LCM in
@@ -44,9 +44,16 @@ typedef struct telem telem;
 
 /* NULL with a message in err when LCM cannot be opened with that URL. lossless: see above. */
 telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len);
+/* The same telemetry written straight to an LCM log file at path (created or truncated) with
+ * LCM's own log writer (lcm_eventlog, the format lcm-logger writes), as "file://path?mode=w"
+ * would, for less of the writer's CPU: a write() per batch the writer takes from the ring, no
+ * allocation or lock per event.
+ * NULL with a message in err when the file cannot be created. */
+telem *telem_open_log(const char *path, int lossless, char *err, uint32_t err_len);
 /* Publishes everything queued, then stops the writer and closes LCM. */
 void telem_close(telem *t);
-/* Returns once the writer has handed every message queued so far to LCM. */
+/* Returns once the writer has handed every message queued so far to LCM (a log: written to
+ * the file, a failure counted in telem_failures). */
 void telem_flush(telem *t);
 /* Keep the writer thread off CPU cpu (robot-host's control thread has it: host/app/rt_pace.h).
  * 0, or an errno value (EINVAL: no other CPU left to it). */

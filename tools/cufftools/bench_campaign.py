@@ -22,10 +22,18 @@ robot-host's own start and end (the process's wall time minus the loop's, as its
 states: loading and compiling the model, bringing the nodes up, flushing the log), which the
 task-minus-robot-host overhead does not count; the last lines add it to the overhead as well.
 
+The bound on the speed-up, in the same rounds: the first --bare-runs samples (default 12) as bare
+robot-host runs, no Dask, no report, each writing its log where a worker would (campaign_worker's
+scratch_dir), first one at a time, then two at once (R rounds, alternating with the rest). Two
+runs at once each take longer than one alone on a machine whose cores share caches, memory
+bandwidth or a hypervisor's time, and no scheduler gets two workers past that: printed as runs
+per second, the two-at-once speed-up, and the campaign's speed-up as a share of it.
+
 A tool, not a test: it prints what it measured and exits 0 whether the targets were met or not;
 1 if a sample or a run failed.
 """
 import argparse
+import concurrent.futures
 import json
 import os
 import pathlib
@@ -39,7 +47,7 @@ from . import ROOT
 from .benchstat import machine, pct
 from .campaign import Cache, execute, make_tasks, preflight
 from .campaign_spec import CampaignError, load
-from .campaign_worker import ROBOT_HOST, command
+from .campaign_worker import ROBOT_HOST, command, scratch_dir
 
 SUMMARY = re.compile(r"([0-9.]+) s plant time in ([0-9.]+) s wall time, ([0-9.]+)x real time")
 SPEEDUP_TARGET_2 = 1.8
@@ -66,6 +74,22 @@ def sil_factor(tasks, runs):
     return out
 
 
+def bare_runs(tasks, at_once):
+    """Wall seconds for robot-host alone to run the tasks, `at_once` at a time (threads that
+    each wait on one process: the processes run in parallel), each logging to its own file in
+    the workers' scratch folder; exits on a failed run."""
+    def one(t):
+        with tempfile.TemporaryDirectory(prefix="bench-campaign-", dir=scratch_dir()) as tmp:
+            cmd = command(t, pathlib.Path(tmp) / "run.lcmlog")
+            r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+            if r.returncode != 0:
+                sys.exit(f"bench-campaign: {' '.join(cmd)} failed (exit {r.returncode}):\n{r.stderr[-2000:]}")
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=at_once) as pool:
+        list(pool.map(one, tasks))
+    return time.monotonic() - t0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="tools/bench-campaign", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
@@ -75,12 +99,17 @@ def main(argv=None):
     ap.add_argument("--sil-runs", type=int, default=9, help="single runs for the SIL factor (1..100, default 9)")
     ap.add_argument("--rounds", type=int, default=3,
                     help="rounds over the worker counts, alternating (1..20, default 3)")
+    ap.add_argument("--bare-runs", type=int, default=12,
+                    help="samples run as bare robot-host, one and two at a time, per round (0..1000, default 12; "
+                         "0: none)")
     ap.add_argument("--json", type=pathlib.Path, help="also write the figures as JSON here")
     a = ap.parse_args(argv)
     if not 1 <= a.samples <= 10000:
         ap.error(f"--samples wants 1..10000, got {a.samples}")
     if not 1 <= a.sil_runs <= 100:
         ap.error(f"--sil-runs wants 1..100, got {a.sil_runs}")
+    if not 0 <= a.bare_runs <= 1000:
+        ap.error(f"--bare-runs wants 0..1000, got {a.bare_runs}")
     if not 1 <= a.rounds <= 20:
         ap.error(f"--rounds wants 1..20, got {a.rounds}")
     try:
@@ -108,7 +137,11 @@ def main(argv=None):
     # Rounds alternate the worker counts (1, 2, 1, 2, ...): the shared machine's speed drifts
     # by up to a third from minute to minute, and alternating puts each count in the same minutes.
     runs = {n: {"res": [], "wall": 0.0, "startup": []} for n in counts}
+    bare_tasks, bare_wall = tasks[:a.bare_runs], {1: 0.0, 2: 0.0}
     for _ in range(a.rounds):
+        if bare_tasks:
+            for k in bare_wall:
+                bare_wall[k] += bare_runs(bare_tasks, k)
         for n in counts:
             results, info = execute(tasks, Cache(None), n, None, progress=False)
             res = [results[t["sample"]] for t in tasks if t["sample"] in results]
@@ -162,6 +195,16 @@ def main(argv=None):
               f"{rows[0]['samples_per_s'] / rows[0]['cores_used']:.2f} and "
               f"{top['samples_per_s'] / top['cores_used']:.2f} samples/s "
               f"({(top['samples_per_s'] / top['cores_used']) / (rows[0]['samples_per_s'] / rows[0]['cores_used']):.2f}x)")
+    bare = None
+    if bare_tasks:
+        n_bare = len(bare_tasks) * a.rounds
+        bare = {"runs": n_bare, "one_at_a_time_per_s": n_bare / bare_wall[1], "two_at_once_per_s": n_bare / bare_wall[2]}
+        bare["speedup"] = bare["two_at_once_per_s"] / bare["one_at_a_time_per_s"]
+        share = f"; the campaign's 2-worker speed-up is {100 * speed / bare['speedup']:.0f} % of it" \
+            if speed is not None and rows[-1]["workers"] == 2 else ""
+        print(f"bound: robot-host alone (no Dask, no report), {n_bare} runs: one at a time "
+              f"{bare['one_at_a_time_per_s']:.2f} runs/s, two at once {bare['two_at_once_per_s']:.2f} runs/s: "
+              f"{bare['speedup']:.2f}x{share}")
     for row in rows:
         print(f"{row['workers']} worker(s): {row['plant_s_per_wall_s']:.1f} plant-s per wall-s = "
               f"{row['plant_s_per_wall_s'] / x_med:.2f} single runs' worth; per-sample overhead median "
@@ -173,7 +216,7 @@ def main(argv=None):
         a.json.write_text(json.dumps({"machine": machine(), "campaign": a.campaign, "rows": rows,
                                       "sil_factor": {"median": x_med, "worst": x_worst, "runs": xs},
                                       "robot_host_start_end_over_loop_median": ends_m,
-                                      "speedup": speed}, indent=1) + "\n")
+                                      "speedup": speed, "bare_robot_host": bare}, indent=1) + "\n")
     return 0 if ok else 1
 
 

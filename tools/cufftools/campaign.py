@@ -8,7 +8,7 @@ cores or a Dask cluster (issue 16; the file format and the outputs: docs/campaig
 run: draws the samples of campaigns/FILE.toml from its seed, checks every value robot-host must
 accept (the preflight), then runs each sample as a Dask task,
 
-    build/bin/robot-host --sil --lockstep --quiet --scenario BASE --set K=V ... --lcm file://LOG
+    build/bin/robot-host --sil --lockstep --quiet --scenario BASE --set K=V ... --log LOG
 
 reduced in the worker with tools/report's build_report (the log deleted, or kept under
 DIR/failing-logs/ for a failing sample with --keep-failing-logs), and writes into DIR (default

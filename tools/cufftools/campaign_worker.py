@@ -98,25 +98,25 @@ def resolve(rel, root=None):
     return p if p.is_absolute() else (root or ROOT) / p
 
 
-def command(task, log, root=None):
-    """robot-host's argv for a task (paths as given: relative ones against root)."""
-    cmd = [str(resolve(task["robot_host"], root)), "--sil", "--lockstep", "--quiet",
-           "--scenario", str(resolve(task["scenario"], root))]
+def _argv(task, robot_host, scenario, log):
+    cmd = [robot_host, "--sil", "--lockstep", "--quiet", "--scenario", scenario]
     if task.get("duration_s"):
         cmd += ["--duration", repr(float(task["duration_s"]))]
     for s in task["sets"]:
         cmd += ["--set", s]
-    return cmd + ["--lcm", f"file://{log}?mode=w"]
+    # --log: LCM's log writer straight to the file, the log --lcm file://LOG?mode=w writes
+    # through LCM's provider for 2-4 % more of robot-host's CPU (docs/telemetry.md)
+    return cmd + ["--log", str(log)]
+
+
+def command(task, log, root=None):
+    """robot-host's argv for a task (paths as given: relative ones against root)."""
+    return _argv(task, str(resolve(task["robot_host"], root)), str(resolve(task["scenario"], root)), log)
 
 
 def command_line(task, log="/tmp/sample.lcmlog"):
     """The command that reproduces a sample, from the repository root, as one shell line."""
-    cmd = [task["robot_host"], "--sil", "--lockstep", "--quiet", "--scenario", task["scenario"]]
-    if task.get("duration_s"):
-        cmd += ["--duration", repr(float(task["duration_s"]))]
-    for s in task["sets"]:
-        cmd += ["--set", s]
-    return shlex.join(cmd + ["--lcm", f"file://{log}?mode=w"])
+    return shlex.join(_argv(task, task["robot_host"], task["scenario"], log))
 
 
 # A sample's log lives only until the worker has reduced it, so it goes to memory (tmpfs)

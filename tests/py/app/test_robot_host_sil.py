@@ -76,6 +76,8 @@ def test_different_seed_differs(tmp_path):
     (["--scenario", "x.ini", "--spin-us", "100"], "--spin-us needs --realtime"),
     (["--scenario", "x.ini", "--realtime", "--rt-cpu", "4096"], "--rt-cpu wants -1 (no pinning) or a CPU"),
     (["--scenario", "x.ini", "--rt-cpu", "-1"], "--rt-cpu needs --realtime"),
+    (["--scenario", "x.ini", "--lcm", "memq://", "--log", "x.lcmlog"], "--lcm and --log exclude each other"),
+    (["--scenario", "x.ini", "--log", ""], "--log wants a file path"),
 ])
 def test_bad_command_line_exits_2_with_reason(args, needle):
     r = subprocess.run([str(ROBOT_HOST)] + args, capture_output=True, text=True, timeout=30)
@@ -115,6 +117,32 @@ def test_summary_splits_the_cycle_work_into_its_four_phases(tmp_path):
     # loop, which the wall time covers) may exceed the printed figure by up to half of that
     assert 0.6 * wall_s <= total * 2000 * 1e-6 <= wall_s + 0.5e-3, (work, wall_s)
     assert max(phases, key=phases.get) == "plant", work
+
+
+def test_log_option_writes_the_file_urls_log(tmp_path):
+    """--log PATH (LCM's log writer, no provider) writes the log --lcm file://PATH?mode=w writes:
+    the same events in the same order, the same bytes in every message but the cycle-timing
+    one's wall-clock figures (CUFF_CYCLE, CUFF_QP's solve times, the events' mono_us)."""
+    a, b = tmp_path / "url.lcmlog", tmp_path / "direct.lcmlog"
+    base = [str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--duration", "1", "--scenario",
+            str(SCENARIOS / "impact.ini")]
+    assert subprocess.run(base + ["--lcm", f"file://{a}?mode=w"], capture_output=True, timeout=60).returncode == 0
+    r = subprocess.run(base + ["--log", str(b)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    ea = [(e.eventnum, e.channel, e.data) for e in lcm.EventLog(str(a), "r")]
+    eb = [(e.eventnum, e.channel, e.data) for e in lcm.EventLog(str(b), "r")]
+    assert len(ea) == len(eb) > 1000
+    assert [e[:2] for e in ea] == [e[:2] for e in eb]
+    timed = {"CUFF_CYCLE", "CUFF_QP", "CUFF_EVENT", "CUFF_RUN"}
+    same = [x[2] == y[2] for x, y in zip(ea, eb) if x[1] not in timed]
+    assert len(same) > 1000 and all(same)
+
+
+def test_log_into_a_missing_folder_is_named(tmp_path):
+    p = tmp_path / "no-such-dir" / "x.lcmlog"
+    r = subprocess.run([str(ROBOT_HOST), "--sil", "--duration", "0.1", "--scenario", str(SCENARIOS / "approach.ini"),
+                        "--log", str(p)], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 1 and str(p) in r.stderr and "No such file or directory" in r.stderr
 
 
 def test_missing_scenario_file_named():

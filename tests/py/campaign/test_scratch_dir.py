@@ -54,6 +54,6 @@ def test_a_sample_logs_in_the_scratch_dir_and_leaves_nothing_there(tmp_path, mon
     assert res["status"] == "ok", res["error"]
     assert res["report"]["duration_s"] == 1.5   # the log was written, read and reduced
     start = [line for line in (tmp_path / "calls").read_text().splitlines() if line.startswith("start")]
-    lcm = start[-1].split("--lcm ")[1]
-    assert lcm.startswith(f"file://{shm}/campaign-0-"), lcm
+    log = start[-1].split("--log ")[1]
+    assert log.startswith(f"{shm}/campaign-0-"), log
     assert list(pathlib.Path(shm).iterdir()) == []
