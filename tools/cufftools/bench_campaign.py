@@ -189,7 +189,7 @@ def main(argv=None):
         speed = top["samples_per_s"] / rows[0]["samples_per_s"]
         target = f" (target for 2: >= {SPEEDUP_TARGET_2}x: {'met' if speed >= SPEEDUP_TARGET_2 else 'NOT met'})" \
             if top["workers"] == 2 else ""
-        print(f"speed-up: {top['workers']} workers {speed:.2f}x one worker{target}; CPU cores the samples got: "
+        print(f"speed-up: {top['workers']} workers {speed:.3f}x one worker{target}; CPU cores the samples got: "
               f"{rows[0]['cores_used']:.2f} with 1 worker, {top['cores_used']:.2f} with {top['workers']} (a core "
               f"busy with other work elsewhere on the machine is one the workers do not get); per core got: "
               f"{rows[0]['samples_per_s'] / rows[0]['cores_used']:.2f} and "
