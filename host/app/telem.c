@@ -163,7 +163,7 @@ static telem *alloc_telem(int lossless, char *err, uint32_t err_len)
 static void close_sink(telem *t)
 {
     if (t->lcm) lcm_destroy(t->lcm);
-    if (t->log) lcm_eventlog_destroy(t->log); /* writes what telem_flush has not */
+    if (t->log) lcm_eventlog_destroy(t->log); /* the writer has written out every batch */
     free(t->log_buf);
 }
 
