@@ -164,12 +164,14 @@ class NoScheduler(RuntimeError):
 
 def warm_up():
     """Run on each worker before the samples: import what a sample needs (a worker without the
-    project's tools fails here, before any sample). Returns whether the worker has the C log
+    project's tools fails here, before any sample), and remove the sample folders that killed
+    workers left in this machine's scratch folder. Returns whether the worker has the C log
     index (build/lib/liblcmlog_index.so) that makes reading a log fast."""
     import telemetry.fastlog
     import telemetry.report  # noqa: F401
     from . import campaign_worker
     campaign_worker.keep_heap()
+    campaign_worker.sweep_scratch()   # what killed workers left on this machine
     return telemetry.fastlog.index_library() is not None
 
 

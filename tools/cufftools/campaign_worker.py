@@ -20,6 +20,7 @@ import hashlib
 import json
 import os
 import pathlib
+import re
 import resource
 import shlex
 import shutil
@@ -143,6 +144,48 @@ def scratch_dir(environ=None):
     return SHM_DIR if room and os.path.isdir(SHM_DIR) and os.access(SHM_DIR, os.W_OK | os.X_OK) else None
 
 
+# A sample's folder is named for the worker process that made it, SCRATCH_PREFIX-PID-SAMPLE-XXXX,
+# so that a worker killed mid-sample (the OOM killer, a preempted node) leaves a folder whose
+# owner is known to be gone: its robot-host runs on and writes its 12 MB log there, in memory
+# on tmpfs, where nothing else would ever delete it.
+SCRATCH_PREFIX = "campaign"
+_STALE = re.compile(rf"{SCRATCH_PREFIX}-(\d+)-\d+-")
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:   # someone else's process: alive
+        return True
+    return True
+
+
+def sweep_scratch(folder=None):
+    """Remove the sample folders that workers no longer alive left in the scratch folder (this
+    machine's: /dev/shm or $TMPDIR or tempfile's default, as scratch_dir says); returns how many.
+    Only this user's, and only those whose worker's process is gone; a folder whose robot-host
+    still runs is removed all the same (its open log is freed when it exits). Run by every
+    worker at a campaign's start (tools/campaign's warm_up)."""
+    folder = pathlib.Path(folder or scratch_dir() or tempfile.gettempdir())
+    removed = 0
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return 0
+    for e in entries:
+        m = _STALE.match(e.name)
+        try:
+            mine = e.is_dir(follow_symlinks=False) and e.stat(follow_symlinks=False).st_uid == os.getuid()
+        except OSError:
+            continue
+        if m and mine and not _alive(int(m.group(1))):
+            shutil.rmtree(e.path, ignore_errors=True)
+            removed += not os.path.exists(e.path)
+    return removed
+
+
 def _failing(task, report):
     from .campaign_spec import evaluate
     return any(evaluate(c, report) is False for c in task.get("criteria", ()))
@@ -170,7 +213,7 @@ def run_sample(task):
         if have != want:
             raise WorkerMismatch(f"worker {socket.gethostname()}: {what} {p} is not the client's (sha256 "
                                  f"{have[:12]} here, {want[:12]} there): build the same commit on every worker")
-    tmp = pathlib.Path(tempfile.mkdtemp(prefix=f"campaign-{task['sample']}-", dir=scratch_dir()))
+    tmp = pathlib.Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}-{os.getpid()}-{task['sample']}-", dir=scratch_dir()))
     log = tmp / "sample.lcmlog"
     out = {"sample": task["sample"], "key": task["key"], "status": "ok", "exit_status": None,
            "run_s": None, "run_cpu_s": None, "reduce_s": None, "reduce_cpu_s": None, "wall_s": None, "report": None, "error": None, "kept_log": None,

@@ -86,8 +86,9 @@ def calls(d, kind="start"):
         parts = line.split(" ")
         if parts[0] != kind or "campaign-preflight-" in line:
             continue
-        m = re.search(r"campaign-(\d+)-", line)
-        out.append((int(parts[1]), int(m.group(1))))
+        m = re.search(r"campaign-(\d+)-(\d+)-", line)   # the sample's folder: campaign-PID-SAMPLE-
+        assert int(m.group(1)) == int(parts[1]), line   # named for the worker that ran it
+        out.append((int(parts[1]), int(m.group(2))))
     return out
 
 

@@ -1,10 +1,12 @@
 """Where a worker writes a sample's temporary log: $TMPDIR when set, else /dev/shm when it has
-room, else tempfile's default; and the folder is gone when the sample ends."""
+room, else tempfile's default; the folder is gone when the sample ends, and one a killed worker
+left is removed by the next campaign's warm-up on that machine."""
 import os
 import pathlib
+import subprocess
 
 from camphelp import small_campaign, wrapper
-from cufftools import campaign_worker
+from cufftools import campaign, campaign_worker
 from cufftools.campaign import make_tasks
 from cufftools.campaign_spec import load
 
@@ -55,5 +57,35 @@ def test_a_sample_logs_in_the_scratch_dir_and_leaves_nothing_there(tmp_path, mon
     assert res["report"]["duration_s"] == 1.5   # the log was written, read and reduced
     start = [line for line in (tmp_path / "calls").read_text().splitlines() if line.startswith("start")]
     log = start[-1].split("--log ")[1]
-    assert log.startswith(f"{shm}/campaign-0-"), log
+    assert log.startswith(f"{shm}/campaign-{os.getpid()}-0-"), log   # named for its worker
     assert list(pathlib.Path(shm).iterdir()) == []
+
+
+def _dead_pid():
+    p = subprocess.Popen(["true"])
+    p.wait()
+    return p.pid
+
+
+def test_folders_of_dead_workers_are_swept_and_no_others(tmp_path):
+    dead = tmp_path / f"campaign-{_dead_pid()}-7-abcd1234"
+    dead.mkdir()
+    (dead / "sample.lcmlog").write_bytes(b"x" * 4096)   # what the orphaned robot-host wrote
+    live = tmp_path / f"campaign-{os.getpid()}-3-efgh5678"   # this process: a live worker
+    live.mkdir()
+    other = tmp_path / "campaign-notapid-1-x"
+    other.mkdir()
+    plain = tmp_path / f"campaign-{_dead_pid()}-2-file"   # a file, not a sample folder
+    plain.write_text("keep")
+    assert campaign_worker.sweep_scratch(tmp_path) == 1
+    assert not dead.exists()
+    assert live.is_dir() and other.is_dir() and plain.is_file()
+    assert campaign_worker.sweep_scratch(tmp_path) == 0
+
+
+def test_warm_up_sweeps_this_machines_scratch_folder(tmp_path, monkeypatch):
+    monkeypatch.setenv("TMPDIR", str(tmp_path))   # scratch_dir(): $TMPDIR wins
+    dead = tmp_path / f"campaign-{_dead_pid()}-0-zzzz"
+    dead.mkdir()
+    campaign.warm_up()
+    assert not dead.exists()
