@@ -160,14 +160,18 @@ static telem *alloc_telem(int lossless, char *err, uint32_t err_len)
     return t;
 }
 
-static void close_sink(telem *t)
+/* Closes the sink, if one was opened, and frees what alloc_telem and the sink allocated; the
+ * writer, if it was started, has been joined. */
+static void free_telem(telem *t)
 {
     if (t->lcm) lcm_destroy(t->lcm);
     if (t->log) lcm_eventlog_destroy(t->log); /* the writer has written out every batch */
     free(t->log_buf);
+    free(t->ring);
+    free(t);
 }
 
-/* Starts the writer on a telem with its sink open; on failure closes the sink and frees t. */
+/* Starts the writer on a telem with its sink open; on failure frees t (free_telem). */
 static telem *start_writer(telem *t, char *err, uint32_t err_len)
 {
     pthread_condattr_t ca;
@@ -186,12 +190,10 @@ static telem *start_writer(telem *t, char *err, uint32_t err_len)
     pthread_attr_destroy(&ta);
     if (e != 0) {
         snprintf(err, err_len, "cannot start the telemetry writer thread: %s", strerror(e));
-        close_sink(t);
         pthread_cond_destroy(&t->data);
         pthread_cond_destroy(&t->space);
         pthread_mutex_destroy(&t->mu);
-        free(t->ring);
-        free(t);
+        free_telem(t);
         return NULL;
     }
     return t;
@@ -209,8 +211,7 @@ telem *telem_open(const char *url, int lossless, char *err, uint32_t err_len)
             "file:///path/log.lcmlog?mode=w, memq://); for udpm without a multicast route, run "
             "under tools/netns-run",
             url && url[0] ? url : "(LCM default)");
-        free(t->ring);
-        free(t);
+        free_telem(t);
         return NULL;
     }
     return start_writer(t, err, err_len);
@@ -228,9 +229,7 @@ telem *telem_open_log(const char *path, int lossless, char *err, uint32_t err_le
         snprintf(err, err_len,
                  "cannot write the LCM log '%s': %s (is its folder there and writable?)", path,
                  t->log ? "out of memory for its buffer" : strerror(open_errno ? open_errno : EIO));
-        if (t->log) lcm_eventlog_destroy(t->log);
-        free(t->ring);
-        free(t);
+        free_telem(t);
         return NULL;
     }
     /* A MiB buffer, written out after each batch, and no stdio lock: only the writer thread
@@ -260,12 +259,10 @@ void telem_close(telem *t)
     pthread_cond_signal(&t->data);
     pthread_mutex_unlock(&t->mu);
     pthread_join(t->writer, NULL); /* it publishes everything still queued first */
-    close_sink(t);
     pthread_cond_destroy(&t->data);
     pthread_cond_destroy(&t->space);
     pthread_mutex_destroy(&t->mu);
-    free(t->ring);
-    free(t);
+    free_telem(t);
 }
 
 int telem_writer_avoid_cpu(telem *t, int cpu)

@@ -24,10 +24,11 @@ task-minus-robot-host overhead does not count; the last lines add it to the over
 
 The bound on the speed-up, in the same rounds: the first --bare-runs samples (default 12) as bare
 robot-host runs, no Dask, no report, each writing its log where a worker would (campaign_worker's
-scratch_dir), first one at a time, then two at once (R rounds, alternating with the rest). Two
-runs at once each take longer than one alone on a machine whose cores share caches, memory
-bandwidth or a hypervisor's time, and no scheduler gets two workers past that: printed as runs
-per second, the two-at-once speed-up, and the campaign's speed-up as a share of it.
+scratch_dir), first one at a time, then two at once (R rounds, alternating with the rest). A
+run alone also keeps part of the other core busy (its telemetry writer thread, the kernel's
+share of its log), which two runs at once cannot each have, and no scheduler gets two workers
+past that: printed as runs per second, the two-at-once speed-up, and the campaign's speed-up as
+a share of it.
 
 A tool, not a test: it prints what it measured and exits 0 whether the targets were met or not;
 1 if a sample or a run failed.
