@@ -5,11 +5,11 @@ the target of 50x real time, with the MuJoCo plant alone on the same machine bes
 
 For each scenario (default: every sim/scenarios/*.ini), N runs (default 9) of
 
-    build/bin/robot-host --scenario sim/scenarios/NAME.ini --sil --lockstep --lcm URL
+    build/bin/robot-host --sil --lockstep --scenario sim/scenarios/NAME.ini (--log LOG | --lcm memq://)
 
-with two telemetry sinks: file://LOG (the LCM log `make demo`, the report and the tests read)
-and memq:// (every message encoded and handed to LCM's in-memory queue, which nobody reads, so
-it only grows: a sink with no I/O, but not free). Printed per row:
+with two telemetry sinks: --log LOG (the LCM log `make demo`, tools/campaign's samples, the
+report and the tests read and write) and memq:// (every message encoded and handed to LCM's
+in-memory queue, which nobody reads, so it only grows: a sink with no I/O, but not free). Printed per row:
 the real-time factor (plant time / wall time of the cycle loop, as robot-host reports it),
 median and worst of the N runs, and from the logged runs the wall time of one whole cycle
 (cycle_t.cycle_us: stimulus, firmware, bus, controller, physics, telemetry), median and p99
@@ -47,6 +47,7 @@ from telemetry.pctl import percentile
 
 from . import ROOT
 from .benchstat import machine, pct
+from .silcmd import sil_argv
 
 BIN = ROOT / "build" / "bin"
 
@@ -59,9 +60,10 @@ TARGET_PLANT_OVER_BARE = 2.0
 
 
 
-def run_host(scenario, url):
-    """(real-time factor, wall us per plant step, {phase: us per cycle}) of one run."""
-    cmd = [str(BIN / "robot-host"), "--scenario", str(scenario), "--sil", "--lockstep", "--lcm", url]
+def run_host(scenario, **sink):
+    """(real-time factor, wall us per plant step, {phase: us per cycle}) of one run; sink:
+    log=PATH or lcm=URL (silcmd.sil_argv)."""
+    cmd = sil_argv(BIN / "robot-host", scenario, quiet=False, **sink)
     r = subprocess.run(cmd, capture_output=True, text=True)
     m = SUMMARY.search(r.stderr + r.stdout)
     work = next((ln for ln in r.stderr.splitlines() if "cycle work" in ln), "")
@@ -134,9 +136,9 @@ def main():
         for i in range(a.runs):
             for n in names:
                 sc = ROOT / "sim" / "scenarios" / f"{n}.ini"
-                x_mem[n].append(run_host(sc, "memq://")[0])
+                x_mem[n].append(run_host(sc, lcm="memq://")[0])
                 log = pathlib.Path(tmp) / f"{n}-{i}.lcmlog"
-                x, us, ph = run_host(sc, f"file://{log}?mode=w")
+                x, us, ph = run_host(sc, log=log)
                 x_file[n].append(x)
                 step[n].append(us)
                 for k in PHASES:

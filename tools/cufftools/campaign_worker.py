@@ -30,6 +30,7 @@ import tempfile
 import time
 
 from . import ROOT
+from .silcmd import sil_argv
 
 ROBOT_HOST = "build/bin/robot-host"
 STDERR_TAIL = 2000
@@ -100,14 +101,7 @@ def resolve(rel, root=None):
 
 
 def _argv(task, robot_host, scenario, log):
-    cmd = [robot_host, "--sil", "--lockstep", "--quiet", "--scenario", scenario]
-    if task.get("duration_s"):
-        cmd += ["--duration", repr(float(task["duration_s"]))]
-    for s in task["sets"]:
-        cmd += ["--set", s]
-    # --log: LCM's log writer straight to the file, the log --lcm file://LOG?mode=w writes
-    # through LCM's provider for 2-4 % more of robot-host's CPU (docs/telemetry.md)
-    return cmd + ["--log", str(log)]
+    return sil_argv(robot_host, scenario, log=log, duration=task.get("duration_s"), sets=task["sets"])
 
 
 def command(task, log, root=None):

@@ -26,6 +26,7 @@ import sys
 import time
 
 from . import ROOT, pfl_table, safecfg_table, schedule_table, stability_table
+from .silcmd import sil_argv
 
 BIN = ROOT / "build" / "bin"
 SCEN = ROOT / "sim" / "scenarios"
@@ -145,10 +146,8 @@ def main(argv=None):
     for s in SWEEP:
         for m in MODES:
             log = out / "sil" / f"{s}-{m}.lcmlog"
-            cmd = [BIN / "robot-host", "--sil", "--scenario", SCEN / f"{s}.ini", "--quiet", "--set",
-                   f"impedance.mode={m}", "--lcm", f"file://{log}?mode=w"]
-            if a.duration:
-                cmd += ["--duration", a.duration]
+            cmd = sil_argv(BIN / "robot-host", SCEN / f"{s}.ini", log=log, duration=a.duration,
+                           sets=(f"impedance.mode={m}",))
             r = run(cmd, capture_output=True, text=True)
             if r.returncode != 0:
                 print(f"experiments: {s} {m}: {r.stderr.strip()}", file=sys.stderr)

@@ -7,6 +7,8 @@ its limit and pass/fail; the PFL speed limit v_max and the commanded approach sp
 nearest closest point (tools/report pfl_at_first_contact), and the
 controller's effective mass m_u there (tools/report effective_mass_kg.at_first_contact).
 """
+from .silcmd import sil_argv
+
 BODY = ("impact_hand", "clamp_hand", "impact_hand_fast", "impact_lower_arm", "clamp_lower_arm")
 PFL = ("on", "off")
 FAST, FAST_MARGIN = "impact_hand_fast", 0.2   # that scenario's pfl_margin
@@ -18,9 +20,8 @@ def runs(modes):
 
 
 def command(bin_dir, scen_dir, s, m, p, log, duration=None):
-    cmd = [bin_dir / "robot-host", "--sil", "--scenario", scen_dir / f"{s}.ini", "--quiet",
-           "--set", f"impedance.mode={m}", "--set", f"controller.pfl={p}", "--lcm", f"file://{log}?mode=w"]
-    return cmd + (["--duration", duration] if duration else [])
+    return sil_argv(bin_dir / "robot-host", scen_dir / f"{s}.ini", log=log, duration=duration,
+                    sets=(f"impedance.mode={m}", f"controller.pfl={p}"))
 
 
 def _f(v, nd=3):

@@ -14,6 +14,7 @@ effective mass m_u at the anticipated contact (`effective_mass`, the paper's fut
 The expected outcomes of the issue are checked in claims().
 """
 from . import mdtable
+from .silcmd import sil_argv
 
 _f = mdtable.fmt
 
@@ -36,11 +37,7 @@ def runs():
 
 
 def command(bin_dir, scen_dir, s, v, log, duration=None):
-    cmd = [bin_dir / "robot-host", "--sil", "--lockstep", "--scenario", scen_dir / f"{s}.ini", "--quiet",
-           "--lcm", f"file://{log}?mode=w"]
-    for kv in SETTINGS[v]:
-        cmd += ["--set", kv]
-    return cmd + (["--duration", duration] if duration else [])
+    return sil_argv(bin_dir / "robot-host", scen_dir / f"{s}.ini", log=log, duration=duration, sets=SETTINGS[v])
 
 
 def row(s, v, rep):

@@ -11,6 +11,7 @@ Expected (the issue): ttc's soft time at most half the distance map's on the pas
 soft at contact on the thrust.
 """
 from . import mdtable
+from .silcmd import sil_argv
 
 _f = mdtable.fmt
 
@@ -24,9 +25,8 @@ def runs():
 
 
 def command(bin_dir, scen_dir, s, g, log, duration=None):
-    cmd = [bin_dir / "robot-host", "--sil", "--lockstep", "--scenario", scen_dir / f"{s}.ini", "--quiet",
-           "--set", f"impedance.schedule={g}", "--lcm", f"file://{log}?mode=w"]
-    return cmd + (["--duration", duration] if duration else [])
+    return sil_argv(bin_dir / "robot-host", scen_dir / f"{s}.ini", log=log, duration=duration,
+                    sets=(f"impedance.schedule={g}",))
 
 
 def row(s, g, rep):

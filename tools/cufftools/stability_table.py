@@ -10,6 +10,7 @@ springs (stiffness_injected_j: paid by the tank, or by nothing with kronander), 
 tank refused and its lowest level.
 """
 from . import mdtable
+from .silcmd import sil_argv
 
 _f = mdtable.fmt
 
@@ -23,9 +24,8 @@ def runs():
 
 
 def command(bin_dir, scen_dir, s, g, log, duration=None):
-    cmd = [bin_dir / "robot-host", "--sil", "--lockstep", "--scenario", scen_dir / f"{s}.ini", "--quiet",
-           "--set", f"impedance.stability={g}", "--lcm", f"file://{log}?mode=w"]
-    return cmd + (["--duration", duration] if duration else [])
+    return sil_argv(bin_dir / "robot-host", scen_dir / f"{s}.ini", log=log, duration=duration,
+                    sets=(f"impedance.stability={g}",))
 
 
 def row(s, g, rep):

@@ -6,6 +6,7 @@ import subprocess
 import lcm
 import numpy as np
 from cuffsafe import impedance_t, robot_state_t
+from cufftools.silcmd import sil_argv
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 ROBOT_HOST = ROOT / "build" / "bin" / "robot-host"
@@ -16,12 +17,7 @@ SCENARIOS = ROOT / "sim" / "scenarios"
 
 def run_sil(log, scenario, *sets, duration=None, timeout=300):
     """One SIL lockstep run writing an LCM log; returns the CompletedProcess."""
-    cmd = [str(ROBOT_HOST), "--sil", "--scenario", str(SCENARIOS / f"{scenario}.ini"), "--quiet",
-           "--lcm", f"file://{log}?mode=w"]
-    if duration:
-        cmd += ["--duration", str(duration)]
-    for s in sets:
-        cmd += ["--set", s]
+    cmd = sil_argv(ROBOT_HOST, SCENARIOS / f"{scenario}.ini", log=log, duration=duration, sets=sets)
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
 
 

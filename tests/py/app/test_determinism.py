@@ -29,7 +29,7 @@ distance, being the code as before); passing_obstacle and fast_obstacle are new.
 any other.
 
 To re-record after an intended change of behaviour (and say so in the commit):
-  build/bin/robot-host --sil --scenario sim/scenarios/S.ini --quiet --lcm file://L?mode=w
+  build/bin/robot-host --sil --lockstep --quiet --scenario sim/scenarios/S.ini --log L
   .venv/bin/python tests/py/app/logdigest.py L tests/golden/logdigest/S.json"""
 import json
 import pathlib
