@@ -32,6 +32,7 @@ always stops it.
 import argparse
 import hashlib
 import json
+import logging
 import os
 import pathlib
 import re
@@ -163,15 +164,40 @@ class NoScheduler(RuntimeError):
 
 
 def warm_up():
-    """Run on each worker before the samples: import what a sample needs (a worker without the
-    project's tools fails here, before any sample), and remove the sample folders that killed
-    workers left in this machine's scratch folder. Returns whether the worker has the C log
-    index (build/lib/liblcmlog_index.so) that makes reading a log fast."""
+    """Run on each worker before its first sample (WarmUp): import what a sample needs (a
+    worker without the project's tools fails here, before any sample), keep the heap between
+    samples, and remove the sample folders that killed workers left in this machine's scratch
+    folder. Returns whether the worker has the C log index (build/lib/liblcmlog_index.so) that
+    makes reading a log fast."""
     import telemetry.fastlog
     import telemetry.report  # noqa: F401
     from . import campaign_worker
     campaign_worker.keep_heap()
     campaign_worker.sweep_scratch()   # what killed workers left on this machine
+    return telemetry.fastlog.index_library() is not None
+
+
+def _warm_up_plugin():
+    """A Dask worker plugin that runs warm_up on every worker of the cluster while a campaign
+    runs: those there at the start and those that join later, which a one-off client.run would
+    miss: the worker a LocalCluster's nanny starts in place of a killed one (whose sample folder
+    it then sweeps at once, not at the next campaign) or one added to a cluster mid-campaign."""
+    from distributed import WorkerPlugin
+
+    class WarmUp(WorkerPlugin):
+        def setup(self, worker):
+            if not warm_up():
+                logging.getLogger("distributed.worker").warning(
+                    "campaign: this worker lacks build/lib/liblcmlog_index.so and reads logs without it, "
+                    "several times slower; run 'make' in its checkout")
+    return WarmUp()
+
+
+WARM_UP_PLUGIN = "cuffsafe-campaign-warm-up"
+
+
+def _has_log_index():
+    import telemetry.fastlog
     return telemetry.fastlog.index_library() is not None
 
 
@@ -225,8 +251,10 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
     info["where"] = where
     try:
         info["workers"] = len(client.scheduler_info()["workers"])
-        # every worker imports the report code now, not in its first sample
-        slow = sorted(w for w, fast in client.run(warm_up).items() if not fast)
+        # every worker imports the report code now, not in its first sample; a worker that
+        # cannot (no project tools) fails the registration, before any sample
+        client.register_plugin(_warm_up_plugin(), name=WARM_UP_PLUGIN)
+        slow = sorted(w for w, fast in client.run(_has_log_index).items() if not fast)
         if slow:   # correct results, but each sample's log read by lcm's reader: several times slower
             print(f"campaign: warning: {len(slow)} worker(s) ({', '.join(slow)}) lack the build's "
                   "build/lib/liblcmlog_index.so and read logs without it, several times slower; "
@@ -258,6 +286,11 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
         info["run_wall_s"] = time.monotonic() - t_submit
         info["startup_s"] = t_submit - t_start
     finally:
+        if cluster is None:   # someone else's cluster: leave its workers as they were
+            try:
+                client.unregister_worker_plugin(WARM_UP_PLUGIN)
+            except Exception:  # noqa: BLE001  (not registered, or the scheduler is gone)
+                pass
         client.close()
         if cluster is not None:
             cluster.close()

@@ -161,7 +161,7 @@ def sweep_scratch(folder=None):
     machine's: /dev/shm or $TMPDIR or tempfile's default, as scratch_dir says); returns how many.
     Only this user's, and only those whose worker's process is gone; a folder whose robot-host
     still runs is removed all the same (its open log is freed when it exits). Run by every
-    worker at a campaign's start (tools/campaign's warm_up)."""
+    worker before its first sample of a campaign (tools/campaign's warm_up)."""
     folder = pathlib.Path(folder or scratch_dir() or tempfile.gettempdir())
     removed = 0
     try:

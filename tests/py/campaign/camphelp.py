@@ -54,11 +54,12 @@ def small_campaign(d, samples=24, timeout_s=60, extra=""):
     return p
 
 
-def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0):
+def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None):
     """A robot-host stand-in: logs 'start PPID ARGS' and 'end PPID STATUS ARGS' lines to
     d/calls (PPID: the process that ran it, a Dask worker), then runs the real robot-host,
     except that a full run (not the preflight's) whose arguments contain crash_on kills itself
-    with SIGSEGV, and one containing hang_on sleeps for ten minutes."""
+    with SIGSEGV, one containing hang_on sleeps for ten minutes, and with gate every full run
+    waits (at most two minutes) until the file gate exists."""
     d = pathlib.Path(d)
     calls = d / "calls"
     body = ["#!/bin/sh", f'echo "start $PPID $*" >> "{calls}"',
@@ -69,6 +70,8 @@ def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0):
         body.append(f'if [ $full = 1 ]; then case "$*" in *"{hang_on}"*) sleep 600 ;; esac; fi')
     if delay_s:
         body.append(f"[ $full = 1 ] && sleep {delay_s}")
+    if gate:
+        body.append(f'n=0; while [ $full = 1 ] && [ ! -e "{gate}" ] && [ $n -lt 1200 ]; do sleep 0.1; n=$((n+1)); done')
     body += [f'"{ROBOT_HOST}" "$@"', "rc=$?", f'echo "end $PPID $rc $*" >> "{calls}"', "exit $rc"]
     p = d / "robot-host-wrapper"
     p.write_text("\n".join(body) + "\n")
