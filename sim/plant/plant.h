@@ -55,7 +55,8 @@ typedef struct {
                                          possible (plant_set_contact_cull) */
 } plant_stats;
 
-/* Load the model (the only heap use: here). NULL on failure with the reason in err. */
+/* Load the model (heap use: here, and in plant_reset, which makes the mjData of the model its
+ * scenario runs on the first time it is needed). NULL on failure with the reason in err. */
 plant *plant_open(const char *model_path, char *err, size_t err_len);
 void plant_close(plant *p);
 /* The file the model in use was loaded from: model_path (or its _body variant), or the .mjb

@@ -164,11 +164,9 @@ plant *plant_open(const char *model_path, char *err, size_t err_len)
     const int pb = p->body[8];
     p->payload_mass0 = m->body_mass[pb];
     for (int i = 0; i < 3; i++) p->payload_inertia0[i] = m->body_inertia[3 * pb + i];
-    p->d = p->d_plain = mj_makeData(m);
-    if (!p->d) {
-        snprintf(err, err_len, "mj_makeData failed");
-        goto fail;
-    }
+    /* No mjData yet: plant_reset makes one for the model its scenario runs on (a body-region
+     * scenario never touches the plain model's, 3.3 MB mostly for the njmax-sized constraint
+     * arrays, whose first-touch page faults were a millisecond of every such run's start). */
     scen_defaults(&p->sc);
     p->cull_on = 1;
     snprintf(p->body_path, sizeof p->body_path, "%.*s_body.xml", xml_stem_len(model_path),
@@ -221,11 +219,18 @@ static int select_model(plant *p, const scen_scenario *sc, char *err, size_t err
         }
         want = p->m_body;
     }
+    if (want == p->m_plain && !p->d_plain) {
+        p->d_plain = mj_makeData(p->m_plain);
+        if (!p->d_plain) {
+            snprintf(err, err_len, "mj_makeData failed");
+            return -1;
+        }
+    }
     if (want != p->m) {
         if (bind(p, want, want == p->m_body ? p->body_path : "model", err, err_len)) return -1;
         p->m = want;
-        p->d = want == p->m_body ? p->d_body : p->d_plain;
     }
+    p->d = want == p->m_body ? p->d_body : p->d_plain;
     p->body_mask = mask;
     return 0;
 }

@@ -13,6 +13,7 @@
 #define PLANT_SUBSTEPS 1u /* 1 ms physics steps, one per control step (docs/plant.md) */
 
 const mjModel *plant_mj_model(const plant *p);
+/* The data of the model in use: NULL until the first plant_reset. */
 const mjData *plant_mj_data(const plant *p);
 /* Sensor physics of the last step (sampled at the sensors' own rates inside plant_step). */
 const sens_data *plant_sensors(const plant *p);
