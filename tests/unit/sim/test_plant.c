@@ -234,6 +234,34 @@ static void run_scenario(plant *pl, uint64_t seed, int steps, plant_state *st, s
     *sd = *plant_sensors(pl);
 }
 
+/* plant_open makes no mjData: plant_reset makes the one of the model its scenario runs on.
+ * A plant that ran a body-region scenario (its own model and data) and is reset to a plain one
+ * runs that exactly as a fresh plant does, and back again. */
+static void test_data_made_for_the_model_in_use(void **state)
+{
+    (void)state;
+    plant *fresh = plant_open(MODEL, err, sizeof err), *q = plant_open(MODEL, err, sizeof err);
+    assert_non_null(fresh);
+    assert_non_null(q);
+    assert_null(plant_mj_data(q));
+    static sens_data sa, sb;
+    plant_state a, b;
+    run_scenario(fresh, 5, 500, &a, &sa);
+    load(q, "sim/scenarios/impact_hand.ini");
+    const mjModel *body = plant_mj_model(q);
+    assert_non_null(plant_mj_data(q));
+    assert_true(body->nbody > plant_mj_model(fresh)->nbody); /* the surrogates' bodies */
+    for (int k = 0; k < 50; k++) plant_step(q);
+    run_scenario(q, 5, 500, &b, &sb);
+    assert_int_equal(plant_mj_model(q)->nbody, plant_mj_model(fresh)->nbody);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_memory_equal(&sa, &sb, sizeof sa);
+    load(q, "sim/scenarios/impact_hand.ini");
+    assert_ptr_equal(plant_mj_model(q), body); /* loaded once, kept */
+    plant_close(fresh);
+    plant_close(q);
+}
+
 static void test_deterministic_bit_for_bit(void **state)
 {
     (void)state;
@@ -419,6 +447,7 @@ int main(void)
         cmocka_unit_test(test_payload_from_scenario),
         cmocka_unit_test(test_impact_contact_and_external_torque),
         cmocka_unit_test(test_softer_obstacle_lower_peak),
+        cmocka_unit_test(test_data_made_for_the_model_in_use),
         cmocka_unit_test(test_deterministic_bit_for_bit),
         cmocka_unit_test(test_contact_cull_changes_nothing),
         cmocka_unit_test(test_binary_model_is_the_xml_bit_for_bit),
