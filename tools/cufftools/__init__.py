@@ -13,6 +13,7 @@
                sample, run in a Dask worker) and campaign_summary (table, summary, figures)
   bench_campaign  tools/bench-campaign: campaign throughput, 1 and 2 workers (make bench-campaign)
   benchstat    what the benchmarks share (machine line, median and p99)
+  silcmd       robot-host's SIL command line, for every tool (and test) that runs a scenario
   testcount    tools/testcount.py: the test counts of tools/run-tests
 
 The fault injection tool is the package cufffault (tools/cuff-fault), telemetry reports and
