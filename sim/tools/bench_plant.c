@@ -6,7 +6,9 @@
  *  3. bare MuJoCo: mj_step of a copy of the same model, PLANT_SUBSTEPS per control step, from
  *     the same start, replaying run 2's torques and obstacle (mocap) positions open loop, with
  *     no sensor model, no contact cull, no contact or torque measurement: the floor under 2.
- * The arm follows the scenario under the PD stand-in (its cost is not timed).
+ * The arm follows the scenario under the PD stand-in (its cost is not timed), for the scenario's
+ * duration (as robot-host runs it, so that the two time the same phases of the scenario: its
+ * approach, contact and retreat) or --steps control steps.
  *
  * usage: bench-plant [--model XML] [--scenario FILE] [--steps N] */
 #include <stdio.h>
@@ -56,22 +58,30 @@ int main(int argc, char **argv)
 {
     const char *model = "build/gen/sim/iiwa7_cuffs.xml",
                *scen_path = "sim/scenarios/moving_obstacle.ini";
-    unsigned long steps = 5000;
+    unsigned long steps = 0; /* 0: the scenario's duration */
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--model"))
             model = argv[i + 1];
         else if (!strcmp(argv[i], "--scenario"))
             scen_path = argv[i + 1];
-        else if (!strcmp(argv[i], "--steps"))
-            steps = strtoul(argv[i + 1], NULL, 10);
-        else {
+        else if (!strcmp(argv[i], "--steps")) {
+            char *end;
+            steps = strtoul(argv[i + 1], &end, 10);
+            if (*end != '\0' || steps < 100 || steps > STEPS_MAX) {
+                fprintf(stderr, "bench-plant: --steps %s: want a whole number 100..%u\n",
+                        argv[i + 1], STEPS_MAX);
+                return 2;
+            }
+        } else {
             fprintf(stderr, "bench-plant: unknown option %s\n", argv[i]);
             return 2;
         }
     }
-    if (argc % 2 == 0 || steps < 100 || steps > STEPS_MAX) {
-        fprintf(stderr, "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u]\n",
-                STEPS_MAX);
+    if (argc % 2 == 0) {
+        fprintf(stderr,
+                "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u]\n"
+                "  (default: the scenario's duration in %u us control steps)\n",
+                STEPS_MAX, (unsigned)PLANT_DT_US);
         return 2;
     }
     static scen_file sf;
@@ -79,6 +89,15 @@ int main(int argc, char **argv)
     if (scen_file_load(&sf, scen_path, NULL, 0, err, sizeof err)) {
         fprintf(stderr, "bench-plant: %s\n", err);
         return 1;
+    }
+    if (steps == 0) {
+        const double n = sf.world.duration_s / (PLANT_DT_US * 1e-6);
+        if (!(n >= 100.0 && n <= (double)STEPS_MAX)) {
+            fprintf(stderr, "bench-plant: %s: duration_s %g gives %.0f steps, want 100..%u (--steps)\n",
+                    scen_path, sf.world.duration_s, n, STEPS_MAX);
+            return 1;
+        }
+        steps = (unsigned long)(n + 0.5);
     }
     plant *p = plant_open(model, err, sizeof err);
     if (!p || plant_reset(p, &sf.world, err, sizeof err)) {

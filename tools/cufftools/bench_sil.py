@@ -14,8 +14,9 @@ the real-time factor (plant time / wall time of the cycle loop, as robot-host re
 median and worst of the N runs, and from the logged runs the wall time of one whole cycle
 (cycle_t.cycle_us: stimulus, firmware, bus, controller, physics, telemetry), median and p99
 over every cycle of every run. The reference row "plant only" is `bench-plant`: the MuJoCo
-plant of the same model and scenario with its sensors, no controller, no firmware, no
-telemetry (its mean wall time per step): the floor under any SIL cycle.
+plant of the same model and scenario with its sensors, for the scenario's duration as
+robot-host runs it, no controller, no firmware, no telemetry (its mean wall time per step):
+the floor under any SIL cycle.
 
 The second table (issue 16) splits a logged run's step: robot-host's wall time per plant step,
 and within it what its own summary measures per cycle (nodes and bus, controller, plant,
