@@ -93,7 +93,8 @@ int main(int argc, char **argv)
     if (steps == 0) {
         const double n = sf.world.duration_s / (PLANT_DT_US * 1e-6);
         if (!(n >= 100.0 && n <= (double)STEPS_MAX)) {
-            fprintf(stderr, "bench-plant: %s: duration_s %g gives %.0f steps, want 100..%u (--steps)\n",
+            fprintf(stderr,
+                    "bench-plant: %s: duration_s %g gives %.0f steps, want 100..%u (--steps)\n",
                     scen_path, sf.world.duration_s, n, STEPS_MAX);
             return 1;
         }
