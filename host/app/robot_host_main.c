@@ -92,9 +92,9 @@ static void usage(FILE *out)
         "\n"
         "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error, cuff "
         "nodes\n"
-        "not operational within 10 s), 2 on a bad command line or scenario, or --lockstep with "
-        "nodes\n"
-        "on their own clocks.\n",
+        "not operational within 10 s, a lockstep run's telemetry not all written: a full disk), "
+        "2 on a\n"
+        "bad command line or scenario, or --lockstep with nodes on their own clocks.\n",
         RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
 }
 
@@ -358,6 +358,25 @@ static void finish(const options *o, rh_run *r, const publish_run_info *ri, cons
                         telem_failures(r->tm), &r->rx, o->realtime);
 }
 
+/* A lockstep run's telemetry is its result (a log the report and the campaigns read, which must
+ * be complete: the loop waits for the writer rather than drop a message), so a run whose
+ * telemetry could not all be written failed, though its loop ran to the end: 1 and the reason.
+ * A real-time run drops what finds the ring full by design: its summary counts them. */
+static int check_telemetry(const options *o, const telem *tm)
+{
+    const uint64_t n = telem_failures(tm);
+    if (o->realtime || n == 0) return 0;
+    const int e = telem_log_errno(tm);
+    fprintf(stderr,
+            "robot-host: the run's telemetry is incomplete: %llu failed writes or messages LCM "
+            "refused, to %s%s%s%s; a lockstep run's log must be complete, so the run failed "
+            "(make room there or choose another place, and run it again)\n",
+            (unsigned long long)n,
+            o->log_path ? o->log_path : (o->lcm_url ? o->lcm_url : "LCM's default URL"),
+            e ? " (" : "", e ? strerror(e) : "", e ? ")" : "");
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
     options o;
@@ -440,7 +459,7 @@ int main(int argc, char **argv)
     for (uint64_t k = 0; k < n_cycles && !g_stop; k++) rh_run_cycle(&run, k);
     if (rs.progress) fprintf(stderr, "\n");
     finish(&o, &run, &ri, mode, n_cycles, cfg.sf.world.duration_s, cfg.sf.world.name);
-    rc = 0;
+    rc = check_telemetry(&o, tm);
 out:
     telem_close(tm);
     compose_close(&w, &bus);

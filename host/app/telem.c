@@ -46,6 +46,7 @@ struct telem {
     pthread_cond_t data, space; /* data: for the writer; space: for a waiting loop */
     pthread_t writer;
     atomic_uint_fast64_t failures; /* LCM refused a message, or the ring dropped one */
+    atomic_int log_errno;          /* errno of the first failed write to a log; 0: none */
 };
 
 static size_t pad8(size_t n)
@@ -83,6 +84,15 @@ static int publish(telem *t, const char *channel, const uint8_t *data, uint32_t 
     return lcm_eventlog_write_event(t->log, &ev);
 }
 
+/* A message LCM refused or a log write that failed (errno_now: its errno for a log, else 0):
+ * counted, and a log's first error kept to name it (telem_log_errno). */
+static void count_failure(telem *t, int errno_now)
+{
+    atomic_fetch_add(&t->failures, 1);
+    int none = 0;
+    if (t->log && errno_now) atomic_compare_exchange_strong(&t->log_errno, &none, errno_now);
+}
+
 /* Publishes the committed records from tail, up to `avail` bytes; returns the bytes taken. */
 static size_t drain_span(telem *t, size_t pos, size_t avail)
 {
@@ -103,7 +113,8 @@ static size_t drain_span(telem *t, size_t pos, size_t avail)
         memcpy(&chlen, t->ring + pos + 4, sizeof chlen);
         const char *channel = (const char *)(t->ring + pos + HDR);
         const uint8_t *data = t->ring + pos + HDR + pad8((size_t)chlen + 1u);
-        if (publish(t, channel, data, len) != 0) atomic_fetch_add(&t->failures, 1);
+        errno = 0;
+        if (publish(t, channel, data, len) != 0) count_failure(t, errno);
         const size_t rec = HDR + pad8((size_t)chlen + 1u) + pad8(len);
         pos += rec;
         done += rec;
@@ -134,7 +145,7 @@ static void *writer_main(void *arg)
         /* A log is written out after each batch, as a URL's messages are sent: a reader of the
          * file is at most a batch behind, and a failure (a full disk) is counted by the time
          * telem_flush returns. */
-        if (t->log && fflush(t->log->f) != 0) atomic_fetch_add(&t->failures, 1);
+        if (t->log && fflush(t->log->f) != 0) count_failure(t, errno);
         pthread_mutex_lock(&t->mu);
         t->tail = (pos + done) % RING_BYTES;
         t->used -= done;
@@ -157,6 +168,7 @@ static telem *alloc_telem(int lossless, char *err, uint32_t err_len)
     }
     t->lossless = lossless;
     atomic_init(&t->failures, 0);
+    atomic_init(&t->log_errno, 0);
     return t;
 }
 
@@ -279,6 +291,11 @@ int telem_writer_avoid_cpu(telem *t, int cpu)
 uint64_t telem_failures(const telem *t)
 {
     return atomic_load(&((telem *)t)->failures);
+}
+
+int telem_log_errno(const telem *t)
+{
+    return atomic_load(&((telem *)t)->log_errno);
 }
 
 /* Reserves room for one record of `len` data bytes on `channel` and returns where its data

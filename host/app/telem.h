@@ -58,8 +58,12 @@ void telem_flush(telem *t);
 /* Keep the writer thread off CPU cpu (robot-host's control thread has it: host/app/rt_pace.h).
  * 0, or an errno value (EINVAL: no other CPU left to it). */
 int telem_writer_avoid_cpu(telem *t, int cpu);
-/* Messages dropped (ring full, real-time) or refused by LCM since open. */
+/* Messages dropped (ring full, real-time) or refused by LCM, and a log's failed writes, since
+ * open. */
 uint64_t telem_failures(const telem *t);
+/* The errno of the first write to the log (telem_open_log) that failed, e.g. ENOSPC for a full
+ * disk; 0 when none failed, or the telemetry is not a log. */
+int telem_log_errno(const telem *t);
 
 void telem_robot_state(telem *t, const cuffsafe_robot_state_t *m);
 void telem_proximity(telem *t, const cuffsafe_proximity_t *m);

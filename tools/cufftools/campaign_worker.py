@@ -238,7 +238,15 @@ def run_sample(task):
             try:
                 rep = build_report(read_log_fast(log, mapped=True))   # our own file: mapped
                 rep.pop("log", None)   # a temporary path: not part of the result
-                out["report"] = json.loads(json.dumps(rep, allow_nan=False))
+                if rep["run"]["finished"] is not True:
+                    # robot-host writes the run's last record at its end: a log without it is
+                    # part of the run (a disk that filled, a robot-host that does not report
+                    # it), whose metrics would be a shorter run's
+                    out["status"] = "run_failure"
+                    out["error"] = ("robot-host exited 0 but its log ends before the run's end (no final "
+                                    "CUFF_RUN record): the log is incomplete")
+                else:
+                    out["report"] = json.loads(json.dumps(rep, allow_nan=False))
             except LogError as e:
                 out["status"] = "run_failure"
                 out["error"] = f"robot-host exited 0 but its log is bad: {e}"

@@ -145,6 +145,28 @@ def test_log_into_a_missing_folder_is_named(tmp_path):
     assert r.returncode == 1 and str(p) in r.stderr and "No such file or directory" in r.stderr
 
 
+def test_lockstep_run_whose_log_cannot_be_written_fails():
+    """A full disk (/dev/full: every write ENOSPC) under a lockstep run's --log: the loop runs to
+    the end, but the log is incomplete, so the run exits 1 naming the file and the errno, even
+    with --quiet: a campaign must not reduce such a log as if it were the run. (LCM's file
+    provider, --lcm file://, does not report a failed write: docs/telemetry.md.)"""
+    r = subprocess.run([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--duration", "0.3", "--scenario",
+                        str(SCENARIOS / "approach.ini"), "--log", "/dev/full"], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 1, r.stderr
+    assert "the run's telemetry is incomplete" in r.stderr, r.stderr
+    assert "to /dev/full (No space left on device)" in r.stderr, r.stderr
+
+
+def test_realtime_run_counts_telemetry_it_could_not_write():
+    """--realtime drops what it cannot write by design (the cycle must not wait): counted in the
+    summary, exit 0."""
+    r = subprocess.run([str(ROBOT_HOST), "--sil", "--realtime", "--duration", "0.2", "--scenario",
+                        str(SCENARIOS / "approach.ini"), "--log", "/dev/full"], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    n = int(re.search(r"telemetry failures (\d+)", r.stderr).group(1))
+    assert n > 0 and "incomplete" not in r.stderr
+
+
 def test_missing_scenario_file_named():
     r = subprocess.run([str(ROBOT_HOST), "--scenario", "/nonexistent/s.ini"], capture_output=True, text=True, timeout=30)
     assert r.returncode == 2 and "/nonexistent/s.ini" in r.stderr

@@ -54,12 +54,14 @@ def small_campaign(d, samples=24, timeout_s=60, extra=""):
     return p
 
 
-def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None):
+def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None):
     """A robot-host stand-in: logs 'start PPID ARGS' and 'end PPID STATUS ARGS' lines to
     d/calls (PPID: the process that ran it, a Dask worker), then runs the real robot-host,
     except that a full run (not the preflight's) whose arguments contain crash_on kills itself
-    with SIGSEGV, one containing hang_on sleeps for ten minutes, and with gate every full run
-    waits (at most two minutes) until the file gate exists."""
+    with SIGSEGV, one containing hang_on sleeps for ten minutes, with gate every full run
+    waits (at most two minutes) until the file gate exists, and one containing cut_on has its
+    log (the last argument) cut to its first half of events after the run, exiting 0 (a log
+    that stops early, cleanly between two events, as on a disk that filled)."""
     d = pathlib.Path(d)
     calls = d / "calls"
     body = ["#!/bin/sh", f'echo "start $PPID $*" >> "{calls}"',
@@ -72,7 +74,14 @@ def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None):
         body.append(f"[ $full = 1 ] && sleep {delay_s}")
     if gate:
         body.append(f'n=0; while [ $full = 1 ] && [ ! -e "{gate}" ] && [ $n -lt 1200 ]; do sleep 0.1; n=$((n+1)); done')
-    body += [f'"{ROBOT_HOST}" "$@"', "rc=$?", f'echo "end $PPID $rc $*" >> "{calls}"', "exit $rc"]
+    body += [f'"{ROBOT_HOST}" "$@"', "rc=$?"]
+    if cut_on:
+        cut = ("import lcm, sys; p = sys.argv[1]; ev = list(lcm.EventLog(p, 'r')); "
+               "out = lcm.EventLog(p + '.cut', 'w', overwrite=True); "
+               "[out.write_event(e.timestamp, e.channel, e.data) for e in ev[:len(ev) // 2]]; out.close()")
+        body.append(f'if [ $full = 1 ]; then case "$*" in *"{cut_on}"*) for a; do log=$a; done; '
+                    f'"{sys.executable}" -c "{cut}" "$log" && mv "$log.cut" "$log" ;; esac; fi')
+    body += [f'echo "end $PPID $rc $*" >> "{calls}"', "exit $rc"]
     p = d / "robot-host-wrapper"
     p.write_text("\n".join(body) + "\n")
     p.chmod(p.stat().st_mode | stat.S_IXUSR)

@@ -88,6 +88,26 @@ def test_crash_and_hang_are_run_failures_not_retried(tmp_path):
     assert r.returncode == 0 and calls(tmp_path, "start")[n:] == []
 
 
+def test_a_log_that_stops_early_is_a_run_failure(tmp_path):
+    """seed 12's log is cut to its first half of events after robot-host exits 0 (as a disk
+    that filled would leave it, between two events): its metrics would be a shorter run's, so
+    it is a run failure naming why, not a result; seed 11's samples are measured."""
+    extra = '\n[vary."scenario.seed"]\ndist = "choice"\nvalues = [11, 12]\n'
+    camp = small_campaign(tmp_path, samples=6, extra=extra)
+    out = tmp_path / "out"
+    r = run(camp, out, "--no-cache", robot_host=wrapper(tmp_path, cut_on="scenario.seed=12"))
+    assert r.returncode == 0, r.stderr
+    by_seed = {}
+    for row in rows(out):
+        by_seed.setdefault(row["draw:scenario.seed"], []).append(row)
+    assert by_seed[11] and by_seed[12]
+    assert all(x["status"] == "ok" for x in by_seed[11])
+    for x in by_seed[12]:
+        assert (x["status"], x["exit_status"]) == ("run_failure", 0)
+        assert "log ends before the run's end" in x["error"]
+    assert summary(out)["run_failures"] == len(by_seed[12])
+
+
 def test_failing_logs_kept_passing_deleted_and_reports_match(tmp_path):
     camp = small_campaign(tmp_path, samples=12)
     out = tmp_path / "out"

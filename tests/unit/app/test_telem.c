@@ -157,18 +157,34 @@ static void test_bad_log_path_is_an_error(void **state)
     assert_non_null(strstr(err, strerror(ENOENT)));
 }
 
-/* A log whose writes fail (a full disk: /dev/full) loses messages, counted by telem_flush. */
+/* A log whose writes fail (a full disk: /dev/full) loses messages, counted by telem_flush,
+ * with the first write's errno kept to name it; a log written in full has neither. */
 static void test_failed_log_write_is_counted(void **state)
 {
     (void)state;
     char err[256] = "";
     telem *t = telem_open_log("/dev/full", 1, err, sizeof err);
     assert_non_null(t);
+    assert_int_equal(telem_log_errno(t), 0);
     cuffsafe_robot_state_t m = {.utime = 1};
     telem_robot_state(t, &m);
     telem_flush(t);
     assert_true(telem_failures(t) >= 1);
+    assert_int_equal(telem_log_errno(t), ENOSPC);
     telem_close(t);
+
+    char ok_path[] = "/tmp/test_telem_ok_XXXXXX";
+    const int fd = mkstemp(ok_path);
+    assert_true(fd >= 0);
+    close(fd);
+    t = telem_open_log(ok_path, 1, err, sizeof err);
+    assert_non_null(t);
+    telem_robot_state(t, &m);
+    telem_flush(t);
+    assert_int_equal(telem_failures(t), 0);
+    assert_int_equal(telem_log_errno(t), 0);
+    telem_close(t);
+    unlink(ok_path);
 }
 
 static void test_bad_url_is_an_error(void **state)
