@@ -56,7 +56,7 @@ def hil_script(out, runs, duration):
         dur = f" --duration {duration}" if duration else ""
         lines.append(f"echo 'experiments: HIL run {i + 1}/{len(runs)}: {s} (3 cuff-node processes + robot-host, lockstep)'")
         lines.append(f"tools/hil-run --logdir {out / 'hil' / s} -- --scenario {SCEN / (s + '.ini')}"
-                     f" --lcm 'file://{log}?mode=w'{dur}")
+                     f" --log '{log}'{dur}")
     return "\n".join(lines) + "\n"
 
 

@@ -290,7 +290,7 @@ def main(argv=None):
     host_argv = [str(ROOT / "build/bin/robot-host"), "--bus", "vcan0", "--stim", "vcan1",
                  "--scenario", str(SCENARIO), "--duration", str(END_S), "--quiet",
                  "--lockstep-timeout-ms", str(a.lockstep_timeout_ms),
-                 "--lcm", f"file://{logdir / 'run.lcmlog'}?mode=w", *sensor_fault_sets(steps)]
+                 "--log", str(logdir / "run.lcmlog"), *sensor_fault_sets(steps)]
     record["robot_host_argv"] = host_argv
     host = subprocess.Popen(host_argv, stdout=host_log, stderr=subprocess.STDOUT)
     flood = None   # the cangen process of the flood step

@@ -392,7 +392,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="tools/report", description=__doc__.split("\n\n")[0],
                                  epilog="\n\n".join(__doc__.split("\n\n")[2:]),
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("logs", nargs="+", metavar="LOG", help="LCM log written by robot-host (--lcm file://...)")
+    ap.add_argument("logs", nargs="+", metavar="LOG", help="LCM log written by robot-host (--log PATH, or --lcm file://PATH?mode=w)")
     ap.add_argument("--body-region", default=None, choices=sorted(iso15066.BODY_REGIONS),
                     help="ISO/TS 15066 Annex A body region to judge the contact against (default: the "
                          "body region the scenario's obstacle is; obstacles that are objects are not judged)")

@@ -24,7 +24,7 @@ def run_sil(log, scenario, *sets, duration=None, timeout=300):
 def run_hil(log, scenario, *sets, duration=None, logdir=None, timeout=1500):
     """Three cuff-node processes + robot-host on vcan0/vcan1, lockstep."""
     cmd = [str(HIL_RUN)] + (["--logdir", str(logdir)] if logdir else []) + [
-        "--", "--scenario", str(SCENARIOS / f"{scenario}.ini"), "--quiet", "--lcm", f"file://{log}?mode=w"]
+        "--", "--scenario", str(SCENARIOS / f"{scenario}.ini"), "--quiet", "--log", str(log)]
     if duration:
         cmd += ["--duration", str(duration)]
     for s in sets:
