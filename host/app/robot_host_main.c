@@ -90,11 +90,12 @@ static void usage(FILE *out)
         "--lockstep needs them on the plant's (cuff-node --clock plant, as tools/hil-run starts "
         "them).\n"
         "\n"
-        "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error, cuff "
-        "nodes\n"
-        "not operational within 10 s, a lockstep run's telemetry not all written: a full disk), "
-        "2 on a\n"
-        "bad command line or scenario, or --lockstep with nodes on their own clocks.\n",
+        "Exit status: 0 at the end of the run, 1 on a runtime failure (bus lost, plant error or a "
+        "simulator\n"
+        "warning, cuff nodes not operational within 10 s, a lockstep run's telemetry not all "
+        "written:\n"
+        "a full disk), 2 on a bad command line or scenario, or --lockstep with nodes on their own "
+        "clocks.\n",
         RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
 }
 
@@ -342,13 +343,22 @@ static int bring_up(const options *o, rh_run *r, const cuffbus *bus)
     return 0;
 }
 
-/* Shutdown: the run's last records, the telemetry out, the summary. */
+/* Shutdown: the run's last records, the telemetry out, the summary; the world's counters in
+ * *wst. A simulator that warned (MuJoCo: a contact or constraint buffer full, a bad number
+ * after which it reset its state) leaves an event in the log too, so that its readers see it. */
 static void finish(const options *o, rh_run *r, const publish_run_info *ri, const char *mode,
-                   uint64_t n_cycles, double duration_s, const char *name)
+                   uint64_t n_cycles, double duration_s, const char *name, world_stats *wst_out)
 {
     world_stats wst;
     r->w->get_stats(r->w->ctx, &wst);
     const int64_t t_end = (int64_t)(n_cycles * WORLD_DT_US);
+    if (wst.physics_warnings) {
+        char detail[WORLD_WARNING_TEXT + 96];
+        snprintf(detail, sizeof detail, "%llu simulator warnings, the first at t = %.3f s: %s",
+                 (unsigned long long)wst.physics_warnings, wst.first_warning_t_s,
+                 wst.first_warning);
+        telem_event(r->tm, t_end, "physics_warning", 0, -1.0, detail);
+    }
     publish_run(r->tm, ri, r->cs, mode, t_end, 1);
     telem_event(r->tm, t_end, g_stop ? "run_stopped" : "run_end", 0, -1.0, mode);
     telem_flush(r->tm); /* the run's wall time includes getting its telemetry out */
@@ -356,6 +366,20 @@ static void finish(const options *o, rh_run *r, const publish_run_info *ri, cons
     if (!o->quiet)
         app_stats_print(&r->stats, stderr, name, mode, duration_s, wall_s, &wst,
                         telem_failures(r->tm), &r->rx, o->realtime);
+    *wst_out = wst;
+}
+
+/* A simulator that warned ran something else than the scenario from then on (MuJoCo drops the
+ * contacts or constraints past its buffers, or resets its state after a bad number): the run
+ * is not a result, whatever its mode: 1 and the first warning. A real robot has none. */
+static int check_world(const world_stats *wst)
+{
+    if (wst->physics_warnings == 0) return 0;
+    fprintf(stderr,
+            "robot-host: the simulation is not valid: %llu simulator warnings, the first at t = "
+            "%.3f s: %s (the plant's model or the scenario needs changing: docs/plant.md)\n",
+            (unsigned long long)wst->physics_warnings, wst->first_warning_t_s, wst->first_warning);
+    return 1;
 }
 
 /* A lockstep run's telemetry is its result (a log the report and the campaigns read, which must
@@ -458,8 +482,10 @@ int main(int argc, char **argv)
     rh_run_start(&run);
     for (uint64_t k = 0; k < n_cycles && !g_stop; k++) rh_run_cycle(&run, k);
     if (rs.progress) fprintf(stderr, "\n");
-    finish(&o, &run, &ri, mode, n_cycles, cfg.sf.world.duration_s, cfg.sf.world.name);
-    rc = check_telemetry(&o, tm);
+    world_stats wst;
+    finish(&o, &run, &ri, mode, n_cycles, cfg.sf.world.duration_s, cfg.sf.world.name, &wst);
+    const int rc_world = check_world(&wst), rc_telem = check_telemetry(&o, tm);
+    rc = rc_world ? rc_world : rc_telem;
 out:
     telem_close(tm);
     compose_close(&w, &bus);

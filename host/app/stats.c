@@ -100,6 +100,9 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
         "%llu collision passes skipped (no contact possible)\n",
         (unsigned long long)ws->steps, sat, (unsigned long long)ws->bad_commands,
         (unsigned long long)ws->physics_warnings, (unsigned long long)ws->collision_skips);
+    if (ws->physics_warnings)
+        fprintf(out, "  plant: first physics warning at t = %.3f s: %s\n", ws->first_warning_t_s,
+                ws->first_warning);
     for (uint32_t i = 0; i < CUFF_COUNT; i++) {
         const canrx_counters *c = &rx->node[i].cnt;
         fprintf(out,

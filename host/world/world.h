@@ -16,8 +16,9 @@
 
 #include <stdint.h>
 
-#define WORLD_NJ    7u
-#define WORLD_DT_US 1000u /* control period: one step */
+#define WORLD_NJ           7u
+#define WORLD_DT_US        1000u /* control period: one step */
+#define WORLD_WARNING_TEXT 160u  /* room for a simulator warning's text in world_stats */
 
 /* world_truth.world values besides an obstacle slot 0.. */
 #define WORLD_CONTACT_NONE  (-1)
@@ -53,8 +54,10 @@ typedef struct {
     uint64_t steps;                 /* control steps since reset */
     uint64_t saturations[WORLD_NJ]; /* commands clipped at the torque limit, per joint */
     uint64_t bad_commands;          /* non-finite torque commands (replaced by 0 Nm) */
-    uint64_t physics_warnings;      /* simulator warnings (a real robot: 0) */
-    uint64_t collision_skips;       /* simulator: collision passes skipped (a real robot: 0) */
+    uint64_t physics_warnings;      /* simulator warnings (a real robot: 0): the run is not valid */
+    double first_warning_t_s;       /* plant time of the first */
+    char first_warning[WORLD_WARNING_TEXT]; /* its text, "" none */
+    uint64_t collision_skips; /* simulator: collision passes skipped (a real robot: 0) */
 } world_stats;
 
 typedef struct world {

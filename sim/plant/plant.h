@@ -46,12 +46,17 @@ typedef struct {
     double body_peak_force_n; /* largest body_force_n since reset */
 } plant_contact;
 
+/* Room for MuJoCo's text of a warning in plant_stats. */
+#define PLANT_WARNING_TEXT 160u
+
 typedef struct {
-    uint64_t steps;                 /* control steps since reset */
-    uint64_t saturations[PLANT_NJ]; /* commands clipped at the torque limit, per joint */
-    uint64_t bad_commands;          /* non-finite torque commands (replaced by 0 Nm) */
-    uint64_t physics_warnings;      /* MuJoCo warnings (instability, contact overflow) */
-    uint64_t collision_skips;       /* steps whose collision pass was skipped: no contact was
+    uint64_t steps;                         /* control steps since reset */
+    uint64_t saturations[PLANT_NJ];         /* commands clipped at the torque limit, per joint */
+    uint64_t bad_commands;                  /* non-finite torque commands (replaced by 0 Nm) */
+    uint64_t physics_warnings;              /* MuJoCo warnings (instability, contact overflow) */
+    double first_warning_t_s;               /* plant time of the first of them */
+    char first_warning[PLANT_WARNING_TEXT]; /* MuJoCo's text of the first ("" none) */
+    uint64_t collision_skips; /* steps whose collision pass was skipped: no contact was
                                          possible (plant_set_contact_cull) */
 } plant_stats;
 

@@ -42,6 +42,7 @@ struct plant {
     plant_state st;
     plant_contact ct;
     plant_stats stats;
+    uint64_t mj_warnings_seen; /* MuJoCo's warning counts' total after the last step */
 
     plant_cull cull; /* sim/plant/plant_cull.h */
     int cull_on;     /* plant_set_contact_cull */
@@ -139,8 +140,44 @@ const char *plant_model_file(const plant *p)
     return p->m == p->m_body ? p->body_file : p->plain_file;
 }
 
+/* MuJoCo's warnings (loading a model; in a step: contact or constraint buffer full, a bad
+ * number in qpos, qvel or qacc, after which MuJoCo resets the data) arrive through its
+ * process-wide hook, which has no context: the text of the first since the last reset waits
+ * here for the plant that steps (one thread steps plants), which keeps it and its time in
+ * plant_stats; robot-host reports it. The hook, installed unless the program has its own,
+ * prints that first one to stderr and the rest not (MuJoCo warns every step while a buffer is
+ * full), instead of MuJoCo's default: each to stdout and appended to a MUJOCO_LOG.TXT in the
+ * working directory. */
+static char g_mj_warning[PLANT_WARNING_TEXT];
+
+static void on_mj_warning(const char *msg)
+{
+    if (g_mj_warning[0]) return;
+    snprintf(g_mj_warning, sizeof g_mj_warning, "%s", msg);
+    fprintf(stderr, "MuJoCo warning: %s\n", msg);
+}
+
+/* Adds this step's new MuJoCo warnings to the count, and keeps the first one's text and time.
+ * MuJoCo counts them per kind in d->warning, and clears the counts when it resets the data
+ * itself (a bad qacc), then counts the warning that made it: a total below the last is new. */
+static void note_warnings(plant *p, const mjData *d)
+{
+    uint64_t w = 0;
+    for (int i = 0; i < mjNWARNING; i++) w += (uint64_t)d->warning[i].number;
+    if (w == p->mj_warnings_seen) return;
+    if (p->stats.physics_warnings == 0) {
+        p->stats.first_warning_t_s = p->st.t_s;
+        snprintf(p->stats.first_warning, sizeof p->stats.first_warning, "%s",
+                 g_mj_warning[0] ? g_mj_warning : "MuJoCo warning (no text)");
+    }
+    p->stats.physics_warnings += w > p->mj_warnings_seen ? w - p->mj_warnings_seen : w;
+    p->mj_warnings_seen = w;
+}
+
 plant *plant_open(const char *model_path, char *err, size_t err_len)
 {
+    g_mj_warning[0] = '\0';
+    if (!mju_user_warning) mju_user_warning = on_mj_warning;
     char merr[512] = "", from[512];
     mjModel *m = load_model(model_path, from, sizeof from, merr, sizeof merr);
     if (!m) {
@@ -376,6 +413,7 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     plant_cull_build(&p->cull, m, p->qadr);
 
     mjData *d = p->d;
+    g_mj_warning[0] = '\0'; /* a warning from here on is this scenario's */
     mj_setConst(m, d); /* derived model constants after the payload change (uses d as scratch) */
     mj_resetData(m, d);
     for (uint32_t k = 0; k < SCEN_OBST_MAX; k++) {
@@ -411,6 +449,8 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     memset(&p->st, 0, sizeof p->st);
     memset(&p->ct, 0, sizeof p->ct);
     memset(&p->stats, 0, sizeof p->stats);
+    p->mj_warnings_seen =
+        0; /* mj_resetData cleared MuJoCo's counts: the reset's own count next step */
     p->ct.link = -1;
     p->ct.world = PLANT_WORLD_NONE;
     for (uint32_t j = 0; j < PLANT_NJ; j++) {
@@ -559,9 +599,7 @@ void plant_step(plant *p)
         p->st.q_rad[j] = d->qpos[p->qadr[j]];
         p->st.qd_rad_s[j] = d->qvel[p->dofadr[j]];
     }
-    uint64_t w = 0;
-    for (int i = 0; i < mjNWARNING; i++) w += (uint64_t)d->warning[i].number;
-    p->stats.physics_warnings = w;
+    note_warnings(p, d);
 }
 
 void plant_set_contact_cull(plant *p, int on)

@@ -79,6 +79,9 @@ static void get_stats(void *ctx, world_stats *s)
     memcpy(s->saturations, ps.saturations, sizeof s->saturations);
     s->bad_commands = ps.bad_commands;
     s->physics_warnings = ps.physics_warnings;
+    s->first_warning_t_s = ps.first_warning_t_s;
+    _Static_assert(sizeof s->first_warning == sizeof ps.first_warning, "warning text room");
+    memcpy(s->first_warning, ps.first_warning, sizeof s->first_warning);
     s->collision_skips = ps.collision_skips;
 }
 

@@ -5,9 +5,9 @@ import subprocess
 import lcm
 import numpy as np
 import pytest
-from cuffsafe import cycle_t
+from cuffsafe import cycle_t, event_t
 
-from hostrun import ROBOT_HOST, SCENARIOS, assert_approach_claims, report, run_sil, series
+from hostrun import ROBOT_HOST, ROOT, SCENARIOS, assert_approach_claims, report, run_sil, series
 
 
 @pytest.fixture(scope="module")
@@ -155,6 +155,34 @@ def test_lockstep_run_whose_log_cannot_be_written_fails():
     assert r.returncode == 1, r.stderr
     assert "the run's telemetry is incomplete" in r.stderr, r.stderr
     assert "to /dev/full (No space left on device)" in r.stderr, r.stderr
+
+
+def test_a_run_the_simulator_warned_in_fails(tmp_path):
+    """A model with room for 8 constraint rows (7 are the joints' friction loss): from impact's
+    first contact MuJoCo drops constraints, warning every step. The run is not a result: exit 1
+    naming the first warning and its time, an event in the log saying so, the first warning on
+    stderr once (not every step), and no MUJOCO_LOG.TXT left in the working directory (MuJoCo's
+    default warning handler appends there)."""
+    model = tmp_path / "small.xml"
+    model.write_text((ROOT / "build/gen/sim/iiwa7_cuffs.xml").read_text().replace('njmax="500"', 'njmax="8"'))
+    log = tmp_path / "w.lcmlog"
+    r = subprocess.run([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--scenario", str(SCENARIOS / "impact.ini"),
+                        "--model", str(model), "--log", str(log)], capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    m = re.search(r"the simulation is not valid: (\d+) simulator warnings, the first at t = ([0-9.]+) s: "
+                  r"Pre-allocated constraint buffer is full", r.stderr)
+    assert m and int(m.group(1)) > 100 and 1.0 < float(m.group(2)) < 8.0, r.stderr
+    assert r.stderr.count("MuJoCo warning:") == 1, r.stderr
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    events = [event_t.decode(e.data) for e in lcm.EventLog(str(log), "r") if e.channel == "CUFF_EVENT"]
+    warned = [e for e in events if e.kind == "physics_warning"]
+    assert len(warned) == 1 and "constraint buffer is full" in warned[0].detail
+    # the shipped model: no warning, exit 0
+    r = subprocess.run([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--scenario", str(SCENARIOS / "impact.ini"),
+                        "--log", str(log)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and "warning" not in r.stderr, r.stderr
+    assert not [e for e in lcm.EventLog(str(log), "r") if e.channel == "CUFF_EVENT"
+                and event_t.decode(e.data).kind == "physics_warning"]
 
 
 def test_realtime_run_counts_telemetry_it_could_not_write():

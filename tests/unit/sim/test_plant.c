@@ -381,6 +381,66 @@ static void test_binary_model_is_the_xml_bit_for_bit(void **state)
     assert_int_equal(rmdir(dir), 0);
 }
 
+/* steps of impact under the PD stand-in on plant pl; its stats at the end */
+static plant_stats impact_steps(plant *pl, int steps)
+{
+    load(pl, "sim/scenarios/impact.ini");
+    pd_settings pds;
+    pd_data pd;
+    pd_default_settings(&pds);
+    pd_reset(&pd, pl, &sf);
+    for (int k = 0; k < steps; k++) {
+        double tau[PLANT_NJ];
+        pd_torque(&pd, &pds, pl, &sf, tau);
+        plant_apply_torque(pl, tau);
+        plant_step(pl);
+    }
+    plant_stats st;
+    plant_get_stats(pl, &st);
+    return st;
+}
+
+/* MuJoCo's warnings in a step are counted with the first one's text and time: the model with
+ * room for 8 constraint rows (7 are the joints' friction loss) warns from impact's first contact
+ * on, every step in contact; the shipped model does not, and a reset starts the count anew. */
+static void test_simulator_warnings_counted_with_the_first(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/plant-warn-XXXXXX", xml[64];
+    assert_non_null(mkdtemp(dir));
+    snprintf(xml, sizeof xml, "%s/m.xml", dir);
+    static char text[1 << 16];
+    FILE *f = fopen(MODEL, "rb");
+    assert_non_null(f);
+    const size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    assert_true(n > 0 && n < sizeof text - 1);
+    text[n] = '\0';
+    char *at = strstr(text, "njmax=\"500\"");
+    assert_non_null(at);
+    memcpy(at, "njmax=\"8\"  ", 11); /* same length: the rest of the file unchanged */
+    f = fopen(xml, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(text, 1, n, f), n);
+    assert_int_equal(fclose(f), 0);
+
+    plant *small = plant_open(xml, err, sizeof err);
+    assert_non_null(small);
+    const plant_stats ok = impact_steps(p, 5000), bad = impact_steps(small, 5000);
+    assert_int_equal(ok.physics_warnings, 0);
+    assert_string_equal(ok.first_warning, "");
+    assert_true(bad.physics_warnings > 100);
+    assert_non_null(strstr(bad.first_warning, "constraint buffer is full"));
+    assert_true(bad.first_warning_t_s > 1.0 && bad.first_warning_t_s < 5.0);
+    /* a reset starts the count anew: 100 steps, before the contact, warn of nothing */
+    const plant_stats again = impact_steps(small, 100);
+    assert_int_equal(again.physics_warnings, 0);
+    assert_string_equal(again.first_warning, "");
+    plant_close(small);
+    assert_int_equal(remove(xml), 0);
+    assert_int_equal(rmdir(dir), 0);
+}
+
 /* The contact cull skips MuJoCo's collision pass only where no contact can come of it: with
  * it and without it, every step of a run with contacts (impact) and of one with a moving
  * obstacle is the same to the bit, and it did skip. */
@@ -451,6 +511,7 @@ int main(void)
         cmocka_unit_test(test_deterministic_bit_for_bit),
         cmocka_unit_test(test_contact_cull_changes_nothing),
         cmocka_unit_test(test_binary_model_is_the_xml_bit_for_bit),
+        cmocka_unit_test(test_simulator_warnings_counted_with_the_first),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
