@@ -215,11 +215,9 @@ static void test_softer_obstacle_lower_peak(void **state)
     assert_true(soft < 0.9 * hard);
 }
 
-static void run_scenario(plant *pl, uint64_t seed, int steps, plant_state *st, sens_data *sd)
+/* steps of the scenario in sf, reset on pl, under the PD stand-in */
+static void pd_run(plant *pl, int steps)
 {
-    load(pl, "sim/scenarios/moving_obstacle.ini");
-    sf.world.seed = seed;
-    assert_int_equal(plant_reset(pl, &sf.world, err, sizeof err), 0);
     pd_settings pds;
     pd_data pd;
     pd_default_settings(&pds);
@@ -230,6 +228,14 @@ static void run_scenario(plant *pl, uint64_t seed, int steps, plant_state *st, s
         plant_apply_torque(pl, tau);
         plant_step(pl);
     }
+}
+
+static void run_scenario(plant *pl, uint64_t seed, int steps, plant_state *st, sens_data *sd)
+{
+    load(pl, "sim/scenarios/moving_obstacle.ini");
+    sf.world.seed = seed;
+    assert_int_equal(plant_reset(pl, &sf.world, err, sizeof err), 0);
+    pd_run(pl, steps);
     plant_get_state(pl, st);
     *sd = *plant_sensors(pl);
 }
@@ -385,16 +391,7 @@ static void test_binary_model_is_the_xml_bit_for_bit(void **state)
 static plant_stats impact_steps(plant *pl, int steps)
 {
     load(pl, "sim/scenarios/impact.ini");
-    pd_settings pds;
-    pd_data pd;
-    pd_default_settings(&pds);
-    pd_reset(&pd, pl, &sf);
-    for (int k = 0; k < steps; k++) {
-        double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, pl, &sf, tau);
-        plant_apply_torque(pl, tau);
-        plant_step(pl);
-    }
+    pd_run(pl, steps);
     plant_stats st;
     plant_get_stats(pl, &st);
     return st;
