@@ -177,10 +177,12 @@ def test_a_run_the_simulator_warned_in_fails(tmp_path):
     events = [event_t.decode(e.data) for e in lcm.EventLog(str(log), "r") if e.channel == "CUFF_EVENT"]
     warned = [e for e in events if e.kind == "physics_warning"]
     assert len(warned) == 1 and "constraint buffer is full" in warned[0].detail
+    assert "constraint buffer is full" in report(log)["run"]["physics_warning"]   # tools/report says so
     # the shipped model: no warning, exit 0
     r = subprocess.run([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--scenario", str(SCENARIOS / "impact.ini"),
                         "--log", str(log)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and "warning" not in r.stderr, r.stderr
+    assert report(log)["run"]["physics_warning"] is None
     assert not [e for e in lcm.EventLog(str(log), "r") if e.channel == "CUFF_EVENT"
                 and event_t.decode(e.data).kind == "physics_warning"]
 

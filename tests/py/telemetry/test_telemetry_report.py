@@ -65,7 +65,7 @@ def test_scalar_keys_match_ground_truth(variable_run):
     assert rep["peak_contact_force_n"] == pytest.approx(truth["force_n"].max())
     assert rep["contact_impulse_ns"] == pytest.approx(truth["impulse_ns"][-1])
     assert rep["run"] == {"scenario": "approach", "mode": "sil/lockstep", "impedance_mode": "variable",
-                          "seed": 7, "finished": True}
+                          "seed": 7, "finished": True, "physics_warning": None}
     assert rep["samples"]["CUFF_ROBOT_STATE"] == truth["n"]
 
 
