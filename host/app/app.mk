@@ -3,7 +3,8 @@
 
 HOST_APP_SRCS := host/app/robot_host_main.c host/app/compose.c host/app/compose_config.c host/app/hil_bus.c \
                  host/app/rh_run.c host/supervisor/supervisor.c host/app/stats.c host/app/publish.c host/app/telem.c \
-                 host/app/rt_pace.c host/app/nmt_master.c host/app/bringup.c host/app/rx_drain.c
+                 host/app/rt_pace.c host/app/nmt_master.c host/app/bringup.c host/app/rx_drain.c \
+                 host/app/run_verdict.c
 
 # LCM's generated C and the cantools code are not ours: compiled without -Wshadow and friends.
 $(eval $(call add_variant,gen,-Wno-shadow -Wno-missing-prototypes -Wno-strict-prototypes -Wno-unused-parameter))
@@ -16,6 +17,9 @@ $(BUILD)/bin/robot-host: $(call objs,gen,$(LCM_C_SRCS)) | $(SIM_MODEL)
 $(call objs,native,host/app/robot_host_main.c): CPPFLAGS += -DROBOT_HOST_MODEL_DEFAULT='"$(abspath $(SIM_MODEL))"'
 endef
 DEFERRED += robot_host_rules
+
+# Whether a finished run is a result, from counters (no LCM, no plant).
+$(eval $(call c_unit_test,test_run_verdict,tests/unit/app/test_run_verdict.c host/app/run_verdict.c,))
 
 # The real-time pacing on a fake clock (no LCM, no plant).
 $(eval $(call c_unit_test,test_rt_pace,tests/unit/app/test_rt_pace.c host/app/rt_pace.c,))

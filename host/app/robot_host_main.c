@@ -26,6 +26,7 @@
 #include "host/app/publish.h"
 #include "host/app/rh_run.h"
 #include "host/app/rt_pace.h"
+#include "host/app/run_verdict.h"
 #include "host/app/stats.h"
 #include "host/app/telem.h"
 #include "host/world/world.h"
@@ -369,38 +370,6 @@ static void finish(const options *o, rh_run *r, const publish_run_info *ri, cons
     *wst_out = wst;
 }
 
-/* A simulator that warned ran something else than the scenario from then on (MuJoCo drops the
- * contacts or constraints past its buffers, or resets its state after a bad number): the run
- * is not a result, whatever its mode: 1 and the first warning. A real robot has none. */
-static int check_world(const world_stats *wst)
-{
-    if (wst->physics_warnings == 0) return 0;
-    fprintf(stderr,
-            "robot-host: the simulation is not valid: %llu simulator warnings, the first at t = "
-            "%.3f s: %s (the plant's model or the scenario needs changing: docs/plant.md)\n",
-            (unsigned long long)wst->physics_warnings, wst->first_warning_t_s, wst->first_warning);
-    return 1;
-}
-
-/* A lockstep run's telemetry is its result (a log the report and the campaigns read, which must
- * be complete: the loop waits for the writer rather than drop a message), so a run whose
- * telemetry could not all be written failed, though its loop ran to the end: 1 and the reason.
- * A real-time run drops what finds the ring full by design: its summary counts them. */
-static int check_telemetry(const options *o, const telem *tm)
-{
-    const uint64_t n = telem_failures(tm);
-    if (o->realtime || n == 0) return 0;
-    const int e = telem_log_errno(tm);
-    fprintf(stderr,
-            "robot-host: the run's telemetry is incomplete: %llu failed writes or messages LCM "
-            "refused, to %s%s%s%s; a lockstep run's log must be complete, so the run failed "
-            "(make room there or choose another place, and run it again)\n",
-            (unsigned long long)n,
-            o->log_path ? o->log_path : (o->lcm_url ? o->lcm_url : "LCM's default URL"),
-            e ? " (" : "", e ? strerror(e) : "", e ? ")" : "");
-    return 1;
-}
-
 int main(int argc, char **argv)
 {
     options o;
@@ -484,8 +453,18 @@ int main(int argc, char **argv)
     if (rs.progress) fprintf(stderr, "\n");
     world_stats wst;
     finish(&o, &run, &ri, mode, n_cycles, cfg.sf.world.duration_s, cfg.sf.world.name, &wst);
-    const int rc_world = check_world(&wst), rc_telem = check_telemetry(&o, tm);
-    rc = rc_world ? rc_world : rc_telem;
+    const run_verdict_telem tv = {
+        .failures = telem_failures(tm),
+        .log_errno = telem_log_errno(tm),
+        .where = o.log_path ? o.log_path : (o.lcm_url ? o.lcm_url : "LCM's default URL"),
+        .realtime = o.realtime};
+    char why[1024];
+    rc = run_verdict(&wst, &tv, why, sizeof why);
+    for (char *line = rc ? why : NULL, *nl; line; line = nl ? nl + 1 : NULL) {
+        nl = strchr(line, '\n'); /* one reason per line */
+        if (nl) *nl = '\0';
+        fprintf(stderr, "robot-host: %s\n", line);
+    }
 out:
     telem_close(tm);
     compose_close(&w, &bus);
