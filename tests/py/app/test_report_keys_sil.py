@@ -291,6 +291,10 @@ CHECKS = {
     "run.impedance_mode": lambda v, r: v == "variable",
     "run.seed": lambda v, r: type(v) is int and v == r.seed,
     "run.finished": lambda v, r: v is True and r.msgs["CUFF_RUN"][-1].finished,
+    # the shipped model does not make MuJoCo warn: no physics_warning event, null
+    # (test_robot_host_sil has the run that warns)
+    "run.physics_warning": lambda v, r: v is None and not [
+        e for e in r.msgs.get("CUFF_EVENT", []) if e.kind == "physics_warning"],
     "duration_s": lambda v, r: flt(v) and v == pytest.approx(r.duration_s, abs=1e-9),
     **{f"samples.{ch}": (lambda ch: lambda v, r: cnt(v) and v == r.n == r.counts[ch])(ch) for ch in PER_CYCLE},
     # node health at every SYNC (cycle k % 10 == 0), one per cuff
