@@ -355,9 +355,7 @@ static void finish(const options *o, rh_run *r, const publish_run_info *ri, cons
     const int64_t t_end = (int64_t)(n_cycles * WORLD_DT_US);
     if (wst.physics_warnings) {
         char detail[WORLD_WARNING_TEXT + 96];
-        snprintf(detail, sizeof detail, "%llu simulator warnings, the first at t = %.3f s: %s",
-                 (unsigned long long)wst.physics_warnings, wst.first_warning_t_s,
-                 wst.first_warning);
+        run_verdict_warnings(&wst, detail, sizeof detail);
         telem_event(r->tm, t_end, "physics_warning", 0, -1.0, detail);
     }
     publish_run(r->tm, ri, r->cs, mode, t_end, 1);

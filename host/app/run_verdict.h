@@ -24,6 +24,10 @@ typedef struct {
     bool realtime;     /* the run was --realtime */
 } run_verdict_telem;
 
+/* "N simulator warnings, the first at t = T s: TEXT" of wst (physics_warnings > 0), into out
+ * (truncated to len): the fact both the verdict and the log's physics_warning event state. */
+void run_verdict_warnings(const world_stats *wst, char *out, size_t len);
+
 /* 0: the run is a result. 1: it is not; why holds one line per reason (each without the
  * program's name, '\n'-separated, no trailing newline), truncated to why_len. */
 int run_verdict(const world_stats *wst, const run_verdict_telem *tv, char *why, size_t why_len);

@@ -449,8 +449,8 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len)
     memset(&p->st, 0, sizeof p->st);
     memset(&p->ct, 0, sizeof p->ct);
     memset(&p->stats, 0, sizeof p->stats);
-    p->mj_warnings_seen =
-        0; /* mj_resetData cleared MuJoCo's counts: the reset's own count next step */
+    /* mj_resetData cleared MuJoCo's counts: the reset's own warnings are counted next step */
+    p->mj_warnings_seen = 0;
     p->ct.link = -1;
     p->ct.world = PLANT_WORLD_NONE;
     for (uint32_t j = 0; j < PLANT_NJ; j++) {

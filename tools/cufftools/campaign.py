@@ -169,12 +169,12 @@ def warm_up():
     samples, and remove the sample folders that killed workers left in this machine's scratch
     folder. Returns whether the worker has the C log index (build/lib/liblcmlog_index.so) that
     makes reading a log fast."""
-    import telemetry.fastlog
+    import telemetry.fastlog  # noqa: F401
     import telemetry.report  # noqa: F401
     from . import campaign_worker
     campaign_worker.keep_heap()
     campaign_worker.sweep_scratch()   # what killed workers left on this machine
-    return telemetry.fastlog.index_library() is not None
+    return _has_log_index()
 
 
 def _warm_up_plugin():

@@ -58,14 +58,14 @@ def _stats(values):
 def _run_info(log):
     # robot-host's physics_warning event: the simulator warned (the run is not the scenario)
     warned = [ev.detail for ev in log.of("CUFF_EVENT") if ev.kind == "physics_warning"]
+    physics_warning = {"physics_warning": warned[0] if warned else None}
     runs = log.of("CUFF_RUN")
     if not runs:
         return {"scenario": None, "mode": None, "impedance_mode": None, "seed": None, "finished": None,
-                "physics_warning": warned[0] if warned else None}
+                **physics_warning}
     first, last = runs[0], runs[-1]
     return {"scenario": first.scenario, "mode": first.mode, "impedance_mode": first.impedance_mode,
-            "seed": int(first.seed), "finished": bool(last.finished),
-            "physics_warning": warned[0] if warned else None}
+            "seed": int(first.seed), "finished": bool(last.finished), **physics_warning}
 
 
 def _cycle_time(log, run_mode):

@@ -13,6 +13,14 @@
 
 static char why[512];
 
+/* world counters of a run the simulator warned in: n warnings, the first at t_s saying text */
+static world_stats warned(uint64_t n, double t_s, const char *text)
+{
+    world_stats w = {.physics_warnings = n, .first_warning_t_s = t_s};
+    snprintf(w.first_warning, sizeof w.first_warning, "%s", text);
+    return w;
+}
+
 static void test_clean_run_is_a_result(void **state)
 {
     (void)state;
@@ -25,8 +33,7 @@ static void test_clean_run_is_a_result(void **state)
 static void test_simulator_warning_fails_any_mode(void **state)
 {
     (void)state;
-    world_stats w = {.physics_warnings = 27, .first_warning_t_s = 1.495};
-    snprintf(w.first_warning, sizeof w.first_warning, "Pre-allocated contact buffer is full.");
+    const world_stats w = warned(27, 1.495, "Pre-allocated contact buffer is full.");
     for (int rt = 0; rt < 2; rt++) {
         const run_verdict_telem t = {.where = "memq://", .realtime = rt};
         assert_int_equal(run_verdict(&w, &t, why, sizeof why), 1);
@@ -55,8 +62,7 @@ static void test_lost_telemetry_fails_lockstep_only(void **state)
 static void test_both_reasons_one_line_each_and_truncated_safely(void **state)
 {
     (void)state;
-    world_stats w = {.physics_warnings = 1, .first_warning_t_s = 0.001};
-    snprintf(w.first_warning, sizeof w.first_warning, "bad qacc");
+    const world_stats w = warned(1, 0.001, "bad qacc");
     const run_verdict_telem t = {.failures = 2, .log_errno = ENOSPC, .where = "/dev/full"};
     assert_int_equal(run_verdict(&w, &t, why, sizeof why), 1);
     const char *nl = strchr(why, '\n');
