@@ -74,8 +74,21 @@ int plant_reset(plant *p, const scen_scenario *sc, char *err, size_t err_len);
 
 /* Command joint torques for the next step; clipped at the torque limits (counted). */
 void plant_apply_torque(plant *p, const double tau_cmd_nm[PLANT_NJ]);
-/* Advance by one control period (PLANT_DT_US), physics substeps inside. */
+/* Advance by one control period (PLANT_DT_US), physics substeps inside: the three parts
+ * below, in their order. */
 void plant_step(plant *p);
+/* plant_step in its three parts, for a world that steps the plant on a thread of its own and
+ * reads each part's results as soon as that part is done (sim/rig/plant_thread.h). Each part
+ * needs the one before; between them the plant's own data is not touched.
+ *   dynamics: the held command applied, integration to t + dt, the contact and joint torque
+ *     measurements, the obstacles moved: plant_get_state and plant_get_contact are t + dt's;
+ *   sense:    kinematics at t + dt and the cuff sensor models: plant_sensors is t + dt's;
+ *   finish:   the rest of the position and velocity stage at t + dt (inertia, collision,
+ *     constraints, velocity terms: the first half of the next step), the simulator's
+ *     warnings counted: plant_get_stats is then the step's. */
+void plant_step_dynamics(plant *p);
+void plant_step_sense(plant *p);
+void plant_step_finish(plant *p);
 
 void plant_get_state(const plant *p, plant_state *st);
 void plant_get_contact(const plant *p, plant_contact *c);

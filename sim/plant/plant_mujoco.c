@@ -565,41 +565,97 @@ static void measure_torques(plant *p)
     }
 }
 
-void plant_step(plant *p)
+/* Collision detection only where a contact is possible (sim/plant/plant_cull.h); no cull while
+ * a body region is in the scene: its skin moves on its own joints, which the cull's motion bound
+ * (the arm's) does not cover. Decided before the position stage, which reads the flag. */
+static void choose_collision(plant *p, mjModel *m, const mjData *d)
 {
-    const mjModel *m = p->m;
+    if (!p->cull_on || p->body_mask || plant_cull_contact_possible(&p->cull, m, d)) {
+        m->opt.disableflags &= ~mjDSBL_CONTACT;
+    } else {
+        m->opt.disableflags |= mjDSBL_CONTACT;
+        p->stats.collision_skips++;
+    }
+}
+
+/* MuJoCo 2.2's mj_step1 is mj_checkPos, mj_checkVel, mj_fwdPosition (mj_kinematics, mj_comPos,
+ * mj_camlight, mj_tendon, mj_crb, mj_factorM, mj_collision, mj_makeConstraint,
+ * mj_transmission, mj_projectConstraint), mj_sensorPos, mj_energyPos, mj_fwdVelocity,
+ * mj_sensorVel, mj_energyVel, mjcb_control. position_head and position_tail are that, in the
+ * same order, cut after mj_kinematics: the sensor models need only the kinematics (site and
+ * geom frames), which nothing after it writes. Only MuJoCo's stage timers (mjcb_time) miss
+ * these stages. */
+static void position_head(const mjModel *m, mjData *d)
+{
+    mj_checkPos(m, d);
+    mj_checkVel(m, d);
+    mj_kinematics(m, d);
+}
+
+static void position_tail(const mjModel *m, mjData *d)
+{
+    mj_comPos(m, d);
+    mj_camlight(m, d);
+    mj_tendon(m, d);
+    mj_crb(m, d);
+    mj_factorM(m, d);
+    mj_collision(m, d);
+    mj_makeConstraint(m, d);
+    mj_transmission(m, d);
+    mj_projectConstraint(m, d);
+    mj_sensorPos(m, d);
+    mj_energyPos(m, d);
+    mj_fwdVelocity(m, d);
+    mj_sensorVel(m, d);
+    mj_energyVel(m, d);
+    if (mjcb_control) mjcb_control(m, d);
+}
+
+/* mj_step split in two (Euler): mj_step1 (positions, velocities, collisions) already ran at this
+ * state, at the end of the previous step or at reset; mj_step2 applies the held torque command
+ * and integrates; mj_step1 at the new state then gives what the sensors see and what the
+ * getters report, and is the first half of the next step. Same physics as mj_step, without a
+ * second kinematics pass for the sensors. */
+void plant_step_dynamics(plant *p)
+{
+    mjModel *m = p->m;
     mjData *d = p->d;
-    /* mj_step split in two (Euler): mj_step1 (positions, velocities, collisions) already ran at
-     * this state, at the end of the previous step or at reset; mj_step2 applies the held torque
-     * command and integrates; mj_step1 at the new state then gives what the sensors see and what
-     * the getters report, and is the first half of the next step. Same physics as mj_step, without
-     * a second kinematics pass for the sensors. */
     for (uint32_t s = 0; s < PLANT_SUBSTEPS; s++) {
         mj_step2(m, d);
         measure_contacts(p, m->opt.timestep);
         if (s + 1 == PLANT_SUBSTEPS) measure_torques(p);
         move_obstacles(p, d->time);
-        /* Collision detection only where a contact is possible (sim/plant/plant_cull.h). */
-        /* no cull while a body region is in the scene: its skin moves on its own joints,
-         * which the cull's motion bound (the arm's) does not cover */
-        if (!p->cull_on || p->body_mask || plant_cull_contact_possible(&p->cull, m, d)) {
-            p->m->opt.disableflags &= ~mjDSBL_CONTACT;
-        } else {
-            p->m->opt.disableflags |= mjDSBL_CONTACT;
-            p->stats.collision_skips++;
-        }
+        choose_collision(p, m, d);
+        if (s + 1 == PLANT_SUBSTEPS) break; /* the last substep's mj_step1: sense and finish */
         mj_step1(m, d);
         plant_cull_mark(&p->cull, d);
     }
-    sens_process(&p->sd, &p->sm, &p->sc.sens, m, d, PLANT_DT_US);
-
     p->stats.steps++;
     p->st.t_s = (double)p->stats.steps * (PLANT_DT_US * 1e-6);
     for (uint32_t j = 0; j < PLANT_NJ; j++) {
         p->st.q_rad[j] = d->qpos[p->qadr[j]];
         p->st.qd_rad_s[j] = d->qvel[p->dofadr[j]];
     }
-    note_warnings(p, d);
+}
+
+void plant_step_sense(plant *p)
+{
+    position_head(p->m, p->d);
+    sens_process(&p->sd, &p->sm, &p->sc.sens, p->m, p->d, PLANT_DT_US);
+}
+
+void plant_step_finish(plant *p)
+{
+    position_tail(p->m, p->d);
+    plant_cull_mark(&p->cull, p->d);
+    note_warnings(p, p->d);
+}
+
+void plant_step(plant *p)
+{
+    plant_step_dynamics(p);
+    plant_step_sense(p);
+    plant_step_finish(p);
 }
 
 void plant_set_contact_cull(plant *p, int on)
