@@ -36,7 +36,7 @@ SIM_LIBS := $(MUJOCO_LIBS) -linih
 # The simulated rig around the plant (sim/rig): the plant as robot-host's world, the stimulus
 # path to the nodes (SocketCAN, or the nodes' firmware in-process). Linked by robot-host only
 # (sil_nodes needs the firmware's sources, FW_SRCS).
-SIM_RIG_SRCS := sim/rig/rig_world.c sim/rig/sil_nodes.c sim/rig/stim_socketcan.c common/socketcan.c
+SIM_RIG_SRCS := sim/rig/rig_world.c sim/rig/plant_thread.c sim/rig/sil_nodes.c sim/rig/stim_socketcan.c common/socketcan.c
 
 $(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c $(PCTL_SRCS) $(SIM_SRCS),$(SIM_LIBS)))
@@ -48,6 +48,7 @@ $(eval $(call c_unit_test,test_sim_stim,tests/unit/sim/test_stim.c $(BUILD)/gen/
 $(eval $(call c_unit_test,test_sim_body_region,tests/unit/sim/test_body_region.c sim/plant/plant_body.c,$(MUJOCO_LIBS)))
 $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 $(BUILD)/tests/test_sim_plant: | $(SIM_MJB)   # it checks the plant loads them
+$(eval $(call c_unit_test,test_sim_plant_thread,tests/unit/sim/test_plant_thread.c sim/rig/plant_thread.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 
 # The host's kinematics (host/kin, KIN_SRCS) against MuJoCo: FK to 1e-6 m, gravity.
 ifneq ($(KIN_SRCS),)

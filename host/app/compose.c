@@ -2,6 +2,7 @@
 #include "host/app/compose.h"
 
 #include <stdio.h>
+#include <string.h>
 
 #include "host/app/hil_bus.h"
 #include "sim/plant/plant.h"
@@ -39,7 +40,15 @@ compose_status compose_open(const compose_settings *s, const app_config *cfg, wo
             return COMPOSE_RUNTIME;
         }
     }
-    rig_world_open(w, g_plant, &g_sink);
+    const int rc = rig_world_open(w, g_plant, &g_sink, s->plant_thread);
+    if (rc) {
+        snprintf(err, err_len, "cannot start the plant's thread: %s (--threads 1 runs without it)",
+                 strerror(rc));
+        bus->close(bus->ctx);
+        if (g_sink.close) g_sink.close(g_sink.ctx);
+        plant_close(g_plant);
+        return COMPOSE_RUNTIME;
+    }
     return COMPOSE_OK;
 }
 

@@ -22,6 +22,7 @@ typedef struct {
     const char *model;   /* MuJoCo model (MJCF) */
     const char *bus_if;  /* HIL */
     const char *stim_if; /* HIL */
+    int plant_thread;    /* step the plant on a thread of its own (sim/rig/plant_thread.h) */
 } compose_settings;
 
 typedef enum {

@@ -49,7 +49,7 @@ static void usage(FILE *out)
         "                  [--rt-priority P] [--spin-us US] [--rt-cpu C] [--duration S]\n"
         "                  [--lcm URL | --log PATH]\n"
         "                  [--set section.key=value ...]\n"
-        "                  [--model MJCF] [--lockstep-timeout-ms MS] [--quiet]\n"
+        "                  [--model MJCF] [--lockstep-timeout-ms MS] [--threads N] [--quiet]\n"
         "\n"
         "  --scenario FILE   scenario file (sim/scenarios/*.ini; keys in docs/plant.md)\n"
         "  --sil             run the three cuff nodes' firmware in this process (default)\n"
@@ -82,6 +82,13 @@ static void usage(FILE *out)
         "  --set K=V         override a scenario key, e.g. --set impedance.mode=constant_high\n"
         "  --model MJCF      MuJoCo model (default %s)\n"
         "  --lockstep-timeout-ms MS  wall-time bound of one lockstep wait (default 1000)\n"
+        "  --threads N       1 (default): the plant steps on the control thread, one CPU per "
+        "run\n"
+        "                    (campaigns run one run per CPU); 2, --sil --lockstep: the plant steps "
+        "on a\n"
+        "                    thread of its own, overlapped with the controller: the same run to "
+        "the bit\n"
+        "                    in less wall time, for about half a CPU more (docs/benchmarks.md)\n"
         "  --quiet           no progress line\n"
         "\n"
         "HIL: start one cuff-node per cuff (before or after robot-host); robot-host brings them "
@@ -114,6 +121,7 @@ typedef struct {
     uint32_t spin_us;
     double duration_s;
     uint32_t lockstep_timeout_ms;
+    int threads; /* 1, or 2: the plant on its own thread (sim/rig/plant_thread.h) */
     const char *sets[APP_SETS_MAX];
     uint32_t n_sets;
 } options;
@@ -137,6 +145,7 @@ static int parse_args(int argc, char **argv, options *o)
                                              {"rt-priority", required_argument, NULL, 'P'},
                                              {"spin-us", required_argument, NULL, 'p'},
                                              {"rt-cpu", required_argument, NULL, 'C'},
+                                             {"threads", required_argument, NULL, 'n'},
                                              {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->model = ROBOT_HOST_MODEL_DEFAULT;
@@ -223,6 +232,16 @@ static int parse_args(int argc, char **argv, options *o)
             o->rt_cpu_set = 1;
             break;
         }
+        case 'n':
+            if (strcmp(optarg, "1") != 0 && strcmp(optarg, "2") != 0) {
+                fprintf(stderr,
+                        "robot-host: --threads wants 1 (the plant on the control thread) or 2 "
+                        "(the plant on its own), got '%s'\n",
+                        optarg);
+                return 2;
+            }
+            o->threads = optarg[0] - '0';
+            break;
         case 'k':
             if (o->n_sets >= APP_SETS_MAX) {
                 fprintf(stderr, "robot-host: more than %u --set options\n", APP_SETS_MAX);
@@ -276,6 +295,12 @@ static int parse_args(int argc, char **argv, options *o)
     if (!o->rt_cpu_set)
         o->rt_cpu = o->rt_priority && rt_cpus_allowed() >= 2 ? RT_CPU_AUTO : RT_CPU_NONE;
     if (!o->sil && !o->bus_if && !o->stim_if) o->sil = 1;
+    if (o->threads == 2 && (o->realtime || !o->sil)) {
+        fprintf(stderr, "robot-host: --threads 2 needs --sil --lockstep (in real time, and with "
+                        "nodes on a bus, the plant keeps pace on the control thread)\n");
+        return 2;
+    }
+    if (!o->threads) o->threads = 1;
     if (!o->sil && (!o->bus_if || !o->stim_if)) {
         fprintf(stderr, "robot-host: HIL mode needs both --bus IF and --stim IF (e.g. --bus vcan0 "
                         "--stim vcan1)\n");
@@ -389,8 +414,11 @@ int main(int argc, char **argv)
     /* the world and the cuff bus for this mode */
     world w;
     cuffbus bus;
-    const compose_settings cs = {
-        .sil = o.sil, .model = o.model, .bus_if = o.bus_if, .stim_if = o.stim_if};
+    const compose_settings cs = {.sil = o.sil,
+                                 .model = o.model,
+                                 .bus_if = o.bus_if,
+                                 .stim_if = o.stim_if,
+                                 .plant_thread = o.threads == 2};
     const compose_status cst = compose_open(&cs, &cfg, &w, &bus, err, sizeof err);
     if (cst != COMPOSE_OK) {
         fprintf(stderr, "robot-host: %s\n", err);
@@ -423,6 +451,7 @@ int main(int argc, char **argv)
         return 1;
     }
     rh_run_init(&run, &rs, &cfg.ctrl, &w, &bus, tm, &g_stop);
+    run.stats.plant_thread = o.threads == 2;
     if (realtime_setup(&o, tm, &run.stats) != 0) {
         rc = 1;
         goto out;

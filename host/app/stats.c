@@ -74,6 +74,11 @@ void app_stats_print(const app_stats *s, FILE *out, const char *scenario, const 
                     all_us > 0.0 ? 100.0 * us / all_us : 0.0);
         }
         fprintf(out, "\n");
+        if (s->plant_thread)
+            fprintf(out, "                         (the plant on a thread of its own: 'plant' is "
+                         "the control thread's wait for its state,\n"
+                         "                         'nodes and bus' includes the wait for its "
+                         "sensors)\n");
     }
     if (realtime) {
         line(out, "cycle period", &s->cycle_us);

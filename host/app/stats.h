@@ -39,6 +39,7 @@ typedef struct {
     uint64_t missed_slots; /* real-time: 1 ms slots skipped after waking too late */
     uint32_t spin_us;      /* real-time: the pacing's spin margin (0: sleep only) */
     int32_t rt_cpu;        /* real-time: the control thread's own CPU, -1: not pinned */
+    int plant_thread;      /* the plant stepped on a thread of its own (--threads 2) */
 } app_stats;
 
 void app_stats_init(app_stats *s);

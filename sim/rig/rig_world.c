@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "sim/plant/plant_mujoco.h"
+#include "sim/rig/plant_thread.h"
 
 _Static_assert(WORLD_NJ == PLANT_NJ, "the world's joints are the plant's");
 _Static_assert(WORLD_DT_US == PLANT_DT_US, "one world step is one plant step");
@@ -14,7 +15,16 @@ typedef struct {
     stim_sink sink;
     int has_sink;
     int pending; /* a step's readings not yet handed to the sink */
+    int threaded;
+    plant_thread pt;         /* threaded: the thread that steps p */
+    double tau_nm[WORLD_NJ]; /* threaded: the command for the next step */
 } rig_world_ctx;
+
+/* Threaded: wait until the step in flight has done the part whose results the caller reads. */
+static void wait_for(rig_world_ctx *r, plant_thread_part part)
+{
+    if (r->threaded) plant_thread_wait(&r->pt, part);
+}
 
 static rig_world_ctx g_rig;
 
@@ -25,6 +35,7 @@ static rig_world_ctx g_rig;
 static world_status get_state(void *ctx, world_state *st)
 {
     rig_world_ctx *r = ctx;
+    wait_for(r, PT_SENSED);
     plant_state ps;
     plant_get_state(r->p, &ps);
     st->t_s = ps.t_s;
@@ -34,9 +45,9 @@ static world_status get_state(void *ctx, world_state *st)
     memcpy(st->tau_ext_nm, ps.tau_ext_nm, sizeof st->tau_ext_nm);
     if (!r->has_sink || !r->pending) return WORLD_OK;
     r->pending = 0;
-    plant_stats pst;
-    plant_get_stats(r->p, &pst);
-    const uint64_t t_us = pst.steps * PLANT_DT_US;
+    /* the sensor models' clock: the plant time of the step that ended (plant_stats would wait
+     * for the whole step) */
+    const uint64_t t_us = plant_sensors(r->p)->t_us;
     return r->sink.put(r->sink.ctx, plant_sensors(r->p), plant_sensor_model(r->p), t_us) == 0
                ? WORLD_OK
                : WORLD_ERROR;
@@ -44,21 +55,28 @@ static world_status get_state(void *ctx, world_state *st)
 
 static void apply_torque(void *ctx, const double tau_nm[WORLD_NJ])
 {
-    const rig_world_ctx *r = ctx;
-    plant_apply_torque(r->p, tau_nm);
+    rig_world_ctx *r = ctx;
+    if (r->threaded)
+        memcpy(r->tau_nm, tau_nm, sizeof r->tau_nm); /* applied on the plant thread */
+    else
+        plant_apply_torque(r->p, tau_nm);
 }
 
 static world_status step(void *ctx)
 {
     rig_world_ctx *r = ctx;
-    plant_step(r->p);
+    if (r->threaded)
+        plant_thread_step(&r->pt, r->tau_nm);
+    else
+        plant_step(r->p);
     r->pending = 1; /* its readings go out with the next get_state */
     return WORLD_OK;
 }
 
 static void get_truth(void *ctx, world_truth *t)
 {
-    const rig_world_ctx *r = ctx;
+    rig_world_ctx *r = ctx;
+    wait_for(r, PT_DYNAMICS);
     plant_contact pc;
     plant_get_contact(r->p, &pc);
     t->n_points = pc.n_points;
@@ -72,7 +90,8 @@ static void get_truth(void *ctx, world_truth *t)
 
 static void get_stats(void *ctx, world_stats *s)
 {
-    const rig_world_ctx *r = ctx;
+    rig_world_ctx *r = ctx;
+    wait_for(r, PT_DONE);
     plant_stats ps;
     plant_get_stats(r->p, &ps);
     s->steps = ps.steps;
@@ -87,16 +106,23 @@ static void get_stats(void *ctx, world_stats *s)
 
 static void close_world(void *ctx)
 {
-    (void)ctx;
+    rig_world_ctx *r = ctx;
+    if (r->threaded) plant_thread_stop(&r->pt);
+    r->threaded = 0;
 }
 
-void rig_world_open(world *w, plant *p, const stim_sink *sink)
+int rig_world_open(world *w, plant *p, const stim_sink *sink, int own_thread)
 {
     memset(&g_rig, 0, sizeof g_rig);
     g_rig.p = p;
     if (sink) {
         g_rig.sink = *sink;
         g_rig.has_sink = 1;
+    }
+    if (own_thread) {
+        const int rc = plant_thread_start(&g_rig.pt, p);
+        if (rc) return rc;
+        g_rig.threaded = 1;
     }
     *w = (world){.ctx = &g_rig,
                  .get_state = get_state,
@@ -105,4 +131,5 @@ void rig_world_open(world *w, plant *p, const stim_sink *sink)
                  .get_truth = get_truth,
                  .get_stats = get_stats,
                  .close = close_world};
+    return 0;
 }

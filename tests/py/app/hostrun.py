@@ -15,9 +15,10 @@ REPORT = ROOT / "tools" / "report"
 SCENARIOS = ROOT / "sim" / "scenarios"
 
 
-def run_sil(log, scenario, *sets, duration=None, timeout=300):
+def run_sil(log, scenario, *sets, duration=None, threads=None, timeout=300):
     """One SIL lockstep run writing an LCM log; returns the CompletedProcess."""
-    cmd = sil_argv(ROBOT_HOST, SCENARIOS / f"{scenario}.ini", log=log, duration=duration, sets=sets)
+    cmd = sil_argv(ROBOT_HOST, SCENARIOS / f"{scenario}.ini", log=log, duration=duration, sets=sets,
+                   threads=threads)
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
 
 

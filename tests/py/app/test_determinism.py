@@ -47,10 +47,13 @@ def test_every_scenario_has_a_golden_log():
     assert SCENARIOS == shipped, "record a golden digest for each scenario (see the module doc)"
 
 
+@pytest.mark.parametrize("threads", [1, 2])
 @pytest.mark.parametrize("scenario", SCENARIOS)
-def test_same_log_as_recorded(tmp_path, scenario):
+def test_same_log_as_recorded(tmp_path, scenario, threads):
+    """threads 2: the plant stepped on a thread of its own (sim/rig/plant_thread.h) gives the
+    same log as on the control thread, which is the recorded one."""
     log = tmp_path / f"{scenario}.lcmlog"
-    r = run_sil(log, scenario)
+    r = run_sil(log, scenario, threads=threads)
     assert r.returncode == 0, r.stderr
     golden = json.loads((GOLDEN / f"{scenario}.json").read_text())
     diff = first_difference(golden, digest(log))

@@ -76,6 +76,10 @@ def test_different_seed_differs(tmp_path):
     (["--scenario", "x.ini", "--spin-us", "100"], "--spin-us needs --realtime"),
     (["--scenario", "x.ini", "--realtime", "--rt-cpu", "4096"], "--rt-cpu wants -1 (no pinning) or a CPU"),
     (["--scenario", "x.ini", "--rt-cpu", "-1"], "--rt-cpu needs --realtime"),
+    (["--scenario", "x.ini", "--threads", "3"], "--threads wants 1 (the plant on the control thread) or 2"),
+    (["--scenario", "x.ini", "--threads", "2x"], "--threads wants 1"),
+    (["--scenario", "x.ini", "--realtime", "--threads", "2"], "--threads 2 needs --sil --lockstep"),
+    (["--scenario", "x.ini", "--bus", "vcan0", "--stim", "vcan1", "--threads", "2"], "--threads 2 needs --sil"),
     (["--scenario", "x.ini", "--lcm", "memq://", "--log", "x.lcmlog"], "--lcm and --log exclude each other"),
     (["--scenario", "x.ini", "--log", ""], "--log wants a file path"),
 ])

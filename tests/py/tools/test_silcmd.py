@@ -18,6 +18,14 @@ def test_lcm_url_instead_of_log_and_not_quiet():
         "rh", "--sil", "--lockstep", "--scenario", "x.ini", "--lcm", "memq://"]
 
 
+def test_threads_only_when_asked():
+    assert sil_argv("rh", "x.ini", log="l", threads=2)[:6] == [
+        "rh", "--sil", "--lockstep", "--quiet", "--threads", "2"]
+    assert "--threads" not in sil_argv("rh", "x.ini", log="l")
+    with pytest.raises(ValueError, match="threads= wants 1 or 2"):
+        sil_argv("rh", "x.ini", log="l", threads=3)
+
+
 @pytest.mark.parametrize("sink", [{}, {"log": "x.lcmlog", "lcm": "memq://"}])
 def test_exactly_one_sink(sink):
     with pytest.raises(ValueError, match="exactly one of log= .* and lcm="):

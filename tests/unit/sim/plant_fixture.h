@@ -1,5 +1,6 @@
 /* The cmocka group fixture the plant-level sim tests share: one plant opened on the generated
- * model for the whole group (setup / teardown), the scenario last loaded, an error buffer. */
+ * model for the whole group (setup / teardown), the scenario last loaded (load), an error buffer.
+ * Include after cmocka.h. */
 #ifndef TESTS_UNIT_SIM_PLANT_FIXTURE_H
 #define TESTS_UNIT_SIM_PLANT_FIXTURE_H
 
@@ -20,6 +21,14 @@ static int setup(void **state)
     p = plant_open(MODEL, err, sizeof err);
     if (!p) fprintf(stderr, "%s\n", err);
     return p ? 0 : -1;
+}
+
+/* Load the scenario file into sf and reset pl to it; a failure fails the test. */
+static inline void load(plant *pl, const char *path)
+{
+    if (scen_file_load(&sf, path, NULL, 0, err, sizeof err) ||
+        plant_reset(pl, &sf.world, err, sizeof err))
+        fail_msg("%s", err);
 }
 
 static int teardown(void **state)

@@ -22,13 +22,6 @@
 #include "sim/plant/plant_mujoco.h"
 #include "sim/tools/pd_hold.h"
 
-static void load(plant *pl, const char *path)
-{
-    if (scen_file_load(&sf, path, NULL, 0, err, sizeof err) ||
-        plant_reset(pl, &sf.world, err, sizeof err))
-        fail_msg("%s", err);
-}
-
 static void test_open_errors_are_reported(void **state)
 {
     (void)state;
