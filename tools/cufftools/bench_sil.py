@@ -26,7 +26,11 @@ median of the N runs. Ratios, taken within one run of this tool since absolute s
 about twofold between machines here: robot-host's step over the plant alone (target <= 1.25)
 and the plant alone over bare mj_step (target <= 2). The plant alone runs the PD stand-in,
 not the controller, so its motion and contacts are close to robot-host's but not the same;
-robot-host's own plant share is the same motion timed in place.
+robot-host's own plant share is the same motion timed in place. Beside it, the same logged run
+with `--threads 2` (the plant on a thread of its own, overlapped with the controller: the same
+log to the bit, sim/rig/plant_thread.h): its wall time per plant step and that over the plant
+alone, and the CPU both runs' processes took per plant step (start-up included: getrusage of
+the child), which the second thread raises.
 
 A tool, not a test: it prints what it measured and exits 0 whether the target was met or
 not (the last lines say which); 1 if a run failed. Run it natively on an idle machine: on
@@ -38,6 +42,7 @@ import json
 import os
 import pathlib
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -61,11 +66,18 @@ TARGET_PLANT_OVER_BARE = 2.0
 
 
 
-def run_host(scenario, **sink):
-    """(real-time factor, wall us per plant step, {phase: us per cycle}) of one run; sink:
-    log=PATH or lcm=URL (silcmd.sil_argv)."""
-    cmd = sil_argv(BIN / "robot-host", scenario, quiet=False, **sink)
+def child_cpu_s():
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def run_host(scenario, threads=None, **sink):
+    """(real-time factor, wall us per plant step, {phase: us per cycle}, process CPU us per plant
+    step) of one run; sink: log=PATH or lcm=URL (silcmd.sil_argv); threads: --threads."""
+    cmd = sil_argv(BIN / "robot-host", scenario, quiet=False, threads=threads, **sink)
+    cpu0 = child_cpu_s()
     r = subprocess.run(cmd, capture_output=True, text=True)
+    cpu_s = child_cpu_s() - cpu0
     m = SUMMARY.search(r.stderr + r.stdout)
     work = next((ln for ln in r.stderr.splitlines() if "cycle work" in ln), "")
     phases = {k: float(v) for k, v in PHASE.findall(work)}
@@ -73,7 +85,8 @@ def run_host(scenario, **sink):
         sys.exit(f"bench-sil: {' '.join(cmd)} failed (exit {r.returncode}) or printed no cycle split:\n"
                  f"{r.stderr[-2000:]}")
     plant_s, wall_s = float(m.group(1)), float(m.group(2))
-    return float(m.group(3)), wall_s * 1e6 / (plant_s * 1e3), phases
+    steps = plant_s * 1e3
+    return float(m.group(3)), wall_s * 1e6 / steps, phases, cpu_s * 1e6 / steps
 
 
 def cycle_times(log):
@@ -131,6 +144,9 @@ def main():
     step = {n: [] for n in names}
     phase = {n: {k: [] for k in PHASES} for n in names}
     alone = {n: [] for n in names}
+    cpu1 = {n: [] for n in names}
+    step2 = {n: [] for n in names}
+    cpu2 = {n: [] for n in names}
     with tempfile.TemporaryDirectory(prefix="bench-sil-") as tmp:
         # Round robin over runs, scenarios and sinks: a slow minute of the machine then
         # lands on every row alike instead of on one scenario.
@@ -139,12 +155,17 @@ def main():
                 sc = ROOT / "sim" / "scenarios" / f"{n}.ini"
                 x_mem[n].append(run_host(sc, lcm="memq://")[0])
                 log = pathlib.Path(tmp) / f"{n}-{i}.lcmlog"
-                x, us, ph = run_host(sc, log=log)
+                x, us, ph, cpu = run_host(sc, log=log)
                 x_file[n].append(x)
                 step[n].append(us)
+                cpu1[n].append(cpu)
                 for k in PHASES:
                     phase[n][k].append(ph[k])
                 cyc[n] += cycle_times(log)
+                log.unlink()
+                _, us, _, cpu = run_host(sc, threads=2, log=log)
+                step2[n].append(us)
+                cpu2[n].append(cpu)
                 log.unlink()
                 alone[n].append(plant_alone(sc))
     # bench-plant's medians per scenario: plant alone us/step, its factor, bare mj_step us/step
@@ -167,24 +188,35 @@ def main():
 
     print()
     print("== Where a SIL step goes (log file runs; us per plant step, medians of the runs) ==")
+    print("   (robot-host: one thread; 2 threads: --threads 2, the plant on its own; CPU: the process's,")
+    print("    start-up included, per plant step)")
     print(f"{'scenario':<18} {'robot-host':>10} {'nodes+bus':>9} {'ctrl':>6} {'plant':>6} {'telem':>6}   "
-          f"{'plant alone':>11} {'bare mj_step':>12}   {'host/alone':>10} {'alone/bare':>10}")
-    split, ok_h, ok_b = [], True, True
+          f"{'plant alone':>11} {'bare mj_step':>12}   {'host/alone':>10} {'alone/bare':>10}   "
+          f"{'2 threads':>9} {'2 thr/alone':>11}   {'CPU 1 thr':>9} {'CPU 2 thr':>9}")
+    split, ok_h, ok_b, ok_2 = [], True, True, True
     for n in names:
         host_us, (alone_us, _, bare_us) = median(step[n]), alone_m[n]
+        host2_us, c1, c2 = median(step2[n]), median(cpu1[n]), median(cpu2[n])
         ph = {k: median(phase[n][k]) for k in PHASES}
-        r_h, r_b = host_us / alone_us, alone_us / bare_us
+        r_h, r_b, r_2 = host_us / alone_us, alone_us / bare_us, host2_us / alone_us
         ok_h, ok_b = ok_h and r_h <= TARGET_HOST_OVER_PLANT, ok_b and r_b <= TARGET_PLANT_OVER_BARE
+        ok_2 = ok_2 and r_2 <= TARGET_HOST_OVER_PLANT
         split.append({"scenario": n, "host_step_us": host_us, "phase_us": ph, "plant_alone_us": alone_us,
                       "bare_mj_step_us": bare_us, "host_over_plant_alone": r_h, "plant_alone_over_bare": r_b,
                       "plant_share": ph["plant"] / sum(ph.values()),
-                      "controller_share": ph["controller"] / sum(ph.values())})
+                      "controller_share": ph["controller"] / sum(ph.values()),
+                      "host_2_threads_step_us": host2_us, "host_2_threads_over_plant_alone": r_2,
+                      "cpu_us_per_step_1_thread": c1, "cpu_us_per_step_2_threads": c2})
         print(f"{n:<18} {host_us:10.2f} {ph['nodes and bus']:9.2f} {ph['controller']:6.2f} {ph['plant']:6.2f} "
-              f"{ph['telemetry']:6.2f}   {alone_us:11.2f} {bare_us:12.2f}   {r_h:9.2f}x {r_b:9.2f}x")
+              f"{ph['telemetry']:6.2f}   {alone_us:11.2f} {bare_us:12.2f}   {r_h:9.2f}x {r_b:9.2f}x   "
+              f"{host2_us:9.2f} {r_2:10.2f}x   {c1:9.2f} {c2:9.2f}")
     tot = {k: sum(median(phase[n][k]) for n in names) for k in PHASES}
     print("shares of robot-host's cycle work over all scenarios: " +
           ", ".join(f"{k} {100 * v / sum(tot.values()):.0f} %" for k, v in tot.items()))
-    print(f"target: robot-host step <= {TARGET_HOST_OVER_PLANT:g}x the plant alone: {'met' if ok_h else 'NOT met'}; "
+    met = {n: s["host_2_threads_over_plant_alone"] <= TARGET_HOST_OVER_PLANT for n, s in zip(names, split)}
+    print(f"target: robot-host step <= {TARGET_HOST_OVER_PLANT:g}x the plant alone: {'met' if ok_h else 'NOT met'} "
+          f"with one thread; with --threads 2 {'met' if ok_2 else 'NOT met'} "
+          f"({sum(met.values())} of {len(names)} scenarios); "
           f"plant alone <= {TARGET_PLANT_OVER_BARE:g}x bare mj_step: {'met' if ok_b else 'NOT met'}")
     rows.append({"split": split})
     if a.json:
