@@ -39,7 +39,9 @@ SIM_LIBS := $(MUJOCO_LIBS) -linih
 SIM_RIG_SRCS := sim/rig/rig_world.c sim/rig/plant_thread.c sim/rig/sil_nodes.c sim/rig/stim_socketcan.c common/socketcan.c
 
 $(eval $(call c_program,plant-run,sim/tools/plant_run.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
-$(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c $(PCTL_SRCS) $(SIM_SRCS),$(SIM_LIBS)))
+# bench-plant --replay reads robot-host's LCM log (sim/tools/torque_log.c): LCM and its C types.
+$(eval $(call c_program,bench-plant,sim/tools/bench_plant.c sim/tools/pd_hold.c sim/tools/torque_log.c $(PCTL_SRCS) $(SIM_SRCS),$(SIM_LIBS) $(LCM_LIBS)))
+$(BUILD)/bin/bench-plant: $(call objs,gen,$(LCM_C_SRCS))
 
 $(eval $(call c_unit_test,test_sim_model,tests/unit/sim/test_model.c $(SIM_SRCS),$(SIM_LIBS)))
 $(eval $(call c_unit_test,test_sim_scen,tests/unit/sim/test_scen.c $(SIM_SRCS),$(SIM_LIBS)))

@@ -692,6 +692,10 @@ const sens_data *plant_sensors(const plant *p)
 {
     return &p->sd;
 }
+bool plant_next_step_samples(const plant *p)
+{
+    return sens_will_sample(&p->sd, &p->sc.sens, PLANT_DT_US);
+}
 const sens_model *plant_sensor_model(const plant *p)
 {
     return &p->sm;

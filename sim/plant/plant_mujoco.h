@@ -17,6 +17,8 @@ const mjModel *plant_mj_model(const plant *p);
 const mjData *plant_mj_data(const plant *p);
 /* Sensor physics of the last step (sampled at the sensors' own rates inside plant_step). */
 const sens_data *plant_sensors(const plant *p);
+/* Whether the next plant_step takes a sensor sample (sens_will_sample of its sensor models). */
+bool plant_next_step_samples(const plant *p);
 const sens_model *plant_sensor_model(const plant *p);
 /* Stimulus-bus frames (proto/stimulus.dbc) of what the sensors sampled in the last step, for
  * the cuff nodes; 0 when nothing was due. The HIL host sends them on the stimulus bus. */

@@ -14,7 +14,7 @@ typedef struct {
     plant *p;
     stim_sink sink;
     int has_sink;
-    int pending; /* a step's readings not yet handed to the sink */
+    int pending; /* a step's samples not yet handed to the sink (none: nothing to hand) */
     int threaded;
     plant_thread pt;         /* threaded: the thread that steps p */
     double tau_nm[WORLD_NJ]; /* threaded: the command for the next step */
@@ -31,11 +31,12 @@ static rig_world_ctx g_rig;
 /* The plant's state, and, first thing in the cycle as before the world boundary existed, what
  * the sensors sampled in the step that ended to the nodes, stamped with that plant time: the
  * stimulus bus then carries plant time t while the host's cycle t runs (tools/hil-faults
- * places its steps by it). */
+ * places its steps by it). Threaded, a step that sampled nothing (most: the sensors sample at
+ * 50 and 200 Hz) is not waited for past its dynamics. */
 static world_status get_state(void *ctx, world_state *st)
 {
     rig_world_ctx *r = ctx;
-    wait_for(r, PT_SENSED);
+    wait_for(r, PT_DYNAMICS);
     plant_state ps;
     plant_get_state(r->p, &ps);
     st->t_s = ps.t_s;
@@ -45,6 +46,7 @@ static world_status get_state(void *ctx, world_state *st)
     memcpy(st->tau_ext_nm, ps.tau_ext_nm, sizeof st->tau_ext_nm);
     if (!r->has_sink || !r->pending) return WORLD_OK;
     r->pending = 0;
+    wait_for(r, PT_SENSED);
     /* the sensor models' clock: the plant time of the step that ended (plant_stats would wait
      * for the whole step) */
     const uint64_t t_us = plant_sensors(r->p)->t_us;
@@ -65,11 +67,12 @@ static void apply_torque(void *ctx, const double tau_nm[WORLD_NJ])
 static world_status step(void *ctx)
 {
     rig_world_ctx *r = ctx;
+    wait_for(r, PT_DONE); /* the plant's data is its own again: its sensor schedule */
+    r->pending = plant_next_step_samples(r->p); /* its samples go out with the next get_state */
     if (r->threaded)
         plant_thread_step(&r->pt, r->tau_nm);
     else
         plant_step(r->p);
-    r->pending = 1; /* its readings go out with the next get_state */
     return WORLD_OK;
 }
 

@@ -13,8 +13,9 @@
 
 typedef struct {
     void *ctx;
-    /* The readings of the plant step that ended at plant time t_us. 0, or -1: some could not
-     * be delivered (counted by the sink). */
+    /* The readings of the plant step that ended at plant time t_us: the samples it took (a
+     * step that took none delivers nothing, which the threaded rig world relies on to skip the
+     * call). 0, or -1: some could not be delivered (counted by the sink). */
     int (*put)(void *ctx, const sens_data *sd, const sens_model *sm, uint64_t t_us);
     void (*close)(void *ctx);
 } stim_sink;

@@ -240,6 +240,15 @@ static void sample_cap(sens_data *sd, const sens_model *sm, const sens_settings 
     sd->n_cap_samples++;
 }
 
+/* sens_process's schedule, without its side effects: keep the two in step. */
+bool sens_will_sample(const sens_data *sd, const sens_settings *s, uint32_t dt_us)
+{
+    const uint64_t t = sd->t_us + dt_us;
+    const uint64_t next_tof = sd->t_us == 0u ? s->tof_period_us : sd->next_tof_us;
+    const uint64_t next_cap = sd->t_us == 0u ? s->cap_period_us : sd->next_cap_us;
+    return t >= next_tof || t >= next_cap;
+}
+
 void sens_process(sens_data *sd, const sens_model *sm, const sens_settings *s, const mjModel *m,
                   const mjData *d, uint32_t dt_us)
 {

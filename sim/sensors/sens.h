@@ -145,6 +145,9 @@ void sens_reset(sens_data *sd, uint64_t seed);
 void sens_process(sens_data *sd, const sens_model *sm, const sens_settings *s, const mjModel *m,
                   const mjData *d, uint32_t dt_us);
 /* Sample both kinds now, whatever is due (benchmark, tests). */
+/* Whether the next sens_process(sd, ..., dt_us) takes a sample of either kind (the schedule
+ * alone: known before the step, e.g. to skip waiting for a step's sensors that sample nothing). */
+bool sens_will_sample(const sens_data *sd, const sens_settings *s, uint32_t dt_us);
 void sens_sample_all(sens_data *sd, const sens_model *sm, const sens_settings *s, const mjModel *m,
                      const mjData *d);
 

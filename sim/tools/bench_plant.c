@@ -8,9 +8,12 @@
  *     no sensor model, no contact cull, no contact or torque measurement: the floor under 2.
  * The arm follows the scenario under the PD stand-in (its cost is not timed), for the scenario's
  * duration (as robot-host runs it, so that the two time the same phases of the scenario: its
- * approach, contact and retreat) or --steps control steps.
+ * approach, contact and retreat) or --steps control steps. With --replay LOG, runs 2 and 3
+ * replay instead the torques a robot-host run of the same scenario commanded (its LCM log,
+ * sim/tools/torque_log.h): the plant alone then runs the very motion, contacts and collision
+ * passes robot-host's plant ran, checked step by step against the state the log measured.
  *
- * usage: bench-plant [--model XML] [--scenario FILE] [--steps N] */
+ * usage: bench-plant [--model XML] [--scenario FILE] [--steps N | --replay LOG] */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +21,7 @@
 
 #include "common/pctl.h"
 #include "sim/tools/pd_hold.h"
+#include "sim/tools/torque_log.h"
 
 #define STEPS_MAX 200000u
 #define MOCAP_MAX 32u
@@ -50,20 +54,25 @@ static void print_rate(const char *what, unsigned long steps, double wall_us, do
            (double)steps * PLANT_DT_US / cpu_us);
 }
 
+_Static_assert(TORQUE_LOG_MAX == STEPS_MAX, "a replay is at most as long as a run");
+
 static double sample_us[STEPS_MAX];
+static torque_log g_replay;
 static double ctrl_log[STEPS_MAX][CTRL_MAX];       /* run 2's actuator inputs, for run 3 */
 static double mocap_log[STEPS_MAX][3 * MOCAP_MAX]; /* run 2's obstacle positions, for run 3 */
 
 int main(int argc, char **argv)
 {
     const char *model = "build/gen/sim/iiwa7_cuffs.xml",
-               *scen_path = "sim/scenarios/moving_obstacle.ini";
+               *scen_path = "sim/scenarios/moving_obstacle.ini", *replay = NULL;
     unsigned long steps = 0; /* 0: the scenario's duration */
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--model"))
             model = argv[i + 1];
         else if (!strcmp(argv[i], "--scenario"))
             scen_path = argv[i + 1];
+        else if (!strcmp(argv[i], "--replay"))
+            replay = argv[i + 1];
         else if (!strcmp(argv[i], "--steps")) {
             char *end;
             steps = strtoul(argv[i + 1], &end, 10);
@@ -79,15 +88,33 @@ int main(int argc, char **argv)
     }
     if (argc % 2 == 0) {
         fprintf(stderr,
-                "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u]\n"
-                "  (default: the scenario's duration in %u us control steps)\n",
+                "usage: bench-plant [--model XML] [--scenario FILE] [--steps 100..%u | --replay "
+                "LOG]\n"
+                "  (default: the scenario's duration in %u us control steps under a PD stand-in;\n"
+                "   --replay: the torques of robot-host's LCM log LOG of the same scenario)\n",
                 STEPS_MAX, (unsigned)PLANT_DT_US);
+        return 2;
+    }
+    if (replay && steps) {
+        fprintf(stderr, "bench-plant: --replay runs the log's cycles; it takes no --steps\n");
         return 2;
     }
     static scen_file sf;
     char err[512];
     if (scen_file_load(&sf, scen_path, NULL, 0, err, sizeof err)) {
         fprintf(stderr, "bench-plant: %s\n", err);
+        return 1;
+    }
+    if (replay) {
+        if (torque_log_read(replay, &g_replay, err, sizeof err)) {
+            fprintf(stderr, "bench-plant: --replay %s\n", err);
+            return 1;
+        }
+        steps = g_replay.n;
+    }
+    if (replay && strcmp(g_replay.scenario, sf.world.name) != 0) {
+        fprintf(stderr, "bench-plant: --replay %s is a run of scenario '%s', not of %s ('%s')\n",
+                replay, g_replay.scenario, scen_path, sf.world.name);
         return 1;
     }
     if (steps == 0) {
@@ -150,7 +177,21 @@ int main(int argc, char **argv)
     double plant_us = 0.0, plant_cpu_us = 0.0;
     for (unsigned long k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
-        pd_torque(&pd, &pds, p, &sf, tau);
+        if (replay) {
+            plant_state st;
+            plant_get_state(p, &st);
+            if (memcmp(st.q_rad, g_replay.q_rad[k], sizeof st.q_rad) != 0) {
+                fprintf(stderr,
+                        "bench-plant: --replay %s: at cycle %lu the plant's joint positions "
+                        "differ from the logged ones: not %s's run as it stands (the plant's --set "
+                        "options, or the build, differ)\n",
+                        replay, k, scen_path);
+                return 1;
+            }
+            memcpy(tau, g_replay.tau_nm[k], sizeof tau);
+        } else {
+            pd_torque(&pd, &pds, p, &sf, tau);
+        }
         plant_apply_torque(p, tau);
         memcpy(ctrl_log[k], plant_mj_data(p)->ctrl, sizeof(double) * (size_t)pm->nu);
         const double c0 = cpu_us(), t0 = now_us();
@@ -170,10 +211,11 @@ int main(int argc, char **argv)
     }
     mj_deleteData(bd);
     mj_deleteModel(bm);
-    printf(
-        "bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u modules\n",
-        steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sf.world.name,
-        (unsigned)sm->n_modules);
+    printf("bench-plant: %lu control steps of %u us (%u physics substeps), scenario %s, %u "
+           "modules; %s\n",
+           steps, (unsigned)PLANT_DT_US, (unsigned)PLANT_SUBSTEPS, sf.world.name,
+           (unsigned)sm->n_modules,
+           replay ? "runs 2 and 3 replay robot-host's torques (--replay)" : "the PD stand-in");
     printf(
         "step + %u rays + capacitive model: median %.2f us, p99 %.2f us (wall); mean %.2f us CPU\n",
         (unsigned)sm->n_modules, med, p99, cpu_full_us / (double)steps);

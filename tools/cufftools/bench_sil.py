@@ -13,10 +13,11 @@ in-memory queue, which nobody reads, so it only grows: a sink with no I/O, but n
 the real-time factor (plant time / wall time of the cycle loop, as robot-host reports it),
 median and worst of the N runs, and from the logged runs the wall time of one whole cycle
 (cycle_t.cycle_us: stimulus, firmware, bus, controller, physics, telemetry), median and p99
-over every cycle of every run. The reference row "plant only" is `bench-plant`: the MuJoCo
-plant of the same model and scenario with its sensors, for the scenario's duration as
-robot-host runs it, no controller, no firmware, no telemetry (its mean wall time per step):
-the floor under any SIL cycle.
+over every cycle of every run. The reference row "plant only" is `bench-plant --replay`: the
+MuJoCo plant of the same model and scenario with its sensors replaying the torques the logged
+run commanded (the very motion robot-host's plant ran, checked step by step against the log),
+no controller, no firmware, no telemetry (its mean wall time per step): the floor under any
+SIL cycle.
 
 The second table (issue 16) splits a logged run's step: robot-host's wall time per plant step,
 and within it what its own summary measures per cycle (nodes and bus, controller, plant,
@@ -24,9 +25,10 @@ telemetry: host/app/stats.h), against bench-plant's plant alone and bare MuJoCo 
 copy of the model replaying the same torques, no sensor model, no contact cull), each the
 median of the N runs. Ratios, taken within one run of this tool since absolute speeds differ
 about twofold between machines here: robot-host's step over the plant alone (target <= 1.25)
-and the plant alone over bare mj_step (target <= 2). The plant alone runs the PD stand-in,
-not the controller, so its motion and contacts are close to robot-host's but not the same;
-robot-host's own plant share is the same motion timed in place. Beside it, the same logged run
+and the plant alone over bare mj_step (target <= 2). The plant alone replays the run's own
+torques, so both time the same motion, contacts and collision passes (before 2026-12-18 it ran
+bench-plant's PD stand-in, whose motion was close to robot-host's but not the same: in approach
+the cull then skipped more collision passes, and the plant alone was 14 % cheaper). Beside it, the same logged run
 with `--threads 2` (the plant on a thread of its own, overlapped with the controller: the same
 log to the bit, sim/rig/plant_thread.h): its wall time per plant step and that over the plant
 alone, and the CPU both runs' processes took per plant step (start-up included: getrusage of
@@ -100,10 +102,13 @@ def cycle_times(log):
 
 
 
-def plant_alone(scenario):
-    """bench-plant: wall us per step and real-time factor of the MuJoCo plant alone (physics,
-    sensors at their own rates), same model and scenario, and wall us per step of bare mj_step."""
-    r = subprocess.run([str(BIN / "bench-plant"), "--scenario", str(scenario)], capture_output=True, text=True)
+def plant_alone(scenario, log):
+    """bench-plant --replay: wall us per step and real-time factor of the MuJoCo plant alone
+    (physics, sensors at their own rates) replaying the torques of robot-host's run `log` of the
+    same scenario (its very motion, checked by bench-plant step by step), and wall us per step of
+    bare mj_step replaying the same."""
+    r = subprocess.run([str(BIN / "bench-plant"), "--scenario", str(scenario), "--replay", str(log)],
+                       capture_output=True, text=True)
     m = re.search(r"plant alone \(sensors at their rates\): ([0-9.]+) us/step wall, real-time factor ([0-9.]+)",
                   r.stdout + r.stderr)
     b = re.search(r"bare mj_step x [0-9]+ \(no sensors, no cull\): ([0-9.]+) us/step wall", r.stdout)
@@ -162,12 +167,12 @@ def main():
                 for k in PHASES:
                     phase[n][k].append(ph[k])
                 cyc[n] += cycle_times(log)
+                alone[n].append(plant_alone(sc, log))
                 log.unlink()
                 _, us, _, cpu = run_host(sc, threads=2, log=log)
                 step2[n].append(us)
                 cpu2[n].append(cpu)
                 log.unlink()
-                alone[n].append(plant_alone(sc))
     # bench-plant's medians per scenario: plant alone us/step, its factor, bare mj_step us/step
     alone_m = {n: tuple(median(col) for col in zip(*alone[n])) for n in names}
     for n in names:

@@ -2,8 +2,9 @@
  * the bit, part by part: after each wait the part it names has been done (state and contact
  * after PT_DYNAMICS, the sensors after PT_SENSED, the stats and the whole of MuJoCo's data
  * after PT_DONE), through contact, with and without the contact cull, and when the plant
- * thread had gone to sleep between two steps. plant_step as its three parts is checked
- * against MuJoCo's own mj_step1 here too. */
+ * thread had gone to sleep between two steps; the sensor schedule tells beforehand which steps
+ * sample (the rig world waits for the sensors of those only). plant_step as its three parts
+ * is checked against MuJoCo's own mj_step1 here too. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -61,11 +62,12 @@ static int run_both(const char *scenario, int cull, int steps)
     plant_thread t;
     assert_int_equal(plant_thread_start(&t, p), 0);
     plant_thread_wait(&t, PT_DONE); /* nothing posted: at once */
-    int touched = 0;
+    int touched = 0, n_sampling = 0;
     for (int k = 0; k < steps; k++) {
         double tau[PLANT_NJ];
         pd_torque(&pd, &ps, q, &sf, tau);
         if (k % 500 == 250) sleep_ms(2); /* the plant thread falls asleep waiting for the post */
+        const bool samples = plant_next_step_samples(q);
         plant_thread_step(&t, tau);
         plant_apply_torque(q, tau);
         plant_step(q);
@@ -83,6 +85,12 @@ static int run_both(const char *scenario, int cull, int steps)
 
         plant_thread_wait(&t, PT_SENSED);
         assert_memory_equal(plant_sensors(p), plant_sensors(q), sizeof(sens_data));
+        /* the schedule said beforehand whether the step would sample (rig_world waits on it) */
+        bool sampled = false;
+        for (uint32_t i = 0; i < SENS_MODULES; i++)
+            sampled |= plant_sensors(q)->out[i].tof_new || plant_sensors(q)->out[i].cap_new;
+        assert_int_equal(samples, sampled);
+        n_sampling += sampled;
 
         plant_thread_wait(&t, PT_DONE);
         plant_stats ta, tb;
@@ -93,6 +101,8 @@ static int run_both(const char *scenario, int cull, int steps)
     }
     plant_thread_stop(&t);
     plant_close(q);
+    /* the cap at 200 S/s, the ToF at 50 Hz: one step in five samples */
+    assert_int_equal(n_sampling, steps / 5);
     return touched;
 }
 
