@@ -3,10 +3,20 @@
 
 #include <assert.h>
 #include <string.h>
+#include <time.h>
 
-/* Spin iterations before a wait sleeps: with the x86 pause (about 40 ns on this kind of CPU,
- * 140 cycles on newer ones) a few tens of microseconds, longer than one lockstep step. */
-#define PT_SPINS 100000u
+/* How long a wait spins before it sleeps: longer than a lockstep step's parts (a few to tens
+ * of microseconds), short beside an idle plant thread's wait (bring-up, the run's end). Timed,
+ * not counted: a pause takes 11 ns on this machine's CPU and 40 on others. */
+#define PT_SPIN_NS    50000u
+#define PT_SPIN_CHECK 64u /* pauses between two looks at the clock */
+
+static uint64_t mono_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
 
 static inline void cpu_relax(void)
 {
@@ -49,10 +59,14 @@ static void counter_set(pt_counter *c, uint64_t v)
 
 static void counter_wait(pt_counter *c, uint64_t at_least)
 {
-    for (uint32_t i = 0; i < PT_SPINS; i++) {
-        if (atomic_load(&c->value) >= at_least) return;
-        cpu_relax();
-    }
+    if (atomic_load(&c->value) >= at_least) return;
+    const uint64_t until = mono_ns() + PT_SPIN_NS;
+    do {
+        for (uint32_t i = 0; i < PT_SPIN_CHECK; i++) {
+            if (atomic_load(&c->value) >= at_least) return;
+            cpu_relax();
+        }
+    } while (mono_ns() < until);
     pthread_mutex_lock(&c->mu);
     atomic_fetch_add(&c->sleepers, 1u);
     while (atomic_load(&c->value) < at_least) pthread_cond_wait(&c->cv, &c->mu);

@@ -14,9 +14,14 @@
  * reading the sensors, PT_DONE before the stats or anything else of the plant. Between a post
  * and the wait for a part, the control thread must not touch what that part writes.
  *
- * Each wait spins for a few tens of microseconds (a lockstep step is about that long), then
+ * Each wait spins for up to 50 microseconds (a lockstep step's parts take a few to tens), then
  * sleeps on a condition variable: an idle plant thread (bring-up, the end of a run) costs no
- * CPU, a busy one no system call per step. Nothing here allocates after plant_thread_start. */
+ * CPU, a busy one no system call per step. Nothing here allocates after plant_thread_start.
+ *
+ * The cost: both CPUs are busy while a run steps (one waits by spinning), and robot-host's
+ * telemetry writer thread, which in a one-thread run has the second CPU to itself, now takes
+ * its time from one of the two: --threads 2 is for a single run on an otherwise idle machine,
+ * not for many runs at once (a campaign runs one per CPU with one thread each). */
 #ifndef SIM_RIG_PLANT_THREAD_H
 #define SIM_RIG_PLANT_THREAD_H
 
