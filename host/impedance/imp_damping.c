@@ -16,21 +16,26 @@ static void damp_diag(double zeta, const double k[N], const double m[N * N], dou
     for (int i = 0; i < N; ++i) AT(d, i, i) = 2.0 * zeta * sqrt(k[i] * AT(m, i, i));
 }
 
-/* a <- L^-1 diag(k) L^-T, by forward substitution on the columns of diag(sqrt k). */
+/* a <- L^-1 diag(k) L^-T, by forward substitution on the columns of diag(sqrt k).
+ * B = L^-1 diag(sqrt k) is lower triangular like L: its entries above the diagonal are exact
+ * zeros, so the substitution starts each column at its diagonal and the product A = B B^T
+ * sums over p <= min(i, j) only; the terms left out are +0 products, which change no sum:
+ * the same A to the bit, in about a third of the operations. */
 static void congruence(const double l[N * N], const double k[N], double a[N * N])
 {
-    double b[N * N]; /* B = L^-1 diag(sqrt k): then A = B B^T */
+    double b[N * N]; /* B = L^-1 diag(sqrt k): then A = B B^T (upper part unused) */
     for (int c = 0; c < N; ++c) {
-        for (int i = 0; i < N; ++i) {
-            double t = (i == c) ? sqrt(k[c]) : 0.0;
-            for (int p = 0; p < i; ++p) t -= AT(l, i, p) * AT(b, p, c);
+        AT(b, c, c) = sqrt(k[c]) / AT(l, c, c);
+        for (int i = c + 1; i < N; ++i) {
+            double t = 0.0;
+            for (int p = c; p < i; ++p) t -= AT(l, i, p) * AT(b, p, c);
             AT(b, i, c) = t / AT(l, i, i);
         }
     }
     for (int i = 0; i < N; ++i) {
         for (int j = 0; j <= i; ++j) {
             double t = 0.0;
-            for (int p = 0; p < N; ++p) t += AT(b, i, p) * AT(b, j, p);
+            for (int p = 0; p <= j; ++p) t += AT(b, i, p) * AT(b, j, p);
             AT(a, i, j) = t;
             AT(a, j, i) = t;
         }
