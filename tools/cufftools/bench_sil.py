@@ -188,7 +188,7 @@ def main():
             print(f"{n:<18} {sink:<10} {med:16.1f}x {worst:6.1f}x{tail}")
         us, x, _ = alone_m[n]
         rows.append({"scenario": n, "telemetry": "none (plant alone)", "rt_factor": x, "step_us_mean": us})
-        print(f"{n:<18} {'plant only':<10} {x:16.1f}x {'':>7}   {us:15.1f} {'':>7}  (bench-plant: MuJoCo + sensors, no controller)")
+        print(f"{n:<18} {'plant only':<10} {x:16.1f}x {'':>7}   {us:15.1f} {'':>7}  (bench-plant --replay: MuJoCo + sensors, the run's torques)")
     print(f"target: every scenario's median run >= {TARGET_X:g}x real time: {'met' if ok else 'NOT met'}")
 
     print()
