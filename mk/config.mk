@@ -19,6 +19,7 @@ LDLIBS   := -lm
 # Sanitizer flavour used by the unit tests: AddressSanitizer + UndefinedBehaviorSanitizer,
 # any UB report is fatal.
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+TSANFLAGS := -fsanitize=thread -fno-omit-frame-pointer
 
 # LCM 1.5.3: C library, headers, lcm-gen and lcm.jar all come from the venv's lcm wheel.
 # (Lazy '=' so that a tree without a venv can still run `make deps`.)

@@ -10,6 +10,8 @@
 #       -fPIC), for the Python tools that load C with ctypes; part of `make`.
 #   $(eval $(call c_unit_test,NAME,SRCS,LIBS[,VARIANT]))
 #       build/tests/NAME, a cmocka test compiled in VARIANT (default san), run by `make test`.
+#       VARIANT tsan: ThreadSanitizer instead of ASan + UBSan (the two cannot be combined), for a
+#       second build of the tests of code that runs on two threads.
 #   $(call objs,VARIANT,SRCS)
 #       the object files of SRCS in VARIANT.
 #
@@ -67,11 +69,12 @@ ALL_OBJS += $(call objs,$(or $(4),san),$(2))
 $(BUILD)/tests/$(1): $(call objs,$(or $(4),san),$(2))
 	@mkdir -p $$(@D)
 	@echo "  LD $$@"
-	@$$(CC) $$(SANFLAGS) $$(LDFLAGS) $$^ -o $$@ $(3) $$(CMOCKA_LIBS) $$(LDLIBS)
+	@$$(CC) $$(if $$(filter tsan,$(4)),$$(TSANFLAGS),$$(SANFLAGS)) $$(LDFLAGS) $$^ -o $$@ $(3) $$(CMOCKA_LIBS) $$(LDLIBS)
 endef
 
 $(eval $(call add_variant,native,))
 $(eval $(call add_variant,san,$(SANFLAGS)))
+$(eval $(call add_variant,tsan,$(TSANFLAGS)))
 $(eval $(call add_variant,pic,-fPIC))
 
 # The venv's generators: a clear word instead of "No rule to make target".

@@ -51,6 +51,8 @@ $(eval $(call c_unit_test,test_sim_body_region,tests/unit/sim/test_body_region.c
 $(eval $(call c_unit_test,test_sim_plant,tests/unit/sim/test_plant.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
 $(BUILD)/tests/test_sim_plant: | $(SIM_MJB)   # it checks the plant loads them
 $(eval $(call c_unit_test,test_sim_plant_thread,tests/unit/sim/test_plant_thread.c sim/rig/plant_thread.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS)))
+# and under ThreadSanitizer: a part read before the plant thread is done with it is a race
+$(eval $(call c_unit_test,test_sim_plant_thread_tsan,tests/unit/sim/test_plant_thread.c sim/rig/plant_thread.c sim/tools/pd_hold.c $(SIM_SRCS),$(SIM_LIBS),tsan))
 
 # The host's kinematics (host/kin, KIN_SRCS) against MuJoCo: FK to 1e-6 m, gravity.
 ifneq ($(KIN_SRCS),)
