@@ -34,11 +34,14 @@
 #define STARTUP_TIMEOUT_US     10000000u /* HIL: nodes must answer within 10 s of wall time */
 #define SIL_STARTUP_TIMEOUT_US 2000000u  /* SIL: 2 s of SIL time (they need a few ms) */
 
-static volatile sig_atomic_t g_stop;
+static volatile sig_atomic_t g_stop; /* the signal that stopped the run (SIGINT, SIGTERM), 0 none */
 static void on_signal(int sig)
 {
-    (void)sig;
-    g_stop = 1;
+    g_stop = sig;
+}
+static const char *stop_name(void)
+{
+    return g_stop == SIGINT ? "SIGINT" : g_stop == SIGTERM ? "SIGTERM" : "a signal";
 }
 
 static void usage(FILE *out)
@@ -103,7 +106,10 @@ static void usage(FILE *out)
         "warning, cuff nodes not operational within 10 s, a lockstep run's telemetry not all "
         "written:\n"
         "a full disk), 2 on a bad command line or scenario, or --lockstep with nodes on their own "
-        "clocks.\n",
+        "clocks;\n"
+        "128 + N when signal N stopped it before the run's end (SIGINT 130, SIGTERM 143): the log "
+        "ends\n"
+        "where it stopped, and its last run record says finished: false.\n",
         RT_PACE_SPIN_US_DEFAULT, ROBOT_HOST_MODEL_DEFAULT);
 }
 
@@ -371,20 +377,23 @@ static int bring_up(const options *o, rh_run *r, const cuffbus *bus)
 
 /* Shutdown: the run's last records, the telemetry out, the summary; the world's counters in
  * *wst. A simulator that warned (MuJoCo: a contact or constraint buffer full, a bad number
- * after which it reset its state) leaves an event in the log too, so that its readers see it. */
+ * after which it reset its state) leaves an event in the log too, so that its readers see it.
+ * A run a signal stopped after n_run of its n_cycles cycles ends its log there, and its last
+ * run record says finished: false (a log reader must not take it for the whole run). */
 static void finish(const options *o, rh_run *r, const publish_run_info *ri, const char *mode,
-                   uint64_t n_cycles, double duration_s, const char *name, world_stats *wst_out)
+                   uint64_t n_run, uint64_t n_cycles, double duration_s, const char *name,
+                   world_stats *wst_out)
 {
     world_stats wst;
     r->w->get_stats(r->w->ctx, &wst);
-    const int64_t t_end = (int64_t)(n_cycles * WORLD_DT_US);
+    const int64_t t_end = (int64_t)(n_run * WORLD_DT_US);
     if (wst.physics_warnings) {
         char detail[WORLD_WARNING_TEXT + 96];
         run_verdict_warnings(&wst, detail, sizeof detail);
         telem_event(r->tm, t_end, "physics_warning", 0, -1.0, detail);
     }
-    publish_run(r->tm, ri, r->cs, mode, t_end, 1);
-    telem_event(r->tm, t_end, g_stop ? "run_stopped" : "run_end", 0, -1.0, mode);
+    publish_run(r->tm, ri, r->cs, mode, t_end, n_run == n_cycles);
+    telem_event(r->tm, t_end, n_run < n_cycles ? "run_stopped" : "run_end", 0, -1.0, mode);
     telem_flush(r->tm); /* the run's wall time includes getting its telemetry out */
     const double wall_s = 1e-6 * (double)(app_mono_us() - r->wall0_us);
     if (!o->quiet)
@@ -471,15 +480,21 @@ int main(int argc, char **argv)
     /* bring-up, the cycles, the shutdown */
     const int b = bring_up(&o, &run, &bus);
     if (b != 0) {
-        rc = b < 0 ? 0 : b;
+        if (b < 0) { /* stopped during bring-up: not a run */
+            fprintf(stderr, "robot-host: stopped by %s before the run started\n", stop_name());
+            rc = 128 + (int)g_stop;
+        } else {
+            rc = b;
+        }
         goto out;
     }
     const uint64_t n_cycles = (uint64_t)llround(cfg.sf.world.duration_s * 1e6 / WORLD_DT_US);
     rh_run_start(&run);
-    for (uint64_t k = 0; k < n_cycles && !g_stop; k++) rh_run_cycle(&run, k);
+    uint64_t n_run = 0;
+    for (; n_run < n_cycles && !g_stop; n_run++) rh_run_cycle(&run, n_run);
     if (rs.progress) fprintf(stderr, "\n");
     world_stats wst;
-    finish(&o, &run, &ri, mode, n_cycles, cfg.sf.world.duration_s, cfg.sf.world.name, &wst);
+    finish(&o, &run, &ri, mode, n_run, n_cycles, cfg.sf.world.duration_s, cfg.sf.world.name, &wst);
     const run_verdict_telem tv = {
         .failures = telem_failures(tm),
         .log_errno = telem_log_errno(tm),
@@ -491,6 +506,13 @@ int main(int argc, char **argv)
         nl = strchr(line, '\n'); /* one reason per line */
         if (nl) *nl = '\0';
         fprintf(stderr, "robot-host: %s\n", line);
+    }
+    if (n_run < n_cycles) { /* a signal stopped it: whatever else held, this is not the run */
+        fprintf(stderr,
+                "robot-host: stopped by %s at t = %.3f s of the run's %.3f s: the log ends there "
+                "(its last run record says finished: false)\n",
+                stop_name(), 1e-6 * (double)(n_run * WORLD_DT_US), cfg.sf.world.duration_s);
+        rc = 128 + (int)g_stop;
     }
 out:
     telem_close(tm);

@@ -21,7 +21,9 @@ core (--workers), one thread each; --scheduler tcp://HOST:PORT uses a running cl
 check: reads the file, runs the preflight and prints the first samples' command lines.
 
 Exit status: 0 when every sample has a result (failed criteria and run failures are results,
-in the summary), 1 when samples were lost (a worker killed too often), a worker's build is
+in the summary), 1 when samples were lost (a worker killed too often, or a sample's robot-host
+stopped by a signal from outside: a worker machine shut down; such a sample is not cached and
+runs again next time), a worker's build is
 not the client's or no scheduler answers at --scheduler, 2 on a bad command line or campaign
 file (the error names the file, the key and what is allowed), 130 when interrupted by SIGINT
 (Ctrl-C) and 143 by SIGTERM (what a batch system or `kill` sends); either way what finished
@@ -46,7 +48,8 @@ from . import ROOT
 from .campaign_spec import (CampaignError, criterion_problem, draw, key_problem, load,
                             preflight_samples)
 from .campaign_summary import row, summarise, write_table
-from .campaign_worker import ROBOT_HOST, WorkerMismatch, build_sha256, command_line, run_sample, sha256_file
+from .campaign_worker import (ROBOT_HOST, SampleInterrupted, WorkerMismatch, build_sha256, command_line, run_sample,
+                              sha256_file)
 
 CACHE_VERSION = 1
 PREFLIGHT_DURATION_S = 0.05
@@ -269,7 +272,10 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
             for fut in as_completed(futures):
                 try:
                     res = fut.result()
-                except KilledWorker:
+                except (KilledWorker, SampleInterrupted):
+                    # its worker died too often, or a signal from outside stopped its robot-host
+                    # (that worker's machine being stopped): no result, nothing cached; the next
+                    # run of the campaign runs it
                     lost += 1
                     bar.update(1)
                     continue

@@ -56,7 +56,9 @@ def row(camp, sample, result, command):
     for c, v in zip(camp.criteria, verdicts):
         out[f"pass:{c.name}"] = v
     out["pass"] = (all(v is not False for v in verdicts) and status == "ok") if result else None
-    out["error"] = result.get("error") if result else "the sample's worker was lost too often (Dask KilledWorker)"
+    out["error"] = result.get("error") if result else (
+        "no result: the sample's worker was lost too often (Dask KilledWorker), or a signal from outside "
+        "stopped its robot-host; the next run of the campaign runs it")
     out["kept_log"] = result.get("kept_log") if result else None
     out["command"] = command
     return out

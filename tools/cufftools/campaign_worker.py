@@ -24,6 +24,7 @@ import re
 import resource
 import shlex
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
@@ -63,6 +64,17 @@ def keep_heap():
 
 class WorkerMismatch(RuntimeError):
     """This worker's robot-host or scenario file is not the client's."""
+
+
+class SampleInterrupted(RuntimeError):
+    """A signal from outside (SIGINT, SIGTERM: a Ctrl-C, a batch system or service manager
+    stopping this worker's machine) stopped the sample's robot-host: not a result of the
+    sample, so not recorded; the client counts it lost, and the next run of the campaign runs it."""
+
+
+# robot-host's exit status when SIGINT or SIGTERM stopped it (128 + N), or the signal itself
+# when it was killed by one before its handler was in place
+INTERRUPTED_EXITS = {128 + signal.SIGINT, 128 + signal.SIGTERM, -signal.SIGINT, -signal.SIGTERM}
 
 
 @functools.lru_cache(maxsize=64)
@@ -219,6 +231,9 @@ def run_sample(task):
             r = subprocess.run(command(task, log), capture_output=True, text=True, timeout=task["timeout_s"],
                                cwd=ROOT, stdin=subprocess.DEVNULL)
             out["exit_status"] = r.returncode
+            if r.returncode in INTERRUPTED_EXITS:
+                raise SampleInterrupted(f"sample {task['sample']}: robot-host stopped by a signal from outside "
+                                        f"(exit {r.returncode}) on worker {socket.gethostname()}")
             if r.returncode != 0:
                 out["status"] = "run_failure"
                 out["error"] = (r.stderr or "")[-STDERR_TAIL:].strip() or f"exit status {r.returncode}"

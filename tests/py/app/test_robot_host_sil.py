@@ -1,11 +1,13 @@
 """robot-host in SIL lockstep: the paper's claims measured, determinism, and bad input."""
 import re
+import signal
 import subprocess
+import time
 
 import lcm
 import numpy as np
 import pytest
-from cuffsafe import cycle_t, event_t
+from cuffsafe import cycle_t, event_t, run_t
 
 from hostrun import ROBOT_HOST, ROOT, SCENARIOS, assert_approach_claims, report, run_sil, series
 
@@ -87,6 +89,31 @@ def test_bad_command_line_exits_2_with_reason(args, needle):
     r = subprocess.run([str(ROBOT_HOST)] + args, capture_output=True, text=True, timeout=30)
     assert r.returncode == 2
     assert needle in r.stderr
+
+
+@pytest.mark.parametrize("signum,threads", [(signal.SIGINT, 1), (signal.SIGTERM, 1), (signal.SIGINT, 2)],
+                         ids=["SIGINT", "SIGTERM", "SIGINT-2-threads"])
+def test_a_signal_stops_the_run_unfinished(tmp_path, signum, threads):
+    """A run a signal stops ends its log where it stopped, its last run record says finished:
+    false (so a campaign worker or a report does not take it for the whole run), and robot-host
+    exits 128 + the signal."""
+    log = tmp_path / "stopped.lcmlog"
+    p = subprocess.Popen([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--threads", str(threads), "--scenario",
+                          str(SCENARIOS / "approach.ini"), "--duration", "120", "--log", str(log)],
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()   # the run is under way once its cycles reach the log (120 s of plant time take seconds)
+    while not (log.exists() and log.stat().st_size > 200_000) and p.poll() is None and time.monotonic() - t0 < 60:
+        time.sleep(0.01)
+    p.send_signal(signum)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 128 + signum, err
+    assert f"stopped by {signal.Signals(signum).name} at t = " in err and "finished: false" in err
+    runs = [run_t.decode(ev.data) for ev in lcm.EventLog(str(log), "r") if ev.channel == "CUFF_RUN"]
+    events = [event_t.decode(ev.data).kind for ev in lcm.EventLog(str(log), "r") if ev.channel == "CUFF_EVENT"]
+    assert [r.finished for r in runs] == [False, False]
+    assert 0 < runs[-1].utime < 120_000_000
+    assert events[-1] == "run_stopped"
+    assert report(log)["run"]["finished"] is False
 
 
 def test_realtime_spin_pacing_named_and_no_cycle_before_its_slot(tmp_path):

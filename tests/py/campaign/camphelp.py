@@ -54,14 +54,18 @@ def small_campaign(d, samples=24, timeout_s=60, extra=""):
     return p
 
 
-def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None):
+def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None, interrupt_on=None):
     """A robot-host stand-in: logs 'start PPID ARGS' and 'end PPID STATUS ARGS' lines to
     d/calls (PPID: the process that ran it, a Dask worker), then runs the real robot-host,
     except that a full run (not the preflight's) whose arguments contain crash_on kills itself
     with SIGSEGV, one containing hang_on sleeps for ten minutes, with gate every full run
-    waits (at most two minutes) until the file gate exists, and one containing cut_on has its
+    waits (at most two minutes) until the file gate exists, one containing cut_on has its
     log (the last argument) cut to its first half of events after the run, exiting 0 (a log
-    that stops early, cleanly between two events, as on a disk that filled)."""
+    that stops early, cleanly between two events, as on a disk that filled), and while the
+    file d/interrupt exists one containing interrupt_on runs for 60 plant seconds and has its
+    robot-host sent SIGTERM 0.2 s in (as a service manager stopping the worker's machine
+    would; SIGINT, as from a Ctrl-C, is ignored by a job a script starts in the background),
+    exiting with robot-host's status."""
     d = pathlib.Path(d)
     calls = d / "calls"
     body = ["#!/bin/sh", f'echo "start $PPID $*" >> "{calls}"',
@@ -74,6 +78,10 @@ def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None)
         body.append(f"[ $full = 1 ] && sleep {delay_s}")
     if gate:
         body.append(f'n=0; while [ $full = 1 ] && [ ! -e "{gate}" ] && [ $n -lt 1200 ]; do sleep 0.1; n=$((n+1)); done')
+    if interrupt_on:
+        body.append(f'if [ -e "{d / "interrupt"}" ]; then case "$full $*" in "1 "*"{interrupt_on}"*) '
+                    f'"{ROBOT_HOST}" "$@" --duration 60 & pid=$!; sleep 0.2; kill -TERM $pid; wait $pid; rc=$?; '
+                    f'echo "end $PPID $rc $*" >> "{calls}"; exit $rc ;; esac; fi')
     body += [f'"{ROBOT_HOST}" "$@"', "rc=$?"]
     if cut_on:
         cut = ("import lcm, sys; p = sys.argv[1]; ev = list(lcm.EventLog(p, 'r')); "

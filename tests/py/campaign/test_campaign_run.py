@@ -54,6 +54,38 @@ def test_resume_after_an_interrupt_redoes_nothing(tmp_path, signum):
     assert "30 from the cache" in r.stdout
 
 
+def test_sample_stopped_by_a_signal_is_lost_not_a_result(tmp_path):
+    """A signal from outside that stops a sample's robot-host (a Ctrl-C reaching the whole
+    process group, a service manager stopping a worker's machine) leaves a log that ends early;
+    robot-host then exits 130 or 143 and its last run record says finished: false. Such a sample is
+    no result: not cached, counted lost (exit 1), and the next run of the campaign runs it."""
+    extra = '\n[vary."scenario.seed"]\ndist = "choice"\nvalues = [11, 12]\n'
+    camp = small_campaign(tmp_path, samples=10, extra=extra)
+    wrap = wrapper(tmp_path, interrupt_on="scenario.seed=12")
+    cache, out = tmp_path / "cache", tmp_path / "out"
+    (tmp_path / "interrupt").touch()
+    r = run(camp, out, "--cache", cache, "--workers", "2", robot_host=wrap)
+    assert r.returncode == 1, r.stderr
+    table = rows(out)
+    stopped = {row["sample"] for row in table if row["draw:scenario.seed"] == 12}
+    assert 0 < len(stopped) < 10
+    assert {row["sample"] for row in table if row["status"] == "lost"} == stopped
+    assert all(row["status"] == "ok" for row in table if row["sample"] not in stopped)
+    assert "a signal from outside stopped its robot-host" in next(r["error"] for r in table if r["sample"] in stopped)
+    ends = [line.split(" ")[2] for line in (tmp_path / "calls").read_text().splitlines()
+            if line.startswith("end ") and "scenario.seed=12" in line and "campaign-preflight-" not in line]
+    assert ends and set(ends) == {"143"}, ends   # robot-host's status for a run SIGTERM stopped
+    assert len(sorted(cache.rglob("*.json"))) == 10 - len(stopped)
+    assert summary(out)["lost"] == len(stopped)
+
+    first = calls(tmp_path, "start")
+    (tmp_path / "interrupt").unlink()   # the same robot-host (its cache key), not stopped this time
+    r = run(camp, out, "--cache", cache, robot_host=wrap)
+    assert r.returncode == 0, r.stderr
+    assert sorted(s for _, s in calls(tmp_path, "start")[len(first):]) == sorted(stopped)
+    assert summary(out)["completed"] == 10 and summary(out)["lost"] == 0
+
+
 def test_crash_and_hang_are_run_failures_not_retried(tmp_path):
     """seed 13 crashes robot-host (SIGSEGV), seed 14 hangs it past timeout_s: both are recorded
     with their status, the other samples are measured, and neither is run a second time."""
