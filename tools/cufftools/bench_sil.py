@@ -28,11 +28,11 @@ about twofold between machines here: robot-host's step over the plant alone (tar
 and the plant alone over bare mj_step (target <= 2). The plant alone replays the run's own
 torques, so both time the same motion, contacts and collision passes (before 2026-12-18 it ran
 bench-plant's PD stand-in, whose motion was close to robot-host's but not the same: in approach
-the cull then skipped more collision passes, and the plant alone was 14 % cheaper). Beside it, the same logged run
-with `--threads 2` (the plant on a thread of its own, overlapped with the controller: the same
-log to the bit, sim/rig/plant_thread.h): its wall time per plant step and that over the plant
-alone, and the CPU both runs' processes took per plant step (start-up included: getrusage of
-the child), which the second thread raises.
+the cull then skipped more collision passes, and the plant alone was 14 % cheaper). Beside it,
+the same logged run with `--threads 2` (the plant on a thread of its own, overlapped with the
+controller: the same log to the bit, sim/rig/plant_thread.h): its wall time per plant step and
+that over the plant alone, and the CPU both runs' processes took per plant step (start-up
+included: getrusage of the child), which the second thread raises.
 
 A tool, not a test: it prints what it measured and exits 0 whether the target was met or
 not (the last lines say which); 1 if a run failed. Run it natively on an idle machine: on
@@ -198,14 +198,13 @@ def main():
     print(f"{'scenario':<18} {'robot-host':>10} {'nodes+bus':>9} {'ctrl':>6} {'plant':>6} {'telem':>6}   "
           f"{'plant alone':>11} {'bare mj_step':>12}   {'host/alone':>10} {'alone/bare':>10}   "
           f"{'2 threads':>9} {'2 thr/alone':>11}   {'CPU 1 thr':>9} {'CPU 2 thr':>9}")
-    split, ok_h, ok_b, ok_2 = [], True, True, True
+    split, ok_h, ok_b = [], True, True
     for n in names:
         host_us, (alone_us, _, bare_us) = median(step[n]), alone_m[n]
         host2_us, c1, c2 = median(step2[n]), median(cpu1[n]), median(cpu2[n])
         ph = {k: median(phase[n][k]) for k in PHASES}
         r_h, r_b, r_2 = host_us / alone_us, alone_us / bare_us, host2_us / alone_us
         ok_h, ok_b = ok_h and r_h <= TARGET_HOST_OVER_PLANT, ok_b and r_b <= TARGET_PLANT_OVER_BARE
-        ok_2 = ok_2 and r_2 <= TARGET_HOST_OVER_PLANT
         split.append({"scenario": n, "host_step_us": host_us, "phase_us": ph, "plant_alone_us": alone_us,
                       "bare_mj_step_us": bare_us, "host_over_plant_alone": r_h, "plant_alone_over_bare": r_b,
                       "plant_share": ph["plant"] / sum(ph.values()),
@@ -218,10 +217,10 @@ def main():
     tot = {k: sum(median(phase[n][k]) for n in names) for k in PHASES}
     print("shares of robot-host's cycle work over all scenarios: " +
           ", ".join(f"{k} {100 * v / sum(tot.values()):.0f} %" for k, v in tot.items()))
-    met = {n: s["host_2_threads_over_plant_alone"] <= TARGET_HOST_OVER_PLANT for n, s in zip(names, split)}
+    met = [s["host_2_threads_over_plant_alone"] <= TARGET_HOST_OVER_PLANT for s in split]
     print(f"target: robot-host step <= {TARGET_HOST_OVER_PLANT:g}x the plant alone: {'met' if ok_h else 'NOT met'} "
-          f"with one thread; with --threads 2 {'met' if ok_2 else 'NOT met'} "
-          f"({sum(met.values())} of {len(names)} scenarios); "
+          f"with one thread; with --threads 2 {'met' if all(met) else 'NOT met'} "
+          f"({sum(met)} of {len(names)} scenarios); "
           f"plant alone <= {TARGET_PLANT_OVER_BARE:g}x bare mj_step: {'met' if ok_b else 'NOT met'}")
     rows.append({"split": split})
     if a.json:
