@@ -45,6 +45,7 @@ import tempfile
 import time
 
 from . import ROOT
+from .campaign_local import LOCAL_WORKER_PRELOAD
 from .campaign_spec import (CampaignError, criterion_problem, draw, key_problem, load,
                             preflight_samples)
 from .campaign_summary import row, summarise, write_table
@@ -227,8 +228,33 @@ def _client(workers, scheduler, connect_timeout_s=30.0):
                               "start one with 'dask scheduler', and workers with 'dask worker')") from None
     import dask
     with dask.config.set(QUIET_CLUSTER):   # the nannies hand it on to the worker processes
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    return Client(cluster), cluster, f"a LocalCluster of {workers} worker process{'es' if workers != 1 else ''} on {socket.gethostname()}"
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               preload=[LOCAL_WORKER_PRELOAD])   # Ctrl-C is the client's (campaign_local)
+    try:
+        client = Client(cluster)
+    except BaseException:
+        cluster.close()
+        raise
+    return client, cluster, f"a LocalCluster of {workers} worker process{'es' if workers != 1 else ''} on {socket.gethostname()}"
+
+
+def _executing(dask_worker):
+    return len(dask_worker.state.executing)
+
+
+def _let_running_end(client, timeout_s=10.0):
+    """Interrupted: wait (at most timeout_s) for the samples the workers are running to end. A
+    Ctrl-C stopped their robot-host runs too, so that takes a moment; closing the cluster under
+    them instead had each worker log a CancelledError per running task and, as the scheduler
+    went first, a heartbeat traceback (dask/distributed#7105) over the campaign's message."""
+    t_end = time.monotonic() + timeout_s
+    while time.monotonic() < t_end:
+        try:
+            if not any(client.run(_executing).values()):
+                return
+        except Exception:  # noqa: BLE001  (a worker gone or not answering: close all the same)
+            return
+        time.sleep(0.05)
 
 
 def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", rerun_failures=False,
@@ -250,9 +276,10 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
     from distributed.scheduler import KilledWorker
     from tqdm import tqdm
     t_start = time.monotonic()
-    client, cluster, where = _client(workers, scheduler, connect_timeout_s)
-    info["where"] = where
+    client = cluster = None
     try:
+        client, cluster, where = _client(workers, scheduler, connect_timeout_s)
+        info["where"] = where
         info["workers"] = len(client.scheduler_info()["workers"])
         # every worker imports the report code now, not in its first sample; a worker that
         # cannot (no project tools) fails the registration, before any sample
@@ -286,18 +313,24 @@ def execute(tasks, cache, workers, scheduler, progress=True, desc="campaign", re
                 for t in by_key[res["key"]]:
                     results[t["sample"]] = dict(res, sample=t["sample"], cached=False)
                 bar.update(1)
+        except (KeyboardInterrupt, Interrupted):
+            client.cancel(futures)   # nothing more starts
+            if cluster is not None:   # ours; another's workers may run others' tasks
+                _let_running_end(client)
+            raise
         finally:
             bar.close()
         info["lost"] = lost
         info["run_wall_s"] = time.monotonic() - t_submit
         info["startup_s"] = t_submit - t_start
     finally:
-        if cluster is None:   # someone else's cluster: leave its workers as they were
+        if client is not None and cluster is None:   # someone else's cluster: leave its workers as they were
             try:
                 client.unregister_worker_plugin(WARM_UP_PLUGIN)
             except Exception:  # noqa: BLE001  (not registered, or the scheduler is gone)
                 pass
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
     return results, info

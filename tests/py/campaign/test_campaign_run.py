@@ -7,7 +7,8 @@ import subprocess
 
 import pytest
 
-from camphelp import ROOT, calls, results, rows, run, run_args, small_campaign, summary, wait_for, wrapper
+from camphelp import (ROOT, calls, kill_group, results, rows, run, run_args, small_campaign, summary, wait_for,
+                      wrapper)
 from cufftools.campaign_summary import read_table, wilson
 
 
@@ -52,6 +53,36 @@ def test_resume_after_an_interrupt_redoes_nothing(tmp_path, signum):
     assert all(row["cached"] for row in rows(out))
     assert results(out) == before
     assert "30 from the cache" in r.stdout
+
+
+def test_ctrl_c_at_a_terminal_stops_the_campaign_without_worker_tracebacks(tmp_path):
+    """A Ctrl-C at a terminal is a SIGINT to the whole foreground process group: the client,
+    the LocalCluster's worker processes and their robot-host runs. The client alone handles it
+    (its message, 130); the workers had each died of it with a KeyboardInterrupt traceback,
+    and closing the cluster under their running samples had them log CancelledErrors and a
+    heartbeat traceback. The samples the Ctrl-C stopped are not cached: the next run does them."""
+    camp = small_campaign(tmp_path, samples=30)
+    wrap = wrapper(tmp_path, delay_s=0.1)
+    cache, out = tmp_path / "cache", tmp_path / "out"
+    p = subprocess.Popen(run_args(camp, out, "--cache", cache, "--workers", "2", robot_host=wrap),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+                         start_new_session=True, preexec_fn=_as_from_a_terminal)
+    try:
+        wait_for(lambda: len(calls(tmp_path, "end")) >= 8, 240, "8 samples to finish")
+        kill_group(p, signal.SIGINT)
+        _, err = p.communicate(timeout=120)
+    finally:
+        kill_group(p, signal.SIGKILL)
+    assert p.returncode == 130, err
+    assert "interrupted (SIGINT)" in err
+    for noise in ("Traceback", "KeyboardInterrupt", "CancelledError", "CommClosedError"):
+        assert noise not in err, err
+    cached = len(sorted(cache.rglob("*.json")))
+    assert 0 < cached < 30, "the interrupt must land mid-campaign"
+    r = run(camp, out, "--cache", cache, "--workers", "2", robot_host=wrap)
+    assert r.returncode == 0, r.stderr
+    assert summary(out)["completed"] == 30
+    assert sum(1 for row in rows(out) if not row["cached"]) == 30 - cached
 
 
 def test_sample_stopped_by_a_signal_is_lost_not_a_result(tmp_path):
