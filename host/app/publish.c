@@ -18,6 +18,21 @@ void publish_run(telem *tm, const publish_run_info *ri, const ctrl_settings *cs,
     telem_run(tm, &r);
 }
 
+_Static_assert(sizeof(((cuffsafe_world_stats_t *)0)->torque_saturations) / sizeof(int64_t) ==
+                   WORLD_NJ,
+               "world_stats_t.torque_saturations has one entry per joint");
+
+void publish_world_stats(telem *tm, const world_stats *ws, int64_t utime)
+{
+    cuffsafe_world_stats_t m = {.utime = utime,
+                                .steps = (int64_t)ws->steps,
+                                .bad_commands = (int64_t)ws->bad_commands,
+                                .physics_warnings = (int64_t)ws->physics_warnings,
+                                .collision_skips = (int64_t)ws->collision_skips};
+    for (uint32_t j = 0; j < WORLD_NJ; j++) m.torque_saturations[j] = (int64_t)ws->saturations[j];
+    telem_world_stats(tm, &m);
+}
+
 void publish_sup_events(telem *tm, supervisor *sv)
 {
     for (uint32_t i = 0; i < sv->events.n; i++) {

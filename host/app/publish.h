@@ -18,6 +18,8 @@ typedef struct {
 
 void publish_run(telem *tm, const publish_run_info *ri, const ctrl_settings *cs, const char *mode,
                  int64_t utime, int finished);
+/* What the world counted over the run (world_stats_t), at its end (plant time utime). */
+void publish_world_stats(telem *tm, const world_stats *ws, int64_t utime);
 /* The supervisor's events since the last call, in order (then cleared). */
 void publish_sup_events(telem *tm, supervisor *sv);
 /* Every cycle: robot state, proximity, impedance, QP, m_c, cycle timing; node health every

@@ -392,6 +392,7 @@ static void finish(const options *o, rh_run *r, const publish_run_info *ri, cons
         run_verdict_warnings(&wst, detail, sizeof detail);
         telem_event(r->tm, t_end, "physics_warning", 0, -1.0, detail);
     }
+    publish_world_stats(r->tm, &wst, t_end);
     publish_run(r->tm, ri, r->cs, mode, t_end, n_run == n_cycles);
     telem_event(r->tm, t_end, n_run < n_cycles ? "run_stopped" : "run_end", 0, -1.0, mode);
     telem_flush(r->tm); /* the run's wall time includes getting its telemetry out */

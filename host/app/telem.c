@@ -375,6 +375,7 @@ TELEM_PUBLISH(telem_manip, cuffsafe_manip_t, TELEM_CH_MANIP)
 TELEM_PUBLISH(telem_node_health, cuffsafe_node_health_t, TELEM_CH_NODE_HEALTH)
 TELEM_PUBLISH(telem_cycle, cuffsafe_cycle_t, TELEM_CH_CYCLE)
 TELEM_PUBLISH(telem_run, cuffsafe_run_t, TELEM_CH_RUN)
+TELEM_PUBLISH(telem_world_stats, cuffsafe_world_stats_t, TELEM_CH_WORLD_STATS)
 TELEM_PUBLISH(telem_event_msg, cuffsafe_event_t, TELEM_CH_EVENT)
 
 void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double detect_latency_ms,

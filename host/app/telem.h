@@ -29,6 +29,7 @@
 #include "cuffsafe_qp_t.h"
 #include "cuffsafe_robot_state_t.h"
 #include "cuffsafe_run_t.h"
+#include "cuffsafe_world_stats_t.h"
 
 #define TELEM_CH_ROBOT_STATE "CUFF_ROBOT_STATE"
 #define TELEM_CH_PROXIMITY   "CUFF_PROXIMITY"
@@ -39,6 +40,7 @@
 #define TELEM_CH_CYCLE       "CUFF_CYCLE"
 #define TELEM_CH_EVENT       "CUFF_EVENT"
 #define TELEM_CH_RUN         "CUFF_RUN"
+#define TELEM_CH_WORLD_STATS "CUFF_WORLD_STATS"
 
 typedef struct telem telem;
 
@@ -73,6 +75,7 @@ void telem_manip(telem *t, const cuffsafe_manip_t *m);
 void telem_node_health(telem *t, const cuffsafe_node_health_t *m);
 void telem_cycle(telem *t, const cuffsafe_cycle_t *m);
 void telem_run(telem *t, const cuffsafe_run_t *m);
+void telem_world_stats(telem *t, const cuffsafe_world_stats_t *m);
 /* An event; kind and detail are copied by LCM's encoder before return. */
 void telem_event(telem *t, int64_t utime, const char *kind, int8_t node, double detect_latency_ms,
                  const char *detail);

@@ -4,7 +4,7 @@ The types are the package cuffsafe that lcm-gen writes to build/gen/lcm/python/ 
 the venv finds it there through the .pth file `make deps` writes (tools/deps/install)."""
 try:
     from cuffsafe import (cycle_t, event_t, impedance_t, manip_t, node_health_t, proximity_t,
-                          qp_t, robot_state_t, run_t)
+                          qp_t, robot_state_t, run_t, world_stats_t)
 except ImportError as exc:  # the generated code is a build product, not part of the tree
     raise SystemExit(f"error: the generated LCM Python types (package cuffsafe) are missing: {exc}; "
                      f"run 'make build/gen/lcm/python.stamp' first (and 'make deps' for the venv "
@@ -21,4 +21,5 @@ CHANNELS = {
     "CUFF_CYCLE": cycle_t,
     "CUFF_EVENT": event_t,
     "CUFF_RUN": run_t,
+    "CUFF_WORLD_STATS": world_stats_t,
 }

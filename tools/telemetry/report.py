@@ -68,6 +68,21 @@ def _run_info(log):
             "seed": int(first.seed), "finished": bool(last.finished), **physics_warning}
 
 
+def _world(log):
+    """What the world counted over the run (robot-host's world_stats_t at the run's end): the
+    torque commands it clipped at the joints' limits (tau_cmd_nm is logged before the clip, so
+    the log alone cannot tell), non-finite commands, simulator warnings. None for a log
+    without it (written before 2026-12-18, or cut before the run's end)."""
+    ws = log.of("CUFF_WORLD_STATS")
+    if not ws:
+        return None
+    m = ws[-1]
+    per_joint = [int(x) for x in m.torque_saturations]
+    return {"steps": int(m.steps), "torque_saturations": sum(per_joint),
+            "torque_saturations_per_joint": per_joint, "bad_commands": int(m.bad_commands),
+            "physics_warnings": int(m.physics_warnings), "collision_skips": int(m.collision_skips)}
+
+
 def _cycle_time(log, run_mode):
     cycles = log.of("CUFF_CYCLE")
     # In real-time runs the loop's wall period is the figure of merit; in lockstep and SIL runs the
@@ -389,6 +404,7 @@ def build_report(log, body_region=None, transient_window_s=iso15066.TRANSIENT_WI
         "cycle_time_us": _cycle_time(log, run["mode"]),
         "qp": _qp(log),
         "iso_ts_15066": _iso_ts_15066(log, states, t0, body_region, transient_window_s),
+        "world": _world(log),
     }
 
 

@@ -16,12 +16,12 @@ import sys
 
 import lcm
 from cuffsafe import (cycle_t, event_t, impedance_t, manip_t, node_health_t, proximity_t, qp_t,
-                      robot_state_t, run_t)
+                      robot_state_t, run_t, world_stats_t)
 
 BLOCK = 500
 TYPES = {"CUFF_ROBOT_STATE": robot_state_t, "CUFF_PROXIMITY": proximity_t, "CUFF_IMPEDANCE": impedance_t,
          "CUFF_QP": qp_t, "CUFF_MANIP": manip_t, "CUFF_NODE_HEALTH": node_health_t, "CUFF_CYCLE": cycle_t,
-         "CUFF_EVENT": event_t, "CUFF_RUN": run_t}
+         "CUFF_EVENT": event_t, "CUFF_RUN": run_t, "CUFF_WORLD_STATS": world_stats_t}
 WALL = {"CUFF_CYCLE": {"mono_us", "cycle_us", "compute_us", "jitter_us", "sensor_to_torque_us"},
         "CUFF_EVENT": {"mono_us"}, "CUFF_QP": {"solve_us"}}
 

@@ -26,7 +26,9 @@ stability, tank, is the code as before: CUFF_ROBOT_STATE, the torques, matched e
 again when it gained schedule, closing_m_s and ttc_s (the same two channels, the default schedule,
 distance, being the code as before); passing_obstacle and fast_obstacle are new. swing_effmass
 (issue 14 item 4, the effective-mass objective's scenario) is new, recorded without re-recording
-any other.
+any other. CUFF_WORLD_STATS (world_stats_t, once at a run's end: the world's counts, torque
+saturations among them) is new on 2026-12-18: its digest was added to every golden file, and
+every other channel of every scenario matched the files as they were.
 
 To re-record after an intended change of behaviour (and say so in the commit):
   build/bin/robot-host --sil --lockstep --quiet --scenario sim/scenarios/S.ini --log L

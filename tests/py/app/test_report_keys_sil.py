@@ -34,7 +34,8 @@ import math
 import lcm
 import numpy as np
 import pytest
-from cuffsafe import cycle_t, event_t, impedance_t, manip_t, proximity_t, qp_t, robot_state_t, run_t
+from cuffsafe import (cycle_t, event_t, impedance_t, manip_t, proximity_t, qp_t, robot_state_t, run_t,
+                      world_stats_t)
 
 from hostrun import ROBOT_HOST, report, run_sil
 
@@ -52,7 +53,7 @@ RUNS = {
 }
 DECODE = {"CUFF_ROBOT_STATE": robot_state_t, "CUFF_PROXIMITY": proximity_t, "CUFF_IMPEDANCE": impedance_t,
           "CUFF_QP": qp_t, "CUFF_CYCLE": cycle_t, "CUFF_EVENT": event_t, "CUFF_RUN": run_t,
-          "CUFF_MANIP": manip_t}
+          "CUFF_MANIP": manip_t, "CUFF_WORLD_STATS": world_stats_t}
 PER_CYCLE = ("CUFF_ROBOT_STATE", "CUFF_PROXIMITY", "CUFF_IMPEDANCE", "CUFF_QP", "CUFF_MANIP", "CUFF_CYCLE")
 K_MIN, K_MAX = 25.0, 1000.0      # the scenarios' k_min_nm_rad, k_max_nm_rad
 FREE_M = 0.3                     # free motion: every link farther than this (docs/telemetry.md)
@@ -302,7 +303,19 @@ CHECKS = {
     # a clean run has two events: its start and its end
     "samples.CUFF_EVENT": lambda v, r: v == 2 and [e.kind for e in r.msgs["CUFF_EVENT"]] == ["run_start", "run_end"],
     "samples.CUFF_RUN": lambda v, r: v == 2 == len(r.msgs["CUFF_RUN"]),
+    "samples.CUFF_WORLD_STATS": lambda v, r: v == 1 == len(r.msgs["CUFF_WORLD_STATS"]),
     "unknown_channels": lambda v, r: v == {} and set(r.counts) <= set(r.rep["samples"]),
+    # the world's counts at the run's end (world_stats_t): a step per cycle; these runs command
+    # nothing past the torque limits (test_robot_host_sil has one that does) and nothing
+    # non-finite; the plant skips collision passes only where no contact is possible
+    "world.steps": lambda v, r: cnt(v) and v == r.n == r.msgs["CUFF_WORLD_STATS"][0].steps,
+    "world.torque_saturations": lambda v, r: v == 0 == sum(r.msgs["CUFF_WORLD_STATS"][0].torque_saturations),
+    "world.torque_saturations_per_joint": lambda v, r: v == [0] * 7
+    and v == list(r.msgs["CUFF_WORLD_STATS"][0].torque_saturations),
+    "world.bad_commands": lambda v, r: v == 0 == r.msgs["CUFF_WORLD_STATS"][0].bad_commands,
+    "world.physics_warnings": lambda v, r: v == 0 == r.msgs["CUFF_WORLD_STATS"][0].physics_warnings,
+    "world.collision_skips": lambda v, r: cnt(v) and v <= r.n and v == r.msgs["CUFF_WORLD_STATS"][0].collision_skips
+    and (v < r.n if r.contact else True),
     # free motion tracks the reference to a few mrad (e = sum over 7 joints)
     "e_sum_max_free_rad": lambda v, r: flt(v) and 0.0 < v < 0.01 and eq(v, r.e_sum[r.free].max()),
     "e_sum_rms_free_rad": lambda v, r: flt(v) and 0.0 < v <= r.rep["e_sum_max_free_rad"]

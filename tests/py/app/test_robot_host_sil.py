@@ -7,8 +7,9 @@ import time
 import lcm
 import numpy as np
 import pytest
-from cuffsafe import cycle_t, event_t, run_t
+from cuffsafe import cycle_t, event_t, robot_state_t, run_t, world_stats_t
 
+from cufftools.silcmd import sil_argv
 from hostrun import ROBOT_HOST, ROOT, SCENARIOS, assert_approach_claims, report, run_sil, series
 
 
@@ -114,6 +115,9 @@ def test_a_signal_stops_the_run_unfinished(tmp_path, signum, threads):
     assert 0 < runs[-1].utime < 120_000_000
     assert events[-1] == "run_stopped"
     assert report(log)["run"]["finished"] is False
+    # the world's counts are the stopped run's: a step per cycle it ran, stamped where it stopped
+    ws = [world_stats_t.decode(ev.data) for ev in lcm.EventLog(str(log), "r") if ev.channel == "CUFF_WORLD_STATS"]
+    assert len(ws) == 1 and ws[0].utime == runs[-1].utime and ws[0].steps == runs[-1].utime // 1000
 
 
 def test_realtime_spin_pacing_named_and_no_cycle_before_its_slot(tmp_path):
@@ -209,6 +213,7 @@ def test_a_run_the_simulator_warned_in_fails(tmp_path):
     warned = [e for e in events if e.kind == "physics_warning"]
     assert len(warned) == 1 and "constraint buffer is full" in warned[0].detail
     assert "constraint buffer is full" in report(log)["run"]["physics_warning"]   # tools/report says so
+    assert report(log)["world"]["physics_warnings"] == int(m.group(1))          # and counts them
     # the shipped model: no warning, exit 0
     r = subprocess.run([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--scenario", str(SCENARIOS / "impact.ini"),
                         "--log", str(log)], capture_output=True, text=True, timeout=60)
@@ -216,6 +221,37 @@ def test_a_run_the_simulator_warned_in_fails(tmp_path):
     assert report(log)["run"]["physics_warning"] is None
     assert not [e for e in lcm.EventLog(str(log), "r") if e.channel == "CUFF_EVENT"
                 and event_t.decode(e.data).kind == "physics_warning"]
+
+
+# the iiwa 7 R800's joint torque limits (../shared/robot/iiwa7.md), A1..A7, Nm
+TAU_MAX_NM = np.array([176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0])
+
+
+def test_torque_saturations_reach_the_log_and_the_report(tmp_path):
+    """A command past a joint's torque limit is clipped by the world, which counts it; the log's
+    tau_cmd_nm is the command before the clip. clamp_hand made stiff (1e5 Nm/rad, constant, PFL
+    off) presses its clamped hand until the wrist joints saturate: the run's world_stats_t, the
+    report's world keys and robot-host's summary give the same counts per joint, each the
+    number of cycles whose logged command exceeds that joint's limit."""
+    log = tmp_path / "stiff.lcmlog"
+    sets = ("controller.k_max_nm_rad=100000", "impedance.mode=constant_high", "controller.pfl=off")
+    r = subprocess.run(sil_argv(ROBOT_HOST, SCENARIOS / "clamp_hand.ini", log=log, sets=sets, quiet=False),
+                       capture_output=True, text=True, timeout=120)   # not quiet: the summary too
+    assert r.returncode == 0, r.stderr
+    tau = np.array([robot_state_t.decode(ev.data).tau_cmd_nm for ev in lcm.EventLog(str(log), "r")
+                    if ev.channel == "CUFF_ROBOT_STATE"])
+    over = [int(n) for n in (np.abs(tau) > TAU_MAX_NM).sum(axis=0)]
+    w = report(log)["world"]
+    assert w["torque_saturations_per_joint"] == over
+    assert w["torque_saturations"] == sum(over) > 1000
+    assert over[5] > 0 and over[6] > 0   # the 40 Nm wrist joints
+    assert w["steps"] == len(tau) == 8000 and w["bad_commands"] == 0 and w["physics_warnings"] == 0
+    m = re.search(r"plant: (\d+) steps, (\d+) torque saturations", r.stderr)
+    assert m and int(m.group(1)) == 8000 and int(m.group(2)) == sum(over), r.stderr
+    # the scenario as shipped stays inside every limit
+    r = run_sil(log, "clamp_hand")
+    assert r.returncode == 0, r.stderr
+    assert report(log)["world"]["torque_saturations_per_joint"] == [0] * 7
 
 
 def test_realtime_run_counts_telemetry_it_could_not_write():

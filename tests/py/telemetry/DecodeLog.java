@@ -46,6 +46,7 @@ public final class DecodeLog {
                 String s = v instanceof Object[] ? Arrays.deepToString((Object[]) v)
                          : v instanceof double[] ? Arrays.toString((double[]) v)
                          : v instanceof float[] ? Arrays.toString((float[]) v)
+                         : v instanceof long[] ? Arrays.toString((long[]) v)
                          : v instanceof short[] ? Arrays.toString((short[]) v)
                          : v instanceof byte[] ? Arrays.toString((byte[]) v)
                          : String.valueOf(v);

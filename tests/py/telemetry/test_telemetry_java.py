@@ -119,4 +119,6 @@ def test_java_types_decode_a_log_robot_host_recorded(decoder, tmp_path):
     assert len(by[("CUFF_IMPEDANCE", "impedance_t")]) == 200
     assert len(by[("CUFF_RUN", "run_t")]) == 2 and len(by[("CUFF_NODE_HEALTH", "node_health_t")]) == 60
     assert {typ for _, typ, _ in rows} == {"robot_state_t", "proximity_t", "impedance_t", "qp_t", "manip_t",
-                                           "node_health_t", "cycle_t", "event_t", "run_t"}
+                                           "node_health_t", "cycle_t", "event_t", "run_t", "world_stats_t"}
+    (ws,) = by[("CUFF_WORLD_STATS", "world_stats_t")]
+    assert ws["steps"] == "200" and ws["torque_saturations"] == "[0, 0, 0, 0, 0, 0, 0]"
