@@ -358,20 +358,12 @@ def cmd_run(a):
     keep_dir = out / "failing-logs" if a.keep_failing_logs else None
     samples, tasks = make_tasks(camp, n, a.robot_host, keep_dir)
     cache = Cache(None if a.no_cache else (a.cache or ROOT / "build" / "campaigns" / "cache"))
-    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         results, info = execute(tasks, cache, a.workers or os.cpu_count() or 1, a.scheduler, progress=not a.no_progress, desc=camp.name,
                                 rerun_failures=a.rerun_failures, connect_timeout_s=a.connect_timeout)
     except (WorkerMismatch, NoScheduler) as e:
         print(f"campaign: {e}", file=sys.stderr)
         return 1
-    except (KeyboardInterrupt, Interrupted) as e:
-        signum = e.signum if isinstance(e, Interrupted) else signal.SIGINT
-        print(f"\ncampaign: interrupted ({signal.Signals(signum).name}); the finished samples are cached: "
-              f"run the same command again to continue", file=sys.stderr)
-        return 128 + signum
-    finally:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
     rows = [row(camp, s, results.get(s.id), command_line(t)) for s, t in zip(samples, tasks)]
     table = out / f"samples.{a.format}"
     for old in out.glob("samples.*"):
@@ -442,11 +434,22 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if getattr(a, "scheduler", None) and not a.scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
         ap.error(f"--scheduler wants a Dask address such as tcp://HOST:8786, got {a.scheduler!r}")
+    # SIGINT (Ctrl-C) or SIGTERM wherever it lands, the preflight included: a message and
+    # 128 + the signal, not a traceback
+    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return a.func(a)
     except CampaignError as e:
         print(f"campaign: error: {e}", file=sys.stderr)
         return 2
+    except (KeyboardInterrupt, Interrupted) as e:
+        signum = e.signum if isinstance(e, Interrupted) else signal.SIGINT
+        more = ("; the finished samples are cached: run the same command again to continue"
+                if a.func is cmd_run else "")
+        print(f"\ncampaign: interrupted ({signal.Signals(signum).name}){more}", file=sys.stderr)
+        return 128 + signum
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 if __name__ == "__main__":

@@ -54,7 +54,8 @@ def small_campaign(d, samples=24, timeout_s=60, extra=""):
     return p
 
 
-def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None, interrupt_on=None):
+def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None, interrupt_on=None,
+            preflight_delay_s=0.0):
     """A robot-host stand-in: logs 'start PPID ARGS' and 'end PPID STATUS ARGS' lines to
     d/calls (PPID: the process that ran it, a Dask worker), then runs the real robot-host,
     except that a full run (not the preflight's) whose arguments contain crash_on kills itself
@@ -65,7 +66,8 @@ def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None,
     file d/interrupt exists one containing interrupt_on runs for 60 plant seconds and has its
     robot-host sent SIGTERM 0.2 s in (as a service manager stopping the worker's machine
     would; SIGINT, as from a Ctrl-C, is ignored by a job a script starts in the background),
-    exiting with robot-host's status."""
+    exiting with robot-host's status; with preflight_delay_s each preflight run first sleeps
+    that long."""
     d = pathlib.Path(d)
     calls = d / "calls"
     body = ["#!/bin/sh", f'echo "start $PPID $*" >> "{calls}"',
@@ -76,6 +78,8 @@ def wrapper(d, crash_on=None, hang_on=None, delay_s=0.0, gate=None, cut_on=None,
         body.append(f'if [ $full = 1 ]; then case "$*" in *"{hang_on}"*) sleep 600 ;; esac; fi')
     if delay_s:
         body.append(f"[ $full = 1 ] && sleep {delay_s}")
+    if preflight_delay_s:
+        body.append(f"[ $full = 0 ] && sleep {preflight_delay_s}")
     if gate:
         body.append(f'n=0; while [ $full = 1 ] && [ ! -e "{gate}" ] && [ $n -lt 1200 ]; do sleep 0.1; n=$((n+1)); done')
     if interrupt_on:

@@ -85,6 +85,32 @@ def test_ctrl_c_at_a_terminal_stops_the_campaign_without_worker_tracebacks(tmp_p
     assert sum(1 for row in rows(out) if not row["cached"]) == 30 - cached
 
 
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interrupt_during_the_preflight_is_a_message_not_a_traceback(tmp_path, signum):
+    """A Ctrl-C (the whole group) or a SIGTERM (the client) while the preflight's robot-host runs,
+    before any sample: 128 + the signal and the one-line message, as later in the campaign (it
+    was a KeyboardInterrupt traceback, exit -2, and SIGTERM killed the tool without a word)."""
+    camp = small_campaign(tmp_path, samples=4)
+    wrap = wrapper(tmp_path, preflight_delay_s=30)
+    p = subprocess.Popen(run_args(camp, tmp_path / "out", "--cache", tmp_path / "cache", robot_host=wrap),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT,
+                         start_new_session=True, preexec_fn=_as_from_a_terminal)
+    try:
+        wait_for(lambda: (tmp_path / "calls").exists() and "campaign-preflight-" in (tmp_path / "calls").read_text(),
+                 120, "the preflight's robot-host to start")
+        if signum == signal.SIGINT:
+            kill_group(p, signum)
+        else:
+            p.send_signal(signum)
+        _, err = p.communicate(timeout=60)
+    finally:
+        kill_group(p, signal.SIGKILL)
+    assert p.returncode == 128 + signum, err
+    assert f"campaign: interrupted ({signal.Signals(signum).name})" in err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert calls(tmp_path) == [] and not (tmp_path / "cache").exists()   # no sample ran
+
+
 def test_sample_stopped_by_a_signal_is_lost_not_a_result(tmp_path):
     """A signal from outside that stops a sample's robot-host (a Ctrl-C reaching the whole
     process group, a service manager stopping a worker's machine) leaves a log that ends early;
