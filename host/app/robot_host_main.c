@@ -335,6 +335,18 @@ static int realtime_setup(const options *o, telem *tm, app_stats *stats)
      * 1 kHz schedule should not give away; SCHED_FIFO threads have none anyway. */
     if (o->realtime && prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) != 0)
         fprintf(stderr, "robot-host: warning: cannot set the timer slack: %s\n", strerror(errno));
+    /* --threads 2 keeps both CPUs of a 2-core machine busy, the control thread and the plant's
+     * handing each step to and fro (each waits spinning); the telemetry writer then took its
+     * time from one of them mid-step. In the background it writes when one of them sleeps or
+     * the ring is full: 2.5-14 % off the step, measured (docs/plant.md). */
+    if (o->threads == 2) {
+        const int e = telem_writer_background(tm);
+        if (e)
+            fprintf(stderr,
+                    "robot-host: warning: --threads 2: the telemetry writer stays at "
+                    "normal priority: %s\n",
+                    strerror(e));
+    }
     if (o->rt_cpu !=
         RT_CPU_NONE) { /* the control thread pinned, the writer off its CPU (rt_pace.h) */
         const int cpu = rt_pin_cpu(o->rt_cpu == RT_CPU_AUTO ? -1 : o->rt_cpu, err, sizeof err);

@@ -208,6 +208,7 @@ static telem *start_writer(telem *t, char *err, uint32_t err_len)
         free_telem(t);
         return NULL;
     }
+    pthread_setname_np(t->writer, "telem-writer"); /* for top -H, perf, /proc: a label only */
     return t;
 }
 
@@ -286,6 +287,12 @@ int telem_writer_avoid_cpu(telem *t, int cpu)
     CPU_CLR(cpu, &set);
     if (CPU_COUNT(&set) == 0) return EINVAL;
     return pthread_setaffinity_np(t->writer, sizeof set, &set);
+}
+
+int telem_writer_background(telem *t)
+{
+    const struct sched_param sp = {.sched_priority = 0};
+    return pthread_setschedparam(t->writer, SCHED_IDLE, &sp);
 }
 
 uint64_t telem_failures(const telem *t)

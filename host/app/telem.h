@@ -60,6 +60,12 @@ void telem_flush(telem *t);
 /* Keep the writer thread off CPU cpu (robot-host's control thread has it: host/app/rt_pace.h).
  * 0, or an errno value (EINVAL: no other CPU left to it). */
 int telem_writer_avoid_cpu(telem *t, int cpu);
+/* Let the writer run only on a CPU that has nothing else to do (SCHED_IDLE): for a lossless
+ * run whose own threads keep every CPU busy (robot-host --threads 2 on two CPUs), where a
+ * writer of normal priority takes its time from one of them in the middle of a step. It still
+ * gets its turn: when the ring is full the loop waits for it, and telem_flush does. Not for
+ * real-time runs, which drop what the writer has not taken. 0, or an errno value. */
+int telem_writer_background(telem *t);
 /* Messages dropped (ring full, real-time) or refused by LCM, and a log's failed writes, since
  * open. */
 uint64_t telem_failures(const telem *t);

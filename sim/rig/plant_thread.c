@@ -1,4 +1,5 @@
 /* plant_thread.c: see plant_thread.h. */
+#define _GNU_SOURCE /* pthread_setname_np */
 #include "sim/rig/plant_thread.h"
 
 #include <assert.h>
@@ -109,6 +110,7 @@ int plant_thread_start(plant_thread *t, plant *p)
         counter_destroy(&t->go);
         return rc;
     }
+    pthread_setname_np(t->thread, "plant-thread"); /* for top -H, perf, /proc: a label only */
     t->running = 1;
     return 0;
 }

@@ -1,4 +1,5 @@
 """robot-host in SIL lockstep: the paper's claims measured, determinism, and bad input."""
+import os
 import re
 import signal
 import subprocess
@@ -221,6 +222,42 @@ def test_a_run_the_simulator_warned_in_fails(tmp_path):
     assert report(log)["run"]["physics_warning"] is None
     assert not [e for e in lcm.EventLog(str(log), "r") if e.channel == "CUFF_EVENT"
                 and event_t.decode(e.data).kind == "physics_warning"]
+
+
+def _threads(pid):
+    """{thread name: [scheduling policy, ...]} of process pid's threads."""
+    out = {}
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        try:
+            name = open(f"/proc/{pid}/task/{tid}/comm").read().strip()
+            out.setdefault(name, []).append(os.sched_getscheduler(int(tid)))
+        except (FileNotFoundError, ProcessLookupError):   # a thread that ended meanwhile
+            pass
+    return out
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_threads_named_and_the_writer_in_the_background_with_two(tmp_path, threads):
+    """robot-host's threads carry their names (top -H, perf). With --threads 2 the control and
+    plant threads keep both CPUs busy and the telemetry writer runs SCHED_IDLE, in the gaps;
+    with one thread, where a CPU is left to it, at normal priority."""
+    log = tmp_path / "t.lcmlog"
+    p = subprocess.Popen([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--threads", str(threads), "--scenario",
+                          str(SCENARIOS / "approach.ini"), "--duration", "120", "--log", str(log)],
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        t0 = time.monotonic()
+        while not (log.exists() and log.stat().st_size > 200_000) and p.poll() is None and time.monotonic() - t0 < 60:
+            time.sleep(0.01)
+        seen = _threads(p.pid)
+    finally:
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert seen["telem-writer"] == [os.SCHED_IDLE if threads == 2 else os.SCHED_OTHER], seen
+    assert seen.get("plant-thread") == ([os.SCHED_OTHER] if threads == 2 else None), seen
+    assert seen["robot-host"] == [os.SCHED_OTHER], seen   # the control thread
+    assert "warning" not in err, err
 
 
 # the iiwa 7 R800's joint torque limits (../shared/robot/iiwa7.md), A1..A7, Nm
