@@ -71,8 +71,8 @@ def _run_info(log):
 def _world(log):
     """What the world counted over the run (robot-host's world_stats_t at the run's end): the
     torque commands it clipped at the joints' limits (tau_cmd_nm is logged before the clip, and
-    the limits are the model's, not in the log), non-finite commands, simulator warnings. None for a log
-    without it (written before 2026-12-18, or cut before the run's end)."""
+    the limits are the model's, not in the log), non-finite commands, simulator warnings. None
+    for a log without it (written before 2026-12-18, or cut before the run's end)."""
     ws = log.of("CUFF_WORLD_STATS")
     if not ws:
         return None

@@ -93,6 +93,18 @@ def test_bad_command_line_exits_2_with_reason(args, needle):
     assert needle in r.stderr
 
 
+def _long_run_under_way(log, threads):
+    """robot-host running approach for 120 plant seconds (which take seconds) with --threads
+    threads, returned once its cycles reach the log: the run is under way."""
+    p = subprocess.Popen([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--threads", str(threads), "--scenario",
+                          str(SCENARIOS / "approach.ini"), "--duration", "120", "--log", str(log)],
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while not (log.exists() and log.stat().st_size > 200_000) and p.poll() is None and time.monotonic() - t0 < 60:
+        time.sleep(0.01)
+    return p
+
+
 @pytest.mark.parametrize("signum,threads", [(signal.SIGINT, 1), (signal.SIGTERM, 1), (signal.SIGINT, 2)],
                          ids=["SIGINT", "SIGTERM", "SIGINT-2-threads"])
 def test_a_signal_stops_the_run_unfinished(tmp_path, signum, threads):
@@ -100,12 +112,7 @@ def test_a_signal_stops_the_run_unfinished(tmp_path, signum, threads):
     false (so a campaign worker or a report does not take it for the whole run), and robot-host
     exits 128 + the signal."""
     log = tmp_path / "stopped.lcmlog"
-    p = subprocess.Popen([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--threads", str(threads), "--scenario",
-                          str(SCENARIOS / "approach.ini"), "--duration", "120", "--log", str(log)],
-                         stderr=subprocess.PIPE, text=True)
-    t0 = time.monotonic()   # the run is under way once its cycles reach the log (120 s of plant time take seconds)
-    while not (log.exists() and log.stat().st_size > 200_000) and p.poll() is None and time.monotonic() - t0 < 60:
-        time.sleep(0.01)
+    p = _long_run_under_way(log, threads)
     p.send_signal(signum)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 128 + signum, err
@@ -241,14 +248,8 @@ def test_threads_named_and_the_writer_in_the_background_with_two(tmp_path, threa
     """robot-host's threads carry their names (top -H, perf). With --threads 2 the control and
     plant threads keep both CPUs busy and the telemetry writer runs SCHED_IDLE, in the gaps;
     with one thread, where a CPU is left to it, at normal priority."""
-    log = tmp_path / "t.lcmlog"
-    p = subprocess.Popen([str(ROBOT_HOST), "--sil", "--lockstep", "--quiet", "--threads", str(threads), "--scenario",
-                          str(SCENARIOS / "approach.ini"), "--duration", "120", "--log", str(log)],
-                         stderr=subprocess.PIPE, text=True)
+    p = _long_run_under_way(tmp_path / "t.lcmlog", threads)
     try:
-        t0 = time.monotonic()
-        while not (log.exists() and log.stat().st_size > 200_000) and p.poll() is None and time.monotonic() - t0 < 60:
-            time.sleep(0.01)
         seen = _threads(p.pid)
     finally:
         p.send_signal(signal.SIGINT)
